@@ -1,1 +1,49 @@
-fn main() {}
+//! `trafficloop`: closed-loop traffic simulation benchmark for trajectory prediction.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+
+/// Command line of trafficloop.
+#[derive(Parser, Debug)]
+#[command(name = "trafficloop", version, about = "Closed-loop traffic simulation benchmark for trajectory prediction")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a suite: simulate, forecast, score, write summary.json/summary.md/forecasts.parquet.
+    Run(cmd::run::RunArgs),
+    /// Generate training data from a suite (Argoverse 2, Argoverse 1 or native shards).
+    Generate(cmd::generate::GenerateArgs),
+    /// Train DF-RNN on a dataset.
+    Train(cmd::train::TrainArgs),
+    /// Build a rerun recording offline from a finished run or a dataset scene.
+    Viz(cmd::viz::VizArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_env("TRAFFICLOOP_LOG")
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(a) => cmd::run::run(a),
+        Command::Generate(a) => cmd::generate::run(a),
+        Command::Train(a) => cmd::train::run(a),
+        Command::Viz(a) => cmd::viz::run(a),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,6 @@
+//! Subcommands, one module each.
+
+pub mod generate;
+pub mod run;
+pub mod train;
+pub mod viz;
