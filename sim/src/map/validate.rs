@@ -83,8 +83,13 @@ pub fn check(map: &Map) -> Vec<MapIssue> {
         if l.kind.is_drivable() {
             let n = (l.length() / 1.0).ceil().max(1.0) as usize;
             let inner = l.width / 2.0 - 0.05;
+            // Sample 5 cm inside the lane ends: the end points themselves lie
+            // on the boundary of the lane's own strip, where a point-in-polygon
+            // test may answer either way.
+            let margin = 0.05f64.min(l.length() / 4.0);
             'outer: for i in 0..=n {
-                let (c, h) = l.centerline.at(l.length() * i as f64 / n as f64);
+                let s = margin + (l.length() - 2.0 * margin) * i as f64 / n as f64;
+                let (c, h) = l.centerline.at(s);
                 let normal = crate::geom::V2::new(-h.sin(), h.cos());
                 for side in [-1.0, 0.0, 1.0] {
                     let p = c + normal * inner * side;
