@@ -1,0 +1,151 @@
+//! The longitudinal decision of one agent for one step: IDM towards the
+//! desired speed, bounded by every constraint found along its route ahead
+//! (leaders across lane ends, diverging and merging lanes, signals, speed
+//! limits and curves, junction conflicts, crosswalks, lane drops).
+
+use super::geo::LaneGeo;
+use super::idm::{self, Constraint, Limit};
+use super::junction::{self, JunctionView};
+use super::mover::Mover;
+use super::occupancy::Occupancy;
+use crate::map::{LaneId, Map, SignalState};
+
+/// Read-only view of the world that every decision of a step sees.
+pub(super) struct Ctx<'a> {
+    pub map: &'a Map,
+    pub geo: &'a [LaneGeo],
+    pub agents: &'a [Mover],
+    pub occ: &'a Occupancy,
+    pub signals: &'a [SignalState],
+    pub jx: &'a [JunctionView],
+    /// Per crosswalk: a pedestrian is on it or stepping onto it.
+    pub crosswalk_busy: &'a [bool],
+    /// Desired speed of the ego (m/s), if any.
+    pub ego_speed: Option<f64>,
+}
+
+impl Ctx<'_> {
+    /// How far ahead (m) agent `i` looks for constraints.
+    pub(super) fn look(&self, i: usize) -> f64 {
+        let m = &self.agents[i];
+        let v = m.speed;
+        40.0 + 3.0 * v + v * v / (2.0 * m.p.decel)
+    }
+
+    /// Desired speed of agent `i` on `lane`: the lane limit times its
+    /// desire factor, capped by its own top speed and the lane's curves.
+    pub(super) fn desired_speed(&self, i: usize, lane: LaneId) -> f64 {
+        let m = &self.agents[i];
+        let l = self.map.lane(lane);
+        let limit = l.speed_limit * m.p.desire;
+        let own = match (m.is_ego, self.ego_speed) {
+            (true, Some(v)) => v.min(limit),
+            _ => limit.min(m.lim.top_speed * m.p.desire),
+        };
+        let curve = (m.lim.max_lateral * self.geo[lane.index()].min_radius).sqrt();
+        own.min(curve).max(0.5)
+    }
+}
+
+/// Acceleration bound and its reason for agent `i` this step.
+pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
+    let m = &ctx.agents[i];
+    let v = m.speed;
+    let cur = m.route.current();
+    let v0 = ctx.desired_speed(i, cur);
+    let mut lim = Limit::free(idm::free(&m.p, v, v0));
+    if v > v0 {
+        lim.bound((v0 - v) / 1.0, Constraint::Stop);
+    }
+    let look = ctx.look(i);
+    let me = i as u32;
+    // Still partly in the lane being left: keep the gap to its leader too.
+    if let Some(lc) = m.lc
+        && lc.progress() < 0.6
+        && let Some(e) = ctx.occ.first_after(lc.from, lc.s_from, me)
+    {
+        follow(ctx, m, v0, e.s - lc.s_from, e.agent as usize, &mut lim);
+    }
+    let mut base = -m.s;
+    let mut leader_found = false;
+    let mut k = 0;
+    while let Some(lane) = m.route.ahead(k) {
+        let l = ctx.map.lane(lane);
+        let g = &ctx.geo[lane.index()];
+        let len = l.length();
+        if k > 0 {
+            // Slow down in time for a lower limit or a curve on the next lane.
+            let vk = ctx.desired_speed(i, lane);
+            let d = base - m.length / 2.0;
+            if v > vk && d > 0.0 {
+                lim.bound((vk * vk - v * v) / (2.0 * d.max(0.5)), Constraint::Stop);
+            }
+        }
+        if !leader_found {
+            let ahead = if k == 0 { ctx.occ.first_after(lane, m.s, me) } else { ctx.occ.on(lane).iter().find(|e| e.agent != me).copied() };
+            if let Some(e) = ahead {
+                leader_found = true;
+                follow(ctx, m, v0, base + e.s, e.agent as usize, &mut lim);
+            }
+        }
+        for &(sib, overlap) in &g.siblings {
+            for e in ctx.occ.on(sib) {
+                let other = &ctx.agents[e.agent as usize];
+                if e.s > overlap + other.length / 2.0 {
+                    break;
+                }
+                if e.agent != me && (k > 0 || e.s > m.s) && other.route.current() == sib {
+                    follow(ctx, m, v0, base + e.s, e.agent as usize, &mut lim);
+                    break;
+                }
+            }
+        }
+        if !g.merges.is_empty() {
+            junction::merges(ctx, i, k, lane, base, v0, &mut lim);
+        }
+        if l.is_intersection && !l.conflicts.is_empty() {
+            junction::conflicts(ctx, i, k, lane, base, v0, &mut lim);
+        }
+        if let Some(h) = g.signal {
+            let gap = base + g.stop_s - m.length / 2.0 - 0.5;
+            let stop = match ctx.signals[h] {
+                SignalState::Green => false,
+                SignalState::Red => gap > -0.8,
+                SignalState::Amber => gap > v * v / (2.0 * m.p.decel),
+            };
+            if stop {
+                lim.bound(idm::accel(&m.p, v, v0, gap.max(0.05), v), Constraint::Stop);
+            }
+        }
+        for &(cw, s0, _) in &g.crosswalks {
+            let gap = base + s0 - m.length / 2.0 - 1.0;
+            if ctx.crosswalk_busy[cw] && gap > -0.5 && gap > v * v / (2.0 * m.p.safe_decel) - 1.0 {
+                lim.bound(idm::accel(&m.p, v, v0, gap.max(0.05), v), Constraint::Yield);
+            }
+        }
+        let continues = m.route.ahead(k + 1).is_some_and(|n| l.successors.contains(&n));
+        if !continues {
+            if g.dead_end || (m.route.ahead(k + 1).is_some() && l.successors.is_empty()) {
+                let gap = base + len - m.length / 2.0 - 1.0;
+                lim.bound(idm::accel(&m.p, v, v0, gap.max(0.05), v), Constraint::Stop);
+            }
+            break;
+        }
+        base += len;
+        if base > look {
+            break;
+        }
+        k += 1;
+    }
+    lim
+}
+
+/// Bounds `lim` by car-following agent `j`, whose centre is `dist` metres
+/// ahead of `m`'s centre along `m`'s path.
+fn follow(ctx: &Ctx, m: &Mover, v0: f64, dist: f64, j: usize, lim: &mut Limit) {
+    let o = &ctx.agents[j];
+    let gap = dist - (m.length + o.length) / 2.0;
+    // A leader driving away at an angle closes in more slowly.
+    let dv = m.speed - o.speed * (o.heading - m.heading).cos().max(0.0);
+    lim.bound(idm::accel(&m.p, m.speed, v0, gap, dv), Constraint::Leader);
+}
