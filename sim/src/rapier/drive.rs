@@ -76,9 +76,9 @@ pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
         if k > 0 {
             // Slow down in time for a lower limit or a curve on the next lane.
             let vk = ctx.desired_speed(i, lane);
-            let d = base - m.length / 2.0;
+            let d = base - 0.3;
             if v > vk && d > 0.0 {
-                lim.bound((vk * vk - v * v) / (2.0 * d.max(0.5)), Constraint::Stop);
+                lim.bound((vk * vk - v * v) / (2.0 * d.max(0.3)), Constraint::Stop);
             }
         }
         if !leader_found {
@@ -137,13 +137,24 @@ pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
         }
         k += 1;
     }
+    if debug_id() == Some(m.id.0) {
+        eprintln!("agent {} lim {:?} route {:?}", m.id, lim, (0..5).filter_map(|k| m.route.ahead(k)).collect::<Vec<_>>());
+    }
     lim
+}
+
+fn debug_id() -> Option<u32> {
+    static ID: std::sync::OnceLock<Option<u32>> = std::sync::OnceLock::new();
+    *ID.get_or_init(|| std::env::var("TL_DEBUG_AGENT").ok().and_then(|v| v.parse().ok()))
 }
 
 /// Bounds `lim` by car-following agent `j`, whose centre is `dist` metres
 /// ahead of `m`'s centre along `m`'s path.
 fn follow(ctx: &Ctx, m: &Mover, v0: f64, dist: f64, j: usize, lim: &mut Limit) {
     let o = &ctx.agents[j];
+    if debug_id() == Some(m.id.0) {
+        eprintln!("  follow {} dist {dist:.1}", o.id);
+    }
     let gap = dist - (m.length + o.length) / 2.0;
     // A leader driving away at an angle closes in more slowly.
     let dv = m.speed - o.speed * (o.heading - m.heading).cos().max(0.0);

@@ -201,7 +201,9 @@ pub(super) fn merges(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, v0:
             if b == i {
                 return;
             }
-            if d_b < d_a {
+            if ctx.jx[b].key < ctx.jx[i].key && d_b.abs() > 0.5 {
+                // Lower-ranked agents give way to us; they are not followed.
+            } else if d_b < d_a && d_b <= olen {
                 if lead.is_none_or(|(d, _)| d_b > d) {
                     lead = Some((d_b, b));
                 }

@@ -1,4 +1,4 @@
-//! Lateral control and motion: pure pursuit on the route centerline (plus
+//! Lateral control and motion: pursuit of a point ahead on the route centerline (plus
 //! the lane-change / road-edge offset) steering a kinematic bicycle model
 //! with steering-angle and steering-rate limits; and the agent's progress
 //! along its lanes, projected incrementally (O(1) per step).
@@ -38,14 +38,16 @@ pub(super) fn drive(map: &Map, m: &mut Mover, accel: f64, dt: f64) -> f64 {
     let v1 = v + accel * dt;
     let (ds, v1) = if v1 < 0.0 { (if accel < 0.0 { (v * v / (-2.0 * accel)).min(v * dt) } else { 0.0 }, 0.0) } else { ((v + v1) / 2.0 * dt, v1) };
     let wb = m.lim.wheelbase;
-    let ld = 3.0 + 0.45 * v.max(v1) + wb * 0.5;
-    let (target, th) = route_point(map, m, m.s + ld);
+    // The front axle aims at a point on the path ahead (its velocity points
+    // along the front wheels), so the front follows the lane and the rear
+    // cuts slightly inside in turns, as with real long vehicles.
+    let ld = 2.5 + 0.35 * v.max(v1);
+    let (target, th) = route_point(map, m, m.s + wb / 2.0 + ld);
     let offset = m.target_offset(ld / v.max(1.0));
     let target = target + V2::new(-th.sin(), th.cos()) * offset;
     let rear = m.pos - unit(m.heading) * (wb / 2.0);
-    let to = target - rear;
-    let alpha = wrap_angle(heading_of(&to) - m.heading);
-    let want = (2.0 * wb * alpha.sin() / to.norm().max(0.5)).atan();
+    let front = m.pos + unit(m.heading) * (wb / 2.0);
+    let want = wrap_angle(heading_of(&(target - front)) - m.heading);
     let rate = m.lim.max_steer_rate * dt;
     m.steer = want.clamp(m.steer - rate, m.steer + rate).clamp(-m.lim.max_steer, m.lim.max_steer);
     let dpsi = ds / wb * m.steer.tan();

@@ -151,6 +151,10 @@ impl RapierSim {
             m.why = lim.why;
             m.yielding = lim.yielding;
             let old_v = m.velocity;
+            // Never above the lane limit x own desire (the anticipation in
+            // `drive::decide` makes this bound rarely active).
+            let cap = map.lane(m.route.current()).speed_limit * m.p.desire;
+            a = a.min((cap - m.speed) / dt);
             let ds = pursuit::drive(&map, m, a, dt);
             if !pursuit::progress(&map, m, ds) {
                 m.gone = true;
@@ -165,6 +169,9 @@ impl RapierSim {
                     self.events.push(SimEvent::LaneChange { step: self.step, agent: m.id, from, to });
                 }
             }
+            if m.mobil_timer <= 0.0 {
+                m.mobil_timer = MOBIL_PERIOD;
+            }
             m.mobil_timer -= dt;
             let decision = match ego_lane {
                 Some(target) if target != m.route.current() && m.lc.is_none() => {
@@ -173,9 +180,6 @@ impl RapierSim {
                 }
                 _ => self.scratch.changes[i],
             };
-            if m.mobil_timer <= 0.0 {
-                m.mobil_timer = MOBIL_PERIOD;
-            }
             if let Some(d) = decision
                 && !m.gone
             {
