@@ -137,24 +137,13 @@ pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
         }
         k += 1;
     }
-    if debug_id() == Some(m.id.0) {
-        eprintln!("agent {} lim {:?} route {:?}", m.id, lim, (0..5).filter_map(|k| m.route.ahead(k)).collect::<Vec<_>>());
-    }
     lim
-}
-
-fn debug_id() -> Option<u32> {
-    static ID: std::sync::OnceLock<Option<u32>> = std::sync::OnceLock::new();
-    *ID.get_or_init(|| std::env::var("TL_DEBUG_AGENT").ok().and_then(|v| v.parse().ok()))
 }
 
 /// Bounds `lim` by car-following agent `j`, whose centre is `dist` metres
 /// ahead of `m`'s centre along `m`'s path.
 fn follow(ctx: &Ctx, m: &Mover, v0: f64, dist: f64, j: usize, lim: &mut Limit) {
     let o = &ctx.agents[j];
-    if debug_id() == Some(m.id.0) {
-        eprintln!("  follow {} dist {dist:.1}", o.id);
-    }
     let gap = dist - (m.length + o.length) / 2.0;
     // A leader driving away at an angle closes in more slowly.
     let dv = m.speed - o.speed * (o.heading - m.heading).cos().max(0.0);

@@ -91,7 +91,7 @@ pub(super) fn view(ctx: &Ctx, i: usize) -> JunctionView {
 
 /// Calls `f(agent, distance to the point)` for agents on `lane` before arc
 /// length `s_point` (or just past it) and for agents on its predecessors
-/// (two levels) whose route leads into `lane`.
+/// (two levels; the front agent of each) whose route leads into `lane`.
 pub(super) fn approaching(ctx: &Ctx, lane: LaneId, s_point: f64, clear: f64, mut f: impl FnMut(usize, f64)) {
     for e in ctx.occ.on(lane) {
         if e.s <= s_point + clear {
@@ -100,32 +100,26 @@ pub(super) fn approaching(ctx: &Ctx, lane: LaneId, s_point: f64, clear: f64, mut
     }
     for &p in &ctx.map.lane(lane).predecessors {
         let plen = ctx.map.lane(p).length();
-        let mut found = 0;
-        for e in ctx.occ.on(p).iter().rev() {
+        // Only the front agent of each approach: those queued behind it
+        // cannot reach the conflict before it has gone.
+        if let Some(e) = ctx.occ.on(p).last() {
             let d = plen - e.s + s_point;
-            if d > APPROACH_HORIZON || found >= 3 {
-                break;
-            }
             let r = &ctx.agents[e.agent as usize].route;
-            if r.current() == p && r.ahead(1) == Some(lane) {
-                found += 1;
+            if d <= APPROACH_HORIZON && r.current() == p && r.ahead(1) == Some(lane) {
                 f(e.agent as usize, d);
             }
+            continue;
         }
         if plen + s_point >= APPROACH_HORIZON {
             continue;
         }
         for &pp in &ctx.map.lane(p).predecessors {
             let pplen = ctx.map.lane(pp).length();
-            for e in ctx.occ.on(pp).iter().rev() {
+            if let Some(e) = ctx.occ.on(pp).last() {
                 let d = pplen - e.s + plen + s_point;
-                if d > APPROACH_HORIZON {
-                    break;
-                }
                 let r = &ctx.agents[e.agent as usize].route;
-                if r.current() == pp && r.ahead(1) == Some(p) && r.ahead(2) == Some(lane) {
+                if d <= APPROACH_HORIZON && r.current() == pp && r.ahead(1) == Some(p) && r.ahead(2) == Some(lane) {
                     f(e.agent as usize, d);
-                    break;
                 }
             }
         }
@@ -201,11 +195,14 @@ pub(super) fn merges(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, v0:
             if b == i {
                 return;
             }
-            if ctx.jx[b].key < ctx.jx[i].key && d_b.abs() > 0.5 {
-                // Lower-ranked agents give way to us; they are not followed.
-            } else if d_b < d_a && d_b <= olen {
-                if lead.is_none_or(|(d, _)| d_b > d) {
-                    lead = Some((d_b, b));
+            if d_b <= olen {
+                // b is on its merging lane: whoever is closer to the merge goes first.
+                if d_b < d_a {
+                    if lead.is_none_or(|(d, _)| d_b > d) {
+                        lead = Some((d_b, b));
+                    }
+                } else if k > 0 && !yield_ && must_yield(ctx, i, d_a, t_a, b, d_b) {
+                    yield_ = true;
                 }
             } else if !yield_ && must_yield(ctx, i, d_a, t_a, b, d_b) {
                 yield_ = true;
