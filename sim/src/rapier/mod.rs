@@ -129,6 +129,14 @@ impl RapierSim {
         self.flows.iter().map(|f| f.pending).sum()
     }
 
+    /// Stops all further arrivals (and drops queued ones), e.g. to watch a
+    /// jam dissolve or to let a scenario drain at its end.
+    pub fn stop_demand(&mut self) {
+        for f in self.flows.iter_mut().chain(self.walkers.iter_mut()) {
+            f.stop();
+        }
+    }
+
     fn signal_states_at(&self, t: f64) -> Vec<SignalState> {
         self.map.signal_heads().iter().map(|h| self.map.signal_state(h, t)).collect()
     }

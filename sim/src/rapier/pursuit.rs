@@ -91,7 +91,12 @@ pub(super) fn project(line: &Polyline, p: &P2, seg: &mut usize) -> (f64, f64) {
             continue;
         }
         let len = d.norm();
-        let t = if i == 0 { t.min(1.0) } else if i == n - 2 { t.max(0.0) } else { t.clamp(0.0, 1.0) };
+        let t = match (i == 0, i == n - 2) {
+            (true, true) => t,
+            (true, false) => t.min(1.0),
+            (false, true) => t.max(0.0),
+            (false, false) => t.clamp(0.0, 1.0),
+        };
         let off = p - a;
         *seg = i;
         return (cum[i] + t * len, (d.x * off.y - d.y * off.x) / len);

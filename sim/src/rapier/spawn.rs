@@ -67,6 +67,14 @@ impl Arrivals {
         self.mix.last().map_or(AgentKind::Vehicle, |(k, _)| *k)
     }
 
+    /// No more arrivals; queued ones are dropped.
+    pub(super) fn stop(&mut self) {
+        self.rate = 0.0;
+        self.next = f64::INFINITY;
+        self.pending = 0;
+        self.queued_kind = None;
+    }
+
     /// The queued arrival was admitted.
     pub(super) fn admitted(&mut self) {
         self.pending -= 1;
