@@ -7,6 +7,7 @@ pub mod agent;
 pub mod forecast;
 pub mod geom;
 pub mod map;
+pub mod planner;
 pub mod rapier;
 pub mod record;
 pub mod scene;
