@@ -6,10 +6,18 @@ use trafficloop_sim::map::validate;
 
 fn check(p: MapParams) {
     for seed in 0..3 {
-        let g = p.generate(seed).unwrap_or_else(|e| panic!("{}: {e:?}", p.generator()));
+        let g = p
+            .generate(seed)
+            .unwrap_or_else(|e| panic!("{}: {e:?}", p.generator()));
         let map = Map::build(g.spec).unwrap();
         let issues = validate::check(&map);
-        assert!(issues.is_empty(), "{} seed {seed}: {} issues, first: {:?}", p.generator(), issues.len(), &issues[..issues.len().min(5)]);
+        assert!(
+            issues.is_empty(),
+            "{} seed {seed}: {} issues, first: {:?}",
+            p.generator(),
+            issues.len(),
+            &issues[..issues.len().min(5)]
+        );
     }
 }
 

@@ -23,11 +23,24 @@ pub struct MapBuilder {
 impl MapBuilder {
     /// An empty map called `name`.
     pub fn new(name: &str) -> Self {
-        Self { spec: MapSpec { name: name.to_string(), ..Default::default() }, exits: Vec::new() }
+        Self {
+            spec: MapSpec {
+                name: name.to_string(),
+                ..Default::default()
+            },
+            exits: Vec::new(),
+        }
     }
 
     /// Adds a lane and returns its id.
-    pub fn lane(&mut self, centerline: Vec<P2>, width: f64, speed: f64, kind: LaneKind, junction: bool) -> LaneId {
+    pub fn lane(
+        &mut self,
+        centerline: Vec<P2>,
+        width: f64,
+        speed: f64,
+        kind: LaneKind,
+        junction: bool,
+    ) -> LaneId {
         let id = LaneId(self.spec.lanes.len() as u32);
         self.spec.lanes.push(LaneSpec {
             centerline,
@@ -103,13 +116,19 @@ impl MapBuilder {
 
     /// Finishes the map.
     pub fn finish(self) -> GeneratedMap {
-        GeneratedMap { spec: self.spec, exits: self.exits }
+        GeneratedMap {
+            spec: self.spec,
+            exits: self.exits,
+        }
     }
 }
 
 fn add_named(groups: &mut Vec<NamedLanes>, name: &str, lanes: &[LaneId]) {
     match groups.iter_mut().find(|g| g.name == name) {
         Some(g) => g.lanes.extend_from_slice(lanes),
-        None => groups.push(NamedLanes { name: name.to_string(), lanes: lanes.to_vec() }),
+        None => groups.push(NamedLanes {
+            name: name.to_string(),
+            lanes: lanes.to_vec(),
+        }),
     }
 }

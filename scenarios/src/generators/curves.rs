@@ -31,9 +31,15 @@ pub fn bezier(p0: P2, h0: f64, p3: P2, h3: f64) -> Vec<P2> {
 }
 
 /// A circular arc around `center` from angle `a0` to `a1` (radians; a1 > a0
-/// runs counter-clockwise).
+/// runs counter-clockwise), one vertex per degree of sweep.
 pub fn arc(center: P2, radius: f64, a0: f64, a1: f64) -> Vec<P2> {
-    let n = (((a1 - a0).abs() * radius / SAMPLE_STEP).ceil() as usize).max(2);
+    // One vertex per degree (chord headings within 0.5° of the tangent),
+    // and at most 5 m apart on large radii.
+    let sweep = (a1 - a0).abs();
+    let n = ((sweep / 1f64.to_radians())
+        .ceil()
+        .max((sweep * radius / 5.0).ceil()) as usize)
+        .max(2);
     (0..=n)
         .map(|i| {
             let a = a0 + (a1 - a0) * i as f64 / n as f64;
@@ -62,7 +68,10 @@ pub struct PathBuilder {
 impl PathBuilder {
     /// Starts a path.
     pub fn new(start: P2, heading: f64) -> Self {
-        Self { points: vec![start], heading }
+        Self {
+            points: vec![start],
+            heading,
+        }
     }
 
     fn end(&self) -> P2 {
@@ -103,17 +112,31 @@ mod tests {
 
     #[test]
     fn bezier_is_tangent_to_both_ends() {
-        let pts = bezier(P2::new(0.0, 0.0), 0.0, P2::new(10.0, 10.0), std::f64::consts::FRAC_PI_2);
+        let pts = bezier(
+            P2::new(0.0, 0.0),
+            0.0,
+            P2::new(10.0, 10.0),
+            std::f64::consts::FRAC_PI_2,
+        );
         let pl = Polyline::new(pts).unwrap();
         assert!(pl.start_heading().abs().to_degrees() < 2.0);
-        assert!(wrap_angle(pl.end_heading() - std::f64::consts::FRAC_PI_2).abs().to_degrees() < 2.0);
+        assert!(
+            wrap_angle(pl.end_heading() - std::f64::consts::FRAC_PI_2)
+                .abs()
+                .to_degrees()
+                < 2.0
+        );
         // Close to the quarter circle of radius 10 (length 15.71 m).
         assert!((pl.length() - 15.708).abs() < 0.1, "{}", pl.length());
     }
 
     #[test]
     fn path_builder_turns_by_the_requested_angle() {
-        let pts = PathBuilder::new(P2::origin(), 0.0).straight(10.0).turn(20.0, 1.0).straight(5.0).finish();
+        let pts = PathBuilder::new(P2::origin(), 0.0)
+            .straight(10.0)
+            .turn(20.0, 1.0)
+            .straight(5.0)
+            .finish();
         let pl = Polyline::new(pts).unwrap();
         assert!((pl.end_heading() - 1.0).abs() < 1e-9);
         assert!((pl.length() - 35.0).abs() < 0.05, "{}", pl.length());

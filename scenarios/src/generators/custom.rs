@@ -83,7 +83,10 @@ impl CustomMap {
     /// `validate::check` invariant. Errors name the lane (`lanes[i]`).
     pub fn generate(&self) -> Result<GeneratedMap, ParamError> {
         if self.lanes.is_empty() {
-            return Err(ParamError::new("lanes", "a custom map needs at least one lane"));
+            return Err(ParamError::new(
+                "lanes",
+                "a custom map needs at least one lane",
+            ));
         }
         let n = self.lanes.len() as u32;
         let mut b = MapBuilder::new(&self.name);
@@ -92,7 +95,13 @@ impl CustomMap {
             b.lane(pts, l.width, l.speed_limit, l.kind, l.is_intersection);
         }
         let bad = |field: String, id: u32| {
-            ParamError::new(&field, format!("refers to lane {id}, but the map has lanes 0..{}", n.saturating_sub(1)))
+            ParamError::new(
+                &field,
+                format!(
+                    "refers to lane {id}, but the map has lanes 0..{}",
+                    n.saturating_sub(1)
+                ),
+            )
         };
         for (i, l) in self.lanes.iter().enumerate() {
             for s in &l.successors {
@@ -121,7 +130,11 @@ impl CustomMap {
                     return Err(bad(format!("{list}[{g}].lanes"), *bad_id));
                 }
                 let ids: Vec<LaneId> = group.lanes.iter().map(|i| LaneId(*i)).collect();
-                if list == "entries" { b.entry(&group.name, &ids) } else { b.exit(&group.name, &ids) }
+                if list == "entries" {
+                    b.entry(&group.name, &ids)
+                } else {
+                    b.exit(&group.name, &ids)
+                }
             }
         }
         let generated = b.finish();
@@ -136,7 +149,10 @@ impl CustomMap {
         if let Some(issue) = validate::check(&map).into_iter().next() {
             return Err(ParamError::new(
                 &format!("lanes[{}]", issue.lane),
-                format!("lane {} {} (a custom map must be connected and smooth)", issue.lane, issue.problem),
+                format!(
+                    "lane {} {} (a custom map must be connected and smooth)",
+                    issue.lane, issue.problem
+                ),
             ));
         }
         Ok(generated)

@@ -46,7 +46,11 @@ fn single_junction(
     seed: u64,
 ) -> Result<GeneratedMap, ParamError> {
     let mut rng = rng(seed);
-    let node = Node { pos: P2::origin(), signal: signal.map(|s| s.timing(&mut rng)), crosswalks };
+    let node = Node {
+        pos: P2::origin(),
+        signal: signal.map(|s| s.timing(&mut rng)),
+        crosswalks,
+    };
     let edges = arms
         .iter()
         .map(|(arm, deg, lanes)| Edge {
@@ -56,9 +60,13 @@ fn single_junction(
             style: style.road(*lanes),
         })
         .collect();
-    let net = Network { nodes: vec![node], edges };
+    let net = Network {
+        nodes: vec![node],
+        edges,
+    };
     let mut b = MapBuilder::new(name);
-    net.build(&mut b).map_err(|m| ParamError::new("arm_length", m))?;
+    net.build(&mut b)
+        .map_err(|m| ParamError::new("arm_length", m))?;
     Ok(b.finish())
 }
 
@@ -134,7 +142,15 @@ impl IntersectionParams {
             ("south", 270.0, self.lanes_ns),
         ];
         let signal = self.signalised.then_some(&self.signals);
-        single_junction("intersection", &arms, self.arm_length, &style, signal, self.crosswalks, seed)
+        single_junction(
+            "intersection",
+            &arms,
+            self.arm_length,
+            &style,
+            signal,
+            self.crosswalks,
+            seed,
+        )
     }
 }
 
@@ -214,6 +230,14 @@ impl TJunctionParams {
             ("south", -self.stem_angle_deg, self.stem_lanes),
         ];
         let signal = self.signalised.then_some(&self.signals);
-        single_junction("t_junction", &arms, self.arm_length, &style, signal, self.crosswalks, seed)
+        single_junction(
+            "t_junction",
+            &arms,
+            self.arm_length,
+            &style,
+            signal,
+            self.crosswalks,
+            seed,
+        )
     }
 }

@@ -20,8 +20,17 @@ pub use params::ParamError;
 use serde::Deserialize;
 
 /// Names accepted in `map.generator`.
-pub const GENERATORS: [&str; 9] =
-    ["road", "s_curve", "merge", "lane_drop", "intersection", "t_junction", "roundabout", "town_grid", "custom"];
+pub const GENERATORS: [&str; 9] = [
+    "road",
+    "s_curve",
+    "merge",
+    "lane_drop",
+    "intersection",
+    "t_junction",
+    "roundabout",
+    "town_grid",
+    "custom",
+];
 
 /// A map section: which generator, with its parameters.
 #[derive(Debug, Clone, PartialEq)]

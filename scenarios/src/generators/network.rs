@@ -7,7 +7,9 @@
 use super::builder::MapBuilder;
 use super::curves::bezier;
 use trafficloop_sim::geom::{Polyline, segment_intersection, unit, wrap_angle};
-use trafficloop_sim::map::{Crosswalk, SignalController, SignalHead, SignalId, SignalPhase, SignalState, StopLine};
+use trafficloop_sim::map::{
+    Crosswalk, SignalController, SignalHead, SignalId, SignalPhase, SignalState, StopLine,
+};
 use trafficloop_sim::{LaneId, LaneKind, P2};
 
 /// Width of a sidewalk lane (m).
@@ -48,7 +50,11 @@ pub struct RoadStyle {
 
 impl RoadStyle {
     fn median(&self) -> f64 {
-        if self.pockets && !self.one_way { self.lane_width } else { 0.0 }
+        if self.pockets && !self.one_way {
+            self.lane_width
+        } else {
+            0.0
+        }
     }
 
     fn bike(&self) -> f64 {
@@ -171,11 +177,18 @@ impl Network {
             .filter(|e| e.a == End::Node(node) || e.b == End::Node(node))
             .map(|e| e.style.half_width())
             .fold(0.0, f64::max);
-        hw + if self.nodes[node].crosswalks { 10.0 } else { 6.0 }
+        hw + if self.nodes[node].crosswalks {
+            10.0
+        } else {
+            6.0
+        }
     }
 
     fn degree(&self, node: usize) -> usize {
-        self.edges.iter().filter(|e| e.a == End::Node(node) || e.b == End::Node(node)).count()
+        self.edges
+            .iter()
+            .filter(|e| e.a == End::Node(node) || e.b == End::Node(node))
+            .count()
     }
 
     /// Adds every lane and junction feature to `b`. Fails (with a message
@@ -193,9 +206,16 @@ impl Network {
             };
             let (s0, s1) = (trim(&e.a, false), len - trim(&e.b, false));
             let pocket_at = |end: &End| {
-                e.style.pockets && !e.style.one_way && matches!(end, End::Node(k) if self.degree(*k) >= 3)
+                e.style.pockets
+                    && !e.style.one_way
+                    && matches!(end, End::Node(k) if self.degree(*k) >= 3)
             };
-            let need = 10.0 + if pocket_at(&e.a) || pocket_at(&e.b) { POCKET_LEN } else { 0.0 };
+            let need = 10.0
+                + if pocket_at(&e.a) || pocket_at(&e.b) {
+                    POCKET_LEN
+                } else {
+                    0.0
+                };
             if s1 - s0 < need {
                 return Err(format!(
                     "a road is {:.0} m long but its junctions need {:.0} m of it; make the roads/blocks longer",
@@ -203,12 +223,17 @@ impl Network {
                     len - (s1 - s0) + need
                 ));
             }
-            let fwd = Polyline::new(slice(&axis, s0, s1)).map_err(|err| format!("road {ei}: {err}"))?;
+            let fwd =
+                Polyline::new(slice(&axis, s0, s1)).map_err(|err| format!("road {ei}: {err}"))?;
             let mut dirs = vec![(fwd.clone(), &e.a, &e.b)];
             if !e.style.one_way {
                 let mut rev = fwd.points().to_vec();
                 rev.reverse();
-                dirs.push((Polyline::new(rev).map_err(|err| format!("road {ei}: {err}"))?, &e.b, &e.a));
+                dirs.push((
+                    Polyline::new(rev).map_err(|err| format!("road {ei}: {err}"))?,
+                    &e.b,
+                    &e.a,
+                ));
             }
             for (path, from, to) in dirs {
                 let lanes = direction_lanes(b, &path, &e.style, pocket_at(to));
@@ -220,7 +245,9 @@ impl Network {
                 let theta_to = path.end_heading() + std::f64::consts::PI;
                 match from {
                     End::Free(name) => b.entry(name, &with_bike_in),
-                    End::Node(k) => arm_of(&mut arms[*k], theta_from, &e.style).outgoing = lanes.start,
+                    End::Node(k) => {
+                        arm_of(&mut arms[*k], theta_from, &e.style).outgoing = lanes.start
+                    }
                 }
                 match to {
                     End::Free(name) => b.exit(name, &with_bike_out),
@@ -233,9 +260,16 @@ impl Network {
             }
             if e.style.sidewalks {
                 let (w0, w1) = (trim(&e.a, true), len - trim(&e.b, true));
-                let walk = Polyline::new(slice(&axis, w0, w1)).map_err(|err| format!("road {ei}: {err}"))?;
+                let walk = Polyline::new(slice(&axis, w0, w1))
+                    .map_err(|err| format!("road {ei}: {err}"))?;
                 let off = e.style.sidewalk_offset();
-                b.lane(walk.offset(-off), SIDEWALK_WIDTH, WALK_SPEED, LaneKind::Sidewalk, false);
+                b.lane(
+                    walk.offset(-off),
+                    SIDEWALK_WIDTH,
+                    WALK_SPEED,
+                    LaneKind::Sidewalk,
+                    false,
+                );
                 let mut back = walk.offset(off);
                 back.reverse();
                 b.lane(back, SIDEWALK_WIDTH, WALK_SPEED, LaneKind::Sidewalk, false);
@@ -250,10 +284,19 @@ impl Network {
 }
 
 fn arm_of<'a>(arms: &'a mut Vec<Arm>, theta: f64, style: &RoadStyle) -> &'a mut Arm {
-    let i = match arms.iter().position(|a| wrap_angle(a.theta - theta).abs() < 1e-6) {
+    let i = match arms
+        .iter()
+        .position(|a| wrap_angle(a.theta - theta).abs() < 1e-6)
+    {
         Some(i) => i,
         None => {
-            arms.push(Arm { theta, incoming: Vec::new(), pocket: None, outgoing: Vec::new(), style: style.clone() });
+            arms.push(Arm {
+                theta,
+                incoming: Vec::new(),
+                pocket: None,
+                outgoing: Vec::new(),
+                style: style.clone(),
+            });
             arms.len() - 1
         }
     };
@@ -272,21 +315,36 @@ struct DirectionLanes {
     bike: Option<LaneId>,
 }
 
-fn direction_lanes(b: &mut MapBuilder, path: &Polyline, st: &RoadStyle, pocket: bool) -> DirectionLanes {
+fn direction_lanes(
+    b: &mut MapBuilder,
+    path: &Polyline,
+    st: &RoadStyle,
+    pocket: bool,
+) -> DirectionLanes {
     let len = path.length();
     let offsets: Vec<f64> = (0..st.lanes).map(|i| st.lane_offset(i)).collect();
     let add = |b: &mut MapBuilder, pl: &Polyline| -> Vec<LaneId> {
         let ids: Vec<LaneId> = offsets
             .iter()
-            .map(|d| b.lane(pl.offset(*d), st.lane_width, st.speed, LaneKind::Vehicle, false))
+            .map(|d| {
+                b.lane(
+                    pl.offset(*d),
+                    st.lane_width,
+                    st.speed,
+                    LaneKind::Vehicle,
+                    false,
+                )
+            })
             .collect();
         b.neighbour_chain(&ids);
         ids
     };
     let (start, end, pocket_id) = if pocket {
         let split = len - POCKET_LEN;
-        let up = Polyline::new(slice(path, 0.0, split)).expect("a slice of a long road is a polyline");
-        let down = Polyline::new(slice(path, split, len)).expect("a slice of a long road is a polyline");
+        let up =
+            Polyline::new(slice(path, 0.0, split)).expect("a slice of a long road is a polyline");
+        let down =
+            Polyline::new(slice(path, split, len)).expect("a slice of a long road is a polyline");
         let start = add(b, &up);
         let end = add(b, &down);
         for (u, d) in start.iter().zip(&end) {
@@ -294,7 +352,8 @@ fn direction_lanes(b: &mut MapBuilder, path: &Polyline, st: &RoadStyle, pocket: 
         }
         let (p0, h) = b.end_of(start[0]);
         let left = unit(h + std::f64::consts::FRAC_PI_2) * st.lane_width;
-        let q = path.at(split + TAPER_LEN).0 + unit(h - std::f64::consts::FRAC_PI_2) * -(offsets[0] + st.lane_width);
+        let q = path.at(split + TAPER_LEN).0
+            + unit(h - std::f64::consts::FRAC_PI_2) * -(offsets[0] + st.lane_width);
         let mut pts = bezier(p0, h, q, h);
         pts.push(b.end_of(end[0]).0 + left);
         let p = b.lane(pts, st.lane_width, st.speed, LaneKind::Vehicle, false);
@@ -305,10 +364,21 @@ fn direction_lanes(b: &mut MapBuilder, path: &Polyline, st: &RoadStyle, pocket: 
         let ids = add(b, path);
         (ids.clone(), ids, None)
     };
-    let bike = st
-        .bike_lanes
-        .then(|| b.lane(path.offset(st.bike_offset()), BIKE_WIDTH, BIKE_SPEED.min(st.speed), LaneKind::Bike, false));
-    DirectionLanes { start, end, pocket: pocket_id, bike }
+    let bike = st.bike_lanes.then(|| {
+        b.lane(
+            path.offset(st.bike_offset()),
+            BIKE_WIDTH,
+            BIKE_SPEED.min(st.speed),
+            LaneKind::Bike,
+            false,
+        )
+    });
+    DirectionLanes {
+        start,
+        end,
+        pocket: pocket_id,
+        bike,
+    }
 }
 
 /// Movement of a connector relative to its approach.
@@ -367,7 +437,9 @@ fn build_node(b: &mut MapBuilder, node: &Node, setback: f64, arms: &[Arm]) {
             let out = &arms[*bi].outgoing;
             let m = out.len();
             let pairs: Vec<(LaneId, LaneId)> = match turn {
-                Turn::Straight => (0..n).map(|i| (arm.incoming[i], out[i.min(m - 1)])).collect(),
+                Turn::Straight => (0..n)
+                    .map(|i| (arm.incoming[i], out[i.min(m - 1)]))
+                    .collect(),
                 Turn::Left => {
                     let mut v = vec![(arm.pocket.unwrap_or(arm.incoming[0]), out[0])];
                     if !has_straight {
@@ -378,7 +450,10 @@ fn build_node(b: &mut MapBuilder, node: &Node, setback: f64, arms: &[Arm]) {
                 Turn::Right => {
                     let mut v = vec![(arm.incoming[n - 1], out[m - 1])];
                     if !has_straight {
-                        v.extend((n.div_ceil(2)..n - 1).map(|i| (arm.incoming[i], out[(m - (n - i)).min(m - 1)])));
+                        v.extend(
+                            (n.div_ceil(2)..n - 1)
+                                .map(|i| (arm.incoming[i], out[(m - (n - i)).min(m - 1)])),
+                        );
                     }
                     v
                 }
@@ -423,8 +498,14 @@ fn stop_lines(b: &mut MapBuilder, arms: &[Arm]) {
         for &lane in arm.incoming.iter().chain(arm.pocket.iter()) {
             let (p, h) = b.end_of(lane);
             let half = unit(h + std::f64::consts::FRAC_PI_2) * (b.get(lane).width / 2.0);
-            let s = Polyline::new(b.get(lane).centerline.clone()).map(|pl| pl.length()).unwrap_or(0.0);
-            b.spec_mut().stop_lines.push(StopLine { lane, s, segment: [p - half, p + half] });
+            let s = Polyline::new(b.get(lane).centerline.clone())
+                .map(|pl| pl.length())
+                .unwrap_or(0.0);
+            b.spec_mut().stop_lines.push(StopLine {
+                lane,
+                s,
+                segment: [p - half, p + half],
+            });
         }
     }
 }
@@ -475,9 +556,18 @@ fn signals(b: &mut MapBuilder, arms: &[Arm], t: &SignalTiming) {
     for (lane, group) in heads {
         let id = SignalId(b.spec_mut().signal_heads.len() as u32);
         let position = b.end_of(lane).0;
-        b.spec_mut().signal_heads.push(SignalHead { id, lane, position, controller, group });
+        b.spec_mut().signal_heads.push(SignalHead {
+            id,
+            lane,
+            position,
+            controller,
+            group,
+        });
     }
-    b.spec_mut().signal_controllers.push(SignalController { phases, offset: t.offset_s });
+    b.spec_mut().signal_controllers.push(SignalController {
+        phases,
+        offset: t.offset_s,
+    });
 }
 
 fn crosswalks(b: &mut MapBuilder, node: &Node, setback: f64, arms: &[Arm], connectors: &[LaneId]) {
@@ -486,12 +576,21 @@ fn crosswalks(b: &mut MapBuilder, node: &Node, setback: f64, arms: &[Arm], conne
         let across = unit(arm.theta + std::f64::consts::FRAC_PI_2) * arm.style.sidewalk_offset();
         let along = unit(arm.theta) * (CROSSWALK_WIDTH / 2.0);
         let (p0, p1) = (centre - across, centre + across);
-        let lane = b.lane(vec![p0, p1], CROSSWALK_WIDTH, WALK_SPEED, LaneKind::Sidewalk, true);
+        let lane = b.lane(
+            vec![p0, p1],
+            CROSSWALK_WIDTH,
+            WALK_SPEED,
+            LaneKind::Sidewalk,
+            true,
+        );
         let crossing_lanes: Vec<LaneId> = connectors
             .iter()
             .copied()
             .filter(|c| {
-                b.get(*c).centerline.windows(2).any(|w| segment_intersection(&w[0], &w[1], &p0, &p1).is_some())
+                b.get(*c)
+                    .centerline
+                    .windows(2)
+                    .any(|w| segment_intersection(&w[0], &w[1], &p0, &p1).is_some())
             })
             .collect();
         b.spec_mut().crosswalks.push(Crosswalk {

@@ -19,7 +19,10 @@ pub struct ParamError {
 impl ParamError {
     /// An error on `field`.
     pub fn new(field: &str, message: impl Into<String>) -> Self {
-        Self { field: field.to_string(), message: message.into() }
+        Self {
+            field: field.to_string(),
+            message: message.into(),
+        }
     }
 }
 
@@ -28,7 +31,10 @@ pub fn range(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(ParamError::new(field, format!("must be between {lo} and {hi}, got {v}")))
+        Err(ParamError::new(
+            field,
+            format!("must be between {lo} and {hi}, got {v}"),
+        ))
     }
 }
 
@@ -37,7 +43,10 @@ pub fn count(field: &str, v: usize, lo: usize, hi: usize) -> Result<(), ParamErr
     if v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(ParamError::new(field, format!("must be between {lo} and {hi}, got {v}")))
+        Err(ParamError::new(
+            field,
+            format!("must be between {lo} and {hi}, got {v}"),
+        ))
     }
 }
 
@@ -70,7 +79,12 @@ pub struct SignalParams {
 
 impl Default for SignalParams {
     fn default() -> Self {
-        Self { green_s: 25.0, left_green_s: 10.0, amber_s: 3.0, all_red_s: 2.0 }
+        Self {
+            green_s: 25.0,
+            left_green_s: 10.0,
+            amber_s: 3.0,
+            all_red_s: 2.0,
+        }
     }
 }
 
@@ -85,7 +99,8 @@ impl SignalParams {
 
     /// A timing with a random cycle offset drawn from `rng`.
     pub fn timing(&self, rng: &mut impl Rng) -> SignalTiming {
-        let cycle = 2.0 * (self.green_s + self.left_green_s + 2.0 * (self.amber_s + self.all_red_s));
+        let cycle =
+            2.0 * (self.green_s + self.left_green_s + 2.0 * (self.amber_s + self.all_red_s));
         SignalTiming {
             green_s: self.green_s,
             left_green_s: self.left_green_s,

@@ -64,7 +64,9 @@ impl RoadParams {
             if radius < 40.0 {
                 return Err(ParamError::new(
                     "curve_deg",
-                    format!("gives a radius of {radius:.1} m; the radius (length / angle) must be >= 40 m"),
+                    format!(
+                        "gives a radius of {radius:.1} m; the radius (length / angle) must be >= 40 m"
+                    ),
                 ));
             }
         }
@@ -172,9 +174,15 @@ impl SCurveParams {
 fn open_road(name: &str, axis: Vec<P2>, style: RoadStyle) -> Result<GeneratedMap, ParamError> {
     let net = Network {
         nodes: Vec::new(),
-        edges: vec![Edge { axis, a: End::Free("west".into()), b: End::Free("east".into()), style }],
+        edges: vec![Edge {
+            axis,
+            a: End::Free("west".into()),
+            b: End::Free("east".into()),
+            style,
+        }],
     };
     let mut b = MapBuilder::new(name);
-    net.build(&mut b).map_err(|m| ParamError::new("length", m))?;
+    net.build(&mut b)
+        .map_err(|m| ParamError::new("length", m))?;
     Ok(b.finish())
 }

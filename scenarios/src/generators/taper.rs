@@ -22,13 +22,26 @@ struct Carriageway<'a> {
 impl Carriageway<'_> {
     /// A section of straight lanes from `x0` to `x1`, linked to `prev`
     /// (same index), as a neighbour chain. `junction[i]` marks merge lanes.
-    fn section(&mut self, ys: &[f64], x0: f64, x1: f64, prev: &[LaneId], junction: &[bool]) -> Vec<LaneId> {
+    fn section(
+        &mut self,
+        ys: &[f64],
+        x0: f64,
+        x1: f64,
+        prev: &[LaneId],
+        junction: &[bool],
+    ) -> Vec<LaneId> {
         let ids: Vec<LaneId> = ys
             .iter()
             .enumerate()
             .map(|(i, y)| {
                 let pts = vec![P2::new(x0, *y), P2::new(x1, *y)];
-                self.b.lane(pts, self.width, self.speed, LaneKind::Vehicle, junction.get(i).copied().unwrap_or(false))
+                self.b.lane(
+                    pts,
+                    self.width,
+                    self.speed,
+                    LaneKind::Vehicle,
+                    junction.get(i).copied().unwrap_or(false),
+                )
             })
             .collect();
         self.b.neighbour_chain(&ids);
@@ -41,12 +54,15 @@ impl Carriageway<'_> {
     /// A taper lane from (x0, y0) to (x1, y1), heading +x at both ends.
     fn taper(&mut self, x0: f64, y0: f64, x1: f64, y1: f64) -> LaneId {
         let pts = bezier(P2::new(x0, y0), 0.0, P2::new(x1, y1), 0.0);
-        self.b.lane(pts, self.width, self.speed, LaneKind::Vehicle, true)
+        self.b
+            .lane(pts, self.width, self.speed, LaneKind::Vehicle, true)
     }
 }
 
 fn lane_ys(n: usize, w: f64) -> Vec<f64> {
-    (0..n).map(|i| ((n as f64 - 1.0) / 2.0 - i as f64) * w).collect()
+    (0..n)
+        .map(|i| ((n as f64 - 1.0) / 2.0 - i as f64) * w)
+        .collect()
 }
 
 /// `generator = "merge"`: a motorway with an on-ramp from the right.
@@ -118,7 +134,11 @@ impl MergeParams {
         let x4 = x3 + self.downstream_length;
         let mut merge_flags = vec![false; self.lanes];
         merge_flags[self.lanes - 1] = true;
-        let mut cw = Carriageway { b: &mut b, width: w, speed: self.speed };
+        let mut cw = Carriageway {
+            b: &mut b,
+            width: w,
+            speed: self.speed,
+        };
         let a = cw.section(&ys, 0.0, x1, &[], &[]);
         let bsec = cw.section(&ys, x1, x2, &a, &[]);
         let merge = cw.section(&ys, x2, x3, &bsec, &merge_flags);
@@ -130,7 +150,13 @@ impl MergeParams {
         let start = end - unit(ang) * self.ramp_length;
         let ramp_pts = bezier(start, ang, end, 0.0);
         let ramp = b.lane(ramp_pts, w, self.ramp_speed, LaneKind::Vehicle, false);
-        let accel = b.lane(vec![end, P2::new(x2, y_acc)], w, self.speed.min(self.ramp_speed + 5.0), LaneKind::Vehicle, false);
+        let accel = b.lane(
+            vec![end, P2::new(x2, y_acc)],
+            w,
+            self.speed.min(self.ramp_speed + 5.0),
+            LaneKind::Vehicle,
+            false,
+        );
         b.link(ramp, accel);
         b.link(accel, taper);
         b.link(taper, c[self.lanes - 1]);
@@ -212,9 +238,16 @@ impl LaneDropParams {
         let x2 = x1 + self.taper_length;
         let x3 = x2 + self.downstream_length;
         let mut flags = vec![false; n - 1];
-        let next_pos = kept.iter().position(|i| *i == keep_next).expect("the neighbour is kept");
+        let next_pos = kept
+            .iter()
+            .position(|i| *i == keep_next)
+            .expect("the neighbour is kept");
         flags[next_pos] = true;
-        let mut cw = Carriageway { b: &mut b, width: self.lane_width, speed: self.speed };
+        let mut cw = Carriageway {
+            b: &mut b,
+            width: self.lane_width,
+            speed: self.speed,
+        };
         let a = cw.section(&ys, 0.0, x1, &[], &[]);
         let a_kept: Vec<LaneId> = kept.iter().map(|i| a[*i]).collect();
         let mid = cw.section(&kept_ys, x1, x2, &a_kept, &flags);

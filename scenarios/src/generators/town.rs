@@ -98,7 +98,9 @@ impl TownGridParams {
             bike_lanes: self.bike_lanes,
         };
         let id = |r: usize, c: usize| r * self.cols + c;
-        let pos = |r: usize, c: usize| P2::new(c as f64 * self.block_length, r as f64 * self.block_length);
+        let pos = |r: usize, c: usize| {
+            P2::new(c as f64 * self.block_length, r as f64 * self.block_length)
+        };
         let mut nodes = Vec::new();
         for r in 0..self.rows {
             for c in 0..self.cols {
@@ -115,34 +117,72 @@ impl TownGridParams {
             }
         }
         let mut edges = Vec::new();
-        let mut road = |a: End, pa: P2, b: End, pb: P2| edges.push(Edge { axis: vec![pa, pb], a, b, style: style.clone() });
+        let mut road = |a: End, pa: P2, b: End, pb: P2| {
+            edges.push(Edge {
+                axis: vec![pa, pb],
+                a,
+                b,
+                style: style.clone(),
+            })
+        };
         for r in 0..self.rows {
             for c in 0..self.cols {
                 let p = pos(r, c);
                 if c + 1 < self.cols {
-                    road(End::Node(id(r, c)), p, End::Node(id(r, c + 1)), pos(r, c + 1));
+                    road(
+                        End::Node(id(r, c)),
+                        p,
+                        End::Node(id(r, c + 1)),
+                        pos(r, c + 1),
+                    );
                 }
                 if r + 1 < self.rows {
-                    road(End::Node(id(r, c)), p, End::Node(id(r + 1, c)), pos(r + 1, c));
+                    road(
+                        End::Node(id(r, c)),
+                        p,
+                        End::Node(id(r + 1, c)),
+                        pos(r + 1, c),
+                    );
                 }
                 let arm = self.arm_length;
                 if c == 0 {
-                    road(End::Node(id(r, c)), p, End::Free(format!("west_r{r}")), p + P2::new(-arm, 0.0).coords);
+                    road(
+                        End::Node(id(r, c)),
+                        p,
+                        End::Free(format!("west_r{r}")),
+                        p + P2::new(-arm, 0.0).coords,
+                    );
                 }
                 if c + 1 == self.cols {
-                    road(End::Node(id(r, c)), p, End::Free(format!("east_r{r}")), p + P2::new(arm, 0.0).coords);
+                    road(
+                        End::Node(id(r, c)),
+                        p,
+                        End::Free(format!("east_r{r}")),
+                        p + P2::new(arm, 0.0).coords,
+                    );
                 }
                 if r == 0 {
-                    road(End::Node(id(r, c)), p, End::Free(format!("south_c{c}")), p + P2::new(0.0, -arm).coords);
+                    road(
+                        End::Node(id(r, c)),
+                        p,
+                        End::Free(format!("south_c{c}")),
+                        p + P2::new(0.0, -arm).coords,
+                    );
                 }
                 if r + 1 == self.rows {
-                    road(End::Node(id(r, c)), p, End::Free(format!("north_c{c}")), p + P2::new(0.0, arm).coords);
+                    road(
+                        End::Node(id(r, c)),
+                        p,
+                        End::Free(format!("north_c{c}")),
+                        p + P2::new(0.0, arm).coords,
+                    );
                 }
             }
         }
         let net = Network { nodes, edges };
         let mut b = MapBuilder::new("town_grid");
-        net.build(&mut b).map_err(|m| ParamError::new("block_length", m))?;
+        net.build(&mut b)
+            .map_err(|m| ParamError::new("block_length", m))?;
         Ok(b.finish())
     }
 }

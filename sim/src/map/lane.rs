@@ -193,8 +193,21 @@ pub(super) fn compute_conflicts(lanes: &mut [Lane]) {
     }
 }
 
+/// Axis-aligned bounds (min, max) of a polyline's points.
+fn bounds(points: &[P2]) -> (P2, P2) {
+    points.iter().fold((points[0], points[0]), |(lo, hi), p| {
+        (P2::new(lo.x.min(p.x), lo.y.min(p.y)), P2::new(hi.x.max(p.x), hi.y.max(p.y)))
+    })
+}
+
 fn first_crossing(a: &Polyline, b: &Polyline) -> Option<(f64, f64)> {
     let (pa, pb) = (a.points(), b.points());
+    // Lanes whose bounding boxes are apart cannot cross (most pairs in a map
+    // with several junctions): skip the segment-by-segment test.
+    let ((alo, ahi), (blo, bhi)) = (bounds(pa), bounds(pb));
+    if alo.x > bhi.x || blo.x > ahi.x || alo.y > bhi.y || blo.y > ahi.y {
+        return None;
+    }
     let (ca, cb) = (a.cumulative(), b.cumulative());
     let mut best: Option<(f64, f64)> = None;
     for i in 0..pa.len() - 1 {
