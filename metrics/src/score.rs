@@ -2,7 +2,7 @@
 //! the semantics of argoverse-api `eval_forecasting` and av2-api `metrics`).
 
 use crate::dac::{DacRule, drivable_area_compliance};
-use crate::displacement::{Displacement, displacement};
+use crate::displacement::Displacement;
 use crate::error::MetricsError;
 use crate::prune::prune_top_k;
 use crate::validate::validate_forecast;
@@ -153,7 +153,8 @@ fn score_validated(
             detail: format!("the {} most probable modes have probability sum 0; cannot renormalise", pruned.indices.len()),
         });
     }
-    let (best, d) = best_mode(forecast, gt, &pruned.indices, steps);
+    let errors = StepErrors::new(forecast, gt, &pruned.indices, steps);
+    let (best, d) = errors.best(steps.len());
     let p_best = pruned.probabilities[best];
     let penalty = (-p_best.ln()).min(-LOW_PROB_THRESHOLD.ln());
     let horizon_steps = ctx.horizon_steps();
@@ -162,8 +163,7 @@ fn score_validated(
         if h == 0 || h > gt.len() || !valid[h - 1] {
             continue;
         }
-        let upto = steps.partition_point(|&t| t < h);
-        let (hb, hd) = best_mode(forecast, gt, &pruned.indices, &steps[..upto]);
+        let (hb, hd) = errors.best(steps.partition_point(|&t| t < h));
         horizons[i] = Some(HorizonScore {
             seconds: HORIZONS_S[i],
             steps: h,
@@ -188,17 +188,44 @@ fn score_validated(
     })
 }
 
-/// Position in `order` of the first mode with the smallest FDE (strict `<`,
-/// so ties go to the earlier = more probable mode), and its errors.
-fn best_mode(forecast: &Forecast, gt: &[P2], order: &[usize], steps: &[usize]) -> (usize, Displacement) {
-    let mut best = (0, displacement(&forecast.modes[order[0]], gt, steps));
-    for (pos, &m) in order.iter().enumerate().skip(1) {
-        let d = displacement(&forecast.modes[m], gt, steps);
-        if d.fde < best.1.fde {
-            best = (pos, d);
+/// Euclidean errors of the kept modes at the valid steps, computed once
+/// and shared by the full-horizon and the 1/2/3 s scores.
+struct StepErrors {
+    /// `errors[j * n + q]`: kept mode j (probability order), q-th valid step.
+    errors: Vec<f64>,
+    n: usize,
+}
+
+impl StepErrors {
+    fn new(forecast: &Forecast, gt: &[P2], order: &[usize], steps: &[usize]) -> Self {
+        let n = steps.len();
+        let mut errors = Vec::with_capacity(order.len() * n);
+        for &m in order {
+            let mode = &forecast.modes[m];
+            errors.extend(steps.iter().map(|&t| {
+                let (dx, dy) = (mode[t].x - gt[t].x, mode[t].y - gt[t].y);
+                (dx * dx + dy * dy).sqrt()
+            }));
         }
+        Self { errors, n }
     }
-    best
+
+    /// Over the first `upto` valid steps (>= 1): position in the kept order
+    /// of the first mode with the smallest FDE (strict `<`, so ties go to
+    /// the earlier = more probable mode), and that mode's errors.
+    fn best(&self, upto: usize) -> (usize, Displacement) {
+        let fde = |j: usize| self.errors[j * self.n + upto - 1];
+        let modes = self.errors.len() / self.n;
+        let mut best = 0;
+        for j in 1..modes {
+            if fde(j) < fde(best) {
+                best = j;
+            }
+        }
+        let row = &self.errors[best * self.n..][..upto];
+        let sum = row.iter().fold(0.0, |acc, e| acc + e);
+        (best, Displacement { ade: sum / upto as f64, fde: fde(best) })
+    }
 }
 
 /// Everything the runner stores about one scored forecast: its group keys,
