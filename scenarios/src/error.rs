@@ -126,7 +126,9 @@ impl Source {
         }
         let line = located
             .map(|(_, s)| line_of(&self.text, s.start))
-            .or_else(|| self.line_of_path(&field));
+            .or_else(|| self.line_of_path(&field))
+            // A field missing from the document's root table: the root starts at line 1.
+            .or(Some(1));
         ScenarioError {
             file: self.path.clone(),
             line,
