@@ -124,7 +124,11 @@ pub struct GroupStats {
 impl GroupStats {
     /// Adds one evaluation to the complete or the partial block.
     pub fn add(&mut self, e: &ForecastEvaluation) {
-        let block = if e.complete { &mut self.complete } else { &mut self.partial };
+        let block = if e.complete {
+            &mut self.complete
+        } else {
+            &mut self.partial
+        };
         block.k1.add(&e.k1);
         block.k6.add(&e.k6);
     }
@@ -223,7 +227,13 @@ impl SuiteAccumulator {
         self.total.merge(stats);
         match self.per_scenario.binary_search_by(|s| s.key.cmp(&key)) {
             Ok(i) => self.per_scenario[i].stats.merge(stats),
-            Err(i) => self.per_scenario.insert(i, ScenarioStats { key, stats: stats.clone() }),
+            Err(i) => self.per_scenario.insert(
+                i,
+                ScenarioStats {
+                    key,
+                    stats: stats.clone(),
+                },
+            ),
         }
     }
 

@@ -21,7 +21,9 @@ impl DacRule {
     pub fn in_drivable_area(self, map: &Map, p: &P2) -> bool {
         match self {
             DacRule::Exact => map.in_drivable_area(p),
-            DacRule::Raster1m => map.in_drivable_area(&P2::new(p.x.round_ties_even(), p.y.round_ties_even())),
+            DacRule::Raster1m => {
+                map.in_drivable_area(&P2::new(p.x.round_ties_even(), p.y.round_ties_even()))
+            }
         }
     }
 }
@@ -31,6 +33,9 @@ impl DacRule {
 /// probability order), the fraction entirely inside the drivable area.
 pub fn drivable_area_compliance(map: &Map, modes: &[Vec<P2>], k: usize, rule: DacRule) -> f64 {
     let used = &modes[..k.min(modes.len())];
-    let compliant = used.iter().filter(|m| m.iter().all(|p| rule.in_drivable_area(map, p))).count();
+    let compliant = used
+        .iter()
+        .filter(|m| m.iter().all(|p| rule.in_drivable_area(map, p)))
+        .count();
     compliant as f64 / used.len() as f64
 }

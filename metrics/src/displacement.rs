@@ -24,7 +24,10 @@ pub fn displacement(mode: &[P2], gt: &[P2], steps: &[usize]) -> Displacement {
         last = (dx * dx + dy * dy).sqrt();
         sum += last;
     }
-    Displacement { ade: sum / steps.len() as f64, fde: last }
+    Displacement {
+        ade: sum / steps.len() as f64,
+        fde: last,
+    }
 }
 
 #[cfg(test)]

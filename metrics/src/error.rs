@@ -7,7 +7,9 @@ use trafficloop_sim::{AgentId, LaneId};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MetricsError {
     /// A coordinate, probability or state value is NaN or infinite.
-    #[error("agent {agent}: {what} at step {step} is NaN or infinite; fix the predictor/backend output, it is never averaged in")]
+    #[error(
+        "agent {agent}: {what} at step {step} is NaN or infinite; fix the predictor/backend output, it is never averaged in"
+    )]
     NonFinite {
         /// Agent concerned.
         agent: AgentId,
@@ -17,7 +19,9 @@ pub enum MetricsError {
         step: u64,
     },
     /// A coordinate is finite but absurdly far away (|x| or |y| > 1e9 m).
-    #[error("agent {agent}: {what} at step {step} is {value} m from the origin, beyond the 1e9 m every map fits in")]
+    #[error(
+        "agent {agent}: {what} at step {step} is {value} m from the origin, beyond the 1e9 m every map fits in"
+    )]
     OutOfRange {
         /// Agent concerned.
         agent: AgentId,
@@ -45,7 +49,9 @@ pub enum MetricsError {
         detail: String,
     },
     /// The ground truth has no valid future step, so nothing can be scored.
-    #[error("agent {agent}: the ground-truth future has no valid step; skip this forecast instead of scoring it")]
+    #[error(
+        "agent {agent}: the ground-truth future has no valid step; skip this forecast instead of scoring it"
+    )]
     NoValidFuture {
         /// Agent concerned.
         agent: AgentId,
@@ -72,7 +78,9 @@ pub enum MetricsError {
         detail: String,
     },
     /// Closed-loop steps must be observed in increasing order.
-    #[error("closed-loop step {step} observed after step {previous}; feed steps in increasing order")]
+    #[error(
+        "closed-loop step {step} observed after step {previous}; feed steps in increasing order"
+    )]
     StepOrder {
         /// Step given.
         step: u64,

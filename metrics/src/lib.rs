@@ -25,14 +25,17 @@ pub mod score;
 pub mod summary;
 pub mod validate;
 
-pub use accumulate::{BlockStats, GroupStats, HorizonStats, KStats, PredictionAccumulator, ScenarioKey, ScenarioStats, SuiteAccumulator};
+pub use accumulate::{
+    BlockStats, GroupStats, HorizonStats, KStats, PredictionAccumulator, ScenarioKey,
+    ScenarioStats, SuiteAccumulator,
+};
 pub use dac::{DacRule, drivable_area_compliance};
 pub use displacement::{Displacement, displacement};
 pub use error::MetricsError;
 pub use exact::ExactSum;
 pub use prune::{PrunedModes, prune_top_k};
 pub use score::{
-    ForecastEvaluation, ForecastScore, HORIZONS_S, HorizonScore, K_VALUES, LOW_PROB_THRESHOLD, MISS_THRESHOLD_M,
-    ScoreContext, evaluate_forecast, score_forecast,
+    ForecastEvaluation, ForecastScore, HORIZONS_S, HorizonScore, K_VALUES, LOW_PROB_THRESHOLD,
+    MISS_THRESHOLD_M, ScoreContext, evaluate_forecast, score_forecast,
 };
 pub use summary::{GroupSummary, MetricBlock, PredictionSummary};

@@ -23,11 +23,21 @@ pub struct PrunedModes {
 pub fn prune_top_k(probabilities: &[f64], k: usize) -> PrunedModes {
     let mut indices: Vec<usize> = (0..probabilities.len()).collect();
     // `sort_by` is stable; comparing b to a gives descending order.
-    indices.sort_by(|&a, &b| probabilities[b].partial_cmp(&probabilities[a]).unwrap_or(Ordering::Equal));
+    indices.sort_by(|&a, &b| {
+        probabilities[b]
+            .partial_cmp(&probabilities[a])
+            .unwrap_or(Ordering::Equal)
+    });
     indices.truncate(k.min(probabilities.len()));
-    let sum: f64 = indices.iter().map(|&i| probabilities[i]).fold(0.0, |acc, p| acc + p);
+    let sum: f64 = indices
+        .iter()
+        .map(|&i| probabilities[i])
+        .fold(0.0, |acc, p| acc + p);
     let probabilities = indices.iter().map(|&i| probabilities[i] / sum).collect();
-    PrunedModes { indices, probabilities }
+    PrunedModes {
+        indices,
+        probabilities,
+    }
 }
 
 #[cfg(test)]

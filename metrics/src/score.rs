@@ -37,12 +37,20 @@ pub struct ScoreContext<'a> {
 impl<'a> ScoreContext<'a> {
     /// Context with step `dt`, no map, exact DAC and the 2 m miss threshold.
     pub fn new(dt: f64) -> Self {
-        Self { dt, map: None, dac_rule: DacRule::Exact, miss_threshold_m: MISS_THRESHOLD_M }
+        Self {
+            dt,
+            map: None,
+            dac_rule: DacRule::Exact,
+            miss_threshold_m: MISS_THRESHOLD_M,
+        }
     }
 
     /// The same context scoring DAC against `map`.
     pub fn with_map(self, map: &'a Map) -> Self {
-        Self { map: Some(map), ..self }
+        Self {
+            map: Some(map),
+            ..self
+        }
     }
 
     /// The same context with another DAC rule.
@@ -52,12 +60,18 @@ impl<'a> ScoreContext<'a> {
 
     fn check(&self) -> Result<(), MetricsError> {
         if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(MetricsError::Config { field: "dt", detail: format!("must be a positive step length in seconds, got {}", self.dt) });
+            return Err(MetricsError::Config {
+                field: "dt",
+                detail: format!("must be a positive step length in seconds, got {}", self.dt),
+            });
         }
         if !(self.miss_threshold_m.is_finite() && self.miss_threshold_m >= 0.0) {
             return Err(MetricsError::Config {
                 field: "miss_threshold_m",
-                detail: format!("must be a non-negative distance in metres, got {}", self.miss_threshold_m),
+                detail: format!(
+                    "must be a non-negative distance in metres, got {}",
+                    self.miss_threshold_m
+                ),
             });
         }
         Ok(())
@@ -150,7 +164,10 @@ fn score_validated(
     if !pruned.probabilities.iter().all(|p| p.is_finite()) {
         return Err(MetricsError::Probabilities {
             agent: forecast.agent,
-            detail: format!("the {} most probable modes have probability sum 0; cannot renormalise", pruned.indices.len()),
+            detail: format!(
+                "the {} most probable modes have probability sum 0; cannot renormalise",
+                pruned.indices.len()
+            ),
         });
     }
     let errors = StepErrors::new(forecast, gt, &pruned.indices, steps);
@@ -224,7 +241,13 @@ impl StepErrors {
         }
         let row = &self.errors[best * self.n..][..upto];
         let sum = row.iter().fold(0.0, |acc, e| acc + e);
-        (best, Displacement { ade: sum / upto as f64, fde: fde(best) })
+        (
+            best,
+            Displacement {
+                ade: sum / upto as f64,
+                fde: fde(best),
+            },
+        )
     }
 }
 

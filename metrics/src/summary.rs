@@ -83,7 +83,9 @@ fn k_means(k: &KStats) -> KMeans {
             k.p_min_fde.mean(n),
             k.dac.mean(k.dac_count),
         ],
-        horizons: k.horizons.map(|h| (h.ade.mean(h.count), h.fde.mean(h.count))),
+        horizons: k
+            .horizons
+            .map(|h| (h.ade.mean(h.count), h.fde.mean(h.count))),
     }
 }
 
@@ -91,10 +93,34 @@ impl MetricBlock {
     /// Means and rates of a block of sums.
     pub fn from_stats(b: &BlockStats) -> Self {
         let (k1, k6) = (k_means(&b.k1), k_means(&b.k6));
-        let [min_ade_k1, min_fde_k1, miss_rate_k1, brier_min_fde_k1, p_min_ade_k1, p_min_fde_k1, dac_k1] = k1.main;
-        let [min_ade_k6, min_fde_k6, miss_rate_k6, brier_min_fde_k6, p_min_ade_k6, p_min_fde_k6, dac_k6] = k6.main;
-        let [(ade_1s_k1, fde_1s_k1), (ade_2s_k1, fde_2s_k1), (ade_3s_k1, fde_3s_k1)] = k1.horizons;
-        let [(ade_1s_k6, fde_1s_k6), (ade_2s_k6, fde_2s_k6), (ade_3s_k6, fde_3s_k6)] = k6.horizons;
+        let [
+            min_ade_k1,
+            min_fde_k1,
+            miss_rate_k1,
+            brier_min_fde_k1,
+            p_min_ade_k1,
+            p_min_fde_k1,
+            dac_k1,
+        ] = k1.main;
+        let [
+            min_ade_k6,
+            min_fde_k6,
+            miss_rate_k6,
+            brier_min_fde_k6,
+            p_min_ade_k6,
+            p_min_fde_k6,
+            dac_k6,
+        ] = k6.main;
+        let [
+            (ade_1s_k1, fde_1s_k1),
+            (ade_2s_k1, fde_2s_k1),
+            (ade_3s_k1, fde_3s_k1),
+        ] = k1.horizons;
+        let [
+            (ade_1s_k6, fde_1s_k6),
+            (ade_2s_k6, fde_2s_k6),
+            (ade_3s_k6, fde_3s_k6),
+        ] = k6.horizons;
         Self {
             forecasts: b.forecasts(),
             min_ade_k1,
@@ -141,7 +167,10 @@ pub struct GroupSummary {
 impl GroupSummary {
     /// Means of a group.
     pub fn from_stats(g: &GroupStats) -> Self {
-        Self { complete: MetricBlock::from_stats(&g.complete), partial: MetricBlock::from_stats(&g.partial) }
+        Self {
+            complete: MetricBlock::from_stats(&g.complete),
+            partial: MetricBlock::from_stats(&g.partial),
+        }
     }
 }
 
@@ -163,8 +192,16 @@ impl PredictionSummary {
     pub fn from_accumulator(a: &PredictionAccumulator) -> Self {
         Self {
             overall: a.overall.summary(),
-            by_kind: a.by_kind.iter().map(|(k, g)| (k.as_str().to_string(), g.summary())).collect(),
-            by_maneuver: a.by_maneuver.iter().map(|(m, g)| (m.as_str().to_string(), g.summary())).collect(),
+            by_kind: a
+                .by_kind
+                .iter()
+                .map(|(k, g)| (k.as_str().to_string(), g.summary()))
+                .collect(),
+            by_maneuver: a
+                .by_maneuver
+                .iter()
+                .map(|(m, g)| (m.as_str().to_string(), g.summary()))
+                .collect(),
         }
     }
 }

@@ -9,13 +9,27 @@ use trafficloop_sim::{AgentId, Forecast, P2};
 pub const MAX_COORDINATE_M: f64 = 1e9;
 
 /// Checks a point; `step` is the 0-based future step.
-pub(crate) fn check_point(agent: AgentId, what: impl Fn() -> String, step: usize, p: &P2) -> Result<(), MetricsError> {
+pub(crate) fn check_point(
+    agent: AgentId,
+    what: impl Fn() -> String,
+    step: usize,
+    p: &P2,
+) -> Result<(), MetricsError> {
     for v in [p.x, p.y] {
         if !v.is_finite() {
-            return Err(MetricsError::NonFinite { agent, what: what(), step: step as u64 });
+            return Err(MetricsError::NonFinite {
+                agent,
+                what: what(),
+                step: step as u64,
+            });
         }
         if v.abs() > MAX_COORDINATE_M {
-            return Err(MetricsError::OutOfRange { agent, what: what(), step: step as u64, value: v });
+            return Err(MetricsError::OutOfRange {
+                agent,
+                what: what(),
+                step: step as u64,
+                value: v,
+            });
         }
     }
     Ok(())
@@ -23,7 +37,11 @@ pub(crate) fn check_point(agent: AgentId, what: impl Fn() -> String, step: usize
 
 /// Validates shapes, finiteness and probabilities; returns the valid future
 /// step indices (ascending, non-empty).
-pub fn validate_forecast(forecast: &Forecast, gt: &[P2], valid: &[bool]) -> Result<Vec<usize>, MetricsError> {
+pub fn validate_forecast(
+    forecast: &Forecast,
+    gt: &[P2],
+    valid: &[bool],
+) -> Result<Vec<usize>, MetricsError> {
     let agent = forecast.agent;
     let shape = |detail: String| MetricsError::Shape { agent, detail };
     if forecast.modes.is_empty() {
@@ -38,14 +56,22 @@ pub fn validate_forecast(forecast: &Forecast, gt: &[P2], valid: &[bool]) -> Resu
     }
     let t = gt.len();
     if t == 0 {
-        return Err(shape("the ground-truth future is empty (0 steps); nothing to score".into()));
+        return Err(shape(
+            "the ground-truth future is empty (0 steps); nothing to score".into(),
+        ));
     }
     if valid.len() != t {
-        return Err(shape(format!("ground truth has {t} steps but the validity mask {}", valid.len())));
+        return Err(shape(format!(
+            "ground truth has {t} steps but the validity mask {}",
+            valid.len()
+        )));
     }
     for (m, mode) in forecast.modes.iter().enumerate() {
         if mode.len() != t {
-            return Err(shape(format!("mode {m} has {} steps but the ground truth {t}", mode.len())));
+            return Err(shape(format!(
+                "mode {m} has {} steps but the ground truth {t}",
+                mode.len()
+            )));
         }
         for (s, p) in mode.iter().enumerate() {
             check_point(agent, || format!("forecast mode {m}"), s, p)?;
@@ -53,10 +79,16 @@ pub fn validate_forecast(forecast: &Forecast, gt: &[P2], valid: &[bool]) -> Resu
     }
     for (m, &p) in forecast.probabilities.iter().enumerate() {
         if !p.is_finite() {
-            return Err(MetricsError::Probabilities { agent, detail: format!("probability of mode {m} is {p}") });
+            return Err(MetricsError::Probabilities {
+                agent,
+                detail: format!("probability of mode {m} is {p}"),
+            });
         }
         if p < 0.0 {
-            return Err(MetricsError::Probabilities { agent, detail: format!("probability of mode {m} is negative ({p})") });
+            return Err(MetricsError::Probabilities {
+                agent,
+                detail: format!("probability of mode {m} is negative ({p})"),
+            });
         }
     }
     let mut steps = Vec::with_capacity(t);

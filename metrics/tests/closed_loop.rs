@@ -4,9 +4,13 @@
 
 use std::sync::Arc;
 use trafficloop_metrics::MetricsError;
-use trafficloop_metrics::closed_loop::{ClosedLoopConfig, ClosedLoopRecorder, ClosedLoopStats, CollisionType};
+use trafficloop_metrics::closed_loop::{
+    ClosedLoopConfig, ClosedLoopRecorder, ClosedLoopStats, CollisionType,
+};
 use trafficloop_sim::map::LaneSpec;
-use trafficloop_sim::{AgentId, AgentKind, AgentState, LaneId, LaneKind, Map, MapSpec, P2, SimEvent, V2};
+use trafficloop_sim::{
+    AgentId, AgentKind, AgentState, LaneId, LaneKind, Map, MapSpec, P2, SimEvent, V2,
+};
 
 /// Two parallel 200 m lanes along +x: lane 0 at y = 0, lane 1 (its left
 /// neighbour) at y = 3.5, both 3.5 m wide.
@@ -24,7 +28,10 @@ fn two_lane_map() -> Arc<Map> {
     };
     let spec = MapSpec {
         name: "two_lane".into(),
-        lanes: vec![lane(0.0, Some(LaneId(1)), None), lane(3.5, None, Some(LaneId(0)))],
+        lanes: vec![
+            lane(0.0, Some(LaneId(1)), None),
+            lane(3.5, None, Some(LaneId(0))),
+        ],
         ..Default::default()
     };
     Arc::new(Map::build(spec).unwrap())
@@ -59,9 +66,18 @@ fn agents_at(step: u64) -> Vec<AgentState> {
 }
 
 fn events_at(step: u64) -> Vec<SimEvent> {
-    let collision = |a: u32, b: u32, kinds| SimEvent::Collision { step, a: AgentId(a), b: AgentId(b), kinds, relative_speed: 1.0 };
+    let collision = |a: u32, b: u32, kinds| SimEvent::Collision {
+        step,
+        a: AgentId(a),
+        b: AgentId(b),
+        kinds,
+        relative_speed: 1.0,
+    };
     match step {
-        0 => vec![SimEvent::OffRoad { step, agent: AgentId(5) }],
+        0 => vec![SimEvent::OffRoad {
+            step,
+            agent: AgentId(5),
+        }],
         20 => vec![collision(4, 3, (AgentKind::Bus, AgentKind::Vehicle))],
         // 30 m apart, 4.6 m cars, closing at 0.5 m/step: contact at step 51.
         51 => vec![collision(2, 1, (AgentKind::Vehicle, AgentKind::Vehicle))],
@@ -69,10 +85,21 @@ fn events_at(step: u64) -> Vec<SimEvent> {
     }
 }
 
-fn run(steps: std::ops::RangeInclusive<u64>) -> (ClosedLoopStats, Vec<trafficloop_metrics::closed_loop::CollisionRecord>) {
-    let mut rec = ClosedLoopRecorder::new(two_lane_map(), Some(&[LaneId(0)]), ClosedLoopConfig::default()).unwrap();
+fn run(
+    steps: std::ops::RangeInclusive<u64>,
+) -> (
+    ClosedLoopStats,
+    Vec<trafficloop_metrics::closed_loop::CollisionRecord>,
+) {
+    let mut rec = ClosedLoopRecorder::new(
+        two_lane_map(),
+        Some(&[LaneId(0)]),
+        ClosedLoopConfig::default(),
+    )
+    .unwrap();
     for step in steps {
-        rec.observe(step, &agents_at(step), &events_at(step)).unwrap();
+        rec.observe(step, &agents_at(step), &events_at(step))
+            .unwrap();
     }
     let collisions = rec.collisions().to_vec();
     (rec.finish(), collisions)
@@ -91,21 +118,38 @@ fn scripted_run_gives_the_kinematic_answers() {
     assert!((ego.collision_rate_per_km.unwrap() - 1.0 / 0.055).abs() < 1e-9);
     // TTC = gap / 5 m/s with gap = 25.4 - 0.5 step: below 0.95 s from step 42.
     assert_eq!(ego.ttc_violations, 55 - 42 + 1);
-    assert_eq!(ego.min_ttc_s, Some(0.0), "overlapping boxes after the contact");
+    assert_eq!(
+        ego.min_ttc_s,
+        Some(0.0),
+        "overlapping boxes after the contact"
+    );
     assert!((ego.progress_m.unwrap() - 55.0).abs() < 1e-6);
     assert!((ego.route_completion.unwrap() - 55.0 / 190.0).abs() < 1e-6);
     assert_eq!(ego.offroad_rate, Some(0.0));
     // The acceleration spike: a_lon out of range at 30, jerk +-50 at 30 and 31.
-    assert_eq!((ego.lon_accel_violations, ego.lon_jerk_violations, ego.lat_accel_violations), (1, 2, 0));
+    assert_eq!(
+        (
+            ego.lon_accel_violations,
+            ego.lon_jerk_violations,
+            ego.lat_accel_violations
+        ),
+        (1, 2, 0)
+    );
     assert!((ego.max_abs_lon_jerk - 50.0).abs() < 1e-9);
     assert!((ego.comfortable_rate.unwrap() - 53.0 / 55.0).abs() < 1e-12);
 
     assert_eq!(traffic.background_collisions, 1);
     assert_eq!(traffic.collisions_by_kinds.get("bus-vehicle"), Some(&1));
     assert_eq!(traffic.agent_steps, 5 * 56);
-    assert_eq!(traffic.offroad_agent_steps, 56, "car 5 only; the pedestrian is not scored");
+    assert_eq!(
+        traffic.offroad_agent_steps, 56,
+        "car 5 only; the pedestrian is not scored"
+    );
     let bg = collisions.iter().find(|c| c.step == 20).unwrap();
-    assert_eq!((bg.collision_type, bg.at_fault), (CollisionType::RearEnd, Some(AgentId(3))));
+    assert_eq!(
+        (bg.collision_type, bg.at_fault),
+        (CollisionType::RearEnd, Some(AgentId(3)))
+    );
     assert_eq!(stats.traffic.offroad_events, 1);
 }
 
@@ -121,7 +165,14 @@ fn merged_runs_are_order_independent_and_serialise_with_design_names() {
     assert_eq!(ab.ego.episodes, 2);
     let (ego, traffic) = ab.summary();
     let ego = serde_json::to_value(ego).unwrap();
-    for key in ["collisions", "collision_rate_per_km", "offroad_rate", "progress_m", "ttc_violations", "at_fault_collisions"] {
+    for key in [
+        "collisions",
+        "collision_rate_per_km",
+        "offroad_rate",
+        "progress_m",
+        "ttc_violations",
+        "at_fault_collisions",
+    ] {
         assert!(ego.get(key).is_some(), "closed_loop lacks `{key}`");
     }
     assert!((ego["progress_m"].as_f64().unwrap() - (25.0 + 55.0) / 2.0).abs() < 1e-6);
@@ -134,15 +185,45 @@ fn merged_runs_are_order_independent_and_serialise_with_design_names() {
 
 #[test]
 fn bad_states_and_step_order_are_errors() {
-    let mut rec = ClosedLoopRecorder::new(two_lane_map(), None, ClosedLoopConfig::default()).unwrap();
+    let mut rec =
+        ClosedLoopRecorder::new(two_lane_map(), None, ClosedLoopConfig::default()).unwrap();
     let mut agents = agents_at(0);
     agents[1].velocity.x = f64::NAN;
     let err = rec.observe(3, &agents, &[]).unwrap_err();
-    assert_eq!(err, MetricsError::NonFinite { agent: AgentId(2), what: "velocity".into(), step: 3 });
+    assert_eq!(
+        err,
+        MetricsError::NonFinite {
+            agent: AgentId(2),
+            what: "velocity".into(),
+            step: 3
+        }
+    );
     rec.observe(4, &agents_at(4), &[]).unwrap();
-    assert_eq!(rec.observe(4, &agents_at(4), &[]).unwrap_err(), MetricsError::StepOrder { step: 4, previous: 4 });
-    let bad_route = ClosedLoopRecorder::new(two_lane_map(), Some(&[LaneId(0), LaneId(7)]), ClosedLoopConfig::default());
-    assert!(matches!(bad_route, Err(MetricsError::Route { index: 1, .. })));
-    let cfg = ClosedLoopConfig { ttc_threshold_s: -1.0, ..Default::default() };
-    assert!(matches!(ClosedLoopRecorder::new(two_lane_map(), None, cfg), Err(MetricsError::Config { field: "ttc_threshold_s", .. })));
+    assert_eq!(
+        rec.observe(4, &agents_at(4), &[]).unwrap_err(),
+        MetricsError::StepOrder {
+            step: 4,
+            previous: 4
+        }
+    );
+    let bad_route = ClosedLoopRecorder::new(
+        two_lane_map(),
+        Some(&[LaneId(0), LaneId(7)]),
+        ClosedLoopConfig::default(),
+    );
+    assert!(matches!(
+        bad_route,
+        Err(MetricsError::Route { index: 1, .. })
+    ));
+    let cfg = ClosedLoopConfig {
+        ttc_threshold_s: -1.0,
+        ..Default::default()
+    };
+    assert!(matches!(
+        ClosedLoopRecorder::new(two_lane_map(), None, cfg),
+        Err(MetricsError::Config {
+            field: "ttc_threshold_s",
+            ..
+        })
+    ));
 }

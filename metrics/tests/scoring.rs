@@ -13,11 +13,20 @@ fn gt(t: usize) -> Vec<P2> {
 
 /// The ground truth shifted by a per-step offset function.
 fn shifted(t: usize, off: impl Fn(usize) -> (f64, f64)) -> Vec<P2> {
-    gt(t).iter().enumerate().map(|(i, p)| P2::new(p.x + off(i).0, p.y + off(i).1)).collect()
+    gt(t)
+        .iter()
+        .enumerate()
+        .map(|(i, p)| P2::new(p.x + off(i).0, p.y + off(i).1))
+        .collect()
 }
 
 fn forecast(modes: Vec<Vec<P2>>, probabilities: Vec<f64>) -> Forecast {
-    Forecast { agent: AgentId(42), modes, probabilities, std_devs: None }
+    Forecast {
+        agent: AgentId(42),
+        modes,
+        probabilities,
+        std_devs: None,
+    }
 }
 
 #[test]
@@ -34,7 +43,10 @@ fn min_ade_belongs_to_the_best_fde_mode_and_probabilities_are_renormalised() {
     assert_eq!(s.best_mode, 2);
     assert_eq!(s.min_fde, 0.5);
     let ade2 = (4.0 * 29.0 + 0.5) / 30.0;
-    assert!((s.min_ade - ade2).abs() < 1e-12, "minADE is mode 2's ADE, not the smallest ADE");
+    assert!(
+        (s.min_ade - ade2).abs() < 1e-12,
+        "minADE is mode 2's ADE, not the smallest ADE"
+    );
     assert!((s.p_best - 0.3).abs() < 1e-12);
     assert!((s.brier_min_fde - (0.5 + 0.7 * 0.7)).abs() < 1e-12);
     assert!((s.p_min_ade - (ade2 - 0.3f64.ln())).abs() < 1e-12);
@@ -50,7 +62,10 @@ fn min_ade_belongs_to_the_best_fde_mode_and_probabilities_are_renormalised() {
     assert!((s.p_min_fde - (0.5 - 0.05f64.ln())).abs() < 1e-12);
     // Horizons: 1 s = step 10, mode 1 is exact there.
     let h1 = s.horizons[0].unwrap();
-    assert_eq!((h1.steps, h1.best_mode, h1.min_fde, h1.min_ade), (10, 1, 0.0, 0.0));
+    assert_eq!(
+        (h1.steps, h1.best_mode, h1.min_fde, h1.min_ade),
+        (10, 1, 0.0, 0.0)
+    );
     assert_eq!(s.horizons[2].unwrap().best_mode, 2);
 }
 
@@ -63,7 +78,14 @@ fn equal_fde_goes_to_the_more_probable_mode_regardless_of_submission_order() {
     assert_eq!(s.best_mode, 1);
     // Equal probabilities too: the first submitted wins (stable sort).
     let f = forecast(f.modes.clone(), vec![0.25, 0.5, 0.25]);
-    let f2 = forecast(vec![f.modes[0].clone(), shifted(t, |_| (0.0, 2.0)), f.modes[2].clone()], f.probabilities.clone());
+    let f2 = forecast(
+        vec![
+            f.modes[0].clone(),
+            shifted(t, |_| (0.0, 2.0)),
+            f.modes[2].clone(),
+        ],
+        f.probabilities.clone(),
+    );
     let s = score_forecast(&f2, &gt(t), &vec![true; t], 6, &ScoreContext::new(0.1)).unwrap();
     assert_eq!(s.best_mode, 0);
 }
@@ -78,11 +100,25 @@ fn partial_futures_are_scored_on_valid_steps_and_flagged() {
     let mut truth = gt(t);
     truth[28] = P2::new(f64::NAN, 0.0); // ignored: not valid
     let f = forecast(vec![m], vec![1.0]);
-    let e = evaluate_forecast(&f, &truth, &valid, AgentKind::Cyclist, Maneuver::LeftTurn, &ScoreContext::new(0.1)).unwrap();
+    let e = evaluate_forecast(
+        &f,
+        &truth,
+        &valid,
+        AgentKind::Cyclist,
+        Maneuver::LeftTurn,
+        &ScoreContext::new(0.1),
+    )
+    .unwrap();
     assert!(!e.complete);
     assert_eq!((e.future_steps, e.valid_future_steps), (30, 24));
-    assert!((e.k6.min_fde - 2.4).abs() < 1e-12, "FDE at the last valid step (index 24)");
-    let valid_idx: Vec<f64> = (0..25).filter(|&i| i != 3).map(|i| i as f64 * 0.1).collect();
+    assert!(
+        (e.k6.min_fde - 2.4).abs() < 1e-12,
+        "FDE at the last valid step (index 24)"
+    );
+    let valid_idx: Vec<f64> = (0..25)
+        .filter(|&i| i != 3)
+        .map(|i| i as f64 * 0.1)
+        .collect();
     let ade = valid_idx.iter().sum::<f64>() / 24.0;
     assert!((e.k6.min_ade - ade).abs() < 1e-12);
     assert!(e.k6.horizons[0].is_some() && e.k6.horizons[1].is_some());
@@ -108,14 +144,27 @@ fn bad_input_is_an_error_naming_agent_and_step() {
     m[7].y = f64::INFINITY;
     let f = forecast(vec![gt(t), m], vec![0.5, 0.5]);
     let err = score_forecast(&f, &gt(t), &vec![true; t], 6, &ctx).unwrap_err();
-    assert_eq!(err, MetricsError::NonFinite { agent: AgentId(42), what: "forecast mode 1".into(), step: 7 });
-    assert!(err.to_string().contains("agent 42") && err.to_string().contains("step 7"), "{err}");
+    assert_eq!(
+        err,
+        MetricsError::NonFinite {
+            agent: AgentId(42),
+            what: "forecast mode 1".into(),
+            step: 7
+        }
+    );
+    assert!(
+        err.to_string().contains("agent 42") && err.to_string().contains("step 7"),
+        "{err}"
+    );
 
     let mut truth = gt(t);
     truth[2].x = f64::NAN;
     let f = forecast(vec![gt(t)], vec![1.0]);
     let err = score_forecast(&f, &truth, &vec![true; t], 6, &ctx).unwrap_err();
-    assert!(matches!(err, MetricsError::NonFinite { step: 2, .. }), "{err}");
+    assert!(
+        matches!(err, MetricsError::NonFinite { step: 2, .. }),
+        "{err}"
+    );
 
     let cases: Vec<(Forecast, Vec<bool>)> = vec![
         (forecast(vec![gt(t)], vec![f64::NAN]), vec![true; t]),
@@ -132,10 +181,19 @@ fn bad_input_is_an_error_naming_agent_and_step() {
         assert!(err.to_string().contains("agent 42"), "{err}");
     }
     let f = forecast(vec![gt(t)], vec![1.0]);
-    assert_eq!(score_forecast(&f, &gt(t), &vec![true; t], 0, &ctx).unwrap_err(), MetricsError::ZeroK(0));
-    assert!(matches!(score_forecast(&f, &gt(t), &vec![true; t], 6, &ScoreContext::new(0.0)), Err(MetricsError::Config { field: "dt", .. })));
+    assert_eq!(
+        score_forecast(&f, &gt(t), &vec![true; t], 0, &ctx).unwrap_err(),
+        MetricsError::ZeroK(0)
+    );
+    assert!(matches!(
+        score_forecast(&f, &gt(t), &vec![true; t], 6, &ScoreContext::new(0.0)),
+        Err(MetricsError::Config { field: "dt", .. })
+    ));
     let empty = forecast(vec![vec![]], vec![1.0]);
-    assert!(matches!(score_forecast(&empty, &[], &[], 6, &ctx), Err(MetricsError::Shape { .. })));
+    assert!(matches!(
+        score_forecast(&empty, &[], &[], 6, &ctx),
+        Err(MetricsError::Shape { .. })
+    ));
 }
 
 /// A straight 4.4 m wide lane along +x from 0 to 100 m: drivable |y| <= 2.2.
@@ -165,7 +223,14 @@ fn dac_counts_the_first_k_submitted_trajectories_with_exact_or_raster_rule() {
     let inside = shifted(t, |_| (10.0, 1.0));
     let grazing = shifted(t, |i| (10.0, if i == 5 { 2.3 } else { 0.0 })); // 2.3 rounds to 2
     let outside = shifted(t, |i| (10.0, if i == 9 { 3.0 } else { 0.0 }));
-    let mut modes = vec![inside.clone(), grazing, outside.clone(), inside.clone(), inside.clone(), inside.clone()];
+    let mut modes = vec![
+        inside.clone(),
+        grazing,
+        outside.clone(),
+        inside.clone(),
+        inside.clone(),
+        inside.clone(),
+    ];
     modes.push(outside); // 7th submitted: beyond K = 6, even though most probable
     let probs = vec![0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.4];
     let f = forecast(modes, probs);
@@ -174,12 +239,29 @@ fn dac_counts_the_first_k_submitted_trajectories_with_exact_or_raster_rule() {
     let ctx = ScoreContext::new(0.1).with_map(&map);
     let s = score_forecast(&f, &truth, &valid, 6, &ctx).unwrap();
     assert!((s.dac.unwrap() - 4.0 / 6.0).abs() < 1e-15);
-    let raster = score_forecast(&f, &truth, &valid, 6, &ctx.with_dac_rule(DacRule::Raster1m)).unwrap();
+    let raster =
+        score_forecast(&f, &truth, &valid, 6, &ctx.with_dac_rule(DacRule::Raster1m)).unwrap();
     assert!((raster.dac.unwrap() - 5.0 / 6.0).abs() < 1e-15);
     // K = 1 takes the first submitted trajectory, not the most probable one.
-    assert_eq!(score_forecast(&f, &truth, &valid, 1, &ctx).unwrap().dac, Some(1.0));
+    assert_eq!(
+        score_forecast(&f, &truth, &valid, 1, &ctx).unwrap().dac,
+        Some(1.0)
+    );
     // No map, or a pedestrian: no DAC.
-    assert_eq!(score_forecast(&f, &truth, &valid, 6, &ScoreContext::new(0.1)).unwrap().dac, None);
-    let e = evaluate_forecast(&f, &truth, &valid, AgentKind::Pedestrian, Maneuver::Straight, &ctx).unwrap();
+    assert_eq!(
+        score_forecast(&f, &truth, &valid, 6, &ScoreContext::new(0.1))
+            .unwrap()
+            .dac,
+        None
+    );
+    let e = evaluate_forecast(
+        &f,
+        &truth,
+        &valid,
+        AgentKind::Pedestrian,
+        Maneuver::Straight,
+        &ctx,
+    )
+    .unwrap();
     assert_eq!((e.k1.dac, e.k6.dac), (None, None));
 }

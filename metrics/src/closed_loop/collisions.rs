@@ -76,7 +76,11 @@ pub struct CollisionRecord {
 /// with no fault decided; headings over 135° apart -> head-on; otherwise an
 /// angle collision. Head-on, angle and side-swipe need right-of-way or
 /// lane-change intent to assign fault, so they get `None`.
-pub fn classify_collision(a: &AgentState, b: &AgentState, stopped_speed: f64) -> (CollisionType, Option<AgentId>) {
+pub fn classify_collision(
+    a: &AgentState,
+    b: &AgentState,
+    stopped_speed: f64,
+) -> (CollisionType, Option<AgentId>) {
     let (a_stopped, b_stopped) = (a.speed() < stopped_speed, b.speed() < stopped_speed);
     match (a_stopped, b_stopped) {
         (true, true) => return (CollisionType::BothStopped, None),
@@ -123,21 +127,33 @@ mod tests {
     fn rear_end_blames_the_follower_either_way_round() {
         let leader = car(1, 4.6, 0.1, 0.0, 3.0);
         let follower = car(2, 0.0, 0.0, 0.05, 8.0);
-        assert_eq!(classify_collision(&follower, &leader, 0.05), (CollisionType::RearEnd, Some(AgentId(2))));
-        assert_eq!(classify_collision(&leader, &follower, 0.05), (CollisionType::RearEnd, Some(AgentId(2))));
+        assert_eq!(
+            classify_collision(&follower, &leader, 0.05),
+            (CollisionType::RearEnd, Some(AgentId(2)))
+        );
+        assert_eq!(
+            classify_collision(&leader, &follower, 0.05),
+            (CollisionType::RearEnd, Some(AgentId(2)))
+        );
     }
 
     #[test]
     fn side_swipe_head_on_and_stopped() {
         let a = car(1, 0.0, 0.0, 0.0, 10.0);
         let b = car(2, 1.0, 1.9, 0.1, 10.0);
-        assert_eq!(classify_collision(&a, &b, 0.05), (CollisionType::SideSwipe, None));
+        assert_eq!(
+            classify_collision(&a, &b, 0.05),
+            (CollisionType::SideSwipe, None)
+        );
         let c = car(3, 4.6, 0.0, std::f64::consts::PI, 10.0);
         assert_eq!(classify_collision(&a, &c, 0.05).0, CollisionType::HeadOn);
         let d = car(4, 3.0, 3.0, std::f64::consts::FRAC_PI_2, 10.0);
         assert_eq!(classify_collision(&a, &d, 0.05).0, CollisionType::Angle);
         let mut e = car(5, 4.6, 0.0, 0.0, 0.0);
         e.velocity = V2::zeros();
-        assert_eq!(classify_collision(&e, &a, 0.05), (CollisionType::WithStopped, Some(AgentId(1))));
+        assert_eq!(
+            classify_collision(&e, &a, 0.05),
+            (CollisionType::WithStopped, Some(AgentId(1)))
+        );
     }
 }

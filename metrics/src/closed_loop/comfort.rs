@@ -24,7 +24,13 @@ pub struct ComfortLimits {
 
 impl Default for ComfortLimits {
     fn default() -> Self {
-        Self { max_abs_lon_jerk: 4.13, max_abs_lat_accel: 4.89, max_abs_yaw_rate: 0.95, max_lon_accel: 2.40, min_lon_accel: -4.05 }
+        Self {
+            max_abs_lon_jerk: 4.13,
+            max_abs_lat_accel: 4.89,
+            max_abs_yaw_rate: 0.95,
+            max_lon_accel: 2.40,
+            min_lon_accel: -4.05,
+        }
     }
 }
 

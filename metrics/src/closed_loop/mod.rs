@@ -48,7 +48,13 @@ pub struct ClosedLoopConfig {
 
 impl Default for ClosedLoopConfig {
     fn default() -> Self {
-        Self { dt: 0.1, ttc_threshold_s: 0.95, ttc_ignore_behind: true, stopped_speed_mps: 0.05, comfort: ComfortLimits::default() }
+        Self {
+            dt: 0.1,
+            ttc_threshold_s: 0.95,
+            ttc_ignore_behind: true,
+            stopped_speed_mps: 0.05,
+            comfort: ComfortLimits::default(),
+        }
     }
 }
 
@@ -58,7 +64,10 @@ impl ClosedLoopConfig {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(MetricsError::Config { field, detail: format!("must be a positive number, got {v}") })
+                Err(MetricsError::Config {
+                    field,
+                    detail: format!("must be a positive number, got {v}"),
+                })
             }
         };
         positive("dt", self.dt)?;
@@ -86,7 +95,11 @@ pub struct ClosedLoopRecorder {
 impl ClosedLoopRecorder {
     /// A recorder for a run on `map`; `ego_route` (the ego's lanes) enables
     /// the progress metric.
-    pub fn new(map: Arc<Map>, ego_route: Option<&[LaneId]>, cfg: ClosedLoopConfig) -> Result<Self, MetricsError> {
+    pub fn new(
+        map: Arc<Map>,
+        ego_route: Option<&[LaneId]>,
+        cfg: ClosedLoopConfig,
+    ) -> Result<Self, MetricsError> {
         cfg.check()?;
         let route = ego_route.map(|r| RouteTracker::new(&map, r)).transpose()?;
         Ok(Self {
@@ -111,11 +124,19 @@ impl ClosedLoopRecorder {
 
     /// Observes the agents present at `step` (as `Simulator::agents`, the
     /// ego marked `is_ego`) and the events of that step.
-    pub fn observe(&mut self, step: u64, agents: &[AgentState], events: &[SimEvent]) -> Result<(), MetricsError> {
+    pub fn observe(
+        &mut self,
+        step: u64,
+        agents: &[AgentState],
+        events: &[SimEvent],
+    ) -> Result<(), MetricsError> {
         if let Some(prev) = self.last_step
             && step <= prev
         {
-            return Err(MetricsError::StepOrder { step, previous: prev });
+            return Err(MetricsError::StepOrder {
+                step,
+                previous: prev,
+            });
         }
         for a in agents.iter().filter(|a| a.valid) {
             check_state(step, a)?;
@@ -162,7 +183,9 @@ impl ClosedLoopRecorder {
         }
         let mut min_ttc: Option<f64> = None;
         for o in agents.iter().filter(|o| o.valid && o.id != e.id) {
-            if self.cfg.ttc_ignore_behind && (o.position - e.position).dot(&trafficloop_sim::geom::unit(e.heading)) < 0.0 {
+            if self.cfg.ttc_ignore_behind
+                && (o.position - e.position).dot(&trafficloop_sim::geom::unit(e.heading)) < 0.0
+            {
                 continue;
             }
             if let Some(t) = time_to_collision(e, o, self.cfg.ttc_threshold_s) {
@@ -182,22 +205,41 @@ impl ClosedLoopRecorder {
             }
             self.route_last = s;
         }
-        self.comfort.observe(step, e, self.cfg.dt, &self.cfg.comfort);
+        self.comfort
+            .observe(step, e, self.cfg.dt, &self.cfg.comfort);
     }
 
     fn observe_event(&mut self, ev: &SimEvent, agents: &[AgentState], ego: Option<AgentId>) {
         match ev {
-            SimEvent::Collision { step, a, b, kinds, relative_speed } => {
+            SimEvent::Collision {
+                step,
+                a,
+                b,
+                kinds,
+                relative_speed,
+            } => {
                 let state = |id: &AgentId| agents.iter().find(|s| s.id == *id && s.valid);
                 let (collision_type, at_fault) = match (state(a), state(b)) {
                     (Some(sa), Some(sb)) => classify_collision(sa, sb, self.cfg.stopped_speed_mps),
                     _ => (CollisionType::Unknown, None),
                 };
-                let record = CollisionRecord { step: *step, a: *a, b: *b, kinds: *kinds, relative_speed: *relative_speed, collision_type, at_fault };
+                let record = CollisionRecord {
+                    step: *step,
+                    a: *a,
+                    b: *b,
+                    kinds: *kinds,
+                    relative_speed: *relative_speed,
+                    collision_type,
+                    at_fault,
+                };
                 let ego_id = ego.or(self.ego_id);
                 if ego_id == Some(*a) || ego_id == Some(*b) {
                     let partner = if ego_id == Some(*a) { kinds.1 } else { kinds.0 };
-                    self.stats.ego.add_collision(partner, &record, at_fault.is_some() && at_fault == ego_id);
+                    self.stats.ego.add_collision(
+                        partner,
+                        &record,
+                        at_fault.is_some() && at_fault == ego_id,
+                    );
                 } else {
                     self.stats.traffic.add_collision(&record);
                 }
@@ -237,12 +279,21 @@ fn check_state(step: u64, a: &AgentState) -> Result<(), MetricsError> {
     ];
     for (what, x, y) in fields {
         if !x.is_finite() || !y.is_finite() {
-            return Err(MetricsError::NonFinite { agent: a.id, what: what.to_string(), step });
+            return Err(MetricsError::NonFinite {
+                agent: a.id,
+                what: what.to_string(),
+                step,
+            });
         }
     }
     for v in [a.position.x, a.position.y] {
         if v.abs() > MAX_COORDINATE_M {
-            return Err(MetricsError::OutOfRange { agent: a.id, what: "position".into(), step, value: v });
+            return Err(MetricsError::OutOfRange {
+                agent: a.id,
+                what: "position".into(),
+                step,
+                value: v,
+            });
         }
     }
     Ok(())

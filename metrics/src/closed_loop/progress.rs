@@ -24,13 +24,20 @@ impl RouteTracker {
     /// the previous lane, so parallel lanes are not counted twice.
     pub fn new(map: &Map, route: &[LaneId]) -> Result<Self, MetricsError> {
         if route.is_empty() {
-            return Err(MetricsError::Config { field: "route", detail: "the ego route has no lanes".into() });
+            return Err(MetricsError::Config {
+                field: "route",
+                detail: "the ego route has no lanes".into(),
+            });
         }
         let n = map.lanes().len();
         let mut base = Vec::with_capacity(route.len());
         for (i, &id) in route.iter().enumerate() {
             if id.index() >= n {
-                return Err(MetricsError::Route { lane: id, index: i, detail: format!("the map has only {n} lanes") });
+                return Err(MetricsError::Route {
+                    lane: id,
+                    index: i,
+                    detail: format!("the map has only {n} lanes"),
+                });
             }
             if i == 0 {
                 base.push(0.0);
@@ -45,14 +52,22 @@ impl RouteTracker {
                 return Err(MetricsError::Route {
                     lane: id,
                     index: i,
-                    detail: format!("is neither a successor nor a neighbour of lane {}", route[i - 1]),
+                    detail: format!(
+                        "is neither a successor nor a neighbour of lane {}",
+                        route[i - 1]
+                    ),
                 });
             };
             base.push(b);
         }
         let last = route.len() - 1;
         let total = base[last] + map.lane(route[last]).length();
-        Ok(Self { lanes: route.to_vec(), base, total, current: 0 })
+        Ok(Self {
+            lanes: route.to_vec(),
+            base,
+            total,
+            current: 0,
+        })
     }
 
     /// Route length from its start (m).

@@ -46,11 +46,19 @@ pub struct EgoStats {
 
 impl EgoStats {
     /// Counts one collision of the ego (`ego_at_fault` from the geometry).
-    pub fn add_collision(&mut self, partner: AgentKind, record: &CollisionRecord, ego_at_fault: bool) {
+    pub fn add_collision(
+        &mut self,
+        partner: AgentKind,
+        record: &CollisionRecord,
+        ego_at_fault: bool,
+    ) {
         self.collisions += 1;
         self.at_fault_collisions += u64::from(ego_at_fault);
         *self.collisions_by_partner.entry(partner).or_default() += 1;
-        *self.collisions_by_type.entry(record.collision_type).or_default() += 1;
+        *self
+            .collisions_by_type
+            .entry(record.collision_type)
+            .or_default() += 1;
     }
 
     /// Adds another (exact).
@@ -97,9 +105,16 @@ impl TrafficStats {
     pub fn add_collision(&mut self, record: &CollisionRecord) {
         self.background_collisions += 1;
         let (a, b) = (record.kinds.0.as_str(), record.kinds.1.as_str());
-        let pair = if a <= b { format!("{a}-{b}") } else { format!("{b}-{a}") };
+        let pair = if a <= b {
+            format!("{a}-{b}")
+        } else {
+            format!("{b}-{a}")
+        };
         *self.collisions_by_kinds.entry(pair).or_default() += 1;
-        *self.collisions_by_type.entry(record.collision_type).or_default() += 1;
+        *self
+            .collisions_by_type
+            .entry(record.collision_type)
+            .or_default() += 1;
     }
 
     /// Adds another (exact).

@@ -78,8 +78,16 @@ impl ClosedLoopSummary {
             collision_rate_per_km: ratio(e.collisions as f64, km),
             at_fault_collisions: e.at_fault_collisions,
             at_fault_collision_rate_per_km: ratio(e.at_fault_collisions as f64, km),
-            collisions_by_partner: e.collisions_by_partner.iter().map(|(k, v)| (k.as_str().to_string(), *v)).collect(),
-            collisions_by_type: e.collisions_by_type.iter().map(|(k, v)| (k.as_str().to_string(), *v)).collect(),
+            collisions_by_partner: e
+                .collisions_by_partner
+                .iter()
+                .map(|(k, v)| (k.as_str().to_string(), *v))
+                .collect(),
+            collisions_by_type: e
+                .collisions_by_type
+                .iter()
+                .map(|(k, v)| (k.as_str().to_string(), *v))
+                .collect(),
             offroad_rate: ratio(e.offroad_steps as f64, steps),
             ttc_violations: e.ttc_violations,
             ttc_violation_rate: ratio(e.ttc_violations as f64, steps),
@@ -132,7 +140,11 @@ impl TrafficSummary {
             distance_km: km,
             collision_rate_per_km: ratio(t.background_collisions as f64, km),
             collisions_by_kinds: t.collisions_by_kinds.clone(),
-            collisions_by_type: t.collisions_by_type.iter().map(|(k, v)| (k.as_str().to_string(), *v)).collect(),
+            collisions_by_type: t
+                .collisions_by_type
+                .iter()
+                .map(|(k, v)| (k.as_str().to_string(), *v))
+                .collect(),
         }
     }
 }
@@ -140,6 +152,9 @@ impl TrafficSummary {
 impl ClosedLoopStats {
     /// Both summaries.
     pub fn summary(&self) -> (ClosedLoopSummary, TrafficSummary) {
-        (ClosedLoopSummary::from_stats(&self.ego), TrafficSummary::from_stats(&self.traffic))
+        (
+            ClosedLoopSummary::from_stats(&self.ego),
+            TrafficSummary::from_stats(&self.traffic),
+        )
     }
 }

@@ -25,7 +25,10 @@ pub fn time_to_collision(a: &AgentState, b: &AgentState, horizon_s: f64) -> Opti
     let pose_b = Pose::new(Vector::new(d.x as f32, d.y as f32), b.heading as f32);
     let vel_a = Vector::new(a.velocity.x as f32, a.velocity.y as f32);
     let vel_b = Vector::new(b.velocity.x as f32, b.velocity.y as f32);
-    let options = ShapeCastOptions { stop_at_penetration: true, ..ShapeCastOptions::with_max_time_of_impact(horizon_s as f32) };
+    let options = ShapeCastOptions {
+        stop_at_penetration: true,
+        ..ShapeCastOptions::with_max_time_of_impact(horizon_s as f32)
+    };
     let hit = cast_shapes(&pose_a, vel_a, &shape_a, &pose_b, vel_b, &shape_b, options).ok()??;
     Some(f64::from(hit.time_of_impact))
 }

@@ -18,7 +18,7 @@ pub struct Case {
 
 fn walk(rng: &mut impl Rng, start: P2, t: usize, speed: f64) -> Vec<P2> {
     let mut p = start;
-    let mut heading: f64 = rng.random_range(-3.14..3.14);
+    let mut heading: f64 = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
     (0..t)
         .map(|_| {
             heading += rng.random_range(-0.1..0.1);
@@ -39,7 +39,10 @@ pub fn random_case(rng: &mut impl Rng, flavour: usize, id: u32) -> Case {
         9 => 6,
         _ => rng.random_range(1..=8),
     };
-    let start = P2::new(rng.random_range(-100.0..100.0), rng.random_range(-100.0..100.0));
+    let start = P2::new(
+        rng.random_range(-100.0..100.0),
+        rng.random_range(-100.0..100.0),
+    );
     let speed = rng.random_range(0.0..20.0);
     let gt = walk(rng, start, t, speed);
     let mut modes: Vec<Vec<P2>> = (0..n)
@@ -65,9 +68,20 @@ pub fn random_case(rng: &mut impl Rng, flavour: usize, id: u32) -> Case {
             modes.iter_mut().for_each(|x| *x = m.clone());
         }
         4 => {
-            modes.iter_mut().for_each(|m| m.iter_mut().for_each(|p| *p = start));
+            modes
+                .iter_mut()
+                .for_each(|m| m.iter_mut().for_each(|p| *p = start));
             let g = if rng.random_bool(0.5) { start } else { gt[0] };
-            return Case { forecast: Forecast { agent: AgentId(id), modes, probabilities: probs, std_devs: None }, gt: vec![g; t], valid };
+            return Case {
+                forecast: Forecast {
+                    agent: AgentId(id),
+                    modes,
+                    probabilities: probs,
+                    std_devs: None,
+                },
+                gt: vec![g; t],
+                valid,
+            };
         }
         5 => {
             let i = rng.random_range(0..n);
@@ -77,9 +91,22 @@ pub fn random_case(rng: &mut impl Rng, flavour: usize, id: u32) -> Case {
             // Integer coordinates so the final error is exactly 2.0 (or just over).
             let gt: Vec<P2> = (0..t).map(|s| P2::new(s as f64, 3.0)).collect();
             let modes: Vec<Vec<P2>> = (0..n)
-                .map(|k| gt.iter().map(|p| P2::new(p.x + 2.0 + k as f64 * 0.5, p.y)).collect())
+                .map(|k| {
+                    gt.iter()
+                        .map(|p| P2::new(p.x + 2.0 + k as f64 * 0.5, p.y))
+                        .collect()
+                })
                 .collect();
-            return Case { forecast: Forecast { agent: AgentId(id), modes, probabilities: probs, std_devs: None }, gt, valid };
+            return Case {
+                forecast: Forecast {
+                    agent: AgentId(id),
+                    modes,
+                    probabilities: probs,
+                    std_devs: None,
+                },
+                gt,
+                valid,
+            };
         }
         7 => {
             valid.iter_mut().for_each(|v| *v = rng.random_bool(0.6));
@@ -97,7 +124,16 @@ pub fn random_case(rng: &mut impl Rng, flavour: usize, id: u32) -> Case {
         }
         _ => {}
     }
-    Case { forecast: Forecast { agent: AgentId(id), modes, probabilities: probs, std_devs: None }, gt, valid }
+    Case {
+        forecast: Forecast {
+            agent: AgentId(id),
+            modes,
+            probabilities: probs,
+            std_devs: None,
+        },
+        gt,
+        valid,
+    }
 }
 
 /// Writes the cases in the exchange format of `av2_metrics.py`.
@@ -126,21 +162,35 @@ pub fn write_exchange(dir: &Path, cases: &[Case], ks: &[usize], horizon_steps: &
     }
     let meta = serde_json::json!({ "forecasts": shapes, "ks": ks, "horizon_steps": horizon_steps });
     std::fs::write(dir.join("meta.json"), meta.to_string()).unwrap();
-    for (name, bytes) in [("modes.f64", &modes), ("probs.f64", &probs), ("gt.f64", &gt), ("valid.u8", &valid)] {
-        std::fs::File::create(dir.join(name)).unwrap().write_all(bytes).unwrap();
+    for (name, bytes) in [
+        ("modes.f64", &modes),
+        ("probs.f64", &probs),
+        ("gt.f64", &gt),
+        ("valid.u8", &valid),
+    ] {
+        std::fs::File::create(dir.join(name))
+            .unwrap()
+            .write_all(bytes)
+            .unwrap();
     }
 }
 
 /// Reads `out.f64` written by the reference script.
 pub fn read_f64s(path: &Path) -> Vec<f64> {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
-    bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect()
+    bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect()
 }
 
 /// The reference interpreter `.venv-ref/bin/python` at the repository root;
 /// panics with the fix when the venv is missing (the test must not pass silently).
 pub fn reference_python() -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf();
     let py = root.join(".venv-ref/bin/python");
     let ok = py.exists()
         && Command::new(&py)
@@ -164,7 +214,16 @@ pub fn reference_script() -> PathBuf {
 
 /// Runs the reference script; panics with its stderr on failure.
 pub fn run_reference(mode: &str, dir: &Path) -> String {
-    let out = Command::new(reference_python()).arg(reference_script()).arg(mode).arg(dir).output().unwrap();
-    assert!(out.status.success(), "av2_metrics.py {mode} failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new(reference_python())
+        .arg(reference_script())
+        .arg(mode)
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "av2_metrics.py {mode} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
