@@ -103,7 +103,7 @@ pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
         if !g.merges.is_empty() {
             junction::merges(ctx, i, k, lane, base, v0, &mut lim);
         }
-        if l.is_intersection && !l.conflicts.is_empty() {
+        if !g.crossings.is_empty() {
             junction::conflicts(ctx, i, k, lane, base, v0, &mut lim);
         }
         if let Some(h) = g.signal {

@@ -27,6 +27,10 @@ pub(super) struct LaneGeo {
     pub stop_s: f64,
     /// Movement priority at conflicts (higher goes first, see [`movement_priority`]).
     pub priority: u8,
+    /// Junction lanes whose path crosses this one (from `Lane::conflicts`,
+    /// without merges, diverges and lanes joined end to end, which touch
+    /// at their joints but do not cross).
+    pub crossings: Vec<crate::map::LaneConflict>,
     /// A lane end without successors that is not an exit: traffic must
     /// change to a neighbour before it (lane drop).
     pub dead_end: bool,
@@ -150,7 +154,21 @@ pub(super) fn build(map: &Map) -> Vec<LaneGeo> {
                 };
                 longer(lane.left) || longer(lane.right)
             };
+            let crossings = lane
+                .conflicts
+                .iter()
+                .filter(|c| {
+                    let o = map.lane(c.other);
+                    !c.merge
+                        && !lane.successors.contains(&c.other)
+                        && !lane.predecessors.contains(&c.other)
+                        && !o.successors.iter().any(|x| lane.successors.contains(x))
+                        && !o.predecessors.iter().any(|x| lane.predecessors.contains(x))
+                })
+                .copied()
+                .collect();
             LaneGeo {
+                crossings,
                 min_radius: min_radius(map, id),
                 siblings,
                 merges,

@@ -128,7 +128,7 @@ pub(super) fn approaching(ctx: &Ctx, lane: LaneId, s_point: f64, clear: f64, mut
 
 /// Must agent `a` (at `d_a` from a conflict point, arriving in `t_a`) give
 /// way to agent `b` (at `d_b`)? `area` is the half-extent of the conflict area.
-fn must_yield(ctx: &Ctx, a: usize, d_a: f64, t_a: f64, b: usize, d_b: f64) -> bool {
+fn must_yield(ctx: &Ctx, a: usize, d_a: f64, t_a: f64, b: usize, d_b: f64, ranked: bool) -> bool {
     let (ma, mb) = (&ctx.agents[a], &ctx.agents[b]);
     let area_b = mb.length / 2.0 + ma.width / 2.0 + 1.0;
     let area_a = ma.length / 2.0 + mb.width / 2.0 + 0.5;
@@ -136,7 +136,7 @@ fn must_yield(ctx: &Ctx, a: usize, d_a: f64, t_a: f64, b: usize, d_b: f64) -> bo
         // b stands in the conflict area: wait unless a is in it too.
         return d_a > area_a;
     }
-    if d_b < -area_b || ctx.jx[b].signal_stop || ctx.jx[b].key < ctx.jx[a].key {
+    if d_b < -area_b || ctx.jx[b].signal_stop || (ranked && ctx.jx[b].key < ctx.jx[a].key) {
         return false;
     }
     let t_b = if mb.speed > 0.1 || d_b < 30.0 { time_to(d_b, mb.speed, mb.p.accel) } else { f64::INFINITY };
@@ -149,10 +149,8 @@ pub(super) fn conflicts(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, 
     let m = &ctx.agents[i];
     let l = ctx.map.lane(lane);
     let v = m.speed;
-    for c in &l.conflicts {
-        if c.merge {
-            continue; // merges are handled by [`merges`] for every lane
-        }
+    let _ = l;
+    for c in &ctx.geo[lane.index()].crossings {
         let d_a = base + c.s_self;
         if d_a < -(m.length / 2.0 + 1.0) || d_a > CONFLICT_HORIZON {
             continue;
@@ -161,7 +159,7 @@ pub(super) fn conflicts(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, 
         let mut width = 0.0f64;
         let mut yield_ = false;
         approaching(ctx, c.other, c.s_other, 15.0, |b, d_b| {
-            if b != i && !yield_ && must_yield(ctx, i, d_a, t_a, b, d_b) {
+            if b != i && !yield_ && must_yield(ctx, i, d_a, t_a, b, d_b, true) {
                 yield_ = true;
                 width = ctx.agents[b].width;
             }
@@ -195,16 +193,16 @@ pub(super) fn merges(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, v0:
             if b == i {
                 return;
             }
-            if d_b <= olen {
-                // b is on its merging lane: whoever is closer to the merge goes first.
-                if d_b < d_a {
-                    if lead.is_none_or(|(d, _)| d_b > d) {
-                        lead = Some((d_b, b));
-                    }
-                } else if k > 0 && !yield_ && must_yield(ctx, i, d_a, t_a, b, d_b) {
-                    yield_ = true;
+            // Agents already on their merging lanes go by distance to the
+            // merge (zip); an agent on its merging lane has right of way over
+            // one still approaching; two approaching agents go by rank.
+            let (a_on, b_on) = (k == 0, d_b <= olen);
+            let follow = b_on && d_b < d_a;
+            if follow {
+                if lead.is_none_or(|(d, _)| d_b > d) {
+                    lead = Some((d_b, b));
                 }
-            } else if !yield_ && must_yield(ctx, i, d_a, t_a, b, d_b) {
+            } else if !a_on && !yield_ && must_yield(ctx, i, d_a, t_a, b, d_b, !b_on) {
                 yield_ = true;
             }
         });
