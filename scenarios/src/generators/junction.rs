@@ -4,7 +4,7 @@
 //! (`east` = +x, `north` = +y); each name is both an entry and an exit group.
 
 use super::builder::{GeneratedMap, MapBuilder};
-use super::network::{Edge, End, Network, Node, RoadStyle};
+use super::network::{Edge, End, Network, Node, RoadStyle, setback_for};
 use super::params::{ParamError, SignalParams, count, lane_and_speed, range, rng};
 use serde::Deserialize;
 use trafficloop_sim::P2;
@@ -34,8 +34,9 @@ impl JunctionStyle {
     }
 }
 
-/// One junction at the origin with straight arms of `length` at the given
-/// (name, angle in degrees, lanes per direction).
+/// One junction at the origin with straight arms reaching `length` beyond
+/// the junction's stop lines, at the given (name, angle in degrees, lanes
+/// per direction).
 fn single_junction(
     name: &str,
     arms: &[(&str, f64, usize)],
@@ -51,10 +52,12 @@ fn single_junction(
         signal: signal.map(|s| s.timing(&mut rng)),
         crosswalks,
     };
+    let widest = arms.iter().map(|a| style.road(a.2).half_width()).fold(0.0, f64::max);
+    let reach = setback_for(widest, crosswalks) + length;
     let edges = arms
         .iter()
         .map(|(arm, deg, lanes)| Edge {
-            axis: vec![P2::origin(), P2::origin() + unit(deg.to_radians()) * length],
+            axis: vec![P2::origin(), P2::origin() + unit(deg.to_radians()) * reach],
             a: End::Node(0),
             b: End::Free(arm.to_string()),
             style: style.road(*lanes),
@@ -74,7 +77,7 @@ fn single_junction(
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IntersectionParams {
-    /// Length of each arm from the junction centre (m).
+    /// Length of each arm beyond the junction's stop lines (m).
     pub arm_length: f64,
     /// Lanes per direction on the east-west road.
     pub lanes_ew: usize,
@@ -159,7 +162,7 @@ impl IntersectionParams {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TJunctionParams {
-    /// Length of each arm from the junction centre (m).
+    /// Length of each arm beyond the junction's stop lines (m).
     pub arm_length: f64,
     /// Lanes per direction on the through road.
     pub main_lanes: usize,

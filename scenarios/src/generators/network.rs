@@ -169,6 +169,13 @@ fn slice(pl: &Polyline, s0: f64, s1: f64) -> Vec<P2> {
     pts
 }
 
+/// Distance from a junction centre to where its approach lanes end (stop
+/// lines): the widest road's half width plus room for turning curves and,
+/// with crosswalks, the crosswalk.
+pub fn setback_for(max_half_width: f64, crosswalks: bool) -> f64 {
+    max_half_width + if crosswalks { 10.0 } else { 6.0 }
+}
+
 impl Network {
     fn setback(&self, node: usize) -> f64 {
         let hw = self
@@ -177,11 +184,7 @@ impl Network {
             .filter(|e| e.a == End::Node(node) || e.b == End::Node(node))
             .map(|e| e.style.half_width())
             .fold(0.0, f64::max);
-        hw + if self.nodes[node].crosswalks {
-            10.0
-        } else {
-            6.0
-        }
+        setback_for(hw, self.nodes[node].crosswalks)
     }
 
     fn degree(&self, node: usize) -> usize {

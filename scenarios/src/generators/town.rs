@@ -4,7 +4,7 @@
 //! `north_c{col}` (row 0 is the southernmost, col 0 the westernmost).
 
 use super::builder::{GeneratedMap, MapBuilder};
-use super::network::{Edge, End, Network, Node, RoadStyle};
+use super::network::{Edge, End, Network, Node, RoadStyle, setback_for};
 use super::params::{ParamError, SignalParams, count, lane_and_speed, range, rng};
 use serde::Deserialize;
 use trafficloop_sim::P2;
@@ -31,7 +31,7 @@ pub struct TownGridParams {
     pub cols: usize,
     /// Distance between neighbouring junction centres (m).
     pub block_length: f64,
-    /// Length of the border arms from the outer junction centres (m).
+    /// Length of the border arms beyond the outer junctions' stop lines (m).
     pub arm_length: f64,
     /// Lanes per direction on every road.
     pub lanes: usize,
@@ -116,6 +116,7 @@ impl TownGridParams {
                 });
             }
         }
+        let setback = setback_for(style.half_width(), self.crosswalks);
         let mut edges = Vec::new();
         let mut road = |a: End, pa: P2, b: End, pb: P2| {
             edges.push(Edge {
@@ -144,7 +145,7 @@ impl TownGridParams {
                         pos(r + 1, c),
                     );
                 }
-                let arm = self.arm_length;
+                let arm = self.arm_length + setback;
                 if c == 0 {
                     road(
                         End::Node(id(r, c)),
