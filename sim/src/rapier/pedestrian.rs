@@ -6,6 +6,10 @@ use super::drive::Ctx;
 use crate::agent::AgentKind;
 use crate::map::SignalState;
 
+/// Where pedestrians stand to wait (m before the end of the sidewalk lane),
+/// clear of the swept path of turning vehicles.
+const KERB_DISTANCE: f64 = 1.0;
+
 /// Per crosswalk: someone is on it or stepping onto it. `cw_lane[c]` is the
 /// sidewalk lane of crosswalk `c`.
 pub(super) fn busy(ctx: &Ctx, cw_lane: &[Option<crate::map::LaneId>], out: &mut Vec<bool>) {
@@ -19,7 +23,7 @@ pub(super) fn busy(ctx: &Ctx, cw_lane: &[Option<crate::map::LaneId>], out: &mut 
         if !b {
             for &p in &ctx.map.lane(lane).predecessors {
                 let plen = ctx.map.lane(p).length();
-                b |= ctx.occ.on(p).iter().rev().take_while(|e| e.s > plen - 1.5).any(|e| {
+                b |= ctx.occ.on(p).iter().rev().take_while(|e| e.s > plen - KERB_DISTANCE - 1.5).any(|e| {
                     let a = &ctx.agents[e.agent as usize];
                     a.kind == AgentKind::Pedestrian && !a.waiting && a.route.ahead(1) == Some(lane)
                 });
@@ -68,6 +72,20 @@ fn vehicles_close(ctx: &Ctx, cw: usize) -> bool {
     false
 }
 
+/// Is a vehicle on one of `cw`'s crossing lanes within a step or two of
+/// pedestrian `i`'s path ahead?
+fn vehicle_in_path(ctx: &Ctx, cw: usize, i: usize) -> bool {
+    let m = &ctx.agents[i];
+    let lane = ctx.map.lane(m.route.current());
+    let ahead = lane.centerline.at(m.s + 1.2).0;
+    ctx.map.crosswalks()[cw].crossing_lanes.iter().any(|&x| {
+        ctx.occ.on(x).iter().any(|e| {
+            let a = &ctx.agents[e.agent as usize];
+            a.kind != AgentKind::Pedestrian && (a.pos - ahead).norm() < a.length / 2.0 + 1.0
+        })
+    })
+}
+
 /// Walking speed of pedestrian `i` this step, and whether it waits at the
 /// kerb (for a gap in traffic or a red signal).
 pub(super) fn decide(ctx: &Ctx, cw_of_lane: &[Option<usize>], i: usize) -> (f64, bool) {
@@ -75,17 +93,23 @@ pub(super) fn decide(ctx: &Ctx, cw_of_lane: &[Option<usize>], i: usize) -> (f64,
     let lane = m.route.current();
     let len = ctx.map.lane(lane).length();
     let v0 = m.lim.top_speed * m.p.desire;
+    // On a crosswalk: stop short of a vehicle standing in the way.
+    if let Some(cw) = cw_of_lane[lane.index()]
+        && vehicle_in_path(ctx, cw, i)
+    {
+        return (0.0, false);
+    }
     let Some(next) = m.route.ahead(1) else { return (v0, false) };
     let Some(cw) = cw_of_lane[next.index()] else { return (v0, false) };
     let to_kerb = len - m.s;
-    if to_kerb > 1.0 {
+    if to_kerb > KERB_DISTANCE + 1.0 {
         return (v0, false);
     }
     let red = ctx.geo[lane.index()].signal.is_some_and(|h| ctx.signals[h] != SignalState::Green);
-    let wait = red || (m.waiting || to_kerb > 0.2) && vehicles_close(ctx, cw);
+    let wait = red || (m.waiting || to_kerb > KERB_DISTANCE + 0.2) && vehicles_close(ctx, cw);
     if wait {
         // Walk up to the kerb and stand.
-        let v = (to_kerb - 0.1).max(0.0) / 0.1;
+        let v = (to_kerb - KERB_DISTANCE).max(0.0) / 0.1;
         return (v.min(v0), true);
     }
     (v0, false)

@@ -163,7 +163,10 @@ impl RapierSim {
             m.acc_vec = (m.velocity - old_v) / dt;
             if let Some(lc) = m.lc.as_mut() {
                 lc.elapsed += dt;
-                if lc.elapsed >= lc.duration {
+                // Done when the time is up and the body has actually arrived
+                // (at low speed the bicycle model may lag the offset schedule);
+                // until then followers in both lanes keep seeing it.
+                if lc.elapsed >= lc.duration && (m.lateral - m.edge_offset).abs() < 0.4 {
                     let (from, to) = (lc.from, lc.to);
                     m.lc = None;
                     self.events.push(SimEvent::LaneChange { step: self.step, agent: m.id, from, to });
