@@ -93,11 +93,19 @@ pub(super) fn decide(ctx: &Ctx, cw_of_lane: &[Option<usize>], i: usize) -> (f64,
     let lane = m.route.current();
     let len = ctx.map.lane(lane).length();
     let v0 = m.lim.top_speed * m.p.desire;
-    // On a crosswalk: stop short of a vehicle standing in the way.
-    if let Some(cw) = cw_of_lane[lane.index()]
-        && vehicle_in_path(ctx, cw, i)
-    {
-        return (0.0, false);
+    if let Some(cw) = cw_of_lane[lane.index()] {
+        // At the start of a crosswalk (where standalone crosswalk lanes put
+        // new pedestrians): step out only into a safe gap and on green.
+        if m.s < 0.5 && (m.waiting || m.speed < 0.1) {
+            let red = ctx.geo[lane.index()].signal.is_some_and(|h| ctx.signals[h] != SignalState::Green);
+            if red || vehicles_close(ctx, cw) {
+                return (0.0, true);
+            }
+        }
+        // On a crosswalk: stop short of a vehicle standing in the way.
+        if vehicle_in_path(ctx, cw, i) {
+            return (0.0, false);
+        }
     }
     let Some(next) = m.route.ahead(1) else { return (v0, false) };
     let Some(cw) = cw_of_lane[next.index()] else { return (v0, false) };

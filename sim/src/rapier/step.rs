@@ -275,6 +275,8 @@ impl RapierSim {
         let lim = KindLimits::of(kind, length);
         let limit = lane.speed_limit * p.desire;
         let mut v = match (is_ego, &self.traffic.ego) {
+            // Pedestrians start from standing (they may be at a kerb).
+            _ if ped => 0.0,
             (true, Some(e)) => e.desired_speed.min(limit),
             _ => limit.min(lim.top_speed * p.desire),
         };
