@@ -12,6 +12,8 @@ pub mod rapier;
 pub mod record;
 pub mod scene;
 pub mod simulator;
+#[cfg(feature = "sumo")]
+pub mod sumo;
 pub mod traffic;
 
 pub use agent::{AgentId, AgentKind, AgentState, Maneuver, Track};

@@ -1,0 +1,76 @@
+# The libsumo side of trafficloop's SUMO backend: one call per step that
+# advances SUMO and returns everything the Rust side needs (subscription
+# results of every vehicle and person, teleports, signal states,
+# collisions), so state is read in one bulk call, not per-vehicle getters.
+import libsumo as ls
+
+# traci.constants: POSITION 0x42, ANGLE 0x43, SPEED 0x40, ACCELERATION 0x72,
+# LENGTH 0x44, WIDTH 0x4d, VEHICLECLASS 0x49, LANE_ID 0x51, VEHICLE 0xc3.
+VEH_VARS = (0x42, 0x43, 0x40, 0x72, 0x44, 0x4d, 0x49, 0x51)
+# Persons: POSITION, ANGLE, SPEED, LANE_ID, VEHICLE (libsumo files a
+# person's LENGTH/WIDTH subscription under its type, so those are read once
+# at departure).
+PER_VARS = (0x42, 0x43, 0x40, 0x51, 0xc3)
+_person_size = {}
+# DEPARTED_VEHICLES 0x74, DEPARTED_PERSONS 0x25, TELEPORT_STARTING 0x76,
+# TELEPORT_ENDING 0x78.
+SIM_VARS = (0x74, 0x25, 0x76, 0x78)
+TL_STATE = 0x20
+
+
+def start(args):
+    _person_size.clear()
+    ls.start(args)
+    ls.simulation.subscribe(SIM_VARS)
+    for tl in ls.trafficlight.getIDList():
+        ls.trafficlight.subscribe(tl, (TL_STATE,))
+
+
+def step():
+    ls.simulationStep()
+    s = ls.simulation.getSubscriptionResults()
+    for v in s[0x74]:
+        ls.vehicle.subscribe(v, VEH_VARS)
+    for p in s[0x25]:
+        ls.person.subscribe(p, PER_VARS)
+        _person_size[p] = (ls.person.getLength(p), ls.person.getWidth(p))
+    veh = [
+        (k, r[0x42], r[0x43], r[0x40], r[0x72], r[0x44], r[0x4d], r[0x49], r[0x51])
+        for k, r in ls.vehicle.getAllSubscriptionResults().items()
+        if len(r) == 8
+    ]
+    per = [
+        (k, r[0x42], r[0x43], r[0x40]) + _person_size[k] + (r[0x51],)
+        for k, r in ls.person.getAllSubscriptionResults().items()
+        if len(r) == 5 and k in _person_size and not r[0xc3]
+    ]
+    tls = [(k, r[TL_STATE]) for k, r in ls.trafficlight.getAllSubscriptionResults().items()]
+    cols = [(c.collider, c.victim, c.colliderSpeed, c.victimSpeed) for c in ls.simulation.getCollisions()]
+    return veh, per, s[0x76], s[0x78], tls, cols
+
+
+def add_ego(vid, edges, depart, depart_pos, depart_lane, max_speed):
+    ls.route.add(vid + "_route", edges)
+    ls.vehicle.add(vid, vid + "_route", depart=str(depart), departPos=str(depart_pos),
+                   departLane=str(depart_lane), departSpeed="0")
+    if max_speed > 0:
+        ls.vehicle.setMaxSpeed(vid, max_speed)
+
+
+def command_ego(vid, speed, lane_index, duration):
+    # Speed mode 6: only the acceleration/deceleration limits are checked;
+    # the planner is responsible for safety. Lane-change mode 257: SUMO's
+    # strategic changes (to stay on the route) unless they conflict with
+    # ours, our requests executed when they do not collide.
+    ls.vehicle.setSpeedMode(vid, 6)
+    ls.vehicle.setLaneChangeMode(vid, 257)
+    ls.vehicle.setSpeed(vid, speed)
+    if lane_index >= 0:
+        ls.vehicle.changeLane(vid, lane_index, duration)
+
+
+def close():
+    try:
+        ls.close()
+    except Exception:
+        pass

@@ -1,0 +1,456 @@
+//! The SUMO backend (feature `sumo`): SUMO driven through libsumo inside an
+//! embedded CPython (pyo3), implementing [`Simulator`].
+//!
+//! - Setup ([`SumoSim::new`]): finds the project's `.venv` ([`env`]), makes
+//!   the network and demand if the config asks for generated ones
+//!   ([`generate`]), parses the `.net.xml` into our [`Map`] ([`net`]) and
+//!   starts libsumo with step length 0.1 s.
+//! - Each step is one Python call ([`DRIVER`]): `simulationStep`, subscribe
+//!   what departed, and one `getAllSubscriptionResults` per domain; [`state`]
+//!   converts the rows (front bumper -> centre, compass -> math heading,
+//!   stable ids, events, maneuver labels).
+//! - Step `k` of ours is SUMO's time `k * 0.1` s: `reset` runs SUMO's first
+//!   step, so step 0 holds what SUMO's `--fcd-output` writes at time 0.
+//!
+//! **One simulation per process.** libsumo keeps a single global simulation
+//! and is not thread-safe, so at most one `SumoSim` may exist in a process
+//! at a time: a second `SumoSim::new` while one is alive is an error (not a
+//! silent restart). Run parallel SUMO scenarios in separate processes.
+
+pub mod config;
+pub mod env;
+pub mod generate;
+pub mod net;
+pub mod state;
+
+pub use config::{NetGenerate, NetKind, RandomTrips, SumoConfig, SumoNet};
+pub use env::SumoEnv;
+pub use net::NetIndex;
+
+use crate::agent::{AgentId, AgentState};
+use crate::map::{Map, SignalId, SignalState};
+use crate::simulator::{EgoCommand, SimError, SimEvent, Simulator};
+use pyo3::prelude::*;
+use pyo3::types::PyModule;
+use state::{StepRows, Tracker};
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The Python side of the backend: start, one bulk call per step, ego commands.
+pub const DRIVER: &str = include_str!("driver.py");
+
+/// SUMO id of the ego vehicle.
+pub const EGO_ID: &str = "ego";
+
+/// Step length (s).
+pub const DT: f64 = 0.1;
+
+static ACTIVE: AtomicBool = AtomicBool::new(false);
+
+/// Holds the process's one libsumo slot while a `SumoSim` lives.
+struct ProcessSlot;
+
+impl ProcessSlot {
+    fn acquire() -> Result<Self, SimError> {
+        ACTIVE.compare_exchange(false, true, Ordering::AcqRel, Ordering::Acquire).map(|_| ProcessSlot).map_err(|_| {
+            SimError::Setup(
+                "another SumoSim is alive in this process: libsumo holds one simulation per process and is \
+                 not thread-safe; run parallel SUMO scenarios in separate processes"
+                    .into(),
+            )
+        })
+    }
+}
+
+impl Drop for ProcessSlot {
+    fn drop(&mut self) {
+        ACTIVE.store(false, Ordering::Release);
+    }
+}
+
+enum WorkDir {
+    Temp(tempfile::TempDir),
+    Given(PathBuf),
+}
+
+impl WorkDir {
+    fn path(&self) -> &Path {
+        match self {
+            Self::Temp(t) => t.path(),
+            Self::Given(p) => p,
+        }
+    }
+}
+
+fn py_err(step: Option<u64>, what: &str, e: PyErr) -> SimError {
+    let reason = format!("{what}: {e}");
+    match step {
+        Some(step) => SimError::Step { step, reason },
+        None => SimError::Setup(format!("SUMO {reason}")),
+    }
+}
+
+/// SUMO through libsumo (see the module docs).
+pub struct SumoSim {
+    config: SumoConfig,
+    env: SumoEnv,
+    work: WorkDir,
+    net_path: PathBuf,
+    route_paths: Vec<PathBuf>,
+    seed: u64,
+    map: Arc<Map>,
+    index: NetIndex,
+    driver: Py<PyModule>,
+    tracker: Tracker,
+    step: u64,
+    states: Vec<AgentState>,
+    events: Vec<SimEvent>,
+    running: bool,
+    _slot: ProcessSlot,
+}
+
+impl SumoSim {
+    /// Sets up and starts a run: finds the venv, generates network/demand
+    /// from `seed` where the config asks for it, parses the map, starts
+    /// libsumo and runs SUMO's first step (our step 0).
+    pub fn new(config: SumoConfig, seed: u64) -> Result<Self, SimError> {
+        let slot = ProcessSlot::acquire()?;
+        let env = env::prepare()?;
+        let work = match &config.work_dir {
+            Some(p) => {
+                std::fs::create_dir_all(p).map_err(|e| {
+                    SimError::Setup(format!(
+                        "cannot create the SUMO work folder {}: {e}",
+                        p.display()
+                    ))
+                })?;
+                WorkDir::Given(p.clone())
+            }
+            None => WorkDir::Temp(
+                tempfile::Builder::new()
+                    .prefix("trafficloop-sumo-")
+                    .tempdir()
+                    .map_err(|e| {
+                        SimError::Setup(format!("cannot create a temporary SUMO work folder: {e}"))
+                    })?,
+            ),
+        };
+        let driver = Python::attach(|py| -> PyResult<Py<PyModule>> {
+            let code = CString::new(DRIVER).expect("driver.py has no NUL bytes");
+            Ok(PyModule::from_code(
+                py,
+                &code,
+                c"trafficloop_sumo_driver.py",
+                c"trafficloop_sumo_driver",
+            )?
+            .unbind())
+        })
+        .map_err(|e| py_err(None, "driver module", e))?;
+        let placeholder_map =
+            Arc::new(Map::build(Default::default()).map_err(|e| SimError::Setup(e.to_string()))?);
+        let mut sim = Self {
+            config,
+            env,
+            work,
+            net_path: PathBuf::new(),
+            route_paths: Vec::new(),
+            seed,
+            map: placeholder_map,
+            index: NetIndex::default(),
+            driver,
+            tracker: Tracker::default(),
+            step: 0,
+            states: Vec::new(),
+            events: Vec::new(),
+            running: false,
+            _slot: slot,
+        };
+        sim.start(seed)?;
+        Ok(sim)
+    }
+
+    /// The SUMO installation in use.
+    pub fn env(&self) -> &SumoEnv {
+        &self.env
+    }
+
+    /// The network file of the current run.
+    pub fn net_path(&self) -> &Path {
+        &self.net_path
+    }
+
+    /// The route files of the current run (given and generated).
+    pub fn route_paths(&self) -> &[PathBuf] {
+        &self.route_paths
+    }
+
+    /// The SUMO vehicle or person id behind an agent of the current run.
+    pub fn sumo_id(&self, id: AgentId) -> Option<&str> {
+        self.tracker.sumo_id(id)
+    }
+
+    /// SUMO id tables of the current network.
+    pub fn net_index(&self) -> &NetIndex {
+        &self.index
+    }
+
+    /// The `sumo` options of the current run (without the program name):
+    /// running `sumo` with these reproduces it exactly (the ego excepted).
+    pub fn sumo_args(&self) -> Vec<String> {
+        let routes: Vec<String> = self
+            .route_paths
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        let mut a: Vec<String> = vec!["--net-file".into(), self.net_path.display().to_string()];
+        if !routes.is_empty() {
+            a.extend(["--route-files".into(), routes.join(",")]);
+        }
+        a.extend(
+            [
+                "--step-length",
+                "0.1",
+                "--begin",
+                "0",
+                "--no-step-log",
+                "true",
+                "--duration-log.disable",
+                "true",
+                "--no-warnings",
+                "true",
+                "--collision.action",
+                "warn",
+                "--collision.check-junctions",
+                "true",
+            ]
+            .map(String::from),
+        );
+        a.extend(["--seed".into(), generate::sumo_seed(self.seed).to_string()]);
+        a.extend([
+            "--time-to-teleport".into(),
+            self.config.time_to_teleport_s.to_string(),
+        ]);
+        a.extend(self.config.extra_args.iter().cloned());
+        a
+    }
+
+    fn close(&mut self) {
+        if self.running {
+            Python::attach(|py| {
+                let _ = self.driver.bind(py).call_method0("close");
+            });
+            self.running = false;
+        }
+    }
+
+    /// (Re)makes the files of a run for `seed`, loads the map and starts SUMO.
+    fn start(&mut self, seed: u64) -> Result<(), SimError> {
+        self.close();
+        self.seed = seed;
+        let dir = self.work.path().to_path_buf();
+        let net_path = match &self.config.net {
+            SumoNet::File(p) => p.clone(),
+            SumoNet::Generate(g) => generate::netgenerate(&self.env, g, seed, &dir)?,
+        };
+        if net_path != self.net_path || self.index.lane_ids.is_empty() {
+            let (map, index) = net::load_map(&net_path).map_err(SimError::Setup)?;
+            self.map = Arc::new(map);
+            self.index = index;
+            self.net_path = net_path;
+        }
+        let mut routes = self.config.routes.clone();
+        for r in &routes {
+            if !r.is_file() {
+                return Err(SimError::Setup(format!(
+                    "SUMO route file {} does not exist",
+                    r.display()
+                )));
+            }
+        }
+        if let Some(t) = &self.config.random_trips {
+            routes.extend(generate::random_trips(
+                &self.env,
+                t,
+                &self.net_path,
+                seed,
+                &dir,
+            )?);
+        }
+        self.route_paths = routes;
+        let mut args = vec![self.env.tool("sumo").display().to_string()];
+        args.extend(self.sumo_args());
+        Python::attach(|py| {
+            self.driver
+                .bind(py)
+                .call_method1("start", (args,))
+                .map(|_| ())
+        })
+        .map_err(|e| py_err(None, "libsumo.start", e))?;
+        self.running = true;
+        if let Some(ego) = self.config.ego.clone() {
+            self.add_ego(&ego)?;
+        }
+        self.tracker = Tracker::new(&self.index, self.map.signal_heads().len());
+        self.step = 0;
+        self.advance(0)
+    }
+
+    fn add_ego(&mut self, ego: &crate::traffic::EgoSpec) -> Result<(), SimError> {
+        let mut edges: Vec<String> = Vec::new();
+        for l in &ego.route {
+            let Some(e) = self.index.lane_edges.get(l.index()) else {
+                return Err(SimError::Setup(format!(
+                    "ego route lane {l} is not a lane of {}",
+                    self.net_path.display()
+                )));
+            };
+            if !self.map.lane(*l).is_intersection && edges.last() != Some(e) {
+                edges.push(e.clone());
+            }
+        }
+        let first = ego
+            .route
+            .first()
+            .ok_or_else(|| SimError::Setup("the ego route is empty".into()))?;
+        let lane_index = self.index.lane_index[first.index()];
+        Python::attach(|py| {
+            self.driver
+                .bind(py)
+                .call_method1(
+                    "add_ego",
+                    (
+                        EGO_ID,
+                        edges,
+                        ego.start_time,
+                        ego.start_s,
+                        lane_index,
+                        ego.desired_speed,
+                    ),
+                )
+                .map(|_| ())
+        })
+        .map_err(|e| py_err(None, "adding the ego", e))
+    }
+
+    /// One SUMO step, read back into states and events as our step `step`.
+    fn advance(&mut self, step: u64) -> Result<(), SimError> {
+        let rows = Python::attach(|py| -> PyResult<StepRows> {
+            let r = self.driver.bind(py).call_method0("step")?;
+            let (vehicles, persons, teleport_start, teleport_end, signals, collisions) =
+                r.extract()?;
+            Ok(StepRows {
+                vehicles,
+                persons,
+                teleport_start,
+                teleport_end,
+                signals,
+                collisions,
+            })
+        })
+        .map_err(|e| py_err(Some(step), "libsumo step", e))?;
+        let out = self
+            .tracker
+            .update(step, DT, rows, &self.map, &self.index, EGO_ID);
+        self.states = out.states;
+        self.events = out.events;
+        self.step = step;
+        Ok(())
+    }
+}
+
+impl Drop for SumoSim {
+    fn drop(&mut self) {
+        self.close();
+    }
+}
+
+impl Simulator for SumoSim {
+    fn backend(&self) -> &'static str {
+        "sumo"
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<(), SimError> {
+        self.start(seed)
+    }
+
+    fn step(&mut self) -> Result<(), SimError> {
+        self.advance(self.step + 1)
+    }
+
+    fn step_index(&self) -> u64 {
+        self.step
+    }
+
+    fn dt(&self) -> f64 {
+        DT
+    }
+
+    fn agents(&self) -> &[AgentState] {
+        &self.states
+    }
+
+    fn map(&self) -> &Arc<Map> {
+        &self.map
+    }
+
+    /// Speed `v + a dt` through `setSpeed` (SUMO clips it to the vehicle's
+    /// acceleration limits; its safe-speed checks are off for the ego, so
+    /// the planner is responsible for gaps), and `changeLane` to a lane of
+    /// the ego's current edge. Before the ego departs this does nothing.
+    fn set_ego_command(&mut self, command: EgoCommand) -> Result<(), SimError> {
+        if self.config.ego.is_none() {
+            return Err(SimError::NoEgo);
+        }
+        if !command.acceleration.is_finite() {
+            return Err(SimError::Step {
+                step: self.step,
+                reason: "ego acceleration is not finite".into(),
+            });
+        }
+        let Some(ego) = self.states.iter().find(|s| s.is_ego) else {
+            return Ok(());
+        };
+        let speed = (ego.speed() + command.acceleration * DT).max(0.0);
+        let mut lane_index: i64 = -1;
+        if let (Some(t), Some(cur)) = (command.target_lane, ego.lane)
+            && t != cur
+        {
+            let edge = &self.index.lane_edges[cur.index()];
+            if self.index.lane_edges.get(t.index()) != Some(edge) {
+                return Err(SimError::Step {
+                    step: self.step,
+                    reason: format!(
+                        "ego target_lane {t} is not on the ego's current SUMO edge `{edge}`"
+                    ),
+                });
+            }
+            lane_index = self.index.lane_index[t.index()] as i64;
+        }
+        Python::attach(|py| {
+            self.driver
+                .bind(py)
+                .call_method1("command_ego", (EGO_ID, speed, lane_index, 3.0))
+                .map(|_| ())
+        })
+        .map_err(|e| py_err(Some(self.step), "ego command", e))
+    }
+
+    fn ego(&self) -> Option<AgentId> {
+        self.states.iter().find(|s| s.is_ego).map(|s| s.id)
+    }
+
+    fn events(&self) -> &[SimEvent] {
+        &self.events
+    }
+
+    fn signal_states(&self) -> Vec<(SignalId, SignalState)> {
+        self.tracker
+            .signal_states()
+            .into_iter()
+            .enumerate()
+            .map(|(i, s)| (SignalId(i as u32), s))
+            .collect()
+    }
+}
