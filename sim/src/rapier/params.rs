@@ -60,6 +60,10 @@ impl DriverParams {
 pub(super) struct KindLimits {
     /// Distance between the axles (m), for the bicycle model.
     pub wheelbase: f64,
+    /// Where the steering aims from, as a fraction of the wheelbase ahead of
+    /// the rear axle (1 = front axle). Long vehicles aim from further back so
+    /// their rear does not cut deep into corners.
+    pub track: f64,
     /// Largest steering angle (rad).
     pub max_steer: f64,
     /// Largest steering rate (rad/s).
@@ -78,6 +82,7 @@ impl KindLimits {
         match kind {
             AgentKind::Vehicle => Self {
                 wheelbase: 0.6 * length,
+                track: 1.0,
                 max_steer: 0.62,
                 max_steer_rate: 1.0,
                 max_brake: 8.0,
@@ -86,6 +91,7 @@ impl KindLimits {
             },
             AgentKind::Bus => Self {
                 wheelbase: 0.55 * length,
+                track: 1.0,
                 max_steer: 0.75,
                 max_steer_rate: 0.8,
                 max_brake: 6.0,
@@ -94,6 +100,7 @@ impl KindLimits {
             },
             AgentKind::Motorcyclist => Self {
                 wheelbase: 0.65 * length,
+                track: 1.0,
                 max_steer: 0.6,
                 max_steer_rate: 1.2,
                 max_brake: 8.0,
@@ -102,6 +109,7 @@ impl KindLimits {
             },
             AgentKind::Cyclist => Self {
                 wheelbase: 0.6 * length,
+                track: 1.0,
                 max_steer: 0.7,
                 max_steer_rate: 1.5,
                 max_brake: 4.0,
@@ -110,6 +118,7 @@ impl KindLimits {
             },
             AgentKind::Pedestrian => Self {
                 wheelbase: 0.0,
+                track: 1.0,
                 max_steer: 0.0,
                 max_steer_rate: 0.0,
                 max_brake: 3.0,

@@ -42,12 +42,17 @@ pub(super) fn drive(map: &Map, m: &mut Mover, accel: f64, dt: f64) -> f64 {
     // along the front wheels), so the front follows the lane and the rear
     // cuts slightly inside in turns, as with real long vehicles.
     let ld = 2.5 + 0.35 * v.max(v1);
-    let (target, th) = route_point(map, m, m.s + wb / 2.0 + ld);
+    let x = wb * (m.lim.track - 0.5);
+    let (target, th) = route_point(map, m, m.s + x + ld);
     let offset = m.target_offset(ld / v.max(1.0));
     let target = target + V2::new(-th.sin(), th.cos()) * offset;
     let rear = m.pos - unit(m.heading) * (wb / 2.0);
-    let front = m.pos + unit(m.heading) * (wb / 2.0);
-    let want = wrap_angle(heading_of(&(target - front)) - m.heading);
+    let aim = m.pos + unit(m.heading) * x;
+    let to = target - aim;
+    // Steering that moves the aiming point towards the target (exact for the
+    // front axle; the kinematic bicycle relation for points behind it).
+    let beta = wrap_angle(heading_of(&to) - m.heading);
+    let want = (wb / (wb * m.lim.track) * beta.tan().clamp(-5.0, 5.0)).atan();
     let rate = m.lim.max_steer_rate * dt;
     m.steer = want.clamp(m.steer - rate, m.steer + rate).clamp(-m.lim.max_steer, m.lim.max_steer);
     let dpsi = ds / wb * m.steer.tan();

@@ -121,7 +121,10 @@ impl RapierSim {
             if m.kind == AgentKind::Pedestrian {
                 let (v, wait) = self.scratch.walk[i];
                 m.waiting = wait;
+                let old_v = m.velocity;
                 pursuit::walk(&map, m, v, dt);
+                m.velocity = unit(m.heading) * m.speed;
+                m.acc_vec = (m.velocity - old_v) / dt;
                 let ds = v * dt;
                 m.s += ds;
                 if !advance_walker(&map, m) {
