@@ -149,7 +149,6 @@ pub(super) fn conflicts(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, 
     let m = &ctx.agents[i];
     let l = ctx.map.lane(lane);
     let v = m.speed;
-    let _ = l;
     for c in &ctx.geo[lane.index()].crossings {
         let d_a = base + c.s_self;
         if d_a < -(m.length / 2.0 + 1.0) || d_a > CONFLICT_HORIZON {
@@ -165,7 +164,13 @@ pub(super) fn conflicts(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, 
             }
         });
         if yield_ {
-            stop_for(m, k, base, d_a - m.length / 2.0 - width / 2.0 - 1.0, v0, lim);
+            // Stop with the front corners clear of the other path: at an
+            // oblique crossing the footprints need more room along the path.
+            let h_self = l.centerline.at(c.s_self).1;
+            let h_other = ctx.map.lane(c.other).centerline.at(c.s_other).1;
+            let sin = crate::geom::wrap_angle(h_other - h_self).sin().abs().max(0.4);
+            let clear = (width / 2.0 + m.width / 2.0) / sin;
+            stop_for(m, k, base, d_a - m.length / 2.0 - clear - 1.0, v0, lim);
         }
     }
 }
