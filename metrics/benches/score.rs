@@ -3,6 +3,10 @@
 //! `tests/reference/av2_metrics.py bench`), and prints both times and the
 //! ratio (target >= 50x). Run: `cargo bench -p trafficloop-metrics --bench score`.
 //! Needs the reference venv (`scripts/bootstrap`).
+//!
+//! The machine this runs on is often shared, so each side is timed several
+//! times and the fastest repetition is reported (the least-disturbed run);
+//! the median is printed too.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -11,10 +15,33 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 use std::time::Instant;
+use trafficloop_metrics::validate::validate_forecast;
 use trafficloop_metrics::{ScoreContext, evaluate_forecast, score_forecast};
 use trafficloop_sim::{AgentKind, Maneuver};
 
 const FORECASTS: usize = 100_000;
+const RUST_REPS: usize = 7;
+const PYTHON_REPS: usize = 3;
+
+/// (fastest, median) wall seconds of `reps` runs of `f`.
+fn time(reps: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let mut t: Vec<f64> = (0..reps)
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    (t[0], t[reps / 2])
+}
+
+fn value(out: &str, key: &str) -> f64 {
+    out.lines()
+        .find_map(|l| l.strip_prefix(key))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or_else(|| panic!("av2_metrics.py bench did not print {key}: {out}"))
+}
 
 fn main() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -22,76 +49,81 @@ fn main() {
         .map(|i| common::random_case(&mut rng, 9, i as u32))
         .collect();
     let ctx = ScoreContext::new(0.1);
+    let us = |s: f64| s * 1e6 / FORECASTS as f64;
 
-    // Warm-up pass, then the timed pass.
-    for pass in 0..2 {
-        let mut sum_fde = 0.0;
-        let start = Instant::now();
+    let mut sum_fde = 0.0;
+    let (ours, ours_med) = time(RUST_REPS, || {
+        sum_fde = 0.0;
         for c in &cases {
             let s = score_forecast(black_box(&c.forecast), &c.gt, &c.valid, 6, &ctx)
                 .expect("valid input");
             sum_fde += s.min_fde;
         }
-        let ours = start.elapsed().as_secs_f64();
-        if pass == 1 {
-            println!(
-                "trafficloop score_forecast(k=6): {FORECASTS} forecasts in {ours:.4} s ({:.3} us each)",
-                ours * 1e6 / FORECASTS as f64
+    });
+    println!(
+        "trafficloop score_forecast(k=6): {FORECASTS} forecasts in {ours:.4} s ({:.3} us each; median of {RUST_REPS} {ours_med:.4} s)",
+        us(ours)
+    );
+    let (both, _) = time(RUST_REPS, || {
+        for c in &cases {
+            black_box(
+                evaluate_forecast(
+                    &c.forecast,
+                    &c.gt,
+                    &c.valid,
+                    AgentKind::Vehicle,
+                    Maneuver::Straight,
+                    &ctx,
+                )
+                .expect("valid input"),
             );
-            let start = Instant::now();
-            for c in &cases {
+        }
+    });
+    println!(
+        "trafficloop evaluate_forecast(k=1 and k=6, horizons): {both:.4} s ({:.3} us each)",
+        us(both)
+    );
+    let (validation, _) = time(RUST_REPS, || {
+        for c in &cases {
+            black_box(validate_forecast(&c.forecast, &c.gt, &c.valid).expect("valid input"));
+        }
+    });
+    println!(
+        "  of which input validation (first touch of the 300 MB of inputs): {validation:.4} s"
+    );
+    let (cached, _) = time(RUST_REPS, || {
+        for _ in 0..100 {
+            for c in &cases[..1000] {
                 black_box(
-                    evaluate_forecast(
-                        &c.forecast,
-                        &c.gt,
-                        &c.valid,
-                        AgentKind::Vehicle,
-                        Maneuver::Straight,
-                        &ctx,
-                    )
-                    .expect("valid input"),
-                );
-            }
-            let both = start.elapsed().as_secs_f64();
-            println!("trafficloop evaluate_forecast(k=1 and k=6): {both:.4} s");
-            let start = Instant::now();
-            for c in &cases {
-                black_box(
-                    trafficloop_metrics::validate::validate_forecast(&c.forecast, &c.gt, &c.valid)
+                    score_forecast(black_box(&c.forecast), &c.gt, &c.valid, 6, &ctx)
                         .expect("valid input"),
                 );
             }
-            println!(
-                "  of which input validation alone: {:.4} s",
-                start.elapsed().as_secs_f64()
-            );
-            let dir = tempfile::tempdir().expect("temp dir");
-            common::write_exchange(dir.path(), &cases, &[6], &[]);
-            let out = common::run_reference("bench", dir.path());
-            let av2: f64 = out
-                .lines()
-                .find_map(|l| l.strip_prefix("av2_seconds="))
-                .and_then(|v| v.trim().parse().ok())
-                .expect("av2_metrics.py bench prints av2_seconds=");
-            let av2_fde: f64 = out
-                .lines()
-                .find_map(|l| l.strip_prefix("av2_mean_min_fde="))
-                .and_then(|v| v.trim().parse().ok())
-                .expect("av2_metrics.py bench prints av2_mean_min_fde=");
-            let ours_fde = sum_fde / FORECASTS as f64;
-            println!(
-                "av2 numpy (prune + compute_ade/fde/is_missed/brier_fde + argmin): {av2:.4} s ({:.3} us each)",
-                av2 * 1e6 / FORECASTS as f64
-            );
-            println!(
-                "ratio av2 / trafficloop: {:.1}x (target >= 50x)",
-                av2 / ours
-            );
-            println!("mean minFDE: trafficloop {ours_fde:.9} m, av2 {av2_fde:.9} m");
-            assert!(
-                (ours_fde - av2_fde).abs() < 1e-9,
-                "the two implementations disagree on the same inputs"
-            );
         }
-    }
+    });
+    println!("  the same count over 1,000 cache-resident forecasts x 100: {cached:.4} s");
+
+    let dir = tempfile::tempdir().expect("temp dir");
+    common::write_exchange(dir.path(), &cases, &[6], &[], PYTHON_REPS);
+    let out = common::run_reference("bench", dir.path());
+    let (av2, av2_med, av2_fde) = (
+        value(&out, "av2_seconds="),
+        value(&out, "av2_median_seconds="),
+        value(&out, "av2_mean_min_fde="),
+    );
+    println!(
+        "av2 numpy (stable argsort prune + compute_ade/fde/is_missed/brier_fde + argmin): {av2:.4} s ({:.3} us each; median of {PYTHON_REPS} {av2_med:.4} s)",
+        us(av2)
+    );
+    println!(
+        "ratio av2 / trafficloop (fastest runs): {:.1}x (target >= 50x); medians: {:.1}x",
+        av2 / ours,
+        av2_med / ours_med
+    );
+    let ours_fde = sum_fde / FORECASTS as f64;
+    println!("mean minFDE: trafficloop {ours_fde:.9} m, av2 {av2_fde:.9} m");
+    assert!(
+        (ours_fde - av2_fde).abs() < 1e-9,
+        "the two implementations disagree on the same inputs"
+    );
 }

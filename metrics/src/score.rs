@@ -217,12 +217,19 @@ impl StepErrors {
     fn new(forecast: &Forecast, gt: &[P2], order: &[usize], steps: &[usize]) -> Self {
         let n = steps.len();
         let mut errors = Vec::with_capacity(order.len() * n);
+        let complete = n == gt.len();
         for &m in order {
             let mode = &forecast.modes[m];
-            errors.extend(steps.iter().map(|&t| {
-                let (dx, dy) = (mode[t].x - gt[t].x, mode[t].y - gt[t].y);
+            let dist = |a: &P2, b: &P2| {
+                let (dx, dy) = (a.x - b.x, a.y - b.y);
                 (dx * dx + dy * dy).sqrt()
-            }));
+            };
+            if complete {
+                // Every step scored: a straight zip the compiler vectorises.
+                errors.extend(mode.iter().zip(gt).map(|(a, b)| dist(a, b)));
+            } else {
+                errors.extend(steps.iter().map(|&t| dist(&mode[t], &gt[t])));
+            }
         }
         Self { errors, n }
     }

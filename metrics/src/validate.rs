@@ -35,6 +35,12 @@ pub(crate) fn check_point(
     Ok(())
 }
 
+/// Finite and within [`MAX_COORDINATE_M`] (false for NaN).
+#[inline]
+fn in_range(p: &P2) -> bool {
+    p.x.abs() <= MAX_COORDINATE_M && p.y.abs() <= MAX_COORDINATE_M
+}
+
 /// Validates shapes, finiteness and probabilities; returns the valid future
 /// step indices (ascending, non-empty).
 pub fn validate_forecast(
@@ -73,8 +79,14 @@ pub fn validate_forecast(
                 mode.len()
             )));
         }
-        for (s, p) in mode.iter().enumerate() {
-            check_point(agent, || format!("forecast mode {m}"), s, p)?;
+        // Fast path: one comparison per coordinate rejects NaN (every
+        // comparison with NaN is false), infinities and absurd values; a
+        // non-short-circuit fold vectorises. Only a failing mode is searched
+        // for the offending step.
+        if !mode.iter().fold(true, |ok, p| ok & in_range(p)) {
+            for (s, p) in mode.iter().enumerate() {
+                check_point(agent, || format!("forecast mode {m}"), s, p)?;
+            }
         }
     }
     for (m, &p) in forecast.probabilities.iter().enumerate() {
@@ -92,10 +104,16 @@ pub fn validate_forecast(
         }
     }
     let mut steps = Vec::with_capacity(t);
+    let mut all_in_range = true;
     for (s, (p, &ok)) in gt.iter().zip(valid).enumerate() {
         if ok {
-            check_point(agent, || "ground truth".to_string(), s, p)?;
+            all_in_range &= in_range(p);
             steps.push(s);
+        }
+    }
+    if !all_in_range {
+        for &s in &steps {
+            check_point(agent, || "ground truth".to_string(), s, &gt[s])?;
         }
     }
     if steps.is_empty() {

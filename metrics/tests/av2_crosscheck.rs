@@ -31,7 +31,7 @@ fn agrees_with_av2_on_random_and_degenerate_forecasts() {
         .map(|i| random_case(&mut rng, i % 10, i as u32))
         .collect();
     let dir = tempfile::tempdir().unwrap();
-    write_exchange(dir.path(), &cases, &KS, &HORIZONS);
+    write_exchange(dir.path(), &cases, &KS, &HORIZONS, 1);
     run_reference("crosscheck", dir.path());
     let out = read_f64s(&dir.path().join("out.f64"));
     assert_eq!(

@@ -136,8 +136,15 @@ pub fn random_case(rng: &mut impl Rng, flavour: usize, id: u32) -> Case {
     }
 }
 
-/// Writes the cases in the exchange format of `av2_metrics.py`.
-pub fn write_exchange(dir: &Path, cases: &[Case], ks: &[usize], horizon_steps: &[usize]) {
+/// Writes the cases in the exchange format of `av2_metrics.py` (`reps`:
+/// how often its bench mode repeats the timed loop).
+pub fn write_exchange(
+    dir: &Path,
+    cases: &[Case],
+    ks: &[usize],
+    horizon_steps: &[usize],
+    reps: usize,
+) {
     let mut modes = Vec::new();
     let mut probs = Vec::new();
     let mut gt = Vec::new();
@@ -160,7 +167,7 @@ pub fn write_exchange(dir: &Path, cases: &[Case], ks: &[usize], horizon_steps: &
         }
         valid.extend(c.valid.iter().map(|&v| u8::from(v)));
     }
-    let meta = serde_json::json!({ "forecasts": shapes, "ks": ks, "horizon_steps": horizon_steps });
+    let meta = serde_json::json!({ "forecasts": shapes, "ks": ks, "horizon_steps": horizon_steps, "reps": reps });
     std::fs::write(dir.join("meta.json"), meta.to_string()).unwrap();
     for (name, bytes) in [
         ("modes.f64", &modes),

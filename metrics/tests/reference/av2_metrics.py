@@ -2,7 +2,7 @@
 test and benchmark (metrics/tests/av2_crosscheck.rs, metrics/benches/score.rs).
 
 Input: a directory holding `meta.json` ({"forecasts": [[num_modes, steps], ...],
-"ks": [..], "horizon_steps": [..]}) and raw little-endian float64 files
+"ks": [..], "horizon_steps": [..], "reps": n}) and raw little-endian float64 files
 `modes.f64` (all modes, all steps, x y), `probs.f64`, `gt.f64`, and `valid.u8`
 (one byte per ground-truth step). Output: `out.f64`, per forecast and K, the
 row [best_mode (submitted index), min_ade, min_fde, missed, brier_min_fde,
@@ -13,7 +13,8 @@ keep the top K; scored steps are the valid ones; best mode = np.argmin of the
 av2 FDE (first minimum); p_best comes from av2's normalize=True rule.
 
 Usage: av2_metrics.py crosscheck DIR | av2_metrics.py bench DIR (prints the
-seconds taken by the av2 scoring loop alone, as `av2_seconds=<float>`).
+fastest and median seconds of the av2 scoring loop alone, `av2_seconds=`,
+`av2_median_seconds=`; repetitions: meta.json `reps`).
 """
 
 import json
@@ -89,23 +90,29 @@ def crosscheck(d: Path):
 
 
 def bench(d: Path):
+    """Times the av2 scoring loop `reps` times (from meta.json)."""
     meta, data = load(d)
     k = meta["ks"][0]
+    reps = meta["reps"]
     best_fde = np.empty(len(data))
-    start = time.perf_counter()
-    for i, (m, p, g, v) in enumerate(data):
-        order = np.argsort(-p, kind="stable")[:k]
-        traj = m[order]
-        pk = p[order]
-        ade = compute_ade(traj, g)
-        fde = compute_fde(traj, g)
-        missed = compute_is_missed_prediction(traj, g)
-        brier = compute_brier_fde(traj, g, pk, normalize=True)
-        best = int(np.argmin(fde))
-        best_fde[i] = fde[best]
-        del ade, missed, brier  # computed as a real evaluation would, not needed here
-    seconds = time.perf_counter() - start
-    print(f"av2_seconds={seconds:.6f}")
+    times = []
+    for _ in range(reps):
+        start = time.perf_counter()
+        for i, (m, p, g, v) in enumerate(data):
+            order = np.argsort(-p, kind="stable")[:k]
+            traj = m[order]
+            pk = p[order]
+            ade = compute_ade(traj, g)
+            fde = compute_fde(traj, g)
+            missed = compute_is_missed_prediction(traj, g)
+            brier = compute_brier_fde(traj, g, pk, normalize=True)
+            best = int(np.argmin(fde))
+            best_fde[i] = fde[best]
+            del ade, missed, brier  # computed as a real evaluation would, not needed here
+        times.append(time.perf_counter() - start)
+    times.sort()
+    print(f"av2_seconds={times[0]:.6f}")
+    print(f"av2_median_seconds={times[len(times) // 2]:.6f}")
     print(f"av2_mean_min_fde={best_fde.mean():.12f}")
 
 
