@@ -119,10 +119,10 @@ impl Source {
             .unwrap_or_else(|| prefix.to_string());
         if let Some(name) = quoted_after(&msg, "missing field `") {
             field = join(&field, name);
-        } else if let Some(name) = quoted_after(&msg, "unknown field `") {
-            if !field.ends_with(name) {
-                field = join(&field, name);
-            }
+        } else if let Some(name) = quoted_after(&msg, "unknown field `")
+            && !field.ends_with(name)
+        {
+            field = join(&field, name);
         }
         let line = located
             .map(|(_, s)| line_of(&self.text, s.start))

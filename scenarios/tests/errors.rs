@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use trafficloop_scenarios::{ScenarioError, load_scenario, load_suite};
 
 fn bad(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/bad")
+        .join(name)
 }
 
 /// 1-based line of the `nth` (0-based) line containing `needle`.
@@ -27,7 +29,10 @@ fn assert_error(err: ScenarioError, path: &PathBuf, field: &str, line: usize, sa
     assert_eq!(err.field, field, "{shown}");
     assert_eq!(err.line, Some(line), "{shown}");
     let head = format!("{}:{line}: field `{field}`: ", path.display());
-    assert!(shown.starts_with(&head), "`{shown}` should start with `{head}`");
+    assert!(
+        shown.starts_with(&head),
+        "`{shown}` should start with `{head}`"
+    );
     for s in says {
         assert!(shown.contains(s), "`{shown}` should say `{s}`");
     }
@@ -48,7 +53,13 @@ fn missing_field() {
 fn unknown_field_lists_the_allowed_ones() {
     let (e, p) = scenario_error("unknown_field.toml");
     let line = line_with(&p, "per_hourr", 0);
-    assert_error(e, &p, "demand.per_hourr", line, &["not allowed", "default_per_hour", "flows"]);
+    assert_error(
+        e,
+        &p,
+        "demand.per_hourr",
+        line,
+        &["not allowed", "default_per_hour", "flows"],
+    );
 }
 
 #[test]
@@ -69,14 +80,26 @@ fn wrong_type_inside_map_parameters() {
 fn negative_flow() {
     let (e, p) = scenario_error("negative_flow.toml");
     let line = line_with(&p, "per_hour = -5", 0);
-    assert_error(e, &p, "demand.flows[1].per_hour", line, &["must be >= 0", "got -5"]);
+    assert_error(
+        e,
+        &p,
+        "demand.flows[1].per_hour",
+        line,
+        &["must be >= 0", "got -5"],
+    );
 }
 
 #[test]
 fn unknown_generator_lists_the_known_ones() {
     let (e, p) = scenario_error("unknown_generator.toml");
     let line = line_with(&p, "generator =", 0);
-    assert_error(e, &p, "map.generator", line, &["spaghetti_junction", "roundabout", "town_grid", "custom"]);
+    assert_error(
+        e,
+        &p,
+        "map.generator",
+        line,
+        &["spaghetti_junction", "roundabout", "town_grid", "custom"],
+    );
 }
 
 #[test]
@@ -97,7 +120,13 @@ fn generator_parameter_out_of_range() {
 fn unknown_entry_lists_the_map_entries() {
     let (e, p) = scenario_error("unknown_entry.toml");
     let line = line_with(&p, "entry = \"north\"", 0);
-    assert_error(e, &p, "demand.flows[0].entry", line, &["north", "east", "west", "south"]);
+    assert_error(
+        e,
+        &p,
+        "demand.flows[0].entry",
+        line,
+        &["north", "east", "west", "south"],
+    );
 }
 
 #[test]
@@ -120,7 +149,13 @@ fn missing_scenario_file_in_a_suite() {
     let p = bad("missing_file_suite.toml");
     let e = load_suite(&p).expect_err("nowhere.toml does not exist");
     let line = line_with(&p, "nowhere.toml", 0);
-    assert_error(e, &p, "scenario_files[1]", line, &["does not exist", "relative to the suite"]);
+    assert_error(
+        e,
+        &p,
+        "scenario_files[1]",
+        line,
+        &["does not exist", "relative to the suite"],
+    );
 }
 
 #[test]
@@ -128,7 +163,11 @@ fn syntax_error_has_a_line() {
     let dir = std::env::temp_dir().join(format!("trafficloop-scen-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("syntax.toml");
-    std::fs::write(&p, "name = \"x\"\nduration_s = 30\n[map\ngenerator = \"road\"\n").unwrap();
+    std::fs::write(
+        &p,
+        "name = \"x\"\nduration_s = 30\n[map\ngenerator = \"road\"\n",
+    )
+    .unwrap();
     let e = load_scenario(&p).unwrap_err();
     assert_eq!(e.line, Some(3), "{e}");
     assert!(e.to_string().contains("not valid TOML"), "{e}");

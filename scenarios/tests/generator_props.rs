@@ -16,46 +16,87 @@ use trafficloop_sim::{LaneKind, Map};
 
 /// Builds the map and checks what every generator guarantees.
 fn build_checked(params: MapParams, seed: u64) -> (Map, GeneratedMap) {
-    let generated = params.generate(seed).unwrap_or_else(|e| panic!("{}: {e:?}", params.generator()));
+    let generated = params
+        .generate(seed)
+        .unwrap_or_else(|e| panic!("{}: {e:?}", params.generator()));
     let again = params.generate(seed).unwrap();
-    assert_eq!(format!("{:?}", generated.spec), format!("{:?}", again.spec), "same seed, same map");
+    assert_eq!(
+        format!("{:?}", generated.spec),
+        format!("{:?}", again.spec),
+        "same seed, same map"
+    );
     let map = Map::build(generated.spec.clone()).unwrap();
     let issues = validate::check(&map);
-    assert!(issues.is_empty(), "{} seed {seed}: {:?}", params.generator(), &issues[..issues.len().min(5)]);
+    assert!(
+        issues.is_empty(),
+        "{} seed {seed}: {:?}",
+        params.generator(),
+        &issues[..issues.len().min(5)]
+    );
     for l in map.lanes() {
         if l.kind == LaneKind::Vehicle && !l.is_intersection {
-            assert!((3.0..=3.7).contains(&l.width), "lane {} width {}", l.id, l.width);
+            assert!(
+                (3.0..=3.7).contains(&l.width),
+                "lane {} width {}",
+                l.id,
+                l.width
+            );
         }
         if let Some(r) = l.right {
             assert_eq!(map.lane(r).left, Some(l.id), "neighbours must be mutual");
         }
         if let Some(left) = l.left {
-            assert_eq!(map.lane(left).right, Some(l.id), "neighbours must be mutual");
+            assert_eq!(
+                map.lane(left).right,
+                Some(l.id),
+                "neighbours must be mutual"
+            );
         }
     }
     assert!(!map.entries().is_empty() && !generated.exits.is_empty());
     for g in map.entries() {
         for l in &g.lanes {
-            assert!(map.lane(*l).predecessors.is_empty(), "entry lane {l} of `{}` has predecessors", g.name);
+            assert!(
+                map.lane(*l).predecessors.is_empty(),
+                "entry lane {l} of `{}` has predecessors",
+                g.name
+            );
         }
     }
     for g in &generated.exits {
         for l in &g.lanes {
-            assert!(map.lane(*l).successors.is_empty(), "exit lane {l} of `{}` has successors", g.name);
+            assert!(
+                map.lane(*l).successors.is_empty(),
+                "exit lane {l} of `{}` has successors",
+                g.name
+            );
         }
     }
     (map, generated)
 }
 
 fn count_conflicts(map: &Map, merge: bool) -> usize {
-    map.lanes().iter().flat_map(|l| l.conflicts.iter()).filter(|c| c.merge == merge).count()
+    map.lanes()
+        .iter()
+        .flat_map(|l| l.conflicts.iter())
+        .filter(|c| c.merge == merge)
+        .count()
 }
 
 /// Every entry group can reach some exit group through the lane graph.
 fn entries_reach_exits(map: &Map, g: &GeneratedMap) {
     for e in map.entries() {
-        let from = e.lanes.iter().copied().find(|l| map.lane(*l).kind == LaneKind::Vehicle).unwrap();
-        let ok = g.exits.iter().flat_map(|x| x.lanes.iter()).any(|x| map.route(from, *x).is_ok());
+        let from = e
+            .lanes
+            .iter()
+            .copied()
+            .find(|l| map.lane(*l).kind == LaneKind::Vehicle)
+            .unwrap();
+        let ok = g
+            .exits
+            .iter()
+            .flat_map(|x| x.lanes.iter())
+            .any(|x| map.route(from, *x).is_ok());
         assert!(ok, "entry `{}` reaches no exit", e.name);
     }
 }
@@ -65,7 +106,11 @@ fn entries_reach_exits(map: &Map, g: &GeneratedMap) {
 fn signals_bound(map: &Map) {
     for h in map.signal_heads() {
         assert!(h.lane.index() < map.lanes().len());
-        assert!(map.stop_lines().iter().any(|s| s.lane == h.lane), "head on lane {} without a stop line", h.lane);
+        assert!(
+            map.stop_lines().iter().any(|s| s.lane == h.lane),
+            "head on lane {} without a stop line",
+            h.lane
+        );
         let c = &map.signal_controllers()[h.controller];
         let states: Vec<SignalState> = c.phases.iter().map(|p| p.states[h.group]).collect();
         assert!(states.contains(&SignalState::Green) && states.contains(&SignalState::Amber));
@@ -74,8 +119,13 @@ fn signals_bound(map: &Map) {
     for c in map.signal_controllers() {
         // Never two crossing axes green at once.
         for p in &c.phases {
-            let green: Vec<usize> = (0..p.states.len()).filter(|g| p.states[*g] == SignalState::Green).collect();
-            assert!(green.len() <= 1, "phase with several green groups: {green:?}");
+            let green: Vec<usize> = (0..p.states.len())
+                .filter(|g| p.states[*g] == SignalState::Green)
+                .collect();
+            assert!(
+                green.len() <= 1,
+                "phase with several green groups: {green:?}"
+            );
         }
     }
 }
@@ -228,7 +278,13 @@ proptest! {
 
 #[test]
 fn too_short_blocks_are_a_parameter_error_not_a_panic() {
-    let p = TownGridParams { block_length: 80.0, lanes: 2, turn_lanes: true, bike_lanes: true, ..Default::default() };
+    let p = TownGridParams {
+        block_length: 80.0,
+        lanes: 2,
+        turn_lanes: true,
+        bike_lanes: true,
+        ..Default::default()
+    };
     let e = MapParams::TownGrid(p).generate(0).unwrap_err();
     assert_eq!(e.field, "block_length");
     assert!(e.message.contains("longer"), "{}", e.message);

@@ -20,9 +20,15 @@ pub fn bezier(p0: P2, h0: f64, p3: P2, h3: f64) -> Vec<P2> {
     let p2 = p3 - unit(h3) * k;
     let polygon = (p1 - p0).norm() + (p2 - p1).norm() + (p3 - p2).norm();
     let n = ((polygon / SAMPLE_STEP).ceil() as usize).max(2);
-    (0..=n)
-        .map(|i| {
-            let t = i as f64 / n as f64;
+    // Extra samples at a quarter and half of a step from each end: the end
+    // chords then follow the tangent closely even where the curvature is
+    // highest, keeping joints far below the 5° limit.
+    let step = 1.0 / n as f64;
+    let mut ts: Vec<f64> = (0..=n).map(|i| i as f64 * step).collect();
+    ts.extend([0.25 * step, 0.5 * step, 1.0 - 0.5 * step, 1.0 - 0.25 * step]);
+    ts.sort_by(f64::total_cmp);
+    ts.into_iter()
+        .map(|t| {
             let u = 1.0 - t;
             let c = [u * u * u, 3.0 * u * u * t, 3.0 * u * t * t, t * t * t];
             P2::from(p0.coords * c[0] + p1.coords * c[1] + p2.coords * c[2] + p3.coords * c[3])

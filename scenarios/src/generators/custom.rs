@@ -111,10 +111,10 @@ impl CustomMap {
                 b.link(LaneId(i as u32), LaneId(*s));
             }
             for (field, side) in [("left", l.left), ("right", l.right)] {
-                if let Some(s) = side {
-                    if s >= n {
-                        return Err(bad(format!("lanes[{i}].{field}"), s));
-                    }
+                if let Some(s) = side
+                    && s >= n
+                {
+                    return Err(bad(format!("lanes[{i}].{field}"), s));
                 }
             }
             if let Some(s) = l.left {

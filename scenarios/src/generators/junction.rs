@@ -4,7 +4,7 @@
 //! (`east` = +x, `north` = +y); each name is both an entry and an exit group.
 
 use super::builder::{GeneratedMap, MapBuilder};
-use super::network::{Edge, End, Network, Node, RoadStyle, setback_for};
+use super::network::{Edge, End, Network, Node, RoadStyle, junction_setback};
 use super::params::{ParamError, SignalParams, count, lane_and_speed, range, rng};
 use serde::Deserialize;
 use trafficloop_sim::P2;
@@ -52,8 +52,11 @@ fn single_junction(
         signal: signal.map(|s| s.timing(&mut rng)),
         crosswalks,
     };
-    let widest = arms.iter().map(|a| style.road(a.2).half_width()).fold(0.0, f64::max);
-    let reach = setback_for(widest, crosswalks) + length;
+    let widths: Vec<(f64, f64)> = arms
+        .iter()
+        .map(|a| (a.1.to_radians(), style.road(a.2).half_width()))
+        .collect();
+    let reach = junction_setback(&widths, crosswalks) + length;
     let edges = arms
         .iter()
         .map(|(arm, deg, lanes)| Edge {

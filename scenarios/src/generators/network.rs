@@ -170,21 +170,41 @@ fn slice(pl: &Polyline, s0: f64, s1: f64) -> Vec<P2> {
 }
 
 /// Distance from a junction centre to where its approach lanes end (stop
-/// lines): the widest road's half width plus room for turning curves and,
-/// with crosswalks, the crosswalk.
-pub fn setback_for(max_half_width: f64, crosswalks: bool) -> f64 {
-    max_half_width + if crosswalks { 10.0 } else { 6.0 }
+/// lines), for arms given as (direction in radians, road half width): far
+/// enough that the edges of neighbouring arms do not overlap (half width /
+/// tan(half the angle between them), so acute arms get more room), plus
+/// room for the turning curves and, with crosswalks, the crosswalk.
+pub fn junction_setback(arms: &[(f64, f64)], crosswalks: bool) -> f64 {
+    let mut sorted = arms.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut need = sorted.iter().map(|a| a.1).fold(0.0, f64::max);
+    for i in 0..sorted.len() {
+        let (a, b) = (sorted[i], sorted[(i + 1) % sorted.len()]);
+        let gap = (b.0 - a.0).rem_euclid(std::f64::consts::TAU);
+        if sorted.len() > 1 && gap > 1e-6 && gap < std::f64::consts::PI {
+            need = need.max(a.1.max(b.1) / (gap / 2.0).tan());
+        }
+    }
+    need + if crosswalks { 10.0 } else { 6.0 }
 }
 
 impl Network {
     fn setback(&self, node: usize) -> f64 {
-        let hw = self
+        let arms: Vec<(f64, f64)> = self
             .edges
             .iter()
-            .filter(|e| e.a == End::Node(node) || e.b == End::Node(node))
-            .map(|e| e.style.half_width())
-            .fold(0.0, f64::max);
-        setback_for(hw, self.nodes[node].crosswalks)
+            .filter_map(|e| {
+                let (p, q) = if e.a == End::Node(node) {
+                    (e.axis[0], e.axis[1])
+                } else if e.b == End::Node(node) {
+                    (e.axis[e.axis.len() - 1], e.axis[e.axis.len() - 2])
+                } else {
+                    return None;
+                };
+                Some(((q.y - p.y).atan2(q.x - p.x), e.style.half_width()))
+            })
+            .collect();
+        junction_setback(&arms, self.nodes[node].crosswalks)
     }
 
     fn degree(&self, node: usize) -> usize {

@@ -4,7 +4,7 @@
 //! `north_c{col}` (row 0 is the southernmost, col 0 the westernmost).
 
 use super::builder::{GeneratedMap, MapBuilder};
-use super::network::{Edge, End, Network, Node, RoadStyle, setback_for};
+use super::network::{Edge, End, Network, Node, RoadStyle, junction_setback};
 use super::params::{ParamError, SignalParams, count, lane_and_speed, range, rng};
 use serde::Deserialize;
 use trafficloop_sim::P2;
@@ -116,7 +116,11 @@ impl TownGridParams {
                 });
             }
         }
-        let setback = setback_for(style.half_width(), self.crosswalks);
+        let hw = style.half_width();
+        let square: Vec<(f64, f64)> = (0..4)
+            .map(|k| (k as f64 * std::f64::consts::FRAC_PI_2, hw))
+            .collect();
+        let setback = junction_setback(&square, self.crosswalks);
         let mut edges = Vec::new();
         let mut road = |a: End, pa: P2, b: End, pb: P2| {
             edges.push(Edge {
