@@ -84,6 +84,14 @@ pub(super) fn consider(ctx: &Ctx, i: usize) -> Option<Decision> {
     let remaining = lane.length() - m.s;
     let me = i as u32;
     let own_lead = leader(ctx, cur, m.s, me);
+    // Pulling out needs room behind the current leader for the front corner
+    // (less when the lane ends and the change is forced).
+    let room = if mandatory { 1.5 + 0.2 * m.speed } else { 3.0 + 0.5 * m.speed };
+    if let Some((d, l)) = own_lead
+        && d - (m.length + ctx.agents[l].length) / 2.0 < room
+    {
+        return None;
+    }
     let a_cur = accel_behind(ctx, i, own_lead, cur);
     let old_f = follower(ctx, cur, m.s, me);
     let (a_o, a_o_new) = match old_f {

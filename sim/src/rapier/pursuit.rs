@@ -128,7 +128,23 @@ pub(super) fn progress(map: &Map, m: &mut Mover, ds: f64) -> bool {
                 m.route.advance();
                 m.seg = 0;
                 if let Some(lc) = m.lc.as_mut() {
-                    lc.s_from = f64::INFINITY; // the lane being left is behind us now
+                    // The lane being left continues too: keep the agent listed
+                    // on the continuation it still overlaps.
+                    let pos = m.pos;
+                    let next_from = map
+                        .lane(lc.from)
+                        .successors
+                        .iter()
+                        .map(|&l| (l, map.lane(l).position_of(&pos)))
+                        .filter(|(_, p)| p.distance < 4.0)
+                        .min_by(|a, b| a.1.distance.total_cmp(&b.1.distance));
+                    match next_from {
+                        Some((l, p)) => {
+                            lc.from = l;
+                            lc.s_from = p.s;
+                        }
+                        None => lc.s_from = f64::INFINITY,
+                    }
                 }
             }
             _ if lane.successors.is_empty() => return false,

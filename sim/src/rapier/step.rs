@@ -199,7 +199,8 @@ impl RapierSim {
                         to: d.to,
                         left: d.left,
                         elapsed: 0.0,
-                        duration: m.p.lc_duration,
+                        // Slow lane changes take the distance a driver needs (~15 m).
+                        duration: m.p.lc_duration.max((15.0 / m.speed.max(1.0)).min(12.0)),
                         d0: pr.lateral - m.edge_offset,
                         s_from: m.s,
                     });
