@@ -153,7 +153,11 @@ fn quoted_after<'a>(msg: &'a str, marker: &str) -> Option<&'a str> {
 
 /// Rewords serde's messages to say what is allowed.
 fn explain(msg: &str) -> String {
-    if msg.starts_with("missing field") {
+    if msg.contains("untagged enum RangeValue") {
+        "must be a number or a [lo, hi] pair of numbers".to_string()
+    } else if msg.contains("untagged enum RouteFile") {
+        "must be { from = \"<entry>\", to = \"<exit>\" } or a list of lane ids like [0, 4, 9]".to_string()
+    } else if msg.starts_with("missing field") {
         "is required but missing".to_string()
     } else if let Some(i) = msg.find(", expected one of") {
         format!(

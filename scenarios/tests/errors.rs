@@ -181,3 +181,10 @@ fn unreadable_file_names_the_file() {
     assert_eq!(e.file, p);
     assert!(e.to_string().contains("cannot read"), "{e}");
 }
+
+#[test]
+fn driver_range_of_the_wrong_shape_says_what_is_allowed() {
+    let (e, p) = scenario_error("bad_range.toml");
+    let line = line_with(&p, "time_headway", 0);
+    assert_error(e, &p, "drivers.time_headway", line, &["a number or a [lo, hi] pair"]);
+}
