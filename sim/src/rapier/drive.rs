@@ -22,6 +22,8 @@ pub(super) struct Ctx<'a> {
     pub crosswalk_busy: &'a [bool],
     /// Desired speed of the ego (m/s), if any.
     pub ego_speed: Option<f64>,
+    /// Simulation time at the start of the step (s).
+    pub time: f64,
 }
 
 impl Ctx<'_> {

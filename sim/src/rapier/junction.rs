@@ -17,7 +17,8 @@ const APPROACH_HORIZON: f64 = 100.0;
 const CONFLICT_HORIZON: f64 = 90.0;
 
 /// Right-of-way rank: committed (inside the junction, or too close to stop)
-/// first, then the movement priority, then earlier arrival, then lower id.
+/// first, ordered by junction entry time; then the movement priority, then
+/// earlier arrival, then lower id.
 pub(super) type Priority = (bool, u8, Reverse<i64>, Reverse<u32>);
 
 /// What other agents need to know about an agent's junction approach.
@@ -55,7 +56,8 @@ pub(super) fn view(ctx: &Ctx, i: usize) -> JunctionView {
         if entry.is_none() && l.is_intersection && k > 0 {
             entry = Some((base, lane));
         }
-        if !signal_seen && let Some(h) = ctx.geo[lane.index()].signal {
+        // Only a signal before the next junction entry matters here.
+        if !signal_seen && !in_junction && entry.is_none() && let Some(h) = ctx.geo[lane.index()].signal {
             let gap = base + ctx.geo[lane.index()].stop_s - m.length / 2.0;
             if gap > -0.3 {
                 signal_seen = true;
@@ -67,7 +69,7 @@ pub(super) fn view(ctx: &Ctx, i: usize) -> JunctionView {
             }
         }
         base += l.length();
-        if base > look || (entry.is_some() && signal_seen) {
+        if base > look || entry.is_some() {
             break;
         }
         k += 1;
@@ -83,10 +85,17 @@ pub(super) fn view(ctx: &Ctx, i: usize) -> JunctionView {
         let front = d - m.length / 2.0;
         in_junction = v > 1.0 && front < v * v / (2.0 * m.p.decel) + 0.5;
     }
-    JunctionView {
-        key: (in_junction, prio, Reverse((t_arr * 1000.0) as i64), Reverse(m.id.0)),
-        signal_stop,
-    }
+    // Committed agents rank by when they entered (or will enter) the
+    // junction, first come first served, so a rank never flips under an
+    // agent that can no longer stop; the others by movement, then arrival.
+    let key = if map.lane(cur).is_intersection {
+        (true, 0, Reverse((m.entered_junction * 1000.0) as i64), Reverse(m.id.0))
+    } else if in_junction {
+        (true, 0, Reverse(((ctx.time + t_arr) * 1000.0) as i64), Reverse(m.id.0))
+    } else {
+        (false, prio, Reverse((t_arr * 1000.0) as i64), Reverse(m.id.0))
+    };
+    JunctionView { key, signal_stop }
 }
 
 /// Calls `f(agent, distance to the point)` for agents on `lane` before arc

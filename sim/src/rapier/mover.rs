@@ -89,6 +89,8 @@ pub(super) struct Mover {
     pub waiting: bool,
     /// Leaves the map at the end of this step.
     pub gone: bool,
+    /// Simulation time (s) it last drove onto a junction lane.
+    pub entered_junction: f64,
 }
 
 impl Mover {

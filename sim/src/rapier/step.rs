@@ -86,6 +86,7 @@ impl RapierSim {
             jx: &[],
             crosswalk_busy: &[],
             ego_speed: self.traffic.ego.as_ref().map(|e| e.desired_speed),
+            time: (self.step - 1) as f64 * self.traffic.dt,
         };
         pedestrian::busy(&ctx, &self.cw_lane, &mut s.busy);
         s.jx.clear();
@@ -159,8 +160,12 @@ impl RapierSim {
             let cap = map.lane(m.route.current()).speed_limit * m.p.desire;
             a = a.min((cap - m.speed) / dt);
             let ds = pursuit::drive(&map, m, a, dt);
+            let was_inside = map.lane(m.route.current()).is_intersection;
             if !pursuit::progress(&map, m, ds) {
                 m.gone = true;
+            }
+            if !was_inside && map.lane(m.route.current()).is_intersection {
+                m.entered_junction = self.step as f64 * dt;
             }
             m.velocity = unit(m.heading) * m.speed;
             m.acc_vec = (m.velocity - old_v) / dt;
@@ -336,6 +341,7 @@ impl RapierSim {
             maneuver: crate::agent::Maneuver::Straight,
             waiting: false,
             gone: false,
+            entered_junction: self.step as f64 * self.traffic.dt,
         });
         self.events.push(SimEvent::Spawn { step: self.step, agent: id, kind });
         true
