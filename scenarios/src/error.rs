@@ -156,7 +156,8 @@ fn explain(msg: &str) -> String {
     if msg.contains("untagged enum RangeValue") {
         "must be a number or a [lo, hi] pair of numbers".to_string()
     } else if msg.contains("untagged enum RouteFile") {
-        "must be { from = \"<entry>\", to = \"<exit>\" } or a list of lane ids like [0, 4, 9]".to_string()
+        "must be { from = \"<entry>\", to = \"<exit>\" } or a list of lane ids like [0, 4, 9]"
+            .to_string()
     } else if msg.starts_with("missing field") {
         "is required but missing".to_string()
     } else if let Some(i) = msg.find(", expected one of") {

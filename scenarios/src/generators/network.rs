@@ -28,6 +28,17 @@ pub const TAPER_LEN: f64 = 15.0;
 pub const WALK_SPEED: f64 = 1.4;
 /// Bike lane speed limit (m/s).
 pub const BIKE_SPEED: f64 = 6.0;
+/// Lateral acceleration that sets the speed limit of turning connectors
+/// (v = sqrt(a r)), m/s^2.
+pub const TURN_LATERAL_ACCEL: f64 = 2.5;
+/// Lowest connector speed limit (m/s), for the tightest turns.
+pub const MIN_TURN_SPEED: f64 = 4.0;
+/// Junction setback beyond the roads' edges without crosswalks (m): room
+/// for the turning curves.
+pub const TURN_ROOM: f64 = 6.0;
+/// Junction setback beyond the roads' edges with crosswalks (m): the
+/// turning room plus a 4 m crosswalk.
+pub const CROSSWALK_ROOM: f64 = 10.0;
 
 /// Cross-section of a road.
 #[derive(Debug, Clone, PartialEq)]
@@ -185,7 +196,11 @@ pub fn junction_setback(arms: &[(f64, f64)], crosswalks: bool) -> f64 {
             need = need.max(a.1.max(b.1) / (gap / 2.0).tan());
         }
     }
-    need + if crosswalks { 10.0 } else { 6.0 }
+    need + if crosswalks {
+        CROSSWALK_ROOM
+    } else {
+        TURN_ROOM
+    }
 }
 
 impl Network {
@@ -375,8 +390,9 @@ fn direction_lanes(
         }
         let (p0, h) = b.end_of(start[0]);
         let left = unit(h + std::f64::consts::FRAC_PI_2) * st.lane_width;
+        // The pocket sits one lane width left of lane 0, in the median.
         let q = path.at(split + TAPER_LEN).0
-            + unit(h - std::f64::consts::FRAC_PI_2) * -(offsets[0] + st.lane_width);
+            + unit(h + std::f64::consts::FRAC_PI_2) * (offsets[0] + st.lane_width);
         let mut pts = bezier(p0, h, q, h);
         pts.push(b.end_of(end[0]).0 + left);
         let p = b.lane(pts, st.lane_width, st.speed, LaneKind::Vehicle, false);
@@ -432,7 +448,9 @@ fn connect(b: &mut MapBuilder, from: LaneId, to: LaneId, speed: f64) -> LaneId {
         speed
     } else {
         let radius = (p3 - p0).norm() / (2.0 * (dh / 2.0).sin());
-        (2.5 * radius).sqrt().clamp(4.0, speed)
+        (TURN_LATERAL_ACCEL * radius)
+            .sqrt()
+            .clamp(MIN_TURN_SPEED, speed)
     };
     let width = b.get(from).width.min(b.get(to).width);
     let id = b.lane(bezier(p0, h0, p3, h3), width, v, LaneKind::Vehicle, true);

@@ -6,7 +6,7 @@
 
 use super::builder::{GeneratedMap, MapBuilder};
 use super::curves::{arc, bezier};
-use super::network::{CURB_GAP, SIDEWALK_WIDTH, WALK_SPEED};
+use super::network::{CURB_GAP, MIN_TURN_SPEED, SIDEWALK_WIDTH, TURN_LATERAL_ACCEL, WALK_SPEED};
 use super::params::{ParamError, count, lane_and_speed, range, rng};
 use rand::Rng;
 use serde::Deserialize;
@@ -83,7 +83,9 @@ impl RoundaboutParams {
         // Entry/exit points sit `delta` either side of each arm on the ring.
         let delta = ((w + 6.0) / r).min(0.3 * min_gap);
         let flare = 12.0 + w;
-        let ring_speed = (2.5 * r).sqrt().clamp(5.0, self.speed);
+        let ring_speed = (TURN_LATERAL_ACCEL * r)
+            .sqrt()
+            .clamp(MIN_TURN_SPEED, self.speed);
         let mut b = MapBuilder::new("roundabout");
         let mut entries = Vec::new();
         let mut exits = Vec::new();

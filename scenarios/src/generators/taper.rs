@@ -153,7 +153,8 @@ impl MergeParams {
         let accel = b.lane(
             vec![end, P2::new(x2, y_acc)],
             w,
-            self.speed.min(self.ramp_speed + 5.0),
+            // An acceleration lane: drivers reach the main-road speed on it.
+            self.speed,
             LaneKind::Vehicle,
             false,
         );
