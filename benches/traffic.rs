@@ -32,7 +32,11 @@ fn demand(map: &Map, per_hour: f64, peds: f64) -> TrafficConfig {
         flows: map
             .entry_lanes()
             .filter(|l| l.kind != LaneKind::Sidewalk)
-            .map(|l| Flow { lane: l.id, per_hour, mix: AgentMix::default() })
+            .map(|l| Flow {
+                lane: l.id,
+                per_hour,
+                mix: AgentMix::default(),
+            })
             .collect(),
         pedestrians_per_hour: peds,
         ..Default::default()

@@ -24,6 +24,8 @@ pub(super) struct Ctx<'a> {
     pub ego_speed: Option<f64>,
     /// Simulation time at the start of the step (s).
     pub time: f64,
+    /// The rapier world (for sweeping the entry of a junction).
+    pub world: &'a super::world::PhysicsWorld,
 }
 
 impl Ctx<'_> {
@@ -68,6 +70,7 @@ pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
     {
         follow(ctx, m, v0, e.s - lc.s_from, e.agent as usize, &mut lim);
     }
+    junction_entry_sweep(ctx, i, v0, &mut lim);
     let mut base = -m.s;
     let mut leader_found = false;
     let mut k = 0;
@@ -84,7 +87,11 @@ pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
             }
         }
         if !leader_found {
-            let ahead = if k == 0 { ctx.occ.first_after(lane, m.s, me) } else { ctx.occ.on(lane).iter().find(|e| e.agent != me).copied() };
+            let ahead = if k == 0 {
+                ctx.occ.first_after(lane, m.s, me)
+            } else {
+                ctx.occ.on(lane).iter().find(|e| e.agent != me).copied()
+            };
             if let Some(e) = ahead {
                 leader_found = true;
                 follow(ctx, m, v0, base + e.s, e.agent as usize, &mut lim);
@@ -125,7 +132,10 @@ pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
                 lim.bound(idm::accel(&m.p, v, v0, gap.max(0.05), v), Constraint::Yield);
             }
         }
-        let continues = m.route.ahead(k + 1).is_some_and(|n| l.successors.contains(&n));
+        let continues = m
+            .route
+            .ahead(k + 1)
+            .is_some_and(|n| l.successors.contains(&n));
         if !continues {
             if g.dead_end || (m.route.ahead(k + 1).is_some() && l.successors.is_empty()) {
                 let gap = base + len - m.length / 2.0 - 1.0;
@@ -140,6 +150,45 @@ pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
         k += 1;
     }
     lim
+}
+
+/// Just before entering a junction, sweep the entry with rapier for
+/// anything inside the junction that the lane graph does not report (the
+/// swept path of a long vehicle turning close by) and treat it as a leader.
+fn junction_entry_sweep(ctx: &Ctx, i: usize, v0: f64, lim: &mut Limit) {
+    let m = &ctx.agents[i];
+    let cur = ctx.map.lane(m.route.current());
+    if cur.is_intersection
+        || !m
+            .route
+            .ahead(1)
+            .is_some_and(|n| ctx.map.lane(n).is_intersection)
+    {
+        return;
+    }
+    let to_entry = cur.length() - m.s - m.length / 2.0;
+    if to_entry > 12.0 || to_entry < -0.5 {
+        return;
+    }
+    let front = m.pos + crate::geom::unit(m.heading) * (m.length / 2.0 + 0.05);
+    let Some((id, d)) = ctx.world.sweep(
+        m.body,
+        &front,
+        m.heading,
+        m.width / 2.0,
+        to_entry.max(0.0) + 3.0,
+    ) else {
+        return;
+    };
+    let Ok(j) = ctx.agents.binary_search_by_key(&id, |a| a.id) else {
+        return;
+    };
+    let o = &ctx.agents[j];
+    if !ctx.map.lane(o.route.current()).is_intersection {
+        return;
+    }
+    let dv = m.speed - (o.velocity.x * m.heading.cos() + o.velocity.y * m.heading.sin()).max(0.0);
+    lim.bound(idm::accel(&m.p, m.speed, v0, d, dv), Constraint::Leader);
 }
 
 /// Bounds `lim` by car-following agent `j`, whose centre is `dist` metres

@@ -41,7 +41,12 @@ pub(super) struct LaneGeo {
 /// straight, right, left and U-turns.
 fn movement_priority(map: &Map, id: LaneId) -> u8 {
     let lane = map.lane(id);
-    if lane.is_intersection && lane.predecessors.iter().any(|p| map.lane(*p).is_intersection) {
+    if lane.is_intersection
+        && lane
+            .predecessors
+            .iter()
+            .any(|p| map.lane(*p).is_intersection)
+    {
         return 4;
     }
     match lane.turn {
@@ -104,7 +109,11 @@ fn crosswalk_spans(map: &Map, id: LaneId) -> Vec<(usize, f64, f64)> {
         }
         if !lo.is_finite() {
             // The centerline misses the polygon: use the projections of its corners.
-            let ss: Vec<f64> = cw.polygon.iter().map(|p: &P2| lane.position_of(p).s).collect();
+            let ss: Vec<f64> = cw
+                .polygon
+                .iter()
+                .map(|p: &P2| lane.position_of(p).s)
+                .collect();
             lo = ss.iter().copied().fold(f64::INFINITY, f64::min);
             hi = ss.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         }
@@ -143,17 +152,19 @@ pub(super) fn build(map: &Map) -> Vec<LaneGeo> {
                 .filter(|s| s.lane == id)
                 .map(|s| s.s)
                 .fold(lane.length(), f64::min);
-            let dead_end = lane.successors.is_empty() && (lane.left.is_some() || lane.right.is_some()) && {
-                // An exit lane ends together with its neighbours; a dropped lane ends first.
-                let longer = |n: Option<LaneId>| {
-                    n.is_some_and(|n| {
-                        let nl = map.lane(n);
-                        !nl.successors.is_empty()
-                            || nl.position_of(lane.centerline.points().last().unwrap()).s < nl.length() - 5.0
-                    })
+            let dead_end =
+                lane.successors.is_empty() && (lane.left.is_some() || lane.right.is_some()) && {
+                    // An exit lane ends together with its neighbours; a dropped lane ends first.
+                    let longer = |n: Option<LaneId>| {
+                        n.is_some_and(|n| {
+                            let nl = map.lane(n);
+                            !nl.successors.is_empty()
+                                || nl.position_of(lane.centerline.points().last().unwrap()).s
+                                    < nl.length() - 5.0
+                        })
+                    };
+                    longer(lane.left) || longer(lane.right)
                 };
-                longer(lane.left) || longer(lane.right)
-            };
             let crossings = lane
                 .conflicts
                 .iter()

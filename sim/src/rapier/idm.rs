@@ -19,7 +19,11 @@ pub(super) fn free(p: &DriverParams, v: f64, v0: f64) -> f64 {
 
 fn free_term(p: &DriverParams, v: f64, v0: f64) -> f64 {
     let r = v / v0.max(0.1);
-    let rd = if p.delta == 4.0 { (r * r) * (r * r) } else { r.powf(p.delta) };
+    let rd = if p.delta == 4.0 {
+        (r * r) * (r * r)
+    } else {
+        r.powf(p.delta)
+    };
     1.0 - rd
 }
 
@@ -51,7 +55,11 @@ pub(super) struct Limit {
 impl Limit {
     /// Starts from free-road acceleration.
     pub(super) fn free(a: f64) -> Self {
-        Self { accel: a, why: Constraint::Free, yielding: false }
+        Self {
+            accel: a,
+            why: Constraint::Free,
+            yielding: false,
+        }
     }
 
     /// Applies an acceleration bound imposed by `why`.

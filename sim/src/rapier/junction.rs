@@ -57,7 +57,11 @@ pub(super) fn view(ctx: &Ctx, i: usize) -> JunctionView {
             entry = Some((base, lane));
         }
         // Only a signal before the next junction entry matters here.
-        if !signal_seen && !in_junction && entry.is_none() && let Some(h) = ctx.geo[lane.index()].signal {
+        if !signal_seen
+            && !in_junction
+            && entry.is_none()
+            && let Some(h) = ctx.geo[lane.index()].signal
+        {
             let gap = base + ctx.geo[lane.index()].stop_s - m.length / 2.0;
             if gap > -0.3 {
                 signal_seen = true;
@@ -75,7 +79,10 @@ pub(super) fn view(ctx: &Ctx, i: usize) -> JunctionView {
         k += 1;
     }
     let (t_arr, prio) = match entry {
-        Some((d, lane)) => (time_to(d - m.length / 2.0, v, m.p.accel), ctx.geo[lane.index()].priority),
+        Some((d, lane)) => (
+            time_to(d - m.length / 2.0, v, m.p.accel),
+            ctx.geo[lane.index()].priority,
+        ),
         None => (1e3, ctx.geo[cur.index()].priority),
     };
     if let Some((d, _)) = entry
@@ -89,11 +96,26 @@ pub(super) fn view(ctx: &Ctx, i: usize) -> JunctionView {
     // junction, first come first served, so a rank never flips under an
     // agent that can no longer stop; the others by movement, then arrival.
     let key = if map.lane(cur).is_intersection {
-        (true, 0, Reverse((m.entered_junction * 1000.0) as i64), Reverse(m.id.0))
+        (
+            true,
+            0,
+            Reverse((m.entered_junction * 1000.0) as i64),
+            Reverse(m.id.0),
+        )
     } else if in_junction {
-        (true, 0, Reverse(((ctx.time + t_arr) * 1000.0) as i64), Reverse(m.id.0))
+        (
+            true,
+            0,
+            Reverse(((ctx.time + t_arr) * 1000.0) as i64),
+            Reverse(m.id.0),
+        )
     } else {
-        (false, prio, Reverse((t_arr * 1000.0) as i64), Reverse(m.id.0))
+        (
+            false,
+            prio,
+            Reverse((t_arr * 1000.0) as i64),
+            Reverse(m.id.0),
+        )
     };
     JunctionView { key, signal_stop }
 }
@@ -101,7 +123,13 @@ pub(super) fn view(ctx: &Ctx, i: usize) -> JunctionView {
 /// Calls `f(agent, distance to the point)` for agents on `lane` before arc
 /// length `s_point` (or just past it) and for agents on its predecessors
 /// (two levels; the front agent of each) whose route leads into `lane`.
-pub(super) fn approaching(ctx: &Ctx, lane: LaneId, s_point: f64, clear: f64, mut f: impl FnMut(usize, f64)) {
+pub(super) fn approaching(
+    ctx: &Ctx,
+    lane: LaneId,
+    s_point: f64,
+    clear: f64,
+    mut f: impl FnMut(usize, f64),
+) {
     for e in ctx.occ.on(lane) {
         if e.s <= s_point + clear {
             f(e.agent as usize, s_point - e.s);
@@ -127,7 +155,11 @@ pub(super) fn approaching(ctx: &Ctx, lane: LaneId, s_point: f64, clear: f64, mut
             if let Some(e) = ctx.occ.on(pp).last() {
                 let d = pplen - e.s + plen + s_point;
                 let r = &ctx.agents[e.agent as usize].route;
-                if d <= APPROACH_HORIZON && r.current() == pp && r.ahead(1) == Some(p) && r.ahead(2) == Some(lane) {
+                if d <= APPROACH_HORIZON
+                    && r.current() == pp
+                    && r.ahead(1) == Some(p)
+                    && r.ahead(2) == Some(lane)
+                {
                     f(e.agent as usize, d);
                 }
             }
@@ -148,13 +180,25 @@ fn must_yield(ctx: &Ctx, a: usize, d_a: f64, t_a: f64, b: usize, d_b: f64, ranke
     if d_b < -area_b || ctx.jx[b].signal_stop || (ranked && ctx.jx[b].key < ctx.jx[a].key) {
         return false;
     }
-    let t_b = if mb.speed > 0.1 || d_b < 30.0 { time_to(d_b, mb.speed, mb.p.accel) } else { f64::INFINITY };
+    let t_b = if mb.speed > 0.1 || d_b < 30.0 {
+        time_to(d_b, mb.speed, mb.p.accel)
+    } else {
+        f64::INFINITY
+    };
     t_b < (t_a + 1.5).max(ma.p.gap)
 }
 
 /// Applies the give-way constraints of junction lane `lane` (route index
 /// `k`, starting `base` metres ahead of agent `i`) to `lim`.
-pub(super) fn conflicts(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, v0: f64, lim: &mut Limit) {
+pub(super) fn conflicts(
+    ctx: &Ctx,
+    i: usize,
+    k: usize,
+    lane: LaneId,
+    base: f64,
+    v0: f64,
+    lim: &mut Limit,
+) {
     let m = &ctx.agents[i];
     let l = ctx.map.lane(lane);
     let v = m.speed;
@@ -177,7 +221,10 @@ pub(super) fn conflicts(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, 
             // oblique crossing the footprints need more room along the path.
             let h_self = l.centerline.at(c.s_self).1;
             let h_other = ctx.map.lane(c.other).centerline.at(c.s_other).1;
-            let sin = crate::geom::wrap_angle(h_other - h_self).sin().abs().max(0.4);
+            let sin = crate::geom::wrap_angle(h_other - h_self)
+                .sin()
+                .abs()
+                .max(0.4);
             let clear = (width / 2.0 + m.width / 2.0) / sin;
             stop_for(m, k, base, d_a - m.length / 2.0 - clear - 1.0, v0, lim);
         }
@@ -187,7 +234,15 @@ pub(super) fn conflicts(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, 
 /// Applies merge constraints of `lane` (ending in a successor shared with
 /// other lanes): follow whoever is closer to the merge point, give way to
 /// higher-ranked agents arriving within the accepted gap.
-pub(super) fn merges(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, v0: f64, lim: &mut Limit) {
+pub(super) fn merges(
+    ctx: &Ctx,
+    i: usize,
+    k: usize,
+    lane: LaneId,
+    base: f64,
+    v0: f64,
+    lim: &mut Limit,
+) {
     let m = &ctx.agents[i];
     let v = m.speed;
     let d_a = base + ctx.map.lane(lane).length();
@@ -195,7 +250,9 @@ pub(super) fn merges(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, v0:
         return;
     }
     let t_a = time_to(d_a, v, m.p.accel);
-    let Some(next) = m.route.ahead(k + 1) else { return };
+    let Some(next) = m.route.ahead(k + 1) else {
+        return;
+    };
     for &other in &ctx.geo[lane.index()].merges {
         if !ctx.map.lane(other).successors.contains(&next) {
             continue;
@@ -223,7 +280,10 @@ pub(super) fn merges(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, v0:
         if let Some((d_b, b)) = lead {
             let mb = &ctx.agents[b];
             let gap = d_a - d_b - (m.length + mb.length) / 2.0;
-            lim.bound(idm::accel(&m.p, v, v0, gap, v - mb.speed), Constraint::Leader);
+            lim.bound(
+                idm::accel(&m.p, v, v0, gap, v - mb.speed),
+                Constraint::Leader,
+            );
         }
         if yield_ {
             stop_for(m, k, base, d_a - m.length / 2.0 - 1.5, v0, lim);
@@ -233,10 +293,24 @@ pub(super) fn merges(ctx: &Ctx, i: usize, k: usize, lane: LaneId, base: f64, v0:
 
 /// Stops agent `m` for a give-way: before entering lane `k` of its route
 /// if it is still outside, else at `inner_gap` (bumper distance) inside.
-fn stop_for(m: &super::mover::Mover, k: usize, base: f64, inner_gap: f64, v0: f64, lim: &mut Limit) {
+fn stop_for(
+    m: &super::mover::Mover,
+    k: usize,
+    base: f64,
+    inner_gap: f64,
+    v0: f64,
+    lim: &mut Limit,
+) {
     let entry_gap = base - m.length / 2.0 - 0.5;
-    let gap = if k > 0 && entry_gap > -0.2 { entry_gap } else { inner_gap };
+    let gap = if k > 0 && entry_gap > -0.2 {
+        entry_gap
+    } else {
+        inner_gap
+    };
     if gap > -0.2 {
-        lim.bound(idm::accel(&m.p, m.speed, v0, gap.max(0.05), m.speed), Constraint::Yield);
+        lim.bound(
+            idm::accel(&m.p, m.speed, v0, gap.max(0.05), m.speed),
+            Constraint::Yield,
+        );
     }
 }

@@ -13,7 +13,11 @@ const STANDING: f64 = 0.3;
 /// The label of `m` after its step.
 pub(super) fn label(map: &Map, m: &Mover) -> Maneuver {
     if let Some(lc) = m.lc {
-        return if lc.left { Maneuver::LaneChangeLeft } else { Maneuver::LaneChangeRight };
+        return if lc.left {
+            Maneuver::LaneChangeLeft
+        } else {
+            Maneuver::LaneChangeRight
+        };
     }
     if m.kind == AgentKind::Pedestrian {
         return if m.waiting {

@@ -30,7 +30,13 @@ fn leader(ctx: &Ctx, lane: LaneId, s: f64, me: u32) -> Option<(f64, usize)> {
         .lane(lane)
         .successors
         .iter()
-        .filter_map(|n| ctx.occ.on(*n).iter().find(|e| e.agent != me).map(|e| (base + e.s, e.agent as usize)))
+        .filter_map(|n| {
+            ctx.occ
+                .on(*n)
+                .iter()
+                .find(|e| e.agent != me)
+                .map(|e| (base + e.s, e.agent as usize))
+        })
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
 
@@ -45,7 +51,12 @@ fn follower(ctx: &Ctx, lane: LaneId, s: f64, me: u32) -> Option<(f64, usize)> {
         .iter()
         .filter_map(|p| {
             let plen = ctx.map.lane(*p).length();
-            ctx.occ.on(*p).iter().rev().find(|e| e.agent != me).map(|e| (s + plen - e.s, e.agent as usize))
+            ctx.occ
+                .on(*p)
+                .iter()
+                .rev()
+                .find(|e| e.agent != me)
+                .map(|e| (s + plen - e.s, e.agent as usize))
         })
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
@@ -58,7 +69,13 @@ fn accel_behind(ctx: &Ctx, f: usize, lead: Option<(f64, usize)>, lane: LaneId) -
     match lead {
         Some((d, l)) => {
             let o = &ctx.agents[l];
-            idm::accel(&a.p, a.speed, v0, d - (a.length + o.length) / 2.0, a.speed - o.speed)
+            idm::accel(
+                &a.p,
+                a.speed,
+                v0,
+                d - (a.length + o.length) / 2.0,
+                a.speed - o.speed,
+            )
         }
         None => idm::free(&a.p, a.speed, v0),
     }
@@ -75,7 +92,11 @@ pub(super) fn consider(ctx: &Ctx, i: usize) -> Option<Decision> {
     if lane.is_intersection {
         return None;
     }
-    let planned = if m.is_ego { m.route.wants_neighbour(ctx.map) } else { None };
+    let planned = if m.is_ego {
+        m.route.wants_neighbour(ctx.map)
+    } else {
+        None
+    };
     let dead_end = ctx.geo[cur.index()].dead_end;
     let mandatory = dead_end || planned.is_some();
     if m.speed < 1.0 && !mandatory {
@@ -86,7 +107,11 @@ pub(super) fn consider(ctx: &Ctx, i: usize) -> Option<Decision> {
     let own_lead = leader(ctx, cur, m.s, me);
     // Pulling out needs room behind the current leader for the front corner
     // (less when the lane ends and the change is forced).
-    let room = if mandatory { 1.5 + 0.2 * m.speed } else { 3.0 + 0.5 * m.speed };
+    let room = if mandatory {
+        1.5 + 0.2 * m.speed
+    } else {
+        3.0 + 0.5 * m.speed
+    };
     if let Some((d, l)) = own_lead
         && d - (m.length + ctx.agents[l].length) / 2.0 < room
     {
@@ -134,7 +159,10 @@ pub(super) fn consider(ctx: &Ctx, i: usize) -> Option<Decision> {
                 if after < -m.p.safe_decel {
                     continue;
                 }
-                (accel_behind(ctx, f, lead.map(|(dl, l)| (dl + d, l)), n), after)
+                (
+                    accel_behind(ctx, f, lead.map(|(dl, l)| (dl + d, l)), n),
+                    after,
+                )
             }
             None => (0.0, 0.0),
         };

@@ -138,19 +138,30 @@ impl RapierSim {
     }
 
     fn signal_states_at(&self, t: f64) -> Vec<SignalState> {
-        self.map.signal_heads().iter().map(|h| self.map.signal_state(h, t)).collect()
+        self.map
+            .signal_heads()
+            .iter()
+            .map(|h| self.map.signal_state(h, t))
+            .collect()
     }
 }
 
 fn validate(map: &Map, traffic: &TrafficConfig) -> Result<(), SimError> {
     let bad = |what: String| Err(SimError::Setup(what));
     if !(traffic.dt > 0.0 && traffic.dt.is_finite()) {
-        return bad(format!("traffic.dt must be a positive number of seconds, got {}", traffic.dt));
+        return bad(format!(
+            "traffic.dt must be a positive number of seconds, got {}",
+            traffic.dt
+        ));
     }
     let n = map.lanes().len();
     for (i, f) in traffic.flows.iter().enumerate() {
         if f.lane.index() >= n {
-            return bad(format!("flows[{i}].lane {} does not exist: map `{}` has {n} lanes", f.lane, map.name()));
+            return bad(format!(
+                "flows[{i}].lane {} does not exist: map `{}` has {n} lanes",
+                f.lane,
+                map.name()
+            ));
         }
         if map.lane(f.lane).kind == LaneKind::Sidewalk {
             return bad(format!(
@@ -159,18 +170,37 @@ fn validate(map: &Map, traffic: &TrafficConfig) -> Result<(), SimError> {
             ));
         }
         if !(f.per_hour >= 0.0 && f.per_hour.is_finite()) {
-            return bad(format!("flows[{i}].per_hour must be >= 0, got {}", f.per_hour));
+            return bad(format!(
+                "flows[{i}].per_hour must be >= 0, got {}",
+                f.per_hour
+            ));
         }
         let total: f64 = f.mix.weights.iter().map(|(_, w)| *w).sum();
-        if f.mix.weights.iter().any(|(_, w)| !(*w >= 0.0 && w.is_finite())) || !(total > 0.0) {
-            return bad(format!("flows[{i}].mix needs non-negative weights with a positive sum"));
+        if f.mix
+            .weights
+            .iter()
+            .any(|(_, w)| !(*w >= 0.0 && w.is_finite()))
+            || !(total > 0.0)
+        {
+            return bad(format!(
+                "flows[{i}].mix needs non-negative weights with a positive sum"
+            ));
         }
-        if f.mix.weights.iter().any(|(k, w)| *k == AgentKind::Pedestrian && *w > 0.0) {
-            return bad(format!("flows[{i}].mix has pedestrians; use pedestrians_per_hour instead"));
+        if f.mix
+            .weights
+            .iter()
+            .any(|(k, w)| *k == AgentKind::Pedestrian && *w > 0.0)
+        {
+            return bad(format!(
+                "flows[{i}].mix has pedestrians; use pedestrians_per_hour instead"
+            ));
         }
     }
     if !(traffic.pedestrians_per_hour >= 0.0 && traffic.pedestrians_per_hour.is_finite()) {
-        return bad(format!("pedestrians_per_hour must be >= 0, got {}", traffic.pedestrians_per_hour));
+        return bad(format!(
+            "pedestrians_per_hour must be >= 0, got {}",
+            traffic.pedestrians_per_hour
+        ));
     }
     if let Some(ego) = &traffic.ego {
         if ego.route.is_empty() {
@@ -178,11 +208,14 @@ fn validate(map: &Map, traffic: &TrafficConfig) -> Result<(), SimError> {
         }
         for (k, l) in ego.route.iter().enumerate() {
             if l.index() >= n {
-                return bad(format!("ego.route[{k}] = lane {l} does not exist (map has {n} lanes)"));
+                return bad(format!(
+                    "ego.route[{k}] = lane {l} does not exist (map has {n} lanes)"
+                ));
             }
             if k > 0 {
                 let prev = map.lane(ego.route[k - 1]);
-                if !(prev.successors.contains(l) || prev.left == Some(*l) || prev.right == Some(*l)) {
+                if !(prev.successors.contains(l) || prev.left == Some(*l) || prev.right == Some(*l))
+                {
                     return bad(format!(
                         "ego.route[{k}] = lane {l} is neither a successor nor a neighbour of lane {}",
                         prev.id
@@ -191,7 +224,10 @@ fn validate(map: &Map, traffic: &TrafficConfig) -> Result<(), SimError> {
             }
         }
         if !(ego.desired_speed > 0.0 && ego.desired_speed.is_finite()) {
-            return bad(format!("ego.desired_speed must be > 0 m/s, got {}", ego.desired_speed));
+            return bad(format!(
+                "ego.desired_speed must be > 0 m/s, got {}",
+                ego.desired_speed
+            ));
         }
     }
     Ok(())
@@ -272,7 +308,10 @@ impl Simulator for RapierSim {
             return Err(SimError::NoEgo);
         }
         if !command.acceleration.is_finite() {
-            return Err(SimError::Step { step: self.step, reason: "ego acceleration is not finite".into() });
+            return Err(SimError::Step {
+                step: self.step,
+                reason: "ego acceleration is not finite".into(),
+            });
         }
         if let Some(t) = command.target_lane {
             if let Some(ego) = self.agents.iter().find(|a| a.is_ego) {
@@ -301,6 +340,11 @@ impl Simulator for RapierSim {
     }
 
     fn signal_states(&self) -> Vec<(SignalId, SignalState)> {
-        self.map.signal_heads().iter().zip(&self.signals).map(|(h, s)| (h.id, *s)).collect()
+        self.map
+            .signal_heads()
+            .iter()
+            .zip(&self.signals)
+            .map(|(h, s)| (h.id, *s))
+            .collect()
     }
 }

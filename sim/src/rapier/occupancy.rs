@@ -25,7 +25,11 @@ pub(super) struct Occupancy {
 impl Occupancy {
     /// An empty index for `lanes` lanes.
     pub(super) fn new(lanes: usize) -> Self {
-        Self { lists: vec![Vec::new(); lanes], used: Vec::new(), slot: Vec::new() }
+        Self {
+            lists: vec![Vec::new(); lanes],
+            used: Vec::new(),
+            slot: Vec::new(),
+        }
     }
 
     /// Agents on `lane`, by arc length.
@@ -52,11 +56,23 @@ impl Occupancy {
             if a.gone {
                 continue;
             }
-            self.push(a.route.current(), Entry { s: a.s, agent: i as u32 });
+            self.push(
+                a.route.current(),
+                Entry {
+                    s: a.s,
+                    agent: i as u32,
+                },
+            );
             if let Some(lc) = a.lc
                 && lc.s_from <= map.lane(lc.from).length()
             {
-                self.push(lc.from, Entry { s: lc.s_from, agent: i as u32 });
+                self.push(
+                    lc.from,
+                    Entry {
+                        s: lc.s_from,
+                        agent: i as u32,
+                    },
+                );
             }
         }
         self.slot.clear();

@@ -23,10 +23,18 @@ pub(super) fn busy(ctx: &Ctx, cw_lane: &[Option<crate::map::LaneId>], out: &mut 
         if !b {
             for &p in &ctx.map.lane(lane).predecessors {
                 let plen = ctx.map.lane(p).length();
-                b |= ctx.occ.on(p).iter().rev().take_while(|e| e.s > plen - KERB_DISTANCE - 1.5).any(|e| {
-                    let a = &ctx.agents[e.agent as usize];
-                    a.kind == AgentKind::Pedestrian && !a.waiting && a.route.ahead(1) == Some(lane)
-                });
+                b |= ctx
+                    .occ
+                    .on(p)
+                    .iter()
+                    .rev()
+                    .take_while(|e| e.s > plen - KERB_DISTANCE - 1.5)
+                    .any(|e| {
+                        let a = &ctx.agents[e.agent as usize];
+                        a.kind == AgentKind::Pedestrian
+                            && !a.waiting
+                            && a.route.ahead(1) == Some(lane)
+                    });
             }
         }
         out.push(b);
@@ -37,7 +45,11 @@ pub(super) fn busy(ctx: &Ctx, cw_lane: &[Option<crate::map::LaneId>], out: &mut 
 fn vehicles_close(ctx: &Ctx, cw: usize) -> bool {
     let c = &ctx.map.crosswalks()[cw];
     for &x in &c.crossing_lanes {
-        let Some(&(_, s0, s1)) = ctx.geo[x.index()].crosswalks.iter().find(|(ci, _, _)| *ci == cw) else {
+        let Some(&(_, s0, s1)) = ctx.geo[x.index()]
+            .crosswalks
+            .iter()
+            .find(|(ci, _, _)| *ci == cw)
+        else {
             continue;
         };
         let danger = |d_front: f64, d_rear: f64, j: usize| {
@@ -51,7 +63,11 @@ fn vehicles_close(ctx: &Ctx, cw: usize) -> bool {
         };
         for e in ctx.occ.on(x) {
             let a = &ctx.agents[e.agent as usize];
-            if danger(s0 - e.s - a.length / 2.0, s0 - e.s + a.length / 2.0, e.agent as usize) {
+            if danger(
+                s0 - e.s - a.length / 2.0,
+                s0 - e.s + a.length / 2.0,
+                e.agent as usize,
+            ) {
                 return true;
             }
         }
@@ -97,7 +113,9 @@ pub(super) fn decide(ctx: &Ctx, cw_of_lane: &[Option<usize>], i: usize) -> (f64,
         // At the start of a crosswalk (where standalone crosswalk lanes put
         // new pedestrians): step out only into a safe gap and on green.
         if m.s < 0.5 && (m.waiting || m.speed < 0.1) {
-            let red = ctx.geo[lane.index()].signal.is_some_and(|h| ctx.signals[h] != SignalState::Green);
+            let red = ctx.geo[lane.index()]
+                .signal
+                .is_some_and(|h| ctx.signals[h] != SignalState::Green);
             if red || vehicles_close(ctx, cw) {
                 return (0.0, true);
             }
@@ -107,13 +125,19 @@ pub(super) fn decide(ctx: &Ctx, cw_of_lane: &[Option<usize>], i: usize) -> (f64,
             return (0.0, false);
         }
     }
-    let Some(next) = m.route.ahead(1) else { return (v0, false) };
-    let Some(cw) = cw_of_lane[next.index()] else { return (v0, false) };
+    let Some(next) = m.route.ahead(1) else {
+        return (v0, false);
+    };
+    let Some(cw) = cw_of_lane[next.index()] else {
+        return (v0, false);
+    };
     let to_kerb = len - m.s;
     if to_kerb > KERB_DISTANCE + 1.0 {
         return (v0, false);
     }
-    let red = ctx.geo[lane.index()].signal.is_some_and(|h| ctx.signals[h] != SignalState::Green);
+    let red = ctx.geo[lane.index()]
+        .signal
+        .is_some_and(|h| ctx.signals[h] != SignalState::Green);
     let wait = red || (m.waiting || to_kerb > KERB_DISTANCE + 0.2) && vehicles_close(ctx, cw);
     if wait {
         // Walk up to the kerb and stand.

@@ -36,7 +36,18 @@ pub(super) fn route_point(map: &Map, m: &Mover, s: f64) -> (P2, f64) {
 pub(super) fn drive(map: &Map, m: &mut Mover, accel: f64, dt: f64) -> f64 {
     let v = m.speed;
     let v1 = v + accel * dt;
-    let (ds, v1) = if v1 < 0.0 { (if accel < 0.0 { (v * v / (-2.0 * accel)).min(v * dt) } else { 0.0 }, 0.0) } else { ((v + v1) / 2.0 * dt, v1) };
+    let (ds, v1) = if v1 < 0.0 {
+        (
+            if accel < 0.0 {
+                (v * v / (-2.0 * accel)).min(v * dt)
+            } else {
+                0.0
+            },
+            0.0,
+        )
+    } else {
+        ((v + v1) / 2.0 * dt, v1)
+    };
     let wb = m.lim.wheelbase;
     // The front axle aims at a point on the path ahead (its velocity points
     // along the front wheels), so the front follows the lane and the rear
@@ -54,7 +65,9 @@ pub(super) fn drive(map: &Map, m: &mut Mover, accel: f64, dt: f64) -> f64 {
     let beta = wrap_angle(heading_of(&to) - m.heading);
     let want = (wb / (wb * m.lim.track) * beta.tan().clamp(-5.0, 5.0)).atan();
     let rate = m.lim.max_steer_rate * dt;
-    m.steer = want.clamp(m.steer - rate, m.steer + rate).clamp(-m.lim.max_steer, m.lim.max_steer);
+    m.steer = want
+        .clamp(m.steer - rate, m.steer + rate)
+        .clamp(-m.lim.max_steer, m.lim.max_steer);
     let dpsi = ds / wb * m.steer.tan();
     let rear = rear + unit(m.heading + dpsi / 2.0) * ds;
     m.heading = wrap_angle(m.heading + dpsi);

@@ -18,12 +18,20 @@ pub(super) struct Route {
 impl Route {
     /// A route starting on `lane`.
     pub(super) fn new(lane: LaneId) -> Self {
-        Self { lanes: vec![lane], cur: 0, fixed_until: 1 }
+        Self {
+            lanes: vec![lane],
+            cur: 0,
+            fixed_until: 1,
+        }
     }
 
     /// A route that follows `lanes` first (may include neighbour links).
     pub(super) fn fixed(lanes: &[LaneId]) -> Self {
-        Self { lanes: lanes.to_vec(), cur: 0, fixed_until: lanes.len() }
+        Self {
+            lanes: lanes.to_vec(),
+            cur: 0,
+            fixed_until: lanes.len(),
+        }
     }
 
     /// The current lane.
@@ -74,7 +82,14 @@ impl Route {
 
     /// Extends the route by random successor choices until it reaches at
     /// least `distance` metres past arc length `s` on the current lane (or an exit).
-    pub(super) fn extend(&mut self, map: &Map, kind: AgentKind, s: f64, distance: f64, rng: &mut impl Rng) {
+    pub(super) fn extend(
+        &mut self,
+        map: &Map,
+        kind: AgentKind,
+        s: f64,
+        distance: f64,
+        rng: &mut impl Rng,
+    ) {
         let mut ahead = map.lane(self.current()).length() - s;
         let mut k = self.cur;
         while ahead < distance {
@@ -87,7 +102,9 @@ impl Route {
             if last.successors.is_empty() || self.lanes.len() - self.cur > 24 {
                 return;
             }
-            let Some(next) = choose(map, kind, &last.successors, rng) else { return };
+            let Some(next) = choose(map, kind, &last.successors, rng) else {
+                return;
+            };
             self.lanes.push(next);
         }
     }
@@ -102,7 +119,11 @@ fn choose(map: &Map, kind: AgentKind, succ: &[LaneId], rng: &mut impl Rng) -> Op
         })
     };
     let n_pref = usable(true).count();
-    let (pref, n) = if n_pref > 0 { (true, n_pref) } else { (false, usable(false).count()) };
+    let (pref, n) = if n_pref > 0 {
+        (true, n_pref)
+    } else {
+        (false, usable(false).count())
+    };
     if n == 0 {
         return None;
     }

@@ -30,8 +30,21 @@ pub(super) struct Arrivals {
 
 impl Arrivals {
     /// A Poisson process of `per_hour` arrivals at `lane`.
-    pub(super) fn new(lane: LaneId, per_hour: f64, mix: Vec<(AgentKind, f64)>, rng: ChaCha8Rng) -> Self {
-        let mut a = Self { lane, rate: per_hour / 3600.0, mix, next: 0.0, pending: 0, queued_kind: None, rng };
+    pub(super) fn new(
+        lane: LaneId,
+        per_hour: f64,
+        mix: Vec<(AgentKind, f64)>,
+        rng: ChaCha8Rng,
+    ) -> Self {
+        let mut a = Self {
+            lane,
+            rate: per_hour / 3600.0,
+            mix,
+            next: 0.0,
+            pending: 0,
+            queued_kind: None,
+            rng,
+        };
         a.next = a.gap();
         a
     }

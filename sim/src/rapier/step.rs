@@ -44,7 +44,8 @@ impl RapierSim {
         let map = self.map.clone();
         for m in &mut self.agents {
             let look = 60.0 + 3.0 * m.speed + m.speed * m.speed / (2.0 * m.p.decel) + 40.0;
-            m.route.extend(&map, m.kind, m.s, look, &mut self.rng_routes);
+            m.route
+                .extend(&map, m.kind, m.s, look, &mut self.rng_routes);
         }
         self.decide();
         self.integrate(dt);
@@ -87,6 +88,7 @@ impl RapierSim {
             crosswalk_busy: &[],
             ego_speed: self.traffic.ego.as_ref().map(|e| e.desired_speed),
             time: (self.step - 1) as f64 * self.traffic.dt,
+            world: &self.world,
         };
         pedestrian::busy(&ctx, &self.cw_lane, &mut s.busy);
         s.jx.clear();
@@ -106,7 +108,8 @@ impl RapierSim {
             s.walk.push((0.0, false));
             s.limits.push(drive::decide(&ctx, i));
             let due = m.mobil_timer <= 0.0;
-            s.changes.push(if due { mobil::consider(&ctx, i) } else { None });
+            s.changes
+                .push(if due { mobil::consider(&ctx, i) } else { None });
         }
     }
 
@@ -131,7 +134,11 @@ impl RapierSim {
                 if !advance_walker(&map, m) {
                     m.gone = true;
                 }
-                m.since_stop = if m.speed < 0.3 { 0.0 } else { m.since_stop + dt };
+                m.since_stop = if m.speed < 0.3 {
+                    0.0
+                } else {
+                    m.since_stop + dt
+                };
                 m.maneuver = labels::label(&map, m);
                 continue;
             }
@@ -146,7 +153,10 @@ impl RapierSim {
                     ego_lane = cmd.target_lane;
                 }
                 _ => {
-                    if matches!(lim.why, Constraint::Free | Constraint::Leader) && m.speed > 0.5 && !m.is_ego {
+                    if matches!(lim.why, Constraint::Free | Constraint::Leader)
+                        && m.speed > 0.5
+                        && !m.is_ego
+                    {
                         a += m.noise;
                     }
                 }
@@ -177,7 +187,12 @@ impl RapierSim {
                 if lc.elapsed >= lc.duration && (m.lateral - m.edge_offset).abs() < 0.4 {
                     let (from, to) = (lc.from, lc.to);
                     m.lc = None;
-                    self.events.push(SimEvent::LaneChange { step: self.step, agent: m.id, from, to });
+                    self.events.push(SimEvent::LaneChange {
+                        step: self.step,
+                        agent: m.id,
+                        from,
+                        to,
+                    });
                 }
             }
             if m.mobil_timer <= 0.0 {
@@ -187,14 +202,21 @@ impl RapierSim {
             let decision = match ego_lane {
                 Some(target) if target != m.route.current() && m.lc.is_none() => {
                     let cur = map.lane(m.route.current());
-                    Some(Decision { to: target, left: cur.left == Some(target) })
+                    Some(Decision {
+                        to: target,
+                        left: cur.left == Some(target),
+                    })
                 }
                 _ => self.scratch.changes[i],
             };
             if let Some(d) = decision
                 && !m.gone
             {
-                let claimed = self.scratch.claims.iter().any(|(l, s)| *l == d.to && (s - m.s).abs() < 30.0);
+                let claimed = self
+                    .scratch
+                    .claims
+                    .iter()
+                    .any(|(l, s)| *l == d.to && (s - m.s).abs() < 30.0);
                 if !claimed {
                     let target = map.lane(d.to);
                     let pr = target.centerline.project(&m.pos);
@@ -215,7 +237,11 @@ impl RapierSim {
                     m.lateral = pr.lateral;
                 }
             }
-            m.since_stop = if m.speed < 0.3 { 0.0 } else { m.since_stop + dt };
+            m.since_stop = if m.speed < 0.3 {
+                0.0
+            } else {
+                m.since_stop + dt
+            };
             m.maneuver = labels::label(&map, m);
         }
     }
@@ -225,7 +251,10 @@ impl RapierSim {
             return;
         }
         for a in self.agents.iter().filter(|a| a.gone) {
-            self.events.push(SimEvent::Despawn { step: self.step, agent: a.id });
+            self.events.push(SimEvent::Despawn {
+                step: self.step,
+                agent: a.id,
+            });
         }
         for a in &self.agents {
             if a.gone {
@@ -241,7 +270,9 @@ impl RapierSim {
         let map = self.map.clone();
         for f in 0..self.flows.len() {
             self.flows[f].arrive_until(t);
-            let Some(kind) = self.flows[f].queued_kind else { continue };
+            let Some(kind) = self.flows[f].queued_kind else {
+                continue;
+            };
             let lane = self.flows[f].lane;
             if self.try_spawn(kind, Route::new(lane), 0.0, false) {
                 self.flows[f].admitted();
@@ -264,7 +295,12 @@ impl RapierSim {
         if let Some(ego) = self.traffic.ego.clone()
             && !self.ego_spawned
             && t >= ego.start_time
-            && self.try_spawn(AgentKind::Vehicle, Route::fixed(&ego.route), ego.start_s, true)
+            && self.try_spawn(
+                AgentKind::Vehicle,
+                Route::fixed(&ego.route),
+                ego.start_s,
+                true,
+            )
         {
             self.ego_spawned = true;
             spawned = true;
@@ -278,7 +314,9 @@ impl RapierSim {
         let lane = self.map.lane(lane_id);
         let s = (s_start + length / 2.0).min(lane.length());
         let ped = kind == AgentKind::Pedestrian;
-        let Some(leader) = spawn::room(&self.occ, &self.agents, lane_id, s, length, ped) else { return false };
+        let Some(leader) = spawn::room(&self.occ, &self.agents, lane_id, s, length, ped) else {
+            return false;
+        };
         // Driver parameters are drawn only for admitted agents, in admission order.
         let p = DriverParams::sample(&self.traffic.drivers, &mut self.rng_drivers);
         let lim = KindLimits::of(kind, length);
@@ -295,12 +333,18 @@ impl RapierSim {
             if gap < p.min_gap + 0.5 {
                 return false;
             }
-            v = v.min(((gap - p.min_gap) / p.headway).max(0.0)).min(vl + (gap - p.min_gap) * 0.2);
+            v = v
+                .min(((gap - p.min_gap) / p.headway).max(0.0))
+                .min(vl + (gap - p.min_gap) * 0.2);
         }
         let (pos, heading) = lane.centerline.at(s);
         let edge_offset = match (kind, lane.kind) {
-            (AgentKind::Cyclist, crate::map::LaneKind::Vehicle) => -(lane.width / 2.0 - width / 2.0 - 0.3).max(0.0),
-            (AgentKind::Pedestrian, _) => (self.rng_drivers.random::<f64>() - 0.5) * (lane.width - width).max(0.0) * 0.6,
+            (AgentKind::Cyclist, crate::map::LaneKind::Vehicle) => {
+                -(lane.width / 2.0 - width / 2.0 - 0.3).max(0.0)
+            }
+            (AgentKind::Pedestrian, _) => {
+                (self.rng_drivers.random::<f64>() - 0.5) * (lane.width - width).max(0.0) * 0.6
+            }
             _ => 0.0,
         };
         let pos = pos + V2::new(-heading.sin(), heading.cos()) * edge_offset;
@@ -343,7 +387,11 @@ impl RapierSim {
             gone: false,
             entered_junction: self.step as f64 * self.traffic.dt,
         });
-        self.events.push(SimEvent::Spawn { step: self.step, agent: id, kind });
+        self.events.push(SimEvent::Spawn {
+            step: self.step,
+            agent: id,
+            kind,
+        });
         true
     }
 
@@ -354,7 +402,12 @@ impl RapierSim {
         let mut pairs = std::mem::take(&mut self.scratch.collisions);
         self.world.detect(&mut pairs);
         for &(a, b) in &pairs {
-            let find = |id: AgentId| self.agents.binary_search_by_key(&id, |m| m.id).ok().map(|i| &self.agents[i]);
+            let find = |id: AgentId| {
+                self.agents
+                    .binary_search_by_key(&id, |m| m.id)
+                    .ok()
+                    .map(|i| &self.agents[i])
+            };
             if let (Some(ma), Some(mb)) = (find(a), find(b)) {
                 self.events.push(SimEvent::Collision {
                     step: self.step,
@@ -374,10 +427,14 @@ impl RapierSim {
         for m in &mut self.agents {
             if m.kind.is_on_road() {
                 let lane = self.map.lane(m.route.current());
-                let inside_lane = m.lateral.abs() <= lane.width / 2.0 - 0.05 && lane.kind.is_drivable();
+                let inside_lane =
+                    m.lateral.abs() <= lane.width / 2.0 - 0.05 && lane.kind.is_drivable();
                 let off = !inside_lane && !self.map.in_drivable_area(&m.pos);
                 if off && !m.off_road {
-                    self.events.push(SimEvent::OffRoad { step: self.step, agent: m.id });
+                    self.events.push(SimEvent::OffRoad {
+                        step: self.step,
+                        agent: m.id,
+                    });
                 }
                 m.off_road = off;
             }

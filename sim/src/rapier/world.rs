@@ -65,7 +65,10 @@ impl PhysicsWorld {
         width: f64,
     ) -> RigidBodyHandle {
         let body = RigidBodyBuilder::kinematic_position_based()
-            .pose(Pose::new(Vector::new(pos.x as f32, pos.y as f32), heading as f32))
+            .pose(Pose::new(
+                Vector::new(pos.x as f32, pos.y as f32),
+                heading as f32,
+            ))
             .build();
         let handle = self.bodies.insert(body);
         let groups = if kind == AgentKind::Pedestrian {
@@ -74,12 +77,15 @@ impl PhysicsWorld {
             InteractionGroups::new(WHEELED, WHEELED | PEDESTRIANS, InteractionTestMode::And)
         };
         let collider = ColliderBuilder::cuboid(length as f32 / 2.0, width as f32 / 2.0)
-            .active_collision_types(ActiveCollisionTypes::default() | ActiveCollisionTypes::KINEMATIC_KINEMATIC)
+            .active_collision_types(
+                ActiveCollisionTypes::default() | ActiveCollisionTypes::KINEMATIC_KINEMATIC,
+            )
             .active_events(ActiveEvents::COLLISION_EVENTS)
             .collision_groups(groups)
             .user_data(id.0 as u128)
             .build();
-        self.colliders.insert_with_parent(collider, handle, &mut self.bodies);
+        self.colliders
+            .insert_with_parent(collider, handle, &mut self.bodies);
         handle
     }
 
@@ -99,8 +105,40 @@ impl PhysicsWorld {
     /// Moves a body to its pose for this step.
     pub(super) fn set_pose(&mut self, handle: RigidBodyHandle, pos: &P2, heading: f64) {
         if let Some(b) = self.bodies.get_mut(handle) {
-            b.set_position(Pose::new(Vector::new(pos.x as f32, pos.y as f32), heading as f32), false);
+            b.set_position(
+                Pose::new(Vector::new(pos.x as f32, pos.y as f32), heading as f32),
+                false,
+            );
         }
+    }
+
+    /// Sweeps a thin box of half-width `half_width` from `from` along
+    /// `heading` for up to `range` metres and returns the first other agent
+    /// it meets and the distance to it (rapier shape cast on the colliders
+    /// as they were after the last step).
+    pub(super) fn sweep(
+        &self,
+        me: RigidBodyHandle,
+        from: &P2,
+        heading: f64,
+        half_width: f64,
+        range: f64,
+    ) -> Option<(AgentId, f64)> {
+        let filter = QueryFilter::default().exclude_rigid_body(me);
+        let qp = self.broad_phase.as_query_pipeline(
+            self.narrow_phase.query_dispatcher(),
+            &self.bodies,
+            &self.colliders,
+            filter,
+        );
+        let shape = Cuboid::new(Vector::new(0.05, half_width as f32));
+        let pose = Pose::new(Vector::new(from.x as f32, from.y as f32), heading as f32);
+        let dir = Vector::new(heading.cos() as f32, heading.sin() as f32);
+        let options =
+            rapier2d::parry::query::ShapeCastOptions::with_max_time_of_impact(range as f32);
+        let (h, hit) = qp.cast_shape(&pose, dir, &shape, options)?;
+        let id = AgentId(self.colliders.get(h)?.user_data as u32);
+        Some((id, hit.time_of_impact as f64))
     }
 
     /// Runs collision detection and returns the pairs of agents whose
@@ -119,7 +157,8 @@ impl PhysicsWorld {
         );
         while let Ok(ev) = self.collisions.try_recv() {
             if let CollisionEvent::Started(h1, h2, _) = ev {
-                let id = |h: ColliderHandle| self.colliders.get(h).map(|c| AgentId(c.user_data as u32));
+                let id =
+                    |h: ColliderHandle| self.colliders.get(h).map(|c| AgentId(c.user_data as u32));
                 if let (Some(a), Some(b)) = (id(h1), id(h2)) {
                     out.push(if a < b { (a, b) } else { (b, a) });
                 }

@@ -4,9 +4,13 @@
 
 use std::sync::Arc;
 use trafficloop_sim::geom::unit;
-use trafficloop_sim::map::{Crosswalk, LaneSpec, SignalController, SignalHead, SignalId, SignalPhase, SignalState};
+use trafficloop_sim::map::{
+    Crosswalk, LaneSpec, SignalController, SignalHead, SignalId, SignalPhase, SignalState,
+};
 use trafficloop_sim::traffic::{AgentMix, Flow};
-use trafficloop_sim::{AgentKind, LaneId, LaneKind, Map, MapSpec, P2, SimEvent, Simulator, TrafficConfig, V2};
+use trafficloop_sim::{
+    AgentKind, LaneId, LaneKind, Map, MapSpec, P2, SimEvent, Simulator, TrafficConfig, V2,
+};
 
 fn lane(points: Vec<P2>, kind: LaneKind, speed: f64, junction: bool) -> LaneSpec {
     LaneSpec {
@@ -28,25 +32,60 @@ fn link(spec: &mut MapSpec, a: usize, b: usize) {
 }
 
 fn line(a: P2, b: P2, n: usize) -> Vec<P2> {
-    (0..=n).map(|i| a + (b - a) * (i as f64 / n as f64)).collect()
+    (0..=n)
+        .map(|i| a + (b - a) * (i as f64 / n as f64))
+        .collect()
 }
 
 /// A straight two-lane one-way road (lane 0 right, lane 1 left, 400 m,
 /// 25 m/s) with a mid-block crosswalk at x = 200 and sidewalks to reach it.
 pub fn two_lane_road() -> Arc<Map> {
-    let mut spec = MapSpec { name: "two_lane".into(), ..Default::default() };
-    spec.lanes.push(lane(line(P2::new(0.0, 0.0), P2::new(400.0, 0.0), 8), LaneKind::Vehicle, 25.0, false));
-    spec.lanes.push(lane(line(P2::new(0.0, 3.5), P2::new(400.0, 3.5), 8), LaneKind::Vehicle, 25.0, false));
+    let mut spec = MapSpec {
+        name: "two_lane".into(),
+        ..Default::default()
+    };
+    spec.lanes.push(lane(
+        line(P2::new(0.0, 0.0), P2::new(400.0, 0.0), 8),
+        LaneKind::Vehicle,
+        25.0,
+        false,
+    ));
+    spec.lanes.push(lane(
+        line(P2::new(0.0, 3.5), P2::new(400.0, 3.5), 8),
+        LaneKind::Vehicle,
+        25.0,
+        false,
+    ));
     spec.lanes[0].left = Some(LaneId(1));
     spec.lanes[1].right = Some(LaneId(0));
     // Sidewalk (2), crosswalk (3), far sidewalk (4).
-    spec.lanes.push(lane(line(P2::new(150.0, -3.5), P2::new(200.0, -3.5), 2), LaneKind::Sidewalk, 1.5, false));
-    spec.lanes.push(lane(line(P2::new(200.0, -3.5), P2::new(200.0, 7.0), 2), LaneKind::Sidewalk, 1.5, false));
-    spec.lanes.push(lane(line(P2::new(200.0, 7.0), P2::new(250.0, 7.0), 2), LaneKind::Sidewalk, 1.5, false));
+    spec.lanes.push(lane(
+        line(P2::new(150.0, -3.5), P2::new(200.0, -3.5), 2),
+        LaneKind::Sidewalk,
+        1.5,
+        false,
+    ));
+    spec.lanes.push(lane(
+        line(P2::new(200.0, -3.5), P2::new(200.0, 7.0), 2),
+        LaneKind::Sidewalk,
+        1.5,
+        false,
+    ));
+    spec.lanes.push(lane(
+        line(P2::new(200.0, 7.0), P2::new(250.0, 7.0), 2),
+        LaneKind::Sidewalk,
+        1.5,
+        false,
+    ));
     link(&mut spec, 2, 3);
     link(&mut spec, 3, 4);
     spec.crosswalks.push(Crosswalk {
-        polygon: vec![P2::new(198.0, -1.75), P2::new(198.0, 5.25), P2::new(202.0, 5.25), P2::new(202.0, -1.75)],
+        polygon: vec![
+            P2::new(198.0, -1.75),
+            P2::new(198.0, 5.25),
+            P2::new(202.0, 5.25),
+            P2::new(202.0, -1.75),
+        ],
         lane: Some(LaneId(3)),
         crossing_lanes: vec![LaneId(0), LaneId(1)],
     });
@@ -57,7 +96,10 @@ pub fn two_lane_road() -> Arc<Map> {
 /// with straight, left and right junction lanes from every approach. Lanes
 /// `4 * arm` are the approaches, `4 * arm + 1` the exits.
 pub fn four_way(signalised: bool) -> Arc<Map> {
-    let mut spec = MapSpec { name: "four_way".into(), ..Default::default() };
+    let mut spec = MapSpec {
+        name: "four_way".into(),
+        ..Default::default()
+    };
     let (r0, r1, half) = (12.0, 160.0, 1.75);
     let mut ends = Vec::new();
     for arm in 0..4 {
@@ -73,8 +115,10 @@ pub fn four_way(signalised: bool) -> Arc<Map> {
         let a_out = P2::from(u * r0 + right_out * half);
         let b_out = P2::from(u * r1 + right_out * half);
         let i = spec.lanes.len();
-        spec.lanes.push(lane(line(a_in, b_in, 6), LaneKind::Vehicle, 14.0, false));
-        spec.lanes.push(lane(line(a_out, b_out, 6), LaneKind::Vehicle, 14.0, false));
+        spec.lanes
+            .push(lane(line(a_in, b_in, 6), LaneKind::Vehicle, 14.0, false));
+        spec.lanes
+            .push(lane(line(a_out, b_out, 6), LaneKind::Vehicle, 14.0, false));
         ends.push((i, b_in, d_in, i + 1, a_out, u));
     }
     let mut heads = Vec::new();
@@ -88,8 +132,15 @@ pub fn four_way(signalised: bool) -> Arc<Map> {
             let pts: Vec<P2> = (0..=16)
                 .map(|j| {
                     let t = j as f64 / 16.0;
-                    let w = [(1.0 - t).powi(3), 3.0 * t * (1.0 - t).powi(2), 3.0 * t * t * (1.0 - t), t.powi(3)];
-                    P2::from(p0.coords * w[0] + p1.coords * w[1] + p2.coords * w[2] + p3.coords * w[3])
+                    let w = [
+                        (1.0 - t).powi(3),
+                        3.0 * t * (1.0 - t).powi(2),
+                        3.0 * t * t * (1.0 - t),
+                        t.powi(3),
+                    ];
+                    P2::from(
+                        p0.coords * w[0] + p1.coords * w[1] + p2.coords * w[2] + p3.coords * w[3],
+                    )
                 })
                 .collect();
             let j = spec.lanes.len();
@@ -108,12 +159,27 @@ pub fn four_way(signalised: bool) -> Arc<Map> {
         }
     }
     let s = 14.0;
-    spec.junction_areas.push(vec![P2::new(-s, -s), P2::new(s, -s), P2::new(s, s), P2::new(-s, s)]);
+    spec.junction_areas.push(vec![
+        P2::new(-s, -s),
+        P2::new(s, -s),
+        P2::new(s, s),
+        P2::new(-s, s),
+    ]);
     if signalised {
         use SignalState::*;
-        let ph = |d: f64, a: SignalState, b: SignalState| SignalPhase { duration: d, states: vec![a, b] };
+        let ph = |d: f64, a: SignalState, b: SignalState| SignalPhase {
+            duration: d,
+            states: vec![a, b],
+        };
         spec.signal_controllers.push(SignalController {
-            phases: vec![ph(25.0, Green, Red), ph(3.0, Amber, Red), ph(2.0, Red, Red), ph(25.0, Red, Green), ph(3.0, Red, Amber), ph(2.0, Red, Red)],
+            phases: vec![
+                ph(25.0, Green, Red),
+                ph(3.0, Amber, Red),
+                ph(2.0, Red, Red),
+                ph(25.0, Red, Green),
+                ph(3.0, Red, Amber),
+                ph(2.0, Red, Red),
+            ],
             offset: 0.0,
         });
         spec.signal_heads = heads;
@@ -127,7 +193,11 @@ pub fn traffic(map: &Map, per_hour: f64, peds: f64) -> TrafficConfig {
         flows: map
             .entry_lanes()
             .filter(|l| l.kind != LaneKind::Sidewalk)
-            .map(|l| Flow { lane: l.id, per_hour, mix: AgentMix::default() })
+            .map(|l| Flow {
+                lane: l.id,
+                per_hour,
+                mix: AgentMix::default(),
+            })
             .collect(),
         pedestrians_per_hour: peds,
         ..Default::default()
@@ -155,7 +225,10 @@ pub struct RunStats {
 pub fn run(sim: &mut dyn Simulator, steps: u64, max_desire: f64) -> RunStats {
     use std::hash::{Hash, Hasher};
     let mut h = std::collections::hash_map::DefaultHasher::new();
-    let mut st = RunStats { steps, ..Default::default() };
+    let mut st = RunStats {
+        steps,
+        ..Default::default()
+    };
     let window = (60.0 / sim.dt()).round() as u64;
     let map = sim.map().clone();
     for k in 0..steps {
