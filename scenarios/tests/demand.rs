@@ -185,3 +185,28 @@ fn sumo_section_is_parsed_and_checked() {
     assert_eq!(e.line, Some(line), "{e}");
     assert!(e.to_string().contains("does not exist"), "{e}");
 }
+
+#[test]
+fn custom_map_loads_with_its_entries_exits_and_neighbours() {
+    let spec = load_scenario(&fixture("good", "custom_ok.toml")).unwrap();
+    let sc = spec.instantiate(0).unwrap();
+    assert_eq!(sc.map.name(), "two_lane_custom");
+    assert_eq!(sc.map.lanes().len(), 4);
+    assert_eq!(
+        sc.map.lane(trafficloop_sim::LaneId(0)).right,
+        Some(trafficloop_sim::LaneId(1))
+    );
+    assert_eq!(
+        sc.map.lane(trafficloop_sim::LaneId(3)).predecessors,
+        vec![trafficloop_sim::LaneId(1)]
+    );
+    let total: f64 = sc.traffic.flows.iter().map(|f| f.per_hour).sum();
+    assert!((total - spec.demand.default_per_hour).abs() < 1e-9);
+    let ego = sc.traffic.ego.unwrap();
+    assert_eq!(
+        ego.route.len(),
+        2,
+        "straight on: one lane, then its successor"
+    );
+    assert!(trafficloop_sim::map::validate::check(&sc.map).is_empty());
+}
