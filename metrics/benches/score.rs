@@ -120,6 +120,10 @@ fn main() {
         av2 / ours,
         av2_med / ours_med
     );
+    println!(
+        "ratio av2 / trafficloop with cache-resident inputs (compute only): {:.1}x",
+        av2 / cached
+    );
     let ours_fde = sum_fde / FORECASTS as f64;
     println!("mean minFDE: trafficloop {ours_fde:.9} m, av2 {av2_fde:.9} m");
     assert!(
