@@ -23,6 +23,7 @@ pub mod exact;
 pub mod prune;
 pub mod score;
 pub mod summary;
+pub mod truth;
 pub mod validate;
 
 pub use accumulate::{
@@ -39,3 +40,4 @@ pub use score::{
     MISS_THRESHOLD_M, ScoreContext, evaluate_forecast, score_forecast,
 };
 pub use summary::{GroupSummary, MetricBlock, PredictionSummary};
+pub use truth::ground_truth;
