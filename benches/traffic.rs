@@ -1,6 +1,6 @@
 //! Agent-steps per second of the rapier backend, single-threaded, on an
-//! urban map (town grid) and a highway (multi-lane road) at about 50, 200
-//! and 1000 agents. Prints one line per case; run with
+//! urban map (town grid) and a highway (two-way multi-lane road) at about
+//! 50, 200 and 1000 agents. Prints one line per case; run with
 //! `cargo bench --bench traffic`.
 
 use std::sync::Arc;
@@ -19,11 +19,11 @@ fn urban(scale: usize) -> MapParams {
     MapParams::TownGrid(p)
 }
 
-fn highway(length: f64) -> MapParams {
+fn highway(length: f64, lanes: usize, speed: f64) -> MapParams {
     let mut p = road::RoadParams::default();
-    p.lanes = 3;
+    p.lanes = lanes;
     p.length = length;
-    p.speed = 30.0;
+    p.speed = speed;
     MapParams::Road(p)
 }
 
@@ -72,7 +72,7 @@ fn main() {
     case("urban", urban(2), 250.0, 60.0, 50);
     case("urban", urban(3), 500.0, 120.0, 200);
     case("urban", urban(5), 1200.0, 300.0, 1000);
-    case("highway", highway(1000.0), 800.0, 0.0, 50);
-    case("highway", highway(1500.0), 1000.0, 0.0, 200);
-    case("highway", highway(3000.0), 2000.0, 0.0, 1000);
+    case("highway", highway(1000.0, 3, 30.0), 800.0, 0.0, 50);
+    case("highway", highway(2000.0, 3, 25.0), 1800.0, 0.0, 200);
+    case("highway", highway(3000.0, 4, 15.0), 2400.0, 0.0, 1000);
 }
