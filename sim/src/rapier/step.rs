@@ -317,6 +317,11 @@ impl RapierSim {
         let Some(leader) = spawn::room(&self.occ, &self.agents, lane_id, s, length, ped) else {
             return false;
         };
+        // Pedestrians are also kept from appearing under a vehicle (on
+        // standalone crosswalk lanes, vehicles are on other lanes).
+        if ped && self.world.occupied(&lane.centerline.at(s).0, 1.5) {
+            return false;
+        }
         // Driver parameters are drawn only for admitted agents, in admission order.
         let p = DriverParams::sample(&self.traffic.drivers, &mut self.rng_drivers);
         let lim = KindLimits::of(kind, length);

@@ -141,6 +141,19 @@ impl PhysicsWorld {
         Some((id, hit.time_of_impact as f64))
     }
 
+    /// Does any agent's collider come within `radius` of `p`?
+    pub(super) fn occupied(&self, p: &P2, radius: f64) -> bool {
+        let qp = self.broad_phase.as_query_pipeline(
+            self.narrow_phase.query_dispatcher(),
+            &self.bodies,
+            &self.colliders,
+            QueryFilter::default(),
+        );
+        let ball = Ball::new(radius as f32);
+        let pose = Pose::new(Vector::new(p.x as f32, p.y as f32), 0.0);
+        qp.intersect_shape(pose, &ball).next().is_some()
+    }
+
     /// Runs collision detection and returns the pairs of agents whose
     /// footprints started touching this step, ordered by id pair.
     pub(super) fn detect(&mut self, out: &mut Vec<(AgentId, AgentId)>) {
