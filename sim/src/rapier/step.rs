@@ -18,6 +18,9 @@ use rand_distr::StandardNormal;
 
 /// Time constant (s) of the acceleration noise (Ornstein-Uhlenbeck).
 const NOISE_TAU: f64 = 2.0;
+/// Distance (m) from the corner ends of sidewalks where pedestrians enter
+/// and leave the map, clear of the inner swept path of turning buses.
+const CORNER_CLEARANCE: f64 = 2.5;
 /// Seconds between two MOBIL evaluations of one agent.
 const MOBIL_PERIOD: f64 = 1.0;
 
@@ -312,7 +315,11 @@ impl RapierSim {
         let (length, width) = kind.default_size();
         let lane_id = route.current();
         let lane = self.map.lane(lane_id);
-        let s = (s_start + length / 2.0).min(lane.length());
+        let mut s = (s_start + length / 2.0).min(lane.length());
+        if kind == AgentKind::Pedestrian && self.cw_of_lane[lane_id.index()].is_none() {
+            // Sidewalks start at junction corners too (see `CORNER_CLEARANCE`).
+            s = CORNER_CLEARANCE.min(lane.length() * 0.5);
+        }
         let ped = kind == AgentKind::Pedestrian;
         let Some(leader) = spawn::room(&self.occ, &self.agents, lane_id, s, length, ped) else {
             return false;
@@ -465,9 +472,20 @@ impl RapierSim {
 /// the current one; false when it left the map.
 fn advance_walker(map: &crate::map::Map, m: &mut Mover) -> bool {
     loop {
-        let len = map.lane(m.route.current()).length();
-        if m.s <= len {
+        let lane = map.lane(m.route.current());
+        let len = lane.length();
+        // Sidewalks ending at a junction corner end inside the swept path of
+        // turning vehicles: pedestrians leave the map a little before.
+        let end = if lane.successors.is_empty() {
+            (len - CORNER_CLEARANCE).max(len * 0.5)
+        } else {
+            len
+        };
+        if m.s <= end {
             return true;
+        }
+        if lane.successors.is_empty() {
+            return false;
         }
         if !m.route.advance() {
             return false;
