@@ -121,10 +121,12 @@ fn intersection_turns_stops_and_lets_pedestrians_cross() {
         st.maneuvers
     );
     assert!(
-        count(&st, "stationary") > 0,
-        "nobody stopped at red: {:?}",
-        st.maneuvers
+        st.red_waits > 100,
+        "vehicles did not wait at red: {}",
+        st.red_waits
     );
+    assert_eq!(st.red_runs, 0, "vehicles entered the junction on red");
+    assert!(st.peds_across > 0, "no pedestrian got across a crosswalk");
 }
 
 #[test]

@@ -82,6 +82,7 @@ fn two_lane_road_changes_lanes_without_collisions_and_lets_pedestrians_cross() {
         "nobody yielded at the crosswalk: {:?}",
         st.maneuvers
     );
+    assert!(st.peds_across > 0, "no pedestrian got across the crosswalk");
     println!("{st:?}");
 }
 

@@ -134,7 +134,7 @@ impl RapierSim {
                 m.acc_vec = (m.velocity - old_v) / dt;
                 let ds = v * dt;
                 m.s += ds;
-                if !advance_walker(&map, m) {
+                if !advance_walker(&map, &self.cw_of_lane, m) {
                     m.gone = true;
                 }
                 m.since_stop = if m.speed < 0.3 {
@@ -470,13 +470,14 @@ impl RapierSim {
 
 /// Moves a pedestrian on to its next lane when it walked past the end of
 /// the current one; false when it left the map.
-fn advance_walker(map: &crate::map::Map, m: &mut Mover) -> bool {
+fn advance_walker(map: &crate::map::Map, cw_of_lane: &[Option<usize>], m: &mut Mover) -> bool {
     loop {
         let lane = map.lane(m.route.current());
         let len = lane.length();
         // Sidewalks ending at a junction corner end inside the swept path of
         // turning vehicles: pedestrians leave the map a little before.
-        let end = if lane.successors.is_empty() {
+        let corner = lane.successors.is_empty() && cw_of_lane[lane.id.index()].is_none();
+        let end = if corner {
             (len - CORNER_CLEARANCE).max(len * 0.5)
         } else {
             len

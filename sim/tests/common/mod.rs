@@ -218,6 +218,12 @@ pub struct RunStats {
     pub max_agents: usize,
     pub agent_steps: u64,
     pub hash: u64,
+    /// Pedestrians seen at the far end of a crosswalk.
+    pub peds_across: usize,
+    /// Vehicle-steps standing within 30 m of the end of a lane whose signal shows red.
+    pub red_waits: u64,
+    /// Vehicle-steps past the end of a red-signal lane at speed (running the red).
+    pub red_runs: u64,
 }
 
 /// Runs `sim` for `steps` steps and gathers [`RunStats`]; `max_desire` is
@@ -231,6 +237,8 @@ pub fn run(sim: &mut dyn Simulator, steps: u64, max_desire: f64) -> RunStats {
     };
     let window = (60.0 / sim.dt()).round() as u64;
     let map = sim.map().clone();
+    let crosswalk_lanes: Vec<LaneId> = map.crosswalks().iter().filter_map(|c| c.lane).collect();
+    let mut across = std::collections::BTreeSet::new();
     for k in 0..steps {
         sim.step().expect("step");
         if k % window == 0 {
@@ -253,7 +261,26 @@ pub fn run(sim: &mut dyn Simulator, steps: u64, max_desire: f64) -> RunStats {
             a.heading.to_bits().hash(&mut h);
             *st.maneuvers.entry(a.maneuver.as_str()).or_default() += 1;
             if a.kind == AgentKind::Pedestrian {
+                if let Some(l) = a.lane.filter(|l| crosswalk_lanes.contains(l)) {
+                    let lane = map.lane(l);
+                    if lane.position_of(&a.position).s > lane.length() - 1.0 {
+                        across.insert(a.id);
+                    }
+                }
                 continue;
+            }
+            for (h, (_, state)) in map.signal_heads().iter().zip(sim.signal_states()) {
+                if a.lane != Some(h.lane) || state != SignalState::Red {
+                    continue;
+                }
+                let lane = map.lane(h.lane);
+                let front = lane.position_of(&a.position).s + a.length / 2.0;
+                if a.speed() < 0.1 && lane.length() - front < 30.0 {
+                    st.red_waits += 1;
+                }
+                if front > lane.length() + 0.5 && a.speed() > 3.0 {
+                    st.red_runs += 1;
+                }
             }
             st.vehicle_steps += 1;
             if !map.in_drivable_area(&a.position) {
@@ -268,5 +295,6 @@ pub fn run(sim: &mut dyn Simulator, steps: u64, max_desire: f64) -> RunStats {
         }
     }
     st.hash = h.finish();
+    st.peds_across = across.len();
     st
 }
