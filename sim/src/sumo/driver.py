@@ -4,22 +4,24 @@
 # collisions), so state is read in one bulk call, not per-vehicle getters.
 import libsumo as ls
 
-# traci.constants: POSITION 0x42, ANGLE 0x43, SPEED 0x40, ACCELERATION 0x72,
-# LENGTH 0x44, WIDTH 0x4d, VEHICLECLASS 0x49, LANE_ID 0x51, VEHICLE 0xc3.
-VEH_VARS = (0x42, 0x43, 0x40, 0x72, 0x44, 0x4d, 0x49, 0x51)
-# Persons: POSITION, ANGLE, SPEED, LANE_ID, VEHICLE (libsumo files a
-# person's LENGTH/WIDTH subscription under its type, so those are read once
-# at departure).
+# Per step (traci.constants): POSITION 0x42, ANGLE 0x43, SPEED 0x40,
+# ACCELERATION 0x72, LANE_ID 0x51; persons also VEHICLE 0xc3 (set while
+# riding). Length, width and class do not change during a trip: they are
+# read once at departure (each subscribed variable costs SUMO time every
+# step, and libsumo files a person's LENGTH/WIDTH under its type anyway).
+VEH_VARS = (0x42, 0x43, 0x40, 0x72, 0x51)
 PER_VARS = (0x42, 0x43, 0x40, 0x51, 0xc3)
-_person_size = {}
-# DEPARTED_VEHICLES 0x74, DEPARTED_PERSONS 0x25, TELEPORT_STARTING 0x76,
-# TELEPORT_ENDING 0x78.
-SIM_VARS = (0x74, 0x25, 0x76, 0x78)
+# DEPARTED_VEHICLES 0x74, ARRIVED_VEHICLES 0x7a, DEPARTED_PERSONS 0x25,
+# ARRIVED_PERSONS 0x27, TELEPORT_STARTING 0x76, TELEPORT_ENDING 0x78.
+SIM_VARS = (0x74, 0x7a, 0x25, 0x27, 0x76, 0x78)
 TL_STATE = 0x20
+_veh_static = {}
+_per_static = {}
 
 
 def start(args):
-    _person_size.clear()
+    _veh_static.clear()
+    _per_static.clear()
     ls.start(args)
     ls.simulation.subscribe(SIM_VARS)
     for tl in ls.trafficlight.getIDList():
@@ -31,18 +33,24 @@ def step():
     s = ls.simulation.getSubscriptionResults()
     for v in s[0x74]:
         ls.vehicle.subscribe(v, VEH_VARS)
+        _veh_static[v] = (ls.vehicle.getLength(v), ls.vehicle.getWidth(v), ls.vehicle.getVehicleClass(v))
+    for v in s[0x7a]:
+        _veh_static.pop(v, None)
     for p in s[0x25]:
         ls.person.subscribe(p, PER_VARS)
-        _person_size[p] = (ls.person.getLength(p), ls.person.getWidth(p))
+        _per_static[p] = (ls.person.getLength(p), ls.person.getWidth(p))
+    for p in s[0x27]:
+        _per_static.pop(p, None)
+    vs, ps = _veh_static, _per_static
     veh = [
-        (k, r[0x42], r[0x43], r[0x40], r[0x72], r[0x44], r[0x4d], r[0x49], r[0x51])
+        (k, r[0x42], r[0x43], r[0x40], r[0x72]) + vs[k] + (r[0x51],)
         for k, r in ls.vehicle.getAllSubscriptionResults().items()
-        if len(r) == 8
+        if len(r) == 5 and k in vs
     ]
     per = [
-        (k, r[0x42], r[0x43], r[0x40]) + _person_size[k] + (r[0x51],)
+        (k, r[0x42], r[0x43], r[0x40]) + ps[k] + (r[0x51],)
         for k, r in ls.person.getAllSubscriptionResults().items()
-        if len(r) == 5 and k in _person_size and not r[0xc3]
+        if len(r) == 5 and k in ps and not r[0xc3]
     ]
     tls = [(k, r[TL_STATE]) for k, r in ls.trafficlight.getAllSubscriptionResults().items()]
     cols = [(c.collider, c.victim, c.colliderSpeed, c.victimSpeed) for c in ls.simulation.getCollisions()]
