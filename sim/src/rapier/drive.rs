@@ -24,6 +24,8 @@ pub(super) struct Ctx<'a> {
     pub ego_speed: Option<f64>,
     /// Simulation time at the start of the step (s).
     pub time: f64,
+    /// Step length (s).
+    pub dt: f64,
     /// The rapier world (for sweeping the entry of a junction).
     pub world: &'a super::world::PhysicsWorld,
 }
@@ -82,8 +84,14 @@ pub(super) fn decide(ctx: &Ctx, i: usize) -> Limit {
             // Slow down in time for a lower limit or a curve on the next lane.
             let vk = ctx.desired_speed(i, lane);
             let d = base - 0.3;
-            if v > vk && d > 0.0 {
-                lim.bound((vk * vk - v * v) / (2.0 * d.max(0.3)), Constraint::Stop);
+            if v > vk {
+                // Reach the next lane's speed by its start (within this step if it is that close).
+                let a = if d > v * ctx.dt {
+                    (vk * vk - v * v) / (2.0 * d)
+                } else {
+                    (vk - v) / ctx.dt
+                };
+                lim.bound(a, Constraint::Stop);
             }
         }
         if !leader_found {

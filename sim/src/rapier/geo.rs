@@ -122,10 +122,92 @@ fn crosswalk_spans(map: &Map, id: LaneId) -> Vec<(usize, f64, f64)> {
     out
 }
 
+/// Junction lanes whose centerlines pass within this distance (m) without
+/// crossing (and not side by side) are treated as crossing at their closest
+/// points: the swept paths of long vehicles overlap there.
+const NEAR_MISS: f64 = 4.0;
+
+/// Closest approach of two centerlines sampled every metre, when below
+/// [`NEAR_MISS`]: (s on `a`, s on `b`).
+fn near_miss(map: &Map, a: LaneId, b: LaneId) -> Option<(f64, f64)> {
+    let (la, lb) = (map.lane(a), map.lane(b));
+    let mut best: Option<(f64, f64, f64)> = None;
+    let mut s = 0.0;
+    while s <= la.length() {
+        let p = la.centerline.at(s).0;
+        let pos = lb.position_of(&p);
+        // Side-by-side parallel lanes keep their own space: not a conflict.
+        let parallel = wrap_angle(la.centerline.at(s).1 - pos.heading).abs() < 0.35;
+        if !parallel && pos.distance < NEAR_MISS && best.is_none_or(|(d, _, _)| pos.distance < d) {
+            best = Some((pos.distance, s, pos.s));
+        }
+        s += 1.0;
+    }
+    best.map(|(_, sa, sb)| (sa, sb))
+}
+
+/// Adds near-miss pseudo-conflicts between junction lanes (see [`NEAR_MISS`]).
+fn add_near_misses(map: &Map, geo: &mut [LaneGeo]) {
+    let junction: Vec<LaneId> = map
+        .lanes()
+        .iter()
+        .filter(|l| l.is_intersection && l.kind != LaneKind::Sidewalk)
+        .map(|l| l.id)
+        .collect();
+    let bounds = |id: LaneId| {
+        let pts = map.lane(id).centerline.points();
+        pts.iter().fold(
+            (
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ),
+            |b, p| (b.0.min(p.x), b.1.min(p.y), b.2.max(p.x), b.3.max(p.y)),
+        )
+    };
+    for (k, &a) in junction.iter().enumerate() {
+        let ba = bounds(a);
+        for &b in &junction[k + 1..] {
+            let bb = bounds(b);
+            if ba.0 > bb.2 + NEAR_MISS
+                || bb.0 > ba.2 + NEAR_MISS
+                || ba.1 > bb.3 + NEAR_MISS
+                || bb.1 > ba.3 + NEAR_MISS
+            {
+                continue;
+            }
+            let (la, lb) = (map.lane(a), map.lane(b));
+            let related = la.conflicts.iter().any(|c| c.other == b)
+                || la.successors.contains(&b)
+                || la.predecessors.contains(&b)
+                || la.successors.iter().any(|x| lb.successors.contains(x))
+                || la.predecessors.iter().any(|x| lb.predecessors.contains(x));
+            if related {
+                continue;
+            }
+            if let Some((sa, sb)) = near_miss(map, a, b) {
+                geo[a.index()].crossings.push(crate::map::LaneConflict {
+                    other: b,
+                    s_self: sa,
+                    s_other: sb,
+                    merge: false,
+                });
+                geo[b.index()].crossings.push(crate::map::LaneConflict {
+                    other: a,
+                    s_self: sb,
+                    s_other: sa,
+                    merge: false,
+                });
+            }
+        }
+    }
+}
+
 /// Builds the cache for every lane of `map`.
 pub(super) fn build(map: &Map) -> Vec<LaneGeo> {
     let lanes = map.lanes();
-    lanes
+    let mut geo: Vec<LaneGeo> = lanes
         .iter()
         .map(|lane| {
             let id = lane.id;
@@ -190,7 +272,9 @@ pub(super) fn build(map: &Map) -> Vec<LaneGeo> {
                 dead_end,
             }
         })
-        .collect()
+        .collect();
+    add_near_misses(map, &mut geo);
+    geo
 }
 
 /// May an agent of `kind` use a lane of `lane`? `preferred` = its own kind of lane.

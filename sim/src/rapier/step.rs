@@ -91,6 +91,7 @@ impl RapierSim {
             crosswalk_busy: &[],
             ego_speed: self.traffic.ego.as_ref().map(|e| e.desired_speed),
             time: (self.step - 1) as f64 * self.traffic.dt,
+            dt: self.traffic.dt,
             world: &self.world,
         };
         pedestrian::busy(&ctx, &self.cw_lane, &mut s.busy);
@@ -179,6 +180,12 @@ impl RapierSim {
             }
             if !was_inside && map.lane(m.route.current()).is_intersection {
                 m.entered_junction = self.step as f64 * dt;
+            }
+            // Entering a slower lane: the anticipation in `drive::decide`
+            // leaves at most a rounding error, which is removed here.
+            let cap = map.lane(m.route.current()).speed_limit * m.p.desire;
+            if m.speed > cap {
+                m.speed = cap;
             }
             m.velocity = unit(m.heading) * m.speed;
             m.acc_vec = (m.velocity - old_v) / dt;
