@@ -27,8 +27,20 @@ struct Case {
 }
 
 const CASES: [Case; 2] = [
-    Case { name: "grid 4x4, 1 lane, 1 veh/s", grid: 4, lanes: 1, period_s: 1.0, steps: 3000 },
-    Case { name: "grid 6x6, 2 lanes, 4 veh/s", grid: 6, lanes: 2, period_s: 0.25, steps: 3000 },
+    Case {
+        name: "grid 4x4, 1 lane, 1 veh/s",
+        grid: 4,
+        lanes: 1,
+        period_s: 1.0,
+        steps: 3000,
+    },
+    Case {
+        name: "grid 6x6, 2 lanes, 4 veh/s",
+        grid: 6,
+        lanes: 2,
+        period_s: 0.25,
+        steps: 3000,
+    },
 ];
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -61,8 +73,15 @@ fn main() {
             sidewalks: false,
         };
         let end_s = case.steps as f64 / 10.0;
-        let trips = RandomTrips { period_s: case.period_s, end_s, ..RandomTrips::default() };
-        let config = SumoConfig { work_dir: Some(dir.path().to_path_buf()), ..SumoConfig::generated(net, trips) };
+        let trips = RandomTrips {
+            period_s: case.period_s,
+            end_s,
+            ..RandomTrips::default()
+        };
+        let config = SumoConfig {
+            work_dir: Some(dir.path().to_path_buf()),
+            ..SumoConfig::generated(net, trips)
+        };
         // Generate once, then run every repetition on the same files.
         let (files, args, sumo, home) = {
             let sim = SumoSim::new(config, 1).unwrap_or_else(|e| panic!("{e}"));
@@ -70,7 +89,12 @@ fn main() {
                 work_dir: Some(dir.path().to_path_buf()),
                 ..SumoConfig::from_files(sim.net_path(), sim.route_paths().to_vec())
             };
-            (files, sim.sumo_args(), sim.env().tool("sumo"), sim.env().sumo_home.clone())
+            (
+                files,
+                sim.sumo_args(),
+                sim.env().tool("sumo"),
+                sim.env().sumo_home.clone(),
+            )
         };
         let mut ours_loop = Vec::new();
         let mut ours_total = Vec::new();
@@ -87,8 +111,12 @@ fn main() {
             ours_loop.push(t1.elapsed().as_secs_f64());
             ours_total.push(t0.elapsed().as_secs_f64());
         }
-        let load: Vec<f64> = (0..REPEATS).map(|_| plain(&sumo, &home, &args, 0.0)).collect();
-        let full: Vec<f64> = (0..REPEATS).map(|_| plain(&sumo, &home, &args, end_s)).collect();
+        let load: Vec<f64> = (0..REPEATS)
+            .map(|_| plain(&sumo, &home, &args, 0.0))
+            .collect();
+        let full: Vec<f64> = (0..REPEATS)
+            .map(|_| plain(&sumo, &home, &args, end_s))
+            .collect();
         let (ours_loop, ours_total) = (median(ours_loop), median(ours_total));
         let (load, full) = (median(load), median(full));
         let plain_loop = full - load;
