@@ -464,3 +464,115 @@ fn bad_network_file_names_file_and_line() {
         "{msg}"
     );
 }
+
+#[test]
+fn background_reacts_to_a_stopping_ego_and_ego_changes_lanes() {
+    let _g = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let mut config = grid(dir.path(), false);
+    let probe = new_sim(config.clone(), 1);
+    let map = probe.map().clone();
+    let idx = probe.net_index().clone();
+    drop(probe);
+    // The ego enters on a fringe edge (grids have approach roads), lane 0.
+    let entry = map
+        .entries()
+        .first()
+        .expect("grid fringe edges are map entries")
+        .clone();
+    let start = entry.lanes[0];
+    let edge = idx.lane_edges[start.index()].clone();
+    let next = map.lane(start).successors[0];
+    let after = map.lane(next).successors[0];
+    config.ego = Some(trafficloop_sim::traffic::EgoSpec {
+        route: vec![start, next, after],
+        start_s: 30.0,
+        start_time: 0.0,
+        desired_speed: 10.0,
+    });
+    // Followers on the same lane, departing behind the ego.
+    let routes = dir.path().join("followers.rou.xml");
+    let succ_edge = &idx.lane_edges[after.index()];
+    let vehicles: String = (0..3)
+        .map(|i| {
+            format!(
+                "<vehicle id=\"follower{i}\" depart=\"{}\" departLane=\"0\" departPos=\"0\"><route edges=\"{edge} {succ_edge}\"/></vehicle>",
+                2 + 2 * i
+            )
+        })
+        .collect();
+    std::fs::write(&routes, format!("<routes>{vehicles}</routes>")).unwrap();
+    config.routes.push(routes);
+    config.random_trips = None;
+    let mut sim = new_sim(config, 1);
+    let ego_id = sim.ego().expect("the ego departs at 0 s");
+    let mut follower_stopped_behind = false;
+    for k in 0..300 {
+        // Stop the ego after 3 s and keep it standing.
+        let a = if k < 30 { 1.0 } else { -3.0 };
+        sim.set_ego_command(trafficloop_sim::EgoCommand {
+            acceleration: a,
+            target_lane: None,
+        })
+        .unwrap();
+        sim.step().unwrap();
+        let ego = *sim
+            .agents()
+            .iter()
+            .find(|s| s.id == ego_id)
+            .expect("ego stays on the map");
+        for s in sim
+            .agents()
+            .iter()
+            .filter(|s| sim.sumo_id(s.id).unwrap().starts_with("follower"))
+        {
+            let gap = (ego.position - s.position).norm();
+            if s.lane == ego.lane && s.speed() < 0.1 && gap < 30.0 {
+                follower_stopped_behind = true;
+            }
+        }
+        assert!(
+            !sim.events()
+                .iter()
+                .any(|e| matches!(e, SimEvent::Collision { .. })),
+            "followers must brake for the stopped ego"
+        );
+    }
+    assert!(
+        follower_stopped_behind,
+        "a follower should queue behind the stopped ego"
+    );
+    // Now a lane change to the left neighbour on the same edge.
+    let ego = *sim.agents().iter().find(|s| s.id == ego_id).unwrap();
+    let left = map.lane(ego.lane.unwrap()).left.expect("two-lane road");
+    let mut changed = false;
+    for _ in 0..50 {
+        sim.set_ego_command(trafficloop_sim::EgoCommand {
+            acceleration: 0.5,
+            target_lane: Some(left),
+        })
+        .unwrap();
+        sim.step().unwrap();
+        let ego = sim.agents().iter().find(|s| s.id == ego_id).unwrap();
+        if ego.lane == Some(left) {
+            changed = true;
+            break;
+        }
+    }
+    assert!(changed, "the ego should change to lane {left}");
+    let far = map
+        .lanes()
+        .iter()
+        .find(|l| idx.lane_edges[l.id.index()] != idx.lane_edges[left.index()])
+        .unwrap()
+        .id;
+    let e = sim.set_ego_command(trafficloop_sim::EgoCommand {
+        acceleration: 0.0,
+        target_lane: Some(far),
+    });
+    assert!(
+        e.unwrap_err()
+            .to_string()
+            .contains("not on the ego's current SUMO edge")
+    );
+}

@@ -11,7 +11,8 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NetKind {
-    /// `--grid`: `number` x `number` junctions, `length` m apart.
+    /// `--grid`: `number` x `number` junctions, `length` m apart, with
+    /// approach roads of `length` m at the border (`--grid.attach-length`).
     Grid,
     /// `--spider`: `number` arms, `number / 2` circles `length` m apart.
     Spider,

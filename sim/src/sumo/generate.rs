@@ -125,7 +125,9 @@ pub fn netgenerate(
     let n = g.number.to_string();
     let l = g.length.to_string();
     match g.kind {
-        NetKind::Grid => c.args(["--grid", "--grid.number", &n, "--grid.length", &l]),
+        // Approach roads of one block length at the border: fringe edges
+        // where trips enter and leave (randomTrips' fringe factor, map entries).
+        NetKind::Grid => c.args(["--grid", "--grid.number", &n, "--grid.length", &l, "--grid.attach-length", &l]),
         NetKind::Spider => c.args([
             "--spider",
             "--spider.arm-number",
