@@ -1,1 +1,16 @@
-//! placeholder
+//! trafficloop-predictor: trajectory predictors for the closed loop.
+//!
+//! - [`kalman`]: constant-acceleration Kalman filter + RTS smoother, shared
+//!   by every predictor's input pipeline.
+//! - [`baselines`]: constant velocity, sampled constant velocity, lane
+//!   following, the oracle and a stationary predictor.
+//! - [`registry`]: predictors by name, for `--predictor NAME`.
+#![warn(missing_docs)]
+
+pub mod baselines;
+pub mod dfrnn;
+pub mod kalman;
+pub mod registry;
+
+pub use kalman::{KalmanConfig, KalmanError, Smoothed, smooth_states, smooth_track};
+pub use registry::{PredictorOptions, RegistryError, UnknownPredictor, by_name, names};

@@ -1,0 +1,252 @@
+//! Lane following: constant speed along every centerline branch reachable
+//! from the agent's lane, one mode per branch, probabilities from how well
+//! each branch's heading ahead agrees with the agent's motion.
+
+use super::history::{Present, check_request, constant_velocity, present_state};
+use crate::kalman::KalmanConfig;
+use serde::{Deserialize, Serialize};
+use trafficloop_sim::geom::{unit, wrap_angle};
+use trafficloop_sim::map::LaneSequence;
+use trafficloop_sim::{
+    AgentKind, Forecast, ForecastError, ForecastRequest, Forecaster, LaneId, LaneKind, Map, P2,
+    Polyline, V2,
+};
+
+/// Tuning of the lane-following baseline.
+///
+/// Defaults: an agent belongs to a lane whose centerline is within 3 m (a
+/// lane's half width plus a typical in-lane offset) and within 60 degrees of
+/// its heading; branch heading is compared 1 s ahead (at least 5 m, so slow
+/// agents still see a junction's branches) with a von Mises concentration of
+/// 10 (a branch 30 degrees off gets a quarter of the weight of a matching one);
+/// the lateral offset from the centerline decays with a 1.5 s time constant
+/// (a lane-keeping correction), slowed proportionally below 1 m/s so a
+/// standing agent does not slide sideways.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LaneFollowConfig {
+    /// Largest distance from agent to centerline for the agent to be on it (m).
+    pub search_radius: f64,
+    /// Largest heading difference between agent and lane (rad).
+    pub max_heading_diff: f64,
+    /// How far ahead the agent's heading is compared with a branch (s).
+    pub lookahead_s: f64,
+    /// Lower bound of the lookahead distance (m).
+    pub min_lookahead_m: f64,
+    /// Concentration of the heading-agreement weight `exp(kappa (cos d - 1))`.
+    pub heading_concentration: f64,
+    /// Time constant of the lateral offset's decay to the centerline (s).
+    pub lateral_decay_s: f64,
+}
+
+impl Default for LaneFollowConfig {
+    fn default() -> Self {
+        Self {
+            search_radius: 3.0,
+            max_heading_diff: 60f64.to_radians(),
+            lookahead_s: 1.0,
+            min_lookahead_m: 5.0,
+            heading_concentration: 10.0,
+            lateral_decay_s: 1.5,
+        }
+    }
+}
+
+/// Lane kinds an agent of `kind` follows.
+pub fn lane_kinds(kind: AgentKind) -> &'static [LaneKind] {
+    match kind {
+        AgentKind::Vehicle | AgentKind::Motorcyclist | AgentKind::Bus => {
+            &[LaneKind::Vehicle, LaneKind::Bus]
+        }
+        AgentKind::Cyclist => &[LaneKind::Bike, LaneKind::Vehicle],
+        AgentKind::Pedestrian => &[LaneKind::Sidewalk],
+    }
+}
+
+/// The lane-following baseline (`lane-follow`). Agents with no lane that
+/// fits (pedestrians off sidewalks, agents driving against the lane) get the
+/// constant-velocity forecast.
+#[derive(Debug, Clone, Default)]
+pub struct LaneFollow {
+    /// Smoother applied to the observed history.
+    pub kalman: KalmanConfig,
+    /// Most modes produced (the request may ask for fewer).
+    pub modes: usize,
+    /// Tuning.
+    pub config: LaneFollowConfig,
+}
+
+/// One candidate branch: the path along it and its unnormalised weight.
+struct Branch {
+    path: Polyline,
+    lateral: f64,
+    weight: f64,
+}
+
+impl LaneFollow {
+    /// A lane-following forecaster producing up to `modes` modes.
+    pub fn new(kalman: KalmanConfig, modes: usize) -> Self {
+        Self {
+            kalman,
+            modes,
+            config: LaneFollowConfig::default(),
+        }
+    }
+
+    /// Lanes the agent may be on: the best lane, plus lanes diverging from
+    /// the same predecessor that the agent is also inside (the start of a
+    /// junction, where turn lanes overlap).
+    fn start_lanes(
+        &self,
+        map: &Map,
+        now: &Present,
+    ) -> Vec<(LaneId, trafficloop_sim::map::LanePosition)> {
+        let cfg = &self.config;
+        let kinds = lane_kinds(now.kind);
+        let fits = |heading: f64| wrap_angle(heading - now.heading).abs() <= cfg.max_heading_diff;
+        let Some((best, pos)) =
+            map.best_lane_for(&now.position, now.heading, cfg.search_radius, kinds)
+        else {
+            return Vec::new();
+        };
+        if !fits(pos.heading) {
+            return Vec::new();
+        }
+        let preds = &map.lane(best).predecessors;
+        let mut out = vec![(best, pos)];
+        for (id, p) in map.lanes_within(&now.position, cfg.search_radius) {
+            let lane = map.lane(id);
+            let sibling = id != best && lane.predecessors.iter().any(|q| preds.contains(q));
+            if sibling
+                && kinds.contains(&lane.kind)
+                && p.distance <= lane.width / 2.0
+                && fits(p.heading)
+            {
+                out.push((id, p));
+            }
+        }
+        out
+    }
+
+    fn branches(&self, map: &Map, now: &Present, reach: f64) -> Vec<Branch> {
+        let cfg = &self.config;
+        let lookahead = (now.speed * cfg.lookahead_s).max(cfg.min_lookahead_m);
+        let turn = (now.yaw_rate() * cfg.lookahead_s)
+            .clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
+        let expected = now.heading + turn;
+        let mut out = Vec::new();
+        for (start, pos) in self.start_lanes(map, now) {
+            for seq in map.reachable_sequences(start, pos.s, reach.max(lookahead)) {
+                let path = sequence_path(map, &seq);
+                let (_, ahead) = path.at(lookahead);
+                let weight =
+                    (cfg.heading_concentration * (wrap_angle(ahead - expected).cos() - 1.0)).exp();
+                out.push(Branch {
+                    path,
+                    lateral: pos.lateral,
+                    weight,
+                });
+            }
+        }
+        out
+    }
+
+    fn forecast_one(&self, request: &ForecastRequest<'_>, k: usize, now: Present) -> Forecast {
+        let scene = request.scene;
+        let horizon = request.horizon;
+        let reach = now.speed * horizon as f64 * scene.dt + 1.0;
+        let mut branches = self.branches(&scene.map, &now, reach);
+        if branches.is_empty() {
+            return Forecast::single(
+                now.id,
+                constant_velocity(now.position, now.velocity, scene.dt, horizon),
+            );
+        }
+        // Stable sort: equal weights keep the lane graph's order.
+        branches.sort_by(|a, b| b.weight.total_cmp(&a.weight));
+        branches.truncate(k);
+        let total: f64 = branches.iter().map(|b| b.weight).sum();
+        let n = branches.len() as f64;
+        let probabilities = branches
+            .iter()
+            .map(|b| {
+                if total > 0.0 {
+                    b.weight / total
+                } else {
+                    1.0 / n
+                }
+            })
+            .collect();
+        let decay_rate = (now.speed / 1.0).min(1.0) / self.config.lateral_decay_s;
+        let modes = branches
+            .iter()
+            .map(|b| {
+                (1..=horizon)
+                    .map(|t| {
+                        let time = t as f64 * scene.dt;
+                        let lateral = b.lateral * (-time * decay_rate).exp();
+                        along(&b.path, now.speed * time, lateral)
+                    })
+                    .collect()
+            })
+            .collect();
+        Forecast {
+            agent: now.id,
+            modes,
+            probabilities,
+            std_devs: None,
+        }
+    }
+}
+
+/// The centerline of a lane sequence from its start position onwards.
+fn sequence_path(map: &Map, seq: &LaneSequence) -> Polyline {
+    let first = &map.lane(seq.lanes[0]).centerline;
+    let (start, start_heading) = first.at(seq.start_s);
+    let mut points = vec![start];
+    points.extend(
+        first
+            .points()
+            .iter()
+            .zip(first.cumulative())
+            .filter(|(_, c)| **c > seq.start_s)
+            .map(|(p, _)| *p),
+    );
+    for id in &seq.lanes[1..] {
+        points.extend_from_slice(map.lane(*id).centerline.points());
+    }
+    // At the very end of a dead-end lane only one point is left: continue straight.
+    let fallback = vec![start, start + unit(start_heading)];
+    Polyline::new(points)
+        .or_else(|_| Polyline::new(fallback))
+        .expect("two distinct finite points")
+}
+
+/// The point `s` metres along `path` (straight on past its end), shifted
+/// `lateral` metres to the left of it.
+fn along(path: &Polyline, s: f64, lateral: f64) -> P2 {
+    let len = path.length();
+    let (mut point, heading) = path.at(s);
+    if s > len {
+        point += unit(heading) * (s - len);
+    }
+    point + V2::new(-heading.sin(), heading.cos()) * lateral
+}
+
+impl Forecaster for LaneFollow {
+    fn name(&self) -> &str {
+        "lane-follow"
+    }
+
+    fn forecast(&mut self, request: &ForecastRequest<'_>) -> Result<Vec<Forecast>, ForecastError> {
+        check_request(request)?;
+        let k = request.modes.min(self.modes.max(1));
+        request
+            .targets
+            .iter()
+            .map(|&id| {
+                Ok(self.forecast_one(request, k, present_state(request.scene, id, &self.kalman)?))
+            })
+            .collect()
+    }
+}
