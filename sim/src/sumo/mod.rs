@@ -281,6 +281,8 @@ impl SumoSim {
         self.route_paths = routes;
         let mut args = vec![self.env.tool("sumo").display().to_string()];
         args.extend(self.sumo_args());
+        // Marked running first: a start that fails half-way is closed too.
+        self.running = true;
         Python::attach(|py| {
             self.driver
                 .bind(py)
@@ -288,7 +290,6 @@ impl SumoSim {
                 .map(|_| ())
         })
         .map_err(|e| py_err(None, "libsumo.start", e))?;
-        self.running = true;
         if let Some(ego) = self.config.ego.clone() {
             self.add_ego(&ego)?;
         }
