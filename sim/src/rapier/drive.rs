@@ -175,7 +175,7 @@ fn junction_entry_sweep(ctx: &Ctx, i: usize, v0: f64, lim: &mut Limit) {
         return;
     }
     let to_entry = cur.length() - m.s - m.length / 2.0;
-    if to_entry > 12.0 || to_entry < -0.5 {
+    if !(-0.5..=12.0).contains(&to_entry) {
         return;
     }
     let front = m.pos + crate::geom::unit(m.heading) * (m.length / 2.0 + 0.05);

@@ -246,7 +246,7 @@ pub(super) fn merges(
     let m = &ctx.agents[i];
     let v = m.speed;
     let d_a = base + ctx.map.lane(lane).length();
-    if d_a > CONFLICT_HORIZON || d_a < 0.0 {
+    if !(0.0..=CONFLICT_HORIZON).contains(&d_a) {
         return;
     }
     let t_a = time_to(d_a, v, m.p.accel);

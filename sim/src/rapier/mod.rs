@@ -180,7 +180,8 @@ fn validate(map: &Map, traffic: &TrafficConfig) -> Result<(), SimError> {
             .weights
             .iter()
             .any(|(_, w)| !(*w >= 0.0 && w.is_finite()))
-            || !(total > 0.0)
+            || total.is_nan()
+            || total <= 0.0
         {
             return bad(format!(
                 "flows[{i}].mix needs non-negative weights with a positive sum"
@@ -313,18 +314,18 @@ impl Simulator for RapierSim {
                 reason: "ego acceleration is not finite".into(),
             });
         }
-        if let Some(t) = command.target_lane {
-            if let Some(ego) = self.agents.iter().find(|a| a.is_ego) {
-                let cur = self.map.lane(ego.route.current());
-                if t != cur.id && cur.left != Some(t) && cur.right != Some(t) {
-                    return Err(SimError::Step {
-                        step: self.step,
-                        reason: format!(
-                            "ego target_lane {t} is not the current lane {} or one of its neighbours",
-                            cur.id
-                        ),
-                    });
-                }
+        if let Some(t) = command.target_lane
+            && let Some(ego) = self.agents.iter().find(|a| a.is_ego)
+        {
+            let cur = self.map.lane(ego.route.current());
+            if t != cur.id && cur.left != Some(t) && cur.right != Some(t) {
+                return Err(SimError::Step {
+                    step: self.step,
+                    reason: format!(
+                        "ego target_lane {t} is not the current lane {} or one of its neighbours",
+                        cur.id
+                    ),
+                });
             }
         }
         self.ego_command = Some(command);
