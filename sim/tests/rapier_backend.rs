@@ -181,3 +181,111 @@ fn unsignalised_junction_gives_way_without_collisions_or_gridlock() {
         st.vehicle_steps
     );
 }
+
+#[test]
+fn ego_follows_its_route_and_obeys_commands() {
+    use trafficloop_sim::traffic::EgoSpec;
+    use trafficloop_sim::{EgoCommand, LaneId, SimError};
+    let map = four_way(false);
+    // West approach (lane 4) -> junction lane to the east exit -> east exit (lane 1).
+    let junction = map
+        .lane(LaneId(4))
+        .successors
+        .iter()
+        .copied()
+        .find(|j| map.lane(*j).successors.contains(&LaneId(1)))
+        .unwrap();
+    let mut tr = traffic(&map, 0.0, 0.0);
+    tr.ego = Some(EgoSpec {
+        route: vec![LaneId(4), junction, LaneId(1)],
+        start_s: 5.0,
+        start_time: 1.0,
+        desired_speed: 8.0,
+    });
+    let mut sim = RapierSim::new(map.clone(), tr.clone(), 1).unwrap();
+    assert!(sim.ego().is_none(), "ego present before its start time");
+    let mut lanes = Vec::new();
+    for _ in 0..400 {
+        sim.step().unwrap();
+        if let Some(e) = sim.agents().iter().find(|a| a.is_ego) {
+            if lanes.last() != e.lane.as_ref() {
+                lanes.push(e.lane.unwrap());
+            }
+            assert!(
+                e.speed() <= 8.0 + 1e-9,
+                "ego above its desired speed: {}",
+                e.speed()
+            );
+        }
+    }
+    assert_eq!(
+        lanes,
+        vec![LaneId(4), junction, LaneId(1)],
+        "ego did not follow its route"
+    );
+    // Commands: braking is applied; an unreachable target lane is an error.
+    let mut sim = RapierSim::new(map.clone(), tr, 1).unwrap();
+    while sim.ego().is_none() {
+        sim.step().unwrap();
+    }
+    for _ in 0..30 {
+        sim.step().unwrap();
+    }
+    let v0 = sim.agents().iter().find(|a| a.is_ego).unwrap().speed();
+    for _ in 0..10 {
+        sim.set_ego_command(EgoCommand {
+            acceleration: -3.0,
+            target_lane: None,
+        })
+        .unwrap();
+        sim.step().unwrap();
+    }
+    let v1 = sim.agents().iter().find(|a| a.is_ego).unwrap().speed();
+    assert!(
+        (v0 - v1 - 3.0).abs() < 0.05 || v1 == 0.0,
+        "braking at 3 m/s^2 for 1 s took {v0} to {v1}"
+    );
+    let err = sim
+        .set_ego_command(EgoCommand {
+            acceleration: 0.0,
+            target_lane: Some(LaneId(9)),
+        })
+        .unwrap_err();
+    assert!(err.to_string().contains("not the current lane"), "{err}");
+    // No ego configured.
+    let mut plain = RapierSim::new(map.clone(), traffic(&map, 100.0, 0.0), 1).unwrap();
+    assert!(matches!(
+        plain.set_ego_command(EgoCommand {
+            acceleration: 0.0,
+            target_lane: None
+        }),
+        Err(SimError::NoEgo)
+    ));
+}
+
+#[test]
+fn bad_traffic_is_a_clear_setup_error() {
+    use trafficloop_sim::LaneId;
+    let map = two_lane_road();
+    let mut tr = traffic(&map, 100.0, 0.0);
+    tr.flows[0].lane = LaneId(99);
+    let err = RapierSim::new(map.clone(), tr, 1)
+        .err()
+        .expect("unknown lane accepted")
+        .to_string();
+    assert!(err.contains("flows[0].lane 99 does not exist"), "{err}");
+    let mut tr = traffic(&map, 100.0, 0.0);
+    tr.flows[0].lane = LaneId(2); // a sidewalk
+    let err = RapierSim::new(map.clone(), tr, 1)
+        .err()
+        .expect("sidewalk flow accepted")
+        .to_string();
+    assert!(err.contains("is a sidewalk"), "{err}");
+    let mut tr = traffic(&map, 100.0, 0.0);
+    tr.flows[0].per_hour = f64::NAN;
+    let err = RapierSim::new(map, tr, 1)
+        .err()
+        .expect("NaN demand accepted")
+        .to_string();
+    assert!(err.contains("flows[0].per_hour"), "{err}");
+}
