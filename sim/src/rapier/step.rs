@@ -130,7 +130,20 @@ impl RapierSim {
                 let (v, wait) = self.scratch.walk[i];
                 m.waiting = wait;
                 let old_v = m.velocity;
+                let before = (m.pos, m.heading);
                 pursuit::walk(&map, m, v, dt);
+                // People do not walk into vehicles.
+                let blocked = v > 0.0
+                    && self.world.would_touch(
+                        m.body, &before.0, before.1, &m.pos, m.heading, m.length, m.width, true,
+                    );
+                let v = if blocked {
+                    (m.pos, m.heading) = before;
+                    m.speed = 0.0;
+                    0.0
+                } else {
+                    v
+                };
                 m.velocity = unit(m.heading) * m.speed;
                 m.acc_vec = (m.velocity - old_v) / dt;
                 let ds = v * dt;
@@ -173,7 +186,33 @@ impl RapierSim {
             // `drive::decide` makes this bound rarely active).
             let cap = map.lane(m.route.current()).speed_limit * m.p.desire;
             a = a.min((cap - m.speed) / dt);
-            let ds = pursuit::drive(&map, m, a, dt);
+            let before = (m.pos, m.heading, m.steer, m.speed, m.accel);
+            let mut ds = pursuit::drive(&map, m, a, dt);
+            // Inside a junction the lane graph does not describe every swept
+            // path: a move that would make the footprint touch someone it
+            // does not touch now is not made (emergency stop).
+            let lane_now = map.lane(m.route.current());
+            let leaving_junction = m.s < m.length
+                && lane_now
+                    .predecessors
+                    .iter()
+                    .any(|p| map.lane(*p).is_intersection);
+            let entering_junction = m
+                .route
+                .ahead(1)
+                .is_some_and(|n| map.lane(n).is_intersection)
+                && lane_now.length() - m.s < m.length + 3.0;
+            if (lane_now.is_intersection || leaving_junction || entering_junction)
+                && ds > 0.0
+                && self.world.would_touch(
+                    m.body, &before.0, before.1, &m.pos, m.heading, m.length, m.width, false,
+                )
+            {
+                (m.pos, m.heading, m.steer) = (before.0, before.1, before.2);
+                m.speed = 0.0;
+                m.accel = -before.3 / dt;
+                ds = 0.0;
+            }
             let was_inside = map.lane(m.route.current()).is_intersection;
             if !pursuit::progress(&map, m, ds) {
                 m.gone = true;

@@ -141,6 +141,44 @@ impl PhysicsWorld {
         Some((id, hit.time_of_impact as f64))
     }
 
+    /// Would moving `me` from its pose (`from`, `from_heading`) to (`to`,
+    /// `heading`) make its footprint touch a collider it does not touch now?
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn would_touch(
+        &self,
+        me: RigidBodyHandle,
+        from: &P2,
+        from_heading: f64,
+        to: &P2,
+        heading: f64,
+        length: f64,
+        width: f64,
+        pedestrian: bool,
+    ) -> bool {
+        let mut filter = QueryFilter::default().exclude_rigid_body(me);
+        if pedestrian {
+            filter = filter.groups(InteractionGroups::new(
+                PEDESTRIANS,
+                WHEELED,
+                InteractionTestMode::And,
+            ));
+        }
+        let qp = self.broad_phase.as_query_pipeline(
+            self.narrow_phase.query_dispatcher(),
+            &self.bodies,
+            &self.colliders,
+            filter,
+        );
+        let shape = Cuboid::new(Vector::new(length as f32 / 2.0, width as f32 / 2.0));
+        let pose = |p: &P2, h: f64| Pose::new(Vector::new(p.x as f32, p.y as f32), h as f32);
+        let now: Vec<ColliderHandle> = qp
+            .intersect_shape(pose(from, from_heading), &shape)
+            .map(|(h, _)| h)
+            .collect();
+        qp.intersect_shape(pose(to, heading), &shape)
+            .any(|(h, _)| !now.contains(&h))
+    }
+
     /// Does any agent's collider come within `radius` of `p`?
     pub(super) fn occupied(&self, p: &P2, radius: f64) -> bool {
         let qp = self.broad_phase.as_query_pipeline(
