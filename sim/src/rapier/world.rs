@@ -171,12 +171,11 @@ impl PhysicsWorld {
         );
         let shape = Cuboid::new(Vector::new(length as f32 / 2.0, width as f32 / 2.0));
         let pose = |p: &P2, h: f64| Pose::new(Vector::new(p.x as f32, p.y as f32), h as f32);
-        let now: Vec<ColliderHandle> = qp
-            .intersect_shape(pose(from, from_heading), &shape)
-            .map(|(h, _)| h)
-            .collect();
-        qp.intersect_shape(pose(to, heading), &shape)
-            .any(|(h, _)| !now.contains(&h))
+        // Hits at the new pose are rare; only then look at the current one.
+        qp.intersect_shape(pose(to, heading), &shape).any(|(h, _)| {
+            !qp.intersect_shape(pose(from, from_heading), &shape)
+                .any(|(g, _)| g == h)
+        })
     }
 
     /// Does any agent's collider come within `radius` of `p`?
