@@ -1,1 +1,37 @@
-//! placeholder
+//! trafficloop-dataset: cutting forecasting scenes from simulation tracks,
+//! and reading/writing them as Argoverse 2 (parquet + map JSON), Argoverse 1
+//! (CSV) and native training shards, with a dataset report.
+//!
+//! - [`extract`]: scenes from recorded tracks (focal/scored selection rule).
+//! - [`av2`], [`av1`], [`native`]: the formats, each with writer and reader.
+//! - [`load`]: a whole folder of any format, with `skip_bad`.
+//! - [`DatasetWriter`]: scenes into `<root>/<split>/` in a format.
+//! - [`split`]: the train/val/test rule (by simulation seed).
+//! - [`report`]: `summary.md` and PNG histograms.
+#![warn(missing_docs)]
+
+mod atomic;
+pub mod av1;
+pub mod av2;
+pub mod error;
+pub mod extract;
+pub mod format;
+pub mod load;
+pub mod motion;
+pub mod native;
+mod plot;
+pub mod record;
+pub mod report;
+pub mod split;
+pub mod window;
+pub mod synthetic;
+mod writer;
+
+pub use error::DatasetError;
+pub use extract::{ExtractConfig, extract_scenes};
+pub use format::Format;
+pub use load::{LoadOptions, Loaded, Skipped, load};
+pub use report::DatasetStats;
+pub use split::Split;
+pub use window::Window;
+pub use writer::{DEFAULT_SHARD_SIZE, DatasetWriter};

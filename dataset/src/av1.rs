@@ -1,0 +1,205 @@
+//! Argoverse 1 motion-forecasting CSV: one file per scene with the columns
+//! `TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME`, rows ordered by time,
+//! `OBJECT_TYPE` `AV` (the ego), `AGENT` (the focal agent) or `OTHERS`, as
+//! argoverse-api's `ArgoverseForecastingLoader` reads with pandas.
+//!
+//! Layout written by [`write_scene`]: `<root>/data/<id>.csv` plus the map
+//! crop in Argoverse 2 JSON at `<root>/maps/log_map_archive_<id>.json`
+//! (Argoverse 1 ships city maps separately; the JSON keeps our crops usable).
+//! Track ids are written as `00000000-0000-0000-0000-<id, 12 digits>`.
+//!
+//! AV1 stores positions only. The reader estimates velocities by central
+//! differences of positions (one-sided at gaps and ends), headings from the
+//! velocity (held from the neighbour when slower than 0.5 m/s), and
+//! accelerations from the velocities; every agent is a `Vehicle` (AV1 has
+//! no types); the scored agent is the `AGENT`.
+
+use crate::atomic::write_atomic;
+use crate::av2;
+use crate::error::{DatasetError, Result};
+use crate::record::check_scene;
+use serde::Deserialize;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use trafficloop_sim::{AgentId, AgentKind, AgentState, Map, MapSpec, P2, Scene, Track, V2};
+
+/// Observed steps of an Argoverse 1 scene (2 s at 10 Hz).
+pub const AV1_OBS_STEPS: usize = 20;
+
+fn track_uuid(id: AgentId) -> String {
+    format!("00000000-0000-0000-0000-{:012}", id.0)
+}
+
+fn parse_uuid(s: &str) -> Option<u32> {
+    s.strip_prefix("00000000-0000-0000-0000-")?.parse().ok()
+}
+
+/// Writes `scene` as CSV to `path` (atomically).
+pub fn write_csv(path: &Path, scene: &Scene) -> Result<()> {
+    check_scene(scene).map_err(DatasetError::Invalid)?;
+    let start = scene.tracks.first().map(|t| t.start_step).unwrap_or(0);
+    let ids: Vec<String> = scene.tracks.iter().map(|t| track_uuid(t.id)).collect();
+    let city = scene.map.name();
+    write_atomic(path, |w| {
+        let mut out = csv::Writer::from_writer(w);
+        let err = |e: csv::Error| DatasetError::format(path, format!("csv: {e}"));
+        out.write_record(["TIMESTAMP", "TRACK_ID", "OBJECT_TYPE", "X", "Y", "CITY_NAME"]).map_err(err)?;
+        for k in 0..scene.obs_steps + scene.fut_steps {
+            let ts = (((start + k as u64) as f64 * scene.dt) * 1e6).round() / 1e6;
+            let ts = ts.to_string();
+            for (t, id) in scene.tracks.iter().zip(&ids) {
+                let s = &t.states[k];
+                if !s.valid {
+                    continue;
+                }
+                let ty = if Some(t.id) == scene.ego {
+                    "AV"
+                } else if t.id == scene.focal {
+                    "AGENT"
+                } else {
+                    "OTHERS"
+                };
+                let (x, y) = (s.position.x.to_string(), s.position.y.to_string());
+                out.write_record([ts.as_str(), id.as_str(), ty, x.as_str(), y.as_str(), city]).map_err(err)?;
+            }
+        }
+        out.flush().map_err(|e| DatasetError::io(path, e))
+    })
+}
+
+/// Writes `<root>/data/<id>.csv` and `<root>/maps/log_map_archive_<id>.json`;
+/// returns the CSV path.
+pub fn write_scene(root: &Path, scene: &Scene) -> Result<PathBuf> {
+    let csv = root.join("data").join(format!("{}.csv", scene.id));
+    write_csv(&csv, scene)?;
+    av2::write_map(&root.join("maps").join(av2::map_file(&scene.id)), &scene.map)?;
+    Ok(csv)
+}
+
+#[derive(Debug, Deserialize)]
+#[allow(non_snake_case)]
+struct Row {
+    TIMESTAMP: f64,
+    TRACK_ID: String,
+    OBJECT_TYPE: String,
+    X: f64,
+    Y: f64,
+    CITY_NAME: String,
+}
+
+/// Reads an AV1 CSV with `obs_steps` observed steps (20 for Argoverse 1).
+/// The map is `../maps/log_map_archive_<stem>.json` (or the same name beside
+/// the CSV) when present, else an empty map named after the city.
+pub fn read_csv(path: &Path, obs_steps: usize) -> Result<Scene> {
+    let bad = |r: String| DatasetError::format(path, r);
+    let mut reader = csv::Reader::from_path(path).map_err(|e| bad(format!("csv: {e}")))?;
+    let rows: Vec<Row> = reader
+        .deserialize()
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| bad(format!("not an Argoverse 1 forecasting CSV (TIMESTAMP,TRACK_ID,OBJECT_TYPE,X,Y,CITY_NAME): {e}")))?;
+    if rows.is_empty() {
+        return Err(bad("no rows".into()));
+    }
+    let mut stamps: Vec<f64> = rows.iter().map(|r| r.TIMESTAMP).collect();
+    stamps.sort_by(f64::total_cmp);
+    stamps.dedup();
+    let n = stamps.len();
+    if n <= obs_steps {
+        return Err(bad(format!("{n} timestamps, need more than the {obs_steps} observed steps")));
+    }
+    let dt = (stamps[n - 1] - stamps[0]) / (n - 1) as f64;
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(bad("timestamps do not increase".into()));
+    }
+    let start_step = (stamps[0] / dt).round().max(0.0) as u64;
+    let mut order: Vec<&str> = Vec::new();
+    for r in &rows {
+        if !order.contains(&r.TRACK_ID.as_str()) {
+            order.push(&r.TRACK_ID);
+        }
+    }
+    let max = order.iter().filter_map(|s| parse_uuid(s)).max().map_or(0, |m| m + 1);
+    let mut others: Vec<&str> = order.iter().copied().filter(|s| parse_uuid(s).is_none()).collect();
+    others.sort();
+    let id_of = |s: &str| {
+        parse_uuid(s).map(AgentId).unwrap_or_else(|| AgentId(max + others.binary_search(&s).expect("listed") as u32))
+    };
+    let slot: HashMap<&str, usize> = order.iter().enumerate().map(|(i, s)| (*s, i)).collect();
+    let kind = AgentKind::Vehicle;
+    let mut tracks: Vec<Track> = order
+        .iter()
+        .map(|s| {
+            let id = id_of(s);
+            Track { id, kind, start_step, states: vec![AgentState::invalid(id, kind); n] }
+        })
+        .collect();
+    let (mut focal, mut ego) = (None, None);
+    for r in &rows {
+        let k = stamps.binary_search_by(|t| t.total_cmp(&r.TIMESTAMP)).expect("listed");
+        let t = &mut tracks[slot[r.TRACK_ID.as_str()]];
+        match r.OBJECT_TYPE.as_str() {
+            "AGENT" => focal = Some(t.id),
+            "AV" => ego = Some(t.id),
+            "OTHERS" => {}
+            other => return Err(bad(format!("OBJECT_TYPE `{other}`: expected AV, AGENT or OTHERS"))),
+        }
+        let s = &mut t.states[k];
+        s.position = P2::new(r.X, r.Y);
+        s.valid = true;
+        s.is_ego = r.OBJECT_TYPE == "AV";
+    }
+    let focal = focal.ok_or_else(|| bad("no AGENT track".into()))?;
+    for t in &mut tracks {
+        estimate_motion(&mut t.states, dt);
+    }
+    let map = load_side_map(path, &rows[0].CITY_NAME)?;
+    let id = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene").to_string();
+    Ok(Scene { id, map: Arc::new(map), dt, obs_steps, fut_steps: n - obs_steps, tracks, focal, scored: vec![focal], ego })
+}
+
+fn load_side_map(csv: &Path, city: &str) -> Result<Map> {
+    let stem = csv.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+    let name = av2::map_file(stem);
+    let dir = csv.parent().unwrap_or(Path::new("."));
+    let candidates = [dir.join("..").join("maps").join(&name), dir.join(&name)];
+    match candidates.iter().find(|p| p.exists()) {
+        Some(p) => av2::read_map(p, city),
+        None => Ok(Map::build(MapSpec { name: city.to_string(), ..Default::default() }).expect("an empty map builds")),
+    }
+}
+
+/// Velocities, headings and accelerations from positions (see module doc).
+fn estimate_motion(states: &mut [AgentState], dt: f64) {
+    let p: Vec<Option<P2>> = states.iter().map(|s| s.valid.then_some(s.position)).collect();
+    for i in 0..states.len() {
+        let Some(pi) = p[i] else { continue };
+        let prev = i.checked_sub(1).and_then(|j| p[j]);
+        let next = p.get(i + 1).copied().flatten();
+        states[i].velocity = match (prev, next) {
+            (Some(a), Some(b)) => (b - a) / (2.0 * dt),
+            (None, Some(b)) => (b - pi) / dt,
+            (Some(a), None) => (pi - a) / dt,
+            (None, None) => V2::zeros(),
+        };
+    }
+    let mut last: Option<f64> = None;
+    let mut pending = Vec::new();
+    for (i, s) in states.iter_mut().enumerate().filter(|(_, s)| s.valid) {
+        if s.speed() >= 0.5 {
+            let h = s.velocity.y.atan2(s.velocity.x);
+            s.heading = h;
+            last = Some(h);
+        } else if let Some(h) = last {
+            s.heading = h;
+        } else {
+            pending.push(i);
+        }
+    }
+    if let Some(first) = states.iter().find(|s| s.valid && s.speed() >= 0.5).map(|s| s.heading) {
+        for i in pending {
+            states[i].heading = first;
+        }
+    }
+    crate::motion::fill_accelerations(states, dt);
+}
