@@ -1,10 +1,177 @@
-//! `trafficloop generate` (being written).
+//! `trafficloop generate`: simulate a suite and write the traffic as
+//! forecasting scenes in Argoverse 2, Argoverse 1 or native-shard format,
+//! split train/val/test by seed, with a dataset report.
+//!
+//! Each run (scenario x seed) is simulated for its warm-up + duration,
+//! recorded with `TrackRecorder`, and cut into scenes by
+//! `trafficloop_dataset::extract_scenes` (windows start after the warm-up;
+//! the focal/scored rule is documented there). Runs are simulated in
+//! parallel batches but written in suite order, so the output does not
+//! depend on the thread count. The split rule is `Split::of_seed`
+//! (`seed % 10`: 8 -> val, 9 -> test, else train).
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use trafficloop_dataset::{DatasetStats, DatasetWriter, ExtractConfig, Format, Split, Window, extract_scenes};
+use trafficloop_scenarios::RunSpec;
+use trafficloop_sim::{Scene, TrackRecorder};
 
 /// Arguments of `trafficloop generate`.
 #[derive(clap::Args, Debug)]
-pub struct GenerateArgs {}
+pub struct GenerateArgs {
+    /// Suite file (TOML) whose runs are simulated.
+    #[arg(long)]
+    pub suite: PathBuf,
+    /// Output format: `av2` (parquet + map JSON per scenario), `av1` (CSV) or `native` (shards for training).
+    #[arg(long, default_value = "native", value_parser = ["av2", "av1", "native"])]
+    pub format: String,
+    /// Output folder (created; must be empty or absent).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Stop after this many scenes (default: every scene the suite gives).
+    #[arg(long)]
+    pub scenes: Option<usize>,
+    /// Window: `av1` (2 s + 3 s) or `av2` (5 s + 6 s). Default: av2 for the av2 format, av1 otherwise.
+    #[arg(long, value_parser = ["av1", "av2"])]
+    pub window: Option<String>,
+    /// Scenes per native shard.
+    #[arg(long, default_value_t = trafficloop_dataset::DEFAULT_SHARD_SIZE)]
+    pub shard_size: usize,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
 
 /// Runs the subcommand.
-pub fn run(_args: GenerateArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`trafficloop generate` is not built yet")
+pub fn run(args: GenerateArgs) -> Result<()> {
+    let format = Format::parse(&args.format).context("--format must be av2, av1 or native")?;
+    let window_name = args.window.clone().unwrap_or_else(|| if format == Format::Av2 { "av2" } else { "av1" }.into());
+    let window = Window::parse(&window_name).context("--window must be av1 or av2")?;
+    if format == Format::Av1 && window != Window::AV1 {
+        bail!("the Argoverse 1 CSV format holds 2 s + 3 s windows only: use `--window av1`, or `--format av2`/`native` for 5 s + 6 s");
+    }
+    if args.scenes == Some(0) {
+        bail!("--scenes must be at least 1");
+    }
+    check_out_dir(&args.out)?;
+    let suite = trafficloop_scenarios::load_suite(&args.suite)
+        .with_context(|| format!("loading suite {}", args.suite.display()))?;
+    let runs = suite.runs();
+    if runs.is_empty() {
+        bail!("suite {} lists no runs", args.suite.display());
+    }
+    let bar = progress(&args, runs.len());
+    let mut writer = DatasetWriter::new(&args.out, format);
+    writer.shard_size = args.shard_size.max(1);
+    let mut stats = DatasetStats::default();
+    let mut seeds: Vec<(Split, u64)> = Vec::new();
+    let target = args.scenes.unwrap_or(usize::MAX);
+    let mut written = 0usize;
+    let sequential = runs.iter().any(|r| r.scenario.backend.name() == "sumo");
+    let batch = if sequential { 1 } else { rayon::current_num_threads().max(1) };
+    'runs: for chunk in runs.chunks(batch) {
+        let results: Vec<Result<Vec<Scene>>> = if sequential {
+            chunk.iter().map(|r| simulate(r, window)).collect()
+        } else {
+            chunk.par_iter().map(|r| simulate(r, window)).collect()
+        };
+        for (run, scenes) in chunk.iter().zip(results) {
+            let scenes = scenes?;
+            let split = Split::of_seed(run.seed);
+            if !seeds.contains(&(split, run.seed)) {
+                seeds.push((split, run.seed));
+            }
+            for scene in scenes {
+                stats.add(split, &scene);
+                writer.push(split, scene).context("writing the dataset")?;
+                written += 1;
+                if written >= target {
+                    bar.inc(1);
+                    break 'runs;
+                }
+            }
+            bar.inc(1);
+            bar.set_message(format!("{written} scenes"));
+        }
+    }
+    writer.finish().context("writing the dataset")?;
+    bar.finish_and_clear();
+    let notes = report_notes(&args, format, &window_name, &seeds, written);
+    stats
+        .write_report(&args.out, &format!("Dataset from suite `{}`", suite.name), &notes)
+        .context("writing the dataset report")?;
+    if written == 0 {
+        bail!(
+            "the suite gave no scene: no agent was valid over a whole {}-step window after warm-up; lengthen the scenario durations or raise the demand",
+            window.len()
+        );
+    }
+    if !args.quiet {
+        eprintln!("{written} scenes ({}) written to {}; report: {}", format.as_str(), args.out.display(), args.out.join("summary.md").display());
+    }
+    Ok(())
+}
+
+/// Simulates one run and cuts its scenes.
+fn simulate(run: &RunSpec, window: Window) -> Result<Vec<Scene>> {
+    let name = run.run_name();
+    let sc = run.instantiate().with_context(|| format!("instantiating run `{name}`"))?;
+    let mut sim = crate::runner::execute::build_simulator(&sc)?;
+    sim.reset(sc.seed).with_context(|| format!("resetting run `{name}`"))?;
+    let mut recorder = TrackRecorder::new();
+    recorder.record(sim.step_index(), sim.agents());
+    for _ in 0..sc.total_steps() {
+        sim.step().with_context(|| format!("simulating run `{name}`"))?;
+        recorder.record(sim.step_index(), sim.agents());
+    }
+    let mut cfg = ExtractConfig::new(window);
+    cfg.first_step = sc.warmup_steps();
+    let map = sim.map().clone();
+    Ok(extract_scenes(&name, &map, &recorder.into_tracks(), sim.dt(), &cfg))
+}
+
+fn check_out_dir(out: &Path) -> Result<()> {
+    if out.exists() {
+        let mut entries = std::fs::read_dir(out).with_context(|| format!("reading --out {}", out.display()))?;
+        if entries.next().is_some() {
+            bail!("--out {} is not empty: choose a new folder (generate never mixes datasets)", out.display());
+        }
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("creating --out {}", out.display()))
+}
+
+fn progress(args: &GenerateArgs, runs: usize) -> ProgressBar {
+    if args.quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(runs as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} runs  {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+fn report_notes(args: &GenerateArgs, format: Format, window: &str, seeds: &[(Split, u64)], written: usize) -> Vec<String> {
+    let mut notes = vec![
+        format!("suite: `{}`", args.suite.display()),
+        format!("format: `{}`, window: `{window}`", format.as_str()),
+        "split by simulation seed: seed % 10 == 8 -> val, == 9 -> test, else train".to_string(),
+    ];
+    for split in Split::ALL {
+        let s: Vec<String> = seeds.iter().filter(|(sp, _)| *sp == split).map(|(_, s)| s.to_string()).collect();
+        if s.is_empty() {
+            notes.push(format!("{}: no seed of the suite falls in this split", split.as_str()));
+        } else {
+            notes.push(format!("{} seeds: {}", split.as_str(), s.join(", ")));
+        }
+    }
+    if let Some(n) = args.scenes {
+        if written < n {
+            notes.push(format!("asked for {n} scenes, the suite gave {written}: add seeds or lengthen the scenarios"));
+        }
+    }
+    notes
 }
