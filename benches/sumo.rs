@@ -6,8 +6,10 @@
 //! `cargo bench --features sumo --bench sumo` (needs `scripts/bootstrap`).
 //!
 //! Loading differs (we also parse the `.net.xml` in Rust), so the step
-//! loops are compared: plain = time(`--end T`) - time(`--end 0`), ours =
-//! the timed loop of `step()` calls. Totals with loading are printed too.
+//! loops are compared: plain = run(`--end T`) - run(`--end 0`), ours = the
+//! loop of `step()` calls. Both wall time and CPU time (user + system, from
+//! `/proc/self/stat`, children included for `sumo`) are printed: on a
+//! shared machine CPU time is the steadier of the two.
 
 use std::path::Path;
 use std::process::Command;
@@ -43,13 +45,39 @@ const CASES: [Case; 2] = [
     },
 ];
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+/// (wall, cpu) seconds.
+#[derive(Clone, Copy)]
+struct Time(f64, f64);
+
+fn median(v: &[Time], f: impl Fn(&Time) -> f64) -> f64 {
+    let mut x: Vec<f64> = v.iter().map(f).collect();
+    x.sort_by(f64::total_cmp);
+    x[x.len() / 2]
 }
 
-fn plain(sumo: &Path, home: &Path, args: &[String], end_s: f64) -> f64 {
-    let t = Instant::now();
+/// CPU seconds of this process (`self_ = true`) or of its waited-for children.
+fn cpu(self_: bool) -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<f64> = stat
+        .rsplit_once(')')
+        .map(|(_, rest)| {
+            rest.split_whitespace()
+                .filter_map(|f| f.parse().ok())
+                .collect()
+        })
+        .unwrap_or_default();
+    // After the command name: state is field 3; utime 14, stime 15, cutime 16, cstime 17.
+    let at = |n: usize| fields.get(n - 4).copied().unwrap_or(f64::NAN);
+    let ticks = if self_ {
+        at(14) + at(15)
+    } else {
+        at(16) + at(17)
+    };
+    ticks / 100.0
+}
+
+fn plain(sumo: &Path, home: &Path, args: &[String], end_s: f64) -> Time {
+    let (t, c) = (Instant::now(), cpu(false));
     let status = Command::new(sumo)
         .args(args)
         .args(["--end", &format!("{end_s:.1}")])
@@ -57,7 +85,7 @@ fn plain(sumo: &Path, home: &Path, args: &[String], end_s: f64) -> f64 {
         .status()
         .expect("run sumo");
     assert!(status.success(), "sumo failed");
-    t.elapsed().as_secs_f64()
+    Time(t.elapsed().as_secs_f64(), cpu(false) - c)
 }
 
 fn main() {
@@ -96,43 +124,44 @@ fn main() {
                 sim.env().sumo_home.clone(),
             )
         };
-        let mut ours_loop = Vec::new();
-        let mut ours_total = Vec::new();
+        let mut ours = Vec::new();
         let mut agent_steps = 0u64;
         for _ in 0..REPEATS {
-            let t0 = Instant::now();
             let mut sim = SumoSim::new(files.clone(), 1).unwrap_or_else(|e| panic!("{e}"));
-            let t1 = Instant::now();
+            let (t, c) = (Instant::now(), cpu(true));
             agent_steps = sim.agents().len() as u64;
             for _ in 1..case.steps {
                 sim.step().expect("step");
                 agent_steps += sim.agents().len() as u64;
             }
-            ours_loop.push(t1.elapsed().as_secs_f64());
-            ours_total.push(t0.elapsed().as_secs_f64());
+            ours.push(Time(t.elapsed().as_secs_f64(), cpu(true) - c));
         }
-        let load: Vec<f64> = (0..REPEATS)
+        let load: Vec<Time> = (0..REPEATS)
             .map(|_| plain(&sumo, &home, &args, 0.0))
             .collect();
-        let full: Vec<f64> = (0..REPEATS)
+        let full: Vec<Time> = (0..REPEATS)
             .map(|_| plain(&sumo, &home, &args, end_s))
             .collect();
-        let (ours_loop, ours_total) = (median(ours_loop), median(ours_total));
-        let (load, full) = (median(load), median(full));
-        let plain_loop = full - load;
+        let wall = (
+            median(&ours, |t| t.0),
+            median(&full, |t| t.0) - median(&load, |t| t.0),
+        );
+        let cpu = (
+            median(&ours, |t| t.1),
+            median(&full, |t| t.1) - median(&load, |t| t.1),
+        );
         println!(
-            "sumo {:<28} {} steps, {} agent-steps: plain sumo {:.3} s ({:.3} s with load), ours {:.3} s ({:.3} s with load); \
-             ratio steps {:.3}, total {:.3}; ours {:.1} us/agent-step",
+            "sumo {:<28} {} steps, {agent_steps} agent-steps: step loop ours {:.3} s vs plain sumo {:.3} s wall \
+             (ratio {:.2}), {:.3} s vs {:.3} s CPU (ratio {:.2}); ours {:.1} us CPU per agent-step",
             case.name,
             case.steps,
-            agent_steps,
-            plain_loop,
-            full,
-            ours_loop,
-            ours_total,
-            ours_loop / plain_loop,
-            ours_total / full,
-            ours_loop * 1e6 / agent_steps as f64,
+            wall.0,
+            wall.1,
+            wall.0 / wall.1,
+            cpu.0,
+            cpu.1,
+            cpu.0 / cpu.1,
+            cpu.0 * 1e6 / agent_steps as f64,
         );
     }
 }

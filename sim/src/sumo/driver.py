@@ -15,13 +15,20 @@ PER_VARS = (0x42, 0x43, 0x40, 0x51, 0xc3)
 # ARRIVED_PERSONS 0x27, TELEPORT_STARTING 0x76, TELEPORT_ENDING 0x78.
 SIM_VARS = (0x74, 0x7a, 0x25, 0x27, 0x76, 0x78)
 TL_STATE = 0x20
-_veh_static = {}
-_per_static = {}
+# Vehicles and persons get small integer handles at departure; their SUMO
+# ids, sizes and class are sent to Rust once, then rows hold numbers only.
+_veh = {}
+_per = {}
+_lane_ix = {}
+_next = [0, 0]
 
 
-def start(args):
-    _veh_static.clear()
-    _per_static.clear()
+def start(args, lane_ids):
+    _veh.clear()
+    _per.clear()
+    _lane_ix.clear()
+    _lane_ix.update((s, i) for i, s in enumerate(lane_ids))
+    _next[0] = _next[1] = 0
     ls.start(args)
     ls.simulation.subscribe(SIM_VARS)
     for tl in ls.trafficlight.getIDList():
@@ -31,30 +38,50 @@ def start(args):
 def step():
     ls.simulationStep()
     s = ls.simulation.getSubscriptionResults()
+    vh, ph, li = _veh, _per, _lane_ix
+    new_veh = []
     for v in s[0x74]:
         ls.vehicle.subscribe(v, VEH_VARS)
-        _veh_static[v] = (ls.vehicle.getLength(v), ls.vehicle.getWidth(v), ls.vehicle.getVehicleClass(v))
-    for v in s[0x7a]:
-        _veh_static.pop(v, None)
+        h = _next[0]
+        _next[0] += 1
+        vh[v] = h
+        new_veh.append((h, v, ls.vehicle.getLength(v), ls.vehicle.getWidth(v), ls.vehicle.getVehicleClass(v)))
+    new_per = []
     for p in s[0x25]:
         ls.person.subscribe(p, PER_VARS)
-        _per_static[p] = (ls.person.getLength(p), ls.person.getWidth(p))
-    for p in s[0x27]:
-        _per_static.pop(p, None)
-    vs, ps = _veh_static, _per_static
-    veh = [
-        (k, r[0x42], r[0x43], r[0x40], r[0x72]) + vs[k] + (r[0x51],)
-        for k, r in ls.vehicle.getAllSubscriptionResults().items()
-        if len(r) == 5 and k in vs
-    ]
-    per = [
-        (k, r[0x42], r[0x43], r[0x40]) + ps[k] + (r[0x51],)
-        for k, r in ls.person.getAllSubscriptionResults().items()
-        if len(r) == 5 and k in ps and not r[0xc3]
-    ]
+        h = _next[1]
+        _next[1] += 1
+        ph[p] = h
+        new_per.append((h, p, ls.person.getLength(p), ls.person.getWidth(p)))
+    veh = []
+    for k, r in ls.vehicle.getAllSubscriptionResults().items():
+        if len(r) == 5 and k in vh:
+            x, y = r[0x42]
+            veh.append((vh[k], x, y, r[0x43], r[0x40], r[0x72], li.get(r[0x51], -1)))
+    per = []
+    for k, r in ls.person.getAllSubscriptionResults().items():
+        if len(r) == 5 and k in ph and not r[0xc3]:
+            x, y = r[0x42]
+            per.append((ph[k], x, y, r[0x43], r[0x40], li.get(r[0x51], -1)))
     tls = [(k, r[TL_STATE]) for k, r in ls.trafficlight.getAllSubscriptionResults().items()]
-    cols = [(c.collider, c.victim, c.colliderSpeed, c.victimSpeed) for c in ls.simulation.getCollisions()]
-    return veh, per, s[0x76], s[0x78], tls, cols
+
+    def ref(i):
+        if i in vh:
+            return (False, vh[i])
+        if i in ph:
+            return (True, ph[i])
+        return None
+
+    cols = []
+    for c in ls.simulation.getCollisions():
+        a, b = ref(c.collider), ref(c.victim)
+        if a is not None and b is not None:
+            cols.append(a + b)
+    tp_start = [vh[v] for v in s[0x76] if v in vh]
+    tp_end = [vh[v] for v in s[0x78] if v in vh]
+    arr_veh = [vh.pop(v) for v in s[0x7a] if v in vh]
+    arr_per = [ph.pop(p) for p in s[0x27] if p in ph]
+    return new_veh, veh, new_per, per, arr_veh, arr_per, tp_start, tp_end, tls, cols
 
 
 def add_ego(vid, edges, depart, depart_pos, depart_lane, max_speed):

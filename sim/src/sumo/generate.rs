@@ -127,7 +127,15 @@ pub fn netgenerate(
     match g.kind {
         // Approach roads of one block length at the border: fringe edges
         // where trips enter and leave (randomTrips' fringe factor, map entries).
-        NetKind::Grid => c.args(["--grid", "--grid.number", &n, "--grid.length", &l, "--grid.attach-length", &l]),
+        NetKind::Grid => c.args([
+            "--grid",
+            "--grid.number",
+            &n,
+            "--grid.length",
+            &l,
+            "--grid.attach-length",
+            &l,
+        ]),
         NetKind::Spider => c.args([
             "--spider",
             "--spider.arm-number",

@@ -286,7 +286,7 @@ impl SumoSim {
         Python::attach(|py| {
             self.driver
                 .bind(py)
-                .call_method1("start", (args,))
+                .call_method1("start", (args, self.index.lane_ids.clone()))
                 .map(|_| ())
         })
         .map_err(|e| py_err(None, "libsumo.start", e))?;
@@ -339,11 +339,26 @@ impl SumoSim {
     fn advance(&mut self, step: u64) -> Result<(), SimError> {
         let rows = Python::attach(|py| -> PyResult<StepRows> {
             let r = self.driver.bind(py).call_method0("step")?;
-            let (vehicles, persons, teleport_start, teleport_end, signals, collisions) =
-                r.extract()?;
-            Ok(StepRows {
+            #[allow(clippy::type_complexity)]
+            let (
+                new_vehicles,
                 vehicles,
+                new_persons,
                 persons,
+                arrived_vehicles,
+                arrived_persons,
+                teleport_start,
+                teleport_end,
+                signals,
+                collisions,
+            ) = r.extract()?;
+            Ok(StepRows {
+                new_vehicles,
+                vehicles,
+                new_persons,
+                persons,
+                arrived_vehicles,
+                arrived_persons,
                 teleport_start,
                 teleport_end,
                 signals,
@@ -351,9 +366,7 @@ impl SumoSim {
             })
         })
         .map_err(|e| py_err(Some(step), "libsumo step", e))?;
-        let out = self
-            .tracker
-            .update(step, DT, rows, &self.map, &self.index, EGO_ID);
+        let out = self.tracker.update(step, DT, rows, &self.map, EGO_ID);
         self.states = out.states;
         self.events = out.events;
         self.step = step;

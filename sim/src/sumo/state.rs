@@ -24,28 +24,43 @@
 use super::net::NetIndex;
 use crate::agent::{AgentId, AgentKind, AgentState, Maneuver};
 use crate::geom::{P2, unit, wrap_angle};
-use crate::map::{LaneId, Map, SignalState, TurnKind};
+use crate::map::{LaneId, Map, SignalId, SignalState, TurnKind};
 use crate::simulator::SimEvent;
 use std::collections::{HashMap, HashSet};
 
-/// A vehicle row: id, front position, angle, speed, acceleration, length,
-/// width, vehicle class, lane id.
-pub type VehicleRow = (String, (f64, f64), f64, f64, f64, f64, f64, String, String);
-/// A person row: id, position, angle, speed, length, width, lane id.
-pub type PersonRow = (String, (f64, f64), f64, f64, f64, f64, String);
-/// A collision: collider, victim, their speeds.
-pub type CollisionRow = (String, String, f64, f64);
+/// A vehicle seen for the first time: handle, SUMO id, length, width,
+/// vehicle class (these do not change during a trip).
+pub type NewVehicle = (u32, String, f64, f64, String);
+/// A vehicle at this step: handle, front x, front y, angle, speed,
+/// acceleration, our lane index (-1 = not a lane of our map).
+pub type VehicleRow = (u32, f64, f64, f64, f64, f64, i64);
+/// A person seen for the first time: handle, SUMO id, length, width.
+pub type NewPerson = (u32, String, f64, f64);
+/// A walking person at this step: handle, x, y, angle, speed, lane index.
+pub type PersonRow = (u32, f64, f64, f64, f64, i64);
+/// A collision: (is person, handle) of the collider and of the victim.
+pub type CollisionRow = (bool, u32, bool, u32);
 
-/// One step of libsumo results.
+/// One step of libsumo results. Vehicles and persons are named by small
+/// integer handles the driver hands out (SUMO ids are sent once, in the
+/// `new_*` lists), so the per-step rows hold numbers only.
 pub struct StepRows {
+    /// Vehicles that departed this step.
+    pub new_vehicles: Vec<NewVehicle>,
     /// Vehicles on the network.
     pub vehicles: Vec<VehicleRow>,
+    /// Persons that departed this step.
+    pub new_persons: Vec<NewPerson>,
     /// Persons walking (not riding).
     pub persons: Vec<PersonRow>,
-    /// Vehicles that started teleporting this step.
-    pub teleport_start: Vec<String>,
-    /// Vehicles that ended teleporting this step.
-    pub teleport_end: Vec<String>,
+    /// Vehicle handles that arrived (left the simulation) this step.
+    pub arrived_vehicles: Vec<u32>,
+    /// Person handles that arrived this step.
+    pub arrived_persons: Vec<u32>,
+    /// Vehicle handles that started teleporting this step.
+    pub teleport_start: Vec<u32>,
+    /// Vehicle handles that ended teleporting this step.
+    pub teleport_end: Vec<u32>,
     /// (traffic-light id, state string).
     pub signals: Vec<(String, String)>,
     /// Collisions SUMO detected this step.
@@ -86,15 +101,31 @@ struct Live {
     offroad: bool,
 }
 
+/// What never changes about a vehicle or person during its trip.
+#[derive(Debug, Clone)]
+struct Static {
+    sumo_id: String,
+    length: f64,
+    width: f64,
+    kind: AgentKind,
+    is_ego: bool,
+}
+
 /// Bookkeeping across steps.
 #[derive(Debug, Default)]
 pub struct Tracker {
-    vehicles: HashMap<String, Live>,
-    persons: HashMap<String, Live>,
-    teleporting: HashSet<String>,
+    /// Static facts by handle, vehicles and persons.
+    veh_static: HashMap<u32, Static>,
+    per_static: HashMap<u32, Static>,
+    /// Agents present at the last step, by handle.
+    vehicles: HashMap<u32, Live>,
+    persons: HashMap<u32, Live>,
+    teleporting: HashSet<u32>,
     collisions: HashSet<(AgentId, AgentId)>,
     signals: Vec<Option<SignalState>>,
     tl_pos: HashMap<String, usize>,
+    /// (head, link index) of each traffic light, by `tl_pos`.
+    tl_heads: Vec<Vec<(SignalId, usize)>>,
     /// SUMO id of each `AgentId` handed out.
     sumo_ids: Vec<String>,
 }
@@ -119,6 +150,7 @@ impl Tracker {
                 .enumerate()
                 .map(|(i, t)| (t.id.clone(), i))
                 .collect(),
+            tl_heads: index.tls.iter().map(|t| t.heads.clone()).collect(),
             ..Self::default()
         }
     }
@@ -136,84 +168,106 @@ impl Tracker {
             .collect()
     }
 
-    /// Processes the rows of step `step`.
+    /// Processes the rows of step `step`; `ego` is the ego's SUMO id.
     pub fn update(
         &mut self,
         step: u64,
         dt: f64,
         rows: StepRows,
         map: &Map,
-        index: &NetIndex,
         ego: &str,
     ) -> StepOutput {
         let mut states = Vec::with_capacity(rows.vehicles.len() + rows.persons.len());
         let mut events = Vec::new();
-        for v in &rows.teleport_start {
-            self.vehicles.remove(v);
-            self.teleporting.insert(v.clone());
+        for (h, sumo_id, length, width, class) in rows.new_vehicles {
+            let is_ego = sumo_id == ego;
+            let kind = kind_of_class(&class);
+            self.veh_static.insert(
+                h,
+                Static {
+                    sumo_id,
+                    length,
+                    width,
+                    kind,
+                    is_ego,
+                },
+            );
         }
-        for v in &rows.teleport_end {
-            self.teleporting.remove(v);
+        for (h, sumo_id, length, width) in rows.new_persons {
+            let st = Static {
+                sumo_id,
+                length,
+                width,
+                kind: AgentKind::Pedestrian,
+                is_ego: false,
+            };
+            self.per_static.insert(h, st);
         }
-        for (sid, front, angle, speed, accel, length, width, class, lane) in &rows.vehicles {
-            if self.teleporting.contains(sid) {
+        for h in &rows.teleport_start {
+            self.vehicles.remove(h);
+            self.teleporting.insert(*h);
+        }
+        for h in &rows.teleport_end {
+            self.teleporting.remove(h);
+        }
+        let lane_of = |i: i64| (i >= 0).then(|| LaneId(i as u32));
+        for &(h, x, y, angle, speed, accel, lane) in &rows.vehicles {
+            let Some(st) = self.veh_static.get(&h) else {
+                continue;
+            };
+            if self.teleporting.contains(&h) {
                 continue;
             }
-            let kind = kind_of_class(class);
-            let lane = index.lane(lane);
             let live = Self::live(
                 &mut self.vehicles,
                 &mut self.sumo_ids,
-                sid,
+                h,
+                st,
                 step,
                 &mut events,
-                kind,
             );
-            let (pos, heading) = centre_and_heading(*front, *angle, *length);
+            let (pos, heading) = centre_and_heading((x, y), angle, st.length);
             let mut s = Self::state(
                 live,
-                kind,
+                st,
                 pos,
                 heading,
-                *speed,
-                *accel,
-                *length,
-                *width,
-                lane,
+                speed,
+                accel,
+                lane_of(lane),
                 map,
                 step,
                 &mut events,
             );
-            s.is_ego = sid == ego;
+            s.is_ego = st.is_ego;
             states.push(s);
         }
-        for (sid, front, angle, speed, length, width, lane) in &rows.persons {
-            let kind = AgentKind::Pedestrian;
-            let lane = index.lane(lane);
+        for &(h, x, y, angle, speed, lane) in &rows.persons {
+            let Some(st) = self.per_static.get(&h) else {
+                continue;
+            };
             let live = Self::live(
                 &mut self.persons,
                 &mut self.sumo_ids,
-                sid,
+                h,
+                st,
                 step,
                 &mut events,
-                kind,
             );
             let accel = if live.speed.is_nan() {
                 0.0
             } else {
                 (speed - live.speed) / dt
             };
-            let (pos, heading) = centre_and_heading(*front, *angle, *length);
+            let (pos, heading) = centre_and_heading((x, y), angle, st.length);
             states.push(Self::state(
                 live,
-                kind,
+                st,
                 pos,
                 heading,
-                *speed,
+                speed,
                 accel,
-                *length,
-                *width,
-                lane,
+                lane_of(lane),
                 map,
                 step,
                 &mut events,
@@ -229,6 +283,14 @@ impl Tracker {
                 keep
             });
         }
+        // Forget the static facts of vehicles and persons that arrived.
+        for h in &rows.arrived_vehicles {
+            self.veh_static.remove(h);
+            self.teleporting.remove(h);
+        }
+        for h in &rows.arrived_persons {
+            self.per_static.remove(h);
+        }
         gone.sort();
         events.extend(
             gone.into_iter()
@@ -236,57 +298,52 @@ impl Tracker {
         );
         states.sort_by_key(|s| s.id);
         self.collisions_of(step, &rows.collisions, &states, &mut events);
-        self.signals_of(step, &rows.signals, index, &mut events);
+        self.signals_of(step, &rows.signals, &mut events);
         StepOutput { states, events }
     }
 
     fn live<'a>(
-        map: &'a mut HashMap<String, Live>,
+        map: &'a mut HashMap<u32, Live>,
         sumo_ids: &mut Vec<String>,
-        sid: &str,
+        handle: u32,
+        st: &Static,
         step: u64,
         events: &mut Vec<SimEvent>,
-        kind: AgentKind,
     ) -> &'a mut Live {
-        if !map.contains_key(sid) {
+        map.entry(handle).or_insert_with(|| {
             let id = AgentId(sumo_ids.len() as u32);
-            sumo_ids.push(sid.to_string());
+            sumo_ids.push(st.sumo_id.clone());
             events.push(SimEvent::Spawn {
                 step,
                 agent: id,
-                kind,
+                kind: st.kind,
             });
             // speed NaN = no previous step (a person's first acceleration is 0).
-            map.insert(
-                sid.to_string(),
-                Live {
-                    id,
-                    seen: step,
-                    lane: None,
-                    speed: f64::NAN,
-                    lane_change: None,
-                    offroad: false,
-                },
-            );
-        }
-        map.get_mut(sid).expect("inserted above")
+            Live {
+                id,
+                seen: step,
+                lane: None,
+                speed: f64::NAN,
+                lane_change: None,
+                offroad: false,
+            }
+        })
     }
 
     #[allow(clippy::too_many_arguments)]
     fn state(
         live: &mut Live,
-        kind: AgentKind,
+        st: &Static,
         position: P2,
         heading: f64,
         speed: f64,
         accel: f64,
-        length: f64,
-        width: f64,
         lane: Option<LaneId>,
         map: &Map,
         step: u64,
         events: &mut Vec<SimEvent>,
     ) -> AgentState {
+        let (kind, length, width) = (st.kind, st.length, st.width);
         live.seen = step;
         if let (Some(from), Some(to)) = (live.lane, lane)
             && from != to
@@ -366,15 +423,17 @@ impl Tracker {
         states: &[AgentState],
         events: &mut Vec<SimEvent>,
     ) {
-        let find = |sid: &str| {
-            self.vehicles
-                .get(sid)
-                .or_else(|| self.persons.get(sid))
-                .map(|l| l.id)
+        let find = |person: bool, h: u32| {
+            if person {
+                self.persons.get(&h)
+            } else {
+                self.vehicles.get(&h)
+            }
+            .map(|l| l.id)
         };
         let mut now: Vec<(AgentId, AgentId)> = rows
             .iter()
-            .filter_map(|(a, b, _, _)| Some((find(a)?, find(b)?)))
+            .filter_map(|&(pa, a, pb, b)| Some((find(pa, a)?, find(pb, b)?)))
             .map(|(a, b)| (a.min(b), a.max(b)))
             .collect();
         now.sort();
@@ -402,13 +461,7 @@ impl Tracker {
         self.collisions = now.into_iter().collect();
     }
 
-    fn signals_of(
-        &mut self,
-        step: u64,
-        rows: &[(String, String)],
-        index: &NetIndex,
-        events: &mut Vec<SimEvent>,
-    ) {
+    fn signals_of(&mut self, step: u64, rows: &[(String, String)], events: &mut Vec<SimEvent>) {
         let mut rows: Vec<&(String, String)> = rows.iter().collect();
         rows.sort();
         for (tl, state) in rows {
@@ -416,7 +469,7 @@ impl Tracker {
                 continue;
             };
             let chars: Vec<char> = state.chars().collect();
-            for &(head, link) in &index.tls[i].heads {
+            for &(head, link) in &self.tl_heads[i] {
                 let Some(&c) = chars.get(link) else { continue };
                 let new = super::net::convert::signal_states(&c.to_string())[0];
                 let slot = &mut self.signals[head.0 as usize];
