@@ -1,0 +1,57 @@
+//! The one error type of the crate: every failure names the file or the
+//! field at fault and, where there is one, the fix.
+
+use std::path::PathBuf;
+
+/// Errors writing recordings and snapshots or reading run directories.
+#[derive(Debug, thiserror::Error)]
+pub enum VizError {
+    /// Input data that cannot be drawn (inconsistent lengths, bad numbers).
+    #[error("bad visualisation input: {0}")]
+    BadInput(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// A run-directory file exists but does not hold what the reader expects.
+    #[error("{path}: {reason}")]
+    BadFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the column or field.
+        reason: String,
+    },
+    /// The rerun SDK refused to build or encode a chunk.
+    #[error("rerun encoding failed: {0}")]
+    Rerun(String),
+    /// Drawing the PNG snapshot failed.
+    #[error("PNG snapshot {path}: {reason}")]
+    Snapshot {
+        /// The image file.
+        path: PathBuf,
+        /// What failed.
+        reason: String,
+    },
+}
+
+impl VizError {
+    /// An I/O error on `path`.
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    /// A malformed file.
+    pub(crate) fn bad_file(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
+        Self::BadFile {
+            path: path.into(),
+            reason: reason.into(),
+        }
+    }
+}

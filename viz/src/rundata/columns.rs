@@ -1,0 +1,83 @@
+//! Small helpers to write and read parquet files of plain arrow columns,
+//! with errors that name the file and the column.
+
+use crate::VizError;
+use arrow::array::{Array, ArrayRef, RecordBatch};
+use arrow::datatypes::Schema;
+use parquet::arrow::ArrowWriter;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::basic::Compression;
+use parquet::file::properties::WriterProperties;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Writes one record batch of `columns` (matching `schema`) to `path`.
+pub(super) fn write_parquet(
+    path: &Path,
+    schema: Arc<Schema>,
+    columns: Vec<ArrayRef>,
+) -> Result<(), VizError> {
+    let bad = |e: &dyn std::fmt::Display| VizError::bad_file(path, format!("writing parquet: {e}"));
+    let batch = RecordBatch::try_new(schema.clone(), columns).map_err(|e| bad(&e))?;
+    let file = std::fs::File::create(path).map_err(|e| VizError::io(path, e))?;
+    let props = WriterProperties::builder()
+        .set_compression(Compression::SNAPPY)
+        .build();
+    let mut writer = ArrowWriter::try_new(file, schema, Some(props)).map_err(|e| bad(&e))?;
+    writer.write(&batch).map_err(|e| bad(&e))?;
+    writer.close().map_err(|e| bad(&e))?;
+    Ok(())
+}
+
+/// Reads every record batch of the parquet file `path`.
+pub(super) fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>, VizError> {
+    let file = std::fs::File::open(path).map_err(|e| VizError::io(path, e))?;
+    let bad = |e: &dyn std::fmt::Display| {
+        VizError::bad_file(path, format!("not a readable parquet file: {e}"))
+    };
+    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(|e| bad(&e))?
+        .build()
+        .map_err(|e| bad(&e))?;
+    reader.map(|b| b.map_err(|e| bad(&e))).collect()
+}
+
+/// Column `name` of `batch` as array type `T`, or an error naming the file,
+/// the column and the type expected.
+pub(super) fn column<'b, T: Array + 'static>(
+    path: &Path,
+    batch: &'b RecordBatch,
+    name: &str,
+    expected: &str,
+) -> Result<&'b T, VizError> {
+    let col = batch
+        .column_by_name(name)
+        .ok_or_else(|| VizError::bad_file(path, format!("missing column `{name}` ({expected})")))?;
+    col.as_any().downcast_ref::<T>().ok_or_else(|| {
+        VizError::bad_file(
+            path,
+            format!(
+                "column `{name}` has type {}, expected {expected}",
+                col.data_type()
+            ),
+        )
+    })
+}
+
+/// Fails when the non-nullable column `name` is null at `r` (row `row` of the file).
+pub(super) fn required(
+    path: &Path,
+    name: &str,
+    a: &dyn Array,
+    r: usize,
+    row: usize,
+) -> Result<(), VizError> {
+    if a.is_null(r) {
+        Err(VizError::bad_file(
+            path,
+            format!("column `{name}` is null at row {row}; it must have a value"),
+        ))
+    } else {
+        Ok(())
+    }
+}

@@ -1,0 +1,225 @@
+//! `tracks.parquet`: every state of every track, one row per agent per step.
+//!
+//! | column       | type    | null | meaning                                   |
+//! |--------------|---------|------|-------------------------------------------|
+//! | scenario     | utf8    | no   | scenario run name                         |
+//! | step         | uint64  | no   | simulation step                           |
+//! | agent_id     | uint32  | no   | agent id                                  |
+//! | kind         | utf8    | no   | `vehicle`, `bus`, `cyclist`, `pedestrian`, `motorcyclist` |
+//! | x, y         | float64 | no   | footprint centre (m)                      |
+//! | heading      | float64 | no   | rad, counter-clockwise from +x            |
+//! | vx, vy       | float64 | no   | velocity (m/s)                            |
+//! | ax, ay       | float64 | no   | acceleration (m/s²)                       |
+//! | length, width| float64 | no   | footprint (m)                             |
+//! | lane         | uint32  | yes  | lane id, null = off every lane            |
+//! | valid        | bool    | no   | observed at this step (false = gap row)   |
+//! | maneuver     | utf8    | no   | ground-truth label (`straight`, `left_turn`, ...) |
+//! | is_ego       | bool    | no   | the ego vehicle                           |
+//!
+//! Rows are sorted by (agent_id, step); each agent's steps are consecutive
+//! from its first step to its last (gaps are rows with `valid = false`).
+
+use super::columns::{column, read_parquet, required, write_parquet};
+use crate::VizError;
+use arrow::array::{ArrayRef, BooleanArray, Float64Array, StringArray, UInt32Array, UInt64Array};
+use arrow::datatypes::{DataType, Field, Schema};
+use std::path::Path;
+use std::sync::Arc;
+use trafficloop_sim::map::LaneId;
+use trafficloop_sim::{AgentId, AgentKind, AgentState, Maneuver, P2, Track, V2};
+
+/// The arrow schema of `tracks.parquet`.
+pub fn tracks_schema() -> Arc<Schema> {
+    let f = |n: &str, t: DataType| Field::new(n, t, false);
+    let mut fields = vec![
+        f("scenario", DataType::Utf8),
+        f("step", DataType::UInt64),
+        f("agent_id", DataType::UInt32),
+    ];
+    fields.push(f("kind", DataType::Utf8));
+    for n in [
+        "x", "y", "heading", "vx", "vy", "ax", "ay", "length", "width",
+    ] {
+        fields.push(f(n, DataType::Float64));
+    }
+    fields.push(Field::new("lane", DataType::UInt32, true));
+    fields.push(f("valid", DataType::Boolean));
+    fields.push(f("maneuver", DataType::Utf8));
+    fields.push(f("is_ego", DataType::Boolean));
+    Arc::new(Schema::new(fields))
+}
+
+/// Writes `tracks` of scenario `scenario` to `path`.
+pub fn write_tracks(path: &Path, scenario: &str, tracks: &[Track]) -> Result<(), VizError> {
+    let mut sorted: Vec<&Track> = tracks.iter().collect();
+    sorted.sort_by_key(|t| t.id);
+    let rows: Vec<(u64, &AgentState)> = sorted
+        .iter()
+        .flat_map(|t| {
+            t.states
+                .iter()
+                .enumerate()
+                .map(|(i, s)| (t.start_step + i as u64, s))
+        })
+        .collect();
+    let f64s = |g: fn(&AgentState) -> f64| {
+        Arc::new(Float64Array::from_iter_values(
+            rows.iter().map(|(_, s)| g(s)),
+        )) as ArrayRef
+    };
+    let columns: Vec<ArrayRef> = vec![
+        Arc::new(StringArray::from_iter_values(rows.iter().map(|_| scenario))),
+        Arc::new(UInt64Array::from_iter_values(rows.iter().map(|(k, _)| *k))),
+        Arc::new(UInt32Array::from_iter_values(
+            rows.iter().map(|(_, s)| s.id.0),
+        )),
+        Arc::new(StringArray::from_iter_values(
+            rows.iter().map(|(_, s)| s.kind.as_str()),
+        )),
+        f64s(|s| s.position.x),
+        f64s(|s| s.position.y),
+        f64s(|s| s.heading),
+        f64s(|s| s.velocity.x),
+        f64s(|s| s.velocity.y),
+        f64s(|s| s.acceleration.x),
+        f64s(|s| s.acceleration.y),
+        f64s(|s| s.length),
+        f64s(|s| s.width),
+        Arc::new(UInt32Array::from_iter(
+            rows.iter().map(|(_, s)| s.lane.map(|l| l.0)),
+        )),
+        Arc::new(BooleanArray::from_iter(
+            rows.iter().map(|(_, s)| Some(s.valid)),
+        )),
+        Arc::new(StringArray::from_iter_values(
+            rows.iter().map(|(_, s)| s.maneuver.as_str()),
+        )),
+        Arc::new(BooleanArray::from_iter(
+            rows.iter().map(|(_, s)| Some(s.is_ego)),
+        )),
+    ];
+    write_parquet(path, tracks_schema(), columns)
+}
+
+/// Reads `tracks.parquet` back into tracks sorted by agent id.
+pub fn read_tracks(path: &Path) -> Result<Vec<Track>, VizError> {
+    let mut tracks: Vec<Track> = Vec::new();
+    let mut row_base = 0usize;
+    for batch in read_parquet(path)? {
+        let u64c = |n| column::<UInt64Array>(path, &batch, n, "uint64");
+        let u32c = |n| column::<UInt32Array>(path, &batch, n, "uint32");
+        let f64c = |n| column::<Float64Array>(path, &batch, n, "float64");
+        let strc = |n| column::<StringArray>(path, &batch, n, "utf8");
+        let boolc = |n| column::<BooleanArray>(path, &batch, n, "bool");
+        let (step, id, kind, lane, valid, man, ego) = (
+            u64c("step")?,
+            u32c("agent_id")?,
+            strc("kind")?,
+            u32c("lane")?,
+            boolc("valid")?,
+            strc("maneuver")?,
+            boolc("is_ego")?,
+        );
+        let (x, y, h, vx, vy, ax, ay, len, wid) = (
+            f64c("x")?,
+            f64c("y")?,
+            f64c("heading")?,
+            f64c("vx")?,
+            f64c("vy")?,
+            f64c("ax")?,
+            f64c("ay")?,
+            f64c("length")?,
+            f64c("width")?,
+        );
+        for r in 0..batch.num_rows() {
+            let row = row_base + r;
+            let nonnull: [(&str, &dyn arrow::array::Array); 15] = [
+                ("step", step),
+                ("agent_id", id),
+                ("kind", kind),
+                ("x", x),
+                ("y", y),
+                ("heading", h),
+                ("vx", vx),
+                ("vy", vy),
+                ("ax", ax),
+                ("ay", ay),
+                ("length", len),
+                ("width", wid),
+                ("valid", valid),
+                ("maneuver", man),
+                ("is_ego", ego),
+            ];
+            for (n, a) in nonnull {
+                required(path, n, a, r, row)?;
+            }
+            let kind_v = AgentKind::parse(kind.value(r)).ok_or_else(|| {
+                VizError::bad_file(
+                    path,
+                    format!(
+                        "row {row}: column `kind` = `{}` is not an agent kind",
+                        kind.value(r)
+                    ),
+                )
+            })?;
+            let maneuver = Maneuver::parse(man.value(r)).ok_or_else(|| {
+                VizError::bad_file(
+                    path,
+                    format!(
+                        "row {row}: column `maneuver` = `{}` is not a maneuver label",
+                        man.value(r)
+                    ),
+                )
+            })?;
+            let state = AgentState {
+                id: AgentId(id.value(r)),
+                kind: kind_v,
+                position: P2::new(x.value(r), y.value(r)),
+                heading: h.value(r),
+                velocity: V2::new(vx.value(r), vy.value(r)),
+                acceleration: V2::new(ax.value(r), ay.value(r)),
+                length: len.value(r),
+                width: wid.value(r),
+                lane: (!lane.is_null(r)).then(|| LaneId(lane.value(r))),
+                valid: valid.value(r),
+                maneuver,
+                is_ego: ego.value(r),
+            };
+            let k = step.value(r);
+            match tracks.last_mut() {
+                Some(t) if t.id == state.id => {
+                    if k != t.start_step + t.states.len() as u64 {
+                        return Err(VizError::bad_file(
+                            path,
+                            format!(
+                                "row {row}: agent {} jumps to step {k}; its rows must cover consecutive steps",
+                                t.id
+                            ),
+                        ));
+                    }
+                    if t.kind != state.kind {
+                        return Err(VizError::bad_file(
+                            path,
+                            format!("row {row}: agent {} changes kind", t.id),
+                        ));
+                    }
+                    t.states.push(state);
+                }
+                Some(t) if t.id > state.id => {
+                    return Err(VizError::bad_file(
+                        path,
+                        format!("row {row}: rows must be sorted by agent_id, then step"),
+                    ));
+                }
+                _ => tracks.push(Track {
+                    id: state.id,
+                    kind: state.kind,
+                    start_step: k,
+                    states: vec![state],
+                }),
+            }
+        }
+        row_base += batch.num_rows();
+    }
+    Ok(tracks)
+}
