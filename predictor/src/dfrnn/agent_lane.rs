@@ -1,0 +1,71 @@
+//! Single-head agent-to-lane attention with a skip: each agent's hidden
+//! state queries the scene's polylines; the logits carry the
+//! direction-aware distance discount `-d/lambda - beta (1 - cos dpsi)`,
+//! computed outside the graph (no gradient) from the current positions.
+
+use burn::nn::{Linear, LinearConfig};
+use burn::prelude::*;
+use burn::tensor::activation::softmax;
+
+/// Configuration of an [`AgentLaneAttention`].
+#[derive(Config, Debug)]
+pub struct AgentLaneAttentionConfig {
+    /// Agent hidden size.
+    pub hidden: usize,
+    /// Polyline embedding size (projected to `hidden` here).
+    pub map_hidden: usize,
+}
+
+/// Agent -> lane attention.
+#[derive(Module, Debug)]
+pub struct AgentLaneAttention {
+    /// Query projection of the agent state.
+    pub query: Linear,
+    /// Key and value projections of the polylines (64 -> 2 x 128).
+    pub key_value: Linear,
+    /// Output projection added to the agent state.
+    pub out: Linear,
+}
+
+/// Keys and values of a scene's polylines, computed once per forward pass.
+#[derive(Debug, Clone)]
+pub struct LaneKeys {
+    /// `[B, P, H]`.
+    pub keys: Tensor<3>,
+    /// `[B, P, H]`.
+    pub values: Tensor<3>,
+    /// `[B, 1, 1]`: 1 where the scene has at least one polyline.
+    pub has_lane: Tensor<3>,
+}
+
+impl AgentLaneAttentionConfig {
+    /// Builds the layer.
+    pub fn init(&self, device: &Device) -> AgentLaneAttention {
+        AgentLaneAttention {
+            query: LinearConfig::new(self.hidden, self.hidden).init(device),
+            key_value: LinearConfig::new(self.map_hidden, 2 * self.hidden).init(device),
+            out: LinearConfig::new(self.hidden, self.hidden).init(device),
+        }
+    }
+}
+
+impl AgentLaneAttention {
+    /// Projects the polylines `[B, P, M]` (mask `[B, P]`) to keys and values.
+    pub fn keys(&self, lanes: Tensor<3>, poly_mask: Tensor<2>) -> LaneKeys {
+        let mut kv = self.key_value.forward(lanes).chunk(2, 2);
+        let values = kv.pop().expect("2 chunks");
+        let keys = kv.pop().expect("2 chunks");
+        let b = poly_mask.dims()[0];
+        let has_lane = poly_mask.sum_dim(1).clamp_max(1.0).reshape([b, 1, 1]);
+        LaneKeys { keys, values, has_lane }
+    }
+
+    /// `h`: `[B, A, H]`; `bias`: `[B, A, P]` (discount, -1e9 on padding) -> `h + out(attn)`.
+    pub fn forward(&self, h: Tensor<3>, lanes: &LaneKeys, bias: Tensor<3>) -> Tensor<3> {
+        let d = h.dims()[2];
+        let q = self.query.forward(h.clone());
+        let logits = q.matmul(lanes.keys.clone().swap_dims(1, 2)).mul_scalar(1.0 / (d as f64).sqrt()) + bias;
+        let ctx = softmax(logits, 2).matmul(lanes.values.clone());
+        h + self.out.forward(ctx) * lanes.has_lane.clone()
+    }
+}

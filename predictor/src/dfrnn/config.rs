@@ -1,0 +1,285 @@
+//! The DF-RNN configuration: every paper fact (kept as defaults) and every
+//! default we chose where the paper is silent, in one serialisable struct.
+//!
+//! The file format is TOML (or JSON); unknown fields are errors, missing
+//! fields take the defaults below. Paper facts are marked "(paper)"; the rest
+//! are "(ours)", see DESIGN §6.
+
+use serde::{Deserialize, Serialize};
+
+/// Model architecture and input settings. Changing any of these changes the
+/// weights' shapes or meaning, so a checkpoint stores them and loading checks them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelConfig {
+    /// Observed steps the encoder reads (paper: 20 at 10 Hz, Argoverse 1).
+    pub obs_steps: usize,
+    /// Future steps predicted in training (paper: 30 at 10 Hz); inference may ask for other horizons.
+    pub fut_steps: usize,
+    /// Step length in seconds, `T` in `p_t = p_{t-1} + T v_t` (paper: 0.1 s).
+    pub dt: f64,
+    /// Agent hidden size (ours: 128).
+    pub hidden: usize,
+    /// Channels of the encoder's temporal convolutions (ours: 64).
+    pub enc_conv_channels: usize,
+    /// Kernel size of every temporal / polyline convolution (ours: 3, "same" padding).
+    pub conv_kernel: usize,
+    /// Heads of the encoder and decoder social attention (paper: H = 8).
+    pub social_heads: usize,
+    /// Map (polyline) embedding size (paper: 64).
+    pub map_hidden: usize,
+    /// Heads of the lane-to-lane attention (ours: 8; the paper says multi-head).
+    pub lane_heads: usize,
+    /// Mixture modes (paper: I = 6).
+    pub modes: usize,
+    /// Map fused every `map_every` decoder steps (paper: n = 10 at 10 Hz).
+    pub map_every: usize,
+    /// Hidden size of the first two of the three output FC layers (ours: 128).
+    pub head_hidden: usize,
+    /// Distance scale `lambda` (m) of the agent-to-lane discount `-d/lambda - beta (1 - cos dpsi)` (ours: 10 m).
+    pub discount_lambda_m: f64,
+    /// Heading weight `beta` of the discount (ours: 2).
+    pub discount_beta: f64,
+    /// Below this speed (m/s) the heading term of the discount is dropped: the heading is unknown (ours: 0.5).
+    pub discount_min_speed: f64,
+    /// Lanes whose centerline comes within this radius (m) of the anchor become polylines (ours: 50 m).
+    pub map_radius_m: f64,
+    /// Points per polyline segment (paper: at most 10).
+    pub polyline_points: usize,
+    /// Spacing (m) at which centerlines are resampled before splitting (ours: 2 m).
+    pub polyline_spacing_m: f64,
+    /// Most polylines per scene, nearest to the anchor first (ours: 128).
+    pub max_polylines: usize,
+    /// Most agents per scene, nearest to the anchor first (ours: 64).
+    pub max_agents: usize,
+    /// Positions are divided by this (m) before they enter a network (ours: 20 m).
+    pub position_scale_m: f64,
+    /// Velocities are divided by this (m/s) before they enter a network (ours: 10 m/s).
+    pub velocity_scale: f64,
+    /// Predicted log standard deviations are clamped to `[-log_std_limit, log_std_limit]` (ours: 6).
+    pub log_std_limit: f64,
+    /// Rotate the frame to the anchor's heading (ours: off; the paper learns invariance).
+    pub rotate_to_anchor: bool,
+    /// Kalman smoother of the observed tracks (constant acceleration + RTS, ours; see `crate::kalman`).
+    pub smoother: crate::kalman::KalmanConfig,
+    /// Table II ablations that change the network.
+    pub ablation: Ablation,
+}
+
+impl Default for ModelConfig {
+    fn default() -> Self {
+        Self {
+            obs_steps: 20,
+            fut_steps: 30,
+            dt: 0.1,
+            hidden: 128,
+            enc_conv_channels: 64,
+            conv_kernel: 3,
+            social_heads: 8,
+            map_hidden: 64,
+            lane_heads: 8,
+            modes: 6,
+            map_every: 10,
+            head_hidden: 128,
+            discount_lambda_m: 10.0,
+            discount_beta: 2.0,
+            discount_min_speed: 0.5,
+            map_radius_m: 50.0,
+            polyline_points: 10,
+            polyline_spacing_m: 2.0,
+            max_polylines: 128,
+            max_agents: 64,
+            position_scale_m: 20.0,
+            velocity_scale: 10.0,
+            log_std_limit: 6.0,
+            rotate_to_anchor: false,
+            smoother: crate::kalman::KalmanConfig::default(),
+            ablation: Ablation::default(),
+        }
+    }
+}
+
+/// The architecture rows of the paper's Table II (all on = the full DF-RNN).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Ablation {
+    /// Social interaction: encoder and decoder social attention.
+    pub social: bool,
+    /// Map information: polyline encoder, lane-to-lane and agent-to-lane attention.
+    pub map: bool,
+    /// Map fused in the decoder every `map_every` steps (true, the paper) or
+    /// once in the encoder at the last observed position (false).
+    pub decoder_map: bool,
+}
+
+impl Default for Ablation {
+    fn default() -> Self {
+        Self { social: true, map: true, decoder_map: true }
+    }
+}
+
+/// Training settings (do not change the weights' shapes).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Epochs (ours: 36).
+    pub epochs: usize,
+    /// Scenes per batch (ours: 32).
+    pub batch_size: usize,
+    /// Adam learning rate at the start of the cosine decay (ours: 1e-3).
+    pub lr: f64,
+    /// Learning rate at the end of the cosine decay (ours: 1e-5).
+    pub lr_min: f64,
+    /// Global gradient-norm clip (ours: 5).
+    pub grad_clip_norm: f64,
+    /// Soft WTA sharpness `m` (paper: 20).
+    pub wta_m: f64,
+    /// Soft WTA distance threshold `d_hat` in metres (paper: 2).
+    pub wta_d_hat: f64,
+    /// Soft winner-takes-all on (Table II row).
+    pub soft_wta: bool,
+    /// Explicit training: full + social-only + map-only nets, weights shared (Table II row).
+    pub explicit_training: bool,
+    /// Random rotation + translation augmentation (Table II row).
+    pub augment: bool,
+    /// Largest random translation per axis (m) of the augmentation (ours: 5 m).
+    pub augment_translation_m: f64,
+    /// Fraction of the data held out for validation when no val split is given (ours: 0.1).
+    pub val_fraction: f64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            epochs: 36,
+            batch_size: 32,
+            lr: 1e-3,
+            lr_min: 1e-5,
+            grad_clip_norm: 5.0,
+            wta_m: 20.0,
+            wta_d_hat: 2.0,
+            soft_wta: true,
+            explicit_training: true,
+            augment: true,
+            augment_translation_m: 5.0,
+            val_fraction: 0.1,
+        }
+    }
+}
+
+/// The whole configuration file: `[model]` and `[train]` tables.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DfRnnConfig {
+    /// Architecture and inputs.
+    pub model: ModelConfig,
+    /// Training.
+    pub train: TrainConfig,
+}
+
+/// A configuration that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read config {path}: {source}")]
+    Io {
+        /// File.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The file does not parse (the message names line and field).
+    #[error("config {path}: {message}")]
+    Parse {
+        /// File.
+        path: String,
+        /// Parser message.
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("config field `{field}`: {message}")]
+    Invalid {
+        /// Dotted field name.
+        field: &'static str,
+        /// What is wrong and what would work.
+        message: String,
+    },
+}
+
+impl DfRnnConfig {
+    /// Reads a TOML (or, for `.json` files, JSON) config and validates it.
+    pub fn load(path: &std::path::Path) -> Result<Self, ConfigError> {
+        let p = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: p.clone(), source })?;
+        let cfg: Self = if path.extension().is_some_and(|e| e == "json") {
+            serde_json::from_str(&text).map_err(|e| ConfigError::Parse { path: p.clone(), message: e.to_string() })?
+        } else {
+            toml::from_str(&text).map_err(|e| ConfigError::Parse { path: p.clone(), message: e.to_string() })?
+        };
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks value ranges, naming the field and a working value.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.model.validate()?;
+        let t = &self.train;
+        let bad = |field, message: String| Err(ConfigError::Invalid { field, message });
+        if t.batch_size == 0 {
+            return bad("train.batch_size", "must be >= 1 (paper default 32)".into());
+        }
+        if !(t.lr > 0.0 && t.lr.is_finite()) || !(t.lr_min >= 0.0 && t.lr_min <= t.lr) {
+            return bad("train.lr", format!("need 0 <= lr_min <= lr and lr > 0, got lr {} lr_min {}", t.lr, t.lr_min));
+        }
+        if !(t.grad_clip_norm > 0.0) {
+            return bad("train.grad_clip_norm", format!("must be > 0 (default 5), got {}", t.grad_clip_norm));
+        }
+        if !(0.0..1.0).contains(&t.val_fraction) {
+            return bad("train.val_fraction", format!("must be in [0, 1), got {}", t.val_fraction));
+        }
+        Ok(())
+    }
+}
+
+impl ModelConfig {
+    /// Checks value ranges, naming the field and a working value.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |field, message: String| Err(ConfigError::Invalid { field, message });
+        if self.obs_steps < 2 || self.fut_steps == 0 {
+            return bad("model.obs_steps", format!("need obs_steps >= 2 and fut_steps >= 1, got {} / {}", self.obs_steps, self.fut_steps));
+        }
+        if !(self.dt > 0.0) {
+            return bad("model.dt", format!("must be > 0 s (0.1 at 10 Hz), got {}", self.dt));
+        }
+        if self.hidden == 0 || self.hidden % self.social_heads.max(1) != 0 {
+            return bad("model.hidden", format!("must be a positive multiple of social_heads ({}), got {}", self.social_heads, self.hidden));
+        }
+        if self.map_hidden == 0 || self.map_hidden % self.lane_heads.max(1) != 0 {
+            return bad("model.map_hidden", format!("must be a positive multiple of lane_heads ({}), got {}", self.lane_heads, self.map_hidden));
+        }
+        if self.modes == 0 || self.map_every == 0 || self.polyline_points < 2 || self.max_agents == 0 {
+            return bad("model.modes", "modes, map_every, max_agents must be >= 1 and polyline_points >= 2".into());
+        }
+        if self.conv_kernel % 2 == 0 {
+            return bad("model.conv_kernel", format!("must be odd for same-length convolutions, got {}", self.conv_kernel));
+        }
+        if let Err(e) = self.smoother.validate() {
+            return bad("model.smoother", e.to_string());
+        }
+        if !(self.discount_lambda_m > 0.0) || !(self.polyline_spacing_m > 0.0) || !(self.map_radius_m > 0.0) {
+            return bad("model.discount_lambda_m", "discount_lambda_m, polyline_spacing_m and map_radius_m must be > 0".into());
+        }
+        Ok(())
+    }
+
+    /// Size of the mixture parameters fed back into the TRC as `p`: per mode
+    /// position mean (2), velocity mean (2), velocity and position log-stds (4), logit (1).
+    pub fn p_dim(&self) -> usize {
+        self.modes * 9
+    }
+
+    /// Network outputs per mode: velocity mean (2), velocity log-std (2), position log-std (2), logit (1).
+    pub fn out_per_mode(&self) -> usize {
+        7
+    }
+}

@@ -1,0 +1,74 @@
+//! Agent history encoder: two temporal 1-D convolutions, then an LSTM
+//! (hand-written cell: the input projection of all steps in one matmul, one
+//! `H -> 4H` matmul per step), whose last hidden state is the embedding.
+
+use burn::nn::conv::{Conv1d, Conv1dConfig};
+use burn::nn::{Linear, LinearConfig, PaddingConfig1d};
+use burn::prelude::*;
+use burn::tensor::activation::{relu, sigmoid, tanh};
+
+/// Configuration of an [`Encoder`].
+#[derive(Config, Debug)]
+pub struct EncoderConfig {
+    /// Features per step.
+    pub input: usize,
+    /// Convolution channels.
+    pub channels: usize,
+    /// LSTM hidden size.
+    pub hidden: usize,
+    /// Convolution kernel (odd, same padding).
+    pub kernel: usize,
+}
+
+/// Temporal convolutions + LSTM.
+#[derive(Module, Debug)]
+pub struct Encoder {
+    /// First temporal convolution.
+    pub conv1: Conv1d,
+    /// Second temporal convolution.
+    pub conv2: Conv1d,
+    /// LSTM input projection to the 4 gates (i, f, g, o), with the gate biases.
+    pub lstm_x: Linear,
+    /// LSTM recurrent projection to the 4 gates.
+    pub lstm_h: Linear,
+    /// Hidden size.
+    pub hidden: usize,
+}
+
+impl EncoderConfig {
+    /// Builds the encoder.
+    pub fn init(&self, device: &Device) -> Encoder {
+        let conv = |i, o| Conv1dConfig::new(i, o, self.kernel).with_padding(PaddingConfig1d::Same).init(device);
+        Encoder {
+            conv1: conv(self.input, self.channels),
+            conv2: conv(self.channels, self.channels),
+            lstm_x: LinearConfig::new(self.channels, 4 * self.hidden).init(device),
+            lstm_h: LinearConfig::new(self.hidden, 4 * self.hidden).with_bias(false).init(device),
+            hidden: self.hidden,
+        }
+    }
+}
+
+impl Encoder {
+    /// `history`: `[N, T, F]` -> embedding `[N, hidden]`.
+    pub fn forward(&self, history: Tensor<3>) -> Tensor<2> {
+        let [n, t, _] = history.dims();
+        let x = relu(self.conv1.forward(history.swap_dims(1, 2)));
+        let x = relu(self.conv2.forward(x)).swap_dims(1, 2);
+        let gates_x = self.lstm_x.forward(x);
+        let device = gates_x.device();
+        let mut h = Tensor::<2>::zeros([n, self.hidden], &device);
+        let mut c = Tensor::<2>::zeros([n, self.hidden], &device);
+        for k in 0..t {
+            let g = gates_x.clone().narrow(1, k, 1).reshape([n, 4 * self.hidden]) + self.lstm_h.forward(h);
+            let mut g = g.chunk(4, 1);
+            let o = sigmoid(g.pop().expect("4 gates"));
+            let cand = tanh(g.pop().expect("4 gates"));
+            let f = sigmoid(g.pop().expect("4 gates"));
+            let i = sigmoid(g.pop().expect("4 gates"));
+            c = f * c + i * cand;
+            h = o * tanh(c.clone());
+        }
+        h
+    }
+}

@@ -1,0 +1,338 @@
+//! Scene -> network inputs: smoothed agent histories, future targets and
+//! lane polylines in a frame centred on the anchor, before batching.
+//!
+//! Everything here is plain `f32` data (no tensors), so it is cheap to build,
+//! augment and test; [`super::batch`] pads scenes into tensors.
+
+use crate::kalman::smooth_states;
+use sim::geom::{heading_of, wrap_angle};
+use sim::{AgentId, LaneKind, P2, Scene, V2};
+use trafficloop_sim as sim;
+
+use super::config::ModelConfig;
+
+/// Features per agent per observed step: x, y, vx, vy, ax, ay, time-step value (s, 0 = present), validity.
+pub const AGENT_FEATURES: usize = 8;
+/// Features per polyline point: x, y, direction x, direction y, is_intersection, road / bike / sidewalk one-hot, validity.
+pub const POINT_FEATURES: usize = 9;
+
+/// One lane-centerline segment of at most `polyline_points` points, in the scene frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolylineInput {
+    /// Points (m), in driving direction.
+    pub points: Vec<[f32; 2]>,
+    /// Lane inside a junction.
+    pub is_intersection: bool,
+    /// Lane kind.
+    pub kind: LaneKind,
+}
+
+/// One scene's network inputs in its frame (metres, m/s, unscaled).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneInputs {
+    /// Scene id.
+    pub id: String,
+    /// World position of the frame origin (the anchor's last observed position).
+    pub origin: P2,
+    /// Frame rotation (rad): world = R(rotation) * local + origin.
+    pub rotation: f64,
+    /// Agents in input order (the anchor first).
+    pub agents: Vec<AgentId>,
+    /// Per agent, the first observed step of the window (earlier steps are zero padding).
+    pub first_observed: Vec<usize>,
+    /// `[agent][step][AGENT_FEATURES]` over the observed steps.
+    pub history: Vec<Vec<[f32; AGENT_FEATURES]>>,
+    /// `[agent][future step]`: `Some([x, y, vx, vy])` where the future is known.
+    pub future: Vec<Vec<Option<[f32; 4]>>>,
+    /// Lane segments, nearest to the anchor first.
+    pub polylines: Vec<PolylineInput>,
+}
+
+/// Why a scene cannot be turned into inputs.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FeatureError {
+    /// The scene's observation window is shorter than the model's.
+    #[error("scene {scene}: {have} observed steps, the model needs {need} (model.obs_steps)")]
+    TooFewObserved {
+        /// Scene id.
+        scene: String,
+        /// Steps the scene has.
+        have: usize,
+        /// Steps the model reads.
+        need: usize,
+    },
+    /// The anchor (focal agent) has no state at the present step.
+    #[error("scene {scene}: anchor agent {agent} is missing or not observed at the present step")]
+    AnchorMissing {
+        /// Scene id.
+        scene: String,
+        /// Agent id.
+        agent: AgentId,
+    },
+    /// A requested agent has no state at the present step.
+    #[error("scene {scene}: agent {agent} is not observed at the present step, so it cannot be forecast")]
+    TargetMissing {
+        /// Scene id.
+        scene: String,
+        /// Agent id.
+        agent: AgentId,
+    },
+    /// The Kalman smoother rejected a track.
+    #[error("scene {scene}, agent {agent}: {message}")]
+    Smoothing {
+        /// Scene id.
+        scene: String,
+        /// Agent id.
+        agent: AgentId,
+        /// Smoother message.
+        message: String,
+    },
+}
+
+/// Builds the inputs of a scene. `must_include` agents are kept even beyond
+/// `max_agents` (the forecaster's targets); the rest are the agents observed
+/// at the present step, nearest to the anchor first.
+pub fn scene_inputs(scene: &Scene, cfg: &ModelConfig, must_include: &[AgentId]) -> Result<SceneInputs, FeatureError> {
+    if scene.obs_steps < cfg.obs_steps {
+        return Err(FeatureError::TooFewObserved { scene: scene.id.clone(), have: scene.obs_steps, need: cfg.obs_steps });
+    }
+    let present = scene.obs_steps - 1;
+    let first = scene.obs_steps - cfg.obs_steps;
+    let present_state = |id: AgentId| scene.track(id).and_then(|t| t.states.get(present)).filter(|s| s.valid);
+    let anchor = present_state(scene.focal)
+        .ok_or_else(|| FeatureError::AnchorMissing { scene: scene.id.clone(), agent: scene.focal })?;
+    for &id in must_include {
+        if present_state(id).is_none() {
+            return Err(FeatureError::TargetMissing { scene: scene.id.clone(), agent: id });
+        }
+    }
+    let origin = anchor.position;
+
+    // Agent order: anchor, requested agents, then the nearest others.
+    let mut others: Vec<(f64, AgentId)> = scene
+        .tracks
+        .iter()
+        .filter(|t| t.id != scene.focal && !must_include.contains(&t.id))
+        .filter_map(|t| t.states.get(present).filter(|s| s.valid).map(|s| ((s.position - origin).norm(), t.id)))
+        .collect();
+    others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut agents = vec![scene.focal];
+    agents.extend(must_include.iter().copied().filter(|id| *id != scene.focal));
+    let room = cfg.max_agents.saturating_sub(agents.len());
+    agents.extend(others.into_iter().take(room).map(|(_, id)| id));
+
+    let mut smoothed = Vec::with_capacity(agents.len());
+    for &id in &agents {
+        let track = scene.track(id).expect("agents come from the scene's tracks");
+        let window = &track.states[first..=present];
+        let s = smooth_states(window, scene.dt, &cfg.smoother).map_err(|e| FeatureError::Smoothing {
+            scene: scene.id.clone(),
+            agent: id,
+            message: e.to_string(),
+        })?;
+        smoothed.push(s);
+    }
+    let rotation = if cfg.rotate_to_anchor {
+        let v = smoothed[0].velocity[cfg.obs_steps - 1];
+        if v.norm() > cfg.discount_min_speed { heading_of(&v) } else { anchor.heading }
+    } else {
+        0.0
+    };
+    let frame = Frame { origin, rotation };
+
+    let mut history = Vec::with_capacity(agents.len());
+    let mut first_observed = Vec::with_capacity(agents.len());
+    for s in &smoothed {
+        let first_obs = s.observed.iter().position(|o| *o).unwrap_or(0);
+        first_observed.push(first_obs);
+        let steps = (0..cfg.obs_steps)
+            .map(|k| {
+                if k < first_obs {
+                    return [0.0; AGENT_FEATURES];
+                }
+                let p = frame.point(&s.position[k]);
+                let v = frame.vector(&s.velocity[k]);
+                let a = frame.vector(&s.acceleration[k]);
+                let t = (k as f64 - (cfg.obs_steps - 1) as f64) * scene.dt;
+                [p[0], p[1], v[0], v[1], a[0], a[1], t as f32, if s.observed[k] { 1.0 } else { 0.0 }]
+            })
+            .collect();
+        history.push(steps);
+    }
+
+    let future = agents
+        .iter()
+        .map(|&id| {
+            let track = scene.track(id).expect("agents come from the scene's tracks");
+            (0..cfg.fut_steps)
+                .map(|k| {
+                    track.states.get(scene.obs_steps + k).filter(|st| st.valid && k < scene.fut_steps).map(|st| {
+                        let p = frame.point(&st.position);
+                        let v = frame.vector(&st.velocity);
+                        [p[0], p[1], v[0], v[1]]
+                    })
+                })
+                .collect()
+        })
+        .collect();
+
+    Ok(SceneInputs {
+        id: scene.id.clone(),
+        origin,
+        rotation,
+        agents,
+        first_observed,
+        history,
+        future,
+        polylines: polylines(scene, cfg, &frame),
+    })
+}
+
+/// The scene frame: world = R(rotation) * local + origin.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame {
+    /// World position of the local origin.
+    pub origin: P2,
+    /// Rotation of the local axes (rad).
+    pub rotation: f64,
+}
+
+impl Frame {
+    /// World point -> local `[x, y]`.
+    pub fn point(&self, p: &P2) -> [f32; 2] {
+        self.vector(&(p - self.origin))
+    }
+
+    /// World vector -> local `[x, y]`.
+    pub fn vector(&self, v: &V2) -> [f32; 2] {
+        let (s, c) = self.rotation.sin_cos();
+        [(c * v.x + s * v.y) as f32, (-s * v.x + c * v.y) as f32]
+    }
+
+    /// Local point -> world.
+    pub fn to_world(&self, x: f32, y: f32) -> P2 {
+        let (s, c) = self.rotation.sin_cos();
+        let (x, y) = (x as f64, y as f64);
+        self.origin + V2::new(c * x - s * y, s * x + c * y)
+    }
+}
+
+/// Lane centerlines near the anchor, resampled and split into segments of at
+/// most `polyline_points` points (consecutive segments share an end point).
+fn polylines(scene: &Scene, cfg: &ModelConfig, frame: &Frame) -> Vec<PolylineInput> {
+    let mut found: Vec<(f64, u32, usize, PolylineInput)> = Vec::new();
+    let radius = cfg.map_radius_m;
+    for (lane_id, _) in scene.map.lanes_within(&frame.origin, radius) {
+        let lane = scene.map.lane(lane_id);
+        let pts = lane.centerline.resampled(cfg.polyline_spacing_m);
+        let stride = cfg.polyline_points - 1;
+        let mut start = 0;
+        let mut chunk = 0;
+        while start + 1 < pts.len() {
+            let end = (start + cfg.polyline_points).min(pts.len());
+            let seg = &pts[start..end];
+            let near = seg.iter().map(|p| (p - frame.origin).norm()).fold(f64::INFINITY, f64::min);
+            if near <= radius {
+                found.push((
+                    near,
+                    lane_id.0,
+                    chunk,
+                    PolylineInput {
+                        points: seg.iter().map(|p| frame.point(p)).collect(),
+                        is_intersection: lane.is_intersection,
+                        kind: lane.kind,
+                    },
+                ));
+            }
+            start += stride;
+            chunk += 1;
+        }
+    }
+    found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    found.truncate(cfg.max_polylines);
+    found.into_iter().map(|f| f.3).collect()
+}
+
+/// Point features of a polyline, `POINT_FEATURES` per point, positions divided by `pos_scale`.
+pub fn point_features(poly: &PolylineInput, pos_scale: f32) -> Vec<[f32; POINT_FEATURES]> {
+    let n = poly.points.len();
+    let kind = match poly.kind {
+        LaneKind::Vehicle | LaneKind::Bus => [1.0, 0.0, 0.0],
+        LaneKind::Bike => [0.0, 1.0, 0.0],
+        LaneKind::Sidewalk => [0.0, 0.0, 1.0],
+    };
+    (0..n)
+        .map(|i| {
+            let (a, b) = if i + 1 < n { (i, i + 1) } else { (i - 1, i) };
+            let d = [poly.points[b][0] - poly.points[a][0], poly.points[b][1] - poly.points[a][1]];
+            let len = (d[0] * d[0] + d[1] * d[1]).sqrt().max(1e-6);
+            let p = poly.points[i];
+            [
+                p[0] / pos_scale,
+                p[1] / pos_scale,
+                d[0] / len,
+                d[1] / len,
+                if poly.is_intersection { 1.0 } else { 0.0 },
+                kind[0],
+                kind[1],
+                kind[2],
+                1.0,
+            ]
+        })
+        .collect()
+}
+
+/// The direction-aware agent-to-lane discount `-d/lambda - beta (1 - cos dpsi)`
+/// for an agent at `pos` moving with `vel` and one polyline (d: distance to
+/// the polyline, dpsi: heading difference to the closest segment). Below
+/// `min_speed` the heading is unknown and only the distance term counts.
+pub fn discount(pos: [f32; 2], vel: [f32; 2], points: &[[f32; 2]], cfg: &ModelConfig) -> f32 {
+    let (px, py) = (pos[0] as f64, pos[1] as f64);
+    let mut best = (f64::INFINITY, 0.0f64);
+    for w in points.windows(2) {
+        let (ax, ay) = (w[0][0] as f64, w[0][1] as f64);
+        let (dx, dy) = (w[1][0] as f64 - ax, w[1][1] as f64 - ay);
+        let len2 = dx * dx + dy * dy;
+        let t = if len2 > 0.0 { (((px - ax) * dx + (py - ay) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        let (cx, cy) = (ax + t * dx - px, ay + t * dy - py);
+        let d = (cx * cx + cy * cy).sqrt();
+        if d < best.0 {
+            best = (d, dy.atan2(dx));
+        }
+    }
+    let (vx, vy) = (vel[0] as f64, vel[1] as f64);
+    let heading_term = if (vx * vx + vy * vy).sqrt() > cfg.discount_min_speed {
+        cfg.discount_beta * (1.0 - wrap_angle(best.1 - vy.atan2(vx)).cos())
+    } else {
+        0.0
+    };
+    (-best.0 / cfg.discount_lambda_m - heading_term) as f32
+}
+
+/// Rotates every input by `angle` and then shifts positions by `shift`
+/// (the random-transformation augmentation; the net must be invariant to both).
+pub fn transform(inputs: &mut SceneInputs, angle: f64, shift: [f32; 2]) {
+    let (s, c) = (angle.sin() as f32, angle.cos() as f32);
+    let rot = |x: f32, y: f32| [c * x - s * y, s * x + c * y];
+    for (agent, first) in inputs.history.iter_mut().zip(&inputs.first_observed) {
+        for f in agent.iter_mut().skip(*first) {
+            let p = rot(f[0], f[1]);
+            let v = rot(f[2], f[3]);
+            let a = rot(f[4], f[5]);
+            f[..6].copy_from_slice(&[p[0] + shift[0], p[1] + shift[1], v[0], v[1], a[0], a[1]]);
+        }
+    }
+    for agent in &mut inputs.future {
+        for z in agent.iter_mut().flatten() {
+            let p = rot(z[0], z[1]);
+            let v = rot(z[2], z[3]);
+            *z = [p[0] + shift[0], p[1] + shift[1], v[0], v[1]];
+        }
+    }
+    for poly in &mut inputs.polylines {
+        for p in &mut poly.points {
+            let q = rot(p[0], p[1]);
+            *p = [q[0] + shift[0], q[1] + shift[1]];
+        }
+    }
+}

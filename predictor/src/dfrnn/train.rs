@@ -1,0 +1,369 @@
+//! Training: explicit training of the full, social-only and map-only nets
+//! (shared weights, losses summed), soft winner-takes-all with alpha
+//! annealed linearly from 1 to 0 over all steps (ours: linear), random
+//! rotation + translation augmentation, Adam with cosine learning-rate decay
+//! and global gradient-norm clipping, per-epoch validation and checkpoints.
+//!
+//! Determinism: the weights come from the seeded device RNG, the shuffling
+//! and augmentation of epoch `e` from a ChaCha8 stream seeded by `(seed, e)`,
+//! so a resumed run continues exactly as an uninterrupted one would.
+
+use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::{Bytes, Device, Tensor};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use trafficloop_metrics::{ScoreContext, score_forecast};
+use trafficloop_sim::{AgentId, Forecast, P2, Scene};
+
+use super::batch::Batch;
+use super::checkpoint::{Checkpoint, CheckpointError};
+use super::config::{DfRnnConfig, ModelConfig};
+use super::features::{FeatureError, SceneInputs, scene_inputs, transform};
+use super::loss::{SoftWta, mixture_loss};
+use super::model::{DfRnnModel, Net};
+
+/// How to run a training.
+#[derive(Debug, Clone)]
+pub struct TrainOptions {
+    /// Seed of the run (weights, shuffling, augmentation).
+    pub seed: u64,
+    /// Overrides `train.epochs`.
+    pub epochs: Option<usize>,
+    /// Folder for checkpoints and `metrics.jsonl`.
+    pub out_dir: PathBuf,
+    /// Continue from `out_dir/last.dfrnn`.
+    pub resume: bool,
+    /// Device to train on (autodiff is enabled on it).
+    pub device: Device,
+}
+
+/// Validation metrics of one epoch (K = 1 and K = 6, DESIGN §7, via `trafficloop-metrics`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct ValMetrics {
+    /// Forecasts scored.
+    pub forecasts: usize,
+    /// Plain mixture NLL per known agent-step.
+    pub nll: f64,
+    /// minADE, K = 1.
+    pub min_ade_k1: f64,
+    /// minFDE, K = 1.
+    pub min_fde_k1: f64,
+    /// Miss rate, K = 1.
+    pub miss_rate_k1: f64,
+    /// minADE, K = 6.
+    pub min_ade_k6: f64,
+    /// minFDE, K = 6.
+    pub min_fde_k6: f64,
+    /// Miss rate, K = 6.
+    pub miss_rate_k6: f64,
+}
+
+/// What one epoch did.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EpochReport {
+    /// Epoch number (1-based).
+    pub epoch: usize,
+    /// Optimizer steps so far.
+    pub steps: u64,
+    /// Learning rate of the last step.
+    pub lr: f64,
+    /// Soft-WTA alpha of the last step.
+    pub alpha: f64,
+    /// Mean training objective (sum over the explicit-training nets).
+    pub train_objective: f64,
+    /// Mean plain NLL of the full net.
+    pub train_nll: f64,
+    /// Validation metrics (None without validation scenes).
+    pub val: Option<ValMetrics>,
+    /// Wall time of the epoch (s).
+    pub seconds: f64,
+    /// Checkpoint written.
+    pub checkpoint: PathBuf,
+}
+
+/// Callbacks for progress display.
+pub trait TrainObserver {
+    /// An epoch starts with `batches` batches.
+    fn epoch_start(&mut self, _epoch: usize, _epochs: usize, _batches: usize) {}
+    /// A batch finished with this objective.
+    fn batch_done(&mut self, _objective: f64) {}
+    /// An epoch finished.
+    fn epoch_done(&mut self, _report: &EpochReport) {}
+}
+
+/// An observer that shows nothing.
+pub struct Silent;
+impl TrainObserver for Silent {}
+
+/// Why training stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// A scene could not be turned into inputs.
+    #[error(transparent)]
+    Features(#[from] FeatureError),
+    /// Checkpoint I/O or mismatch.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// Configuration out of range.
+    #[error(transparent)]
+    Config(#[from] super::config::ConfigError),
+    /// Anything else (file system, backend).
+    #[error("training: {0}")]
+    Other(String),
+}
+
+/// Name of the checkpoint `--resume` continues from.
+pub const LAST_CHECKPOINT: &str = "last.dfrnn";
+
+/// Features of every scene (no future needed for inputs; targets come along).
+pub fn prepare(scenes: &[Scene], cfg: &ModelConfig) -> Result<Vec<SceneInputs>, FeatureError> {
+    scenes.iter().map(|s| scene_inputs(s, cfg, &[])).collect()
+}
+
+/// Learning rate at `step` of `total`: cosine from `lr` to `lr_min`.
+pub fn cosine_lr(lr: f64, lr_min: f64, step: u64, total: u64) -> f64 {
+    let x = (step as f64 / total.max(1) as f64).min(1.0);
+    lr_min + 0.5 * (lr - lr_min) * (1.0 + (std::f64::consts::PI * x).cos())
+}
+
+pub use super::init::init_model;
+
+struct SquaredNorm<'a> {
+    grads: &'a GradientsParams,
+    total: Option<Tensor<1>>,
+}
+
+impl ModuleVisitor for SquaredNorm<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if let Some(g) = self.grads.get::<D>(param.id) {
+            let s = g.powi_scalar(2).sum();
+            self.total = Some(match self.total.take() {
+                Some(t) => t + s,
+                None => s,
+            });
+        }
+    }
+}
+
+struct ScaleGrads<'a> {
+    grads: &'a mut GradientsParams,
+    factor: f64,
+}
+
+impl ModuleMapper for ScaleGrads<'_> {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        if let Some(g) = self.grads.remove::<D>(param.id) {
+            self.grads.register::<D>(param.id, g.mul_scalar(self.factor));
+        }
+        param
+    }
+}
+
+/// Scales the gradients so their global L2 norm is at most `max_norm`; returns the norm before.
+pub fn clip_global_norm(model: DfRnnModel, grads: &mut GradientsParams, max_norm: f64) -> (DfRnnModel, f64) {
+    let mut v = SquaredNorm { grads, total: None };
+    model.visit(&mut v);
+    let norm = v.total.map(|t| scalar(t).sqrt()).unwrap_or(0.0);
+    if norm > max_norm {
+        let mut m = ScaleGrads { grads, factor: max_norm / (norm + 1e-6) };
+        return (model.map(&mut m), norm);
+    }
+    (model, norm)
+}
+
+/// The value of a one-element tensor.
+pub fn scalar(t: Tensor<1>) -> f64 {
+    t.into_data().to_vec::<f32>().map(|v| v[0] as f64).unwrap_or(f64::NAN)
+}
+
+/// One training step's loss: explicit training sums the three nets.
+pub fn training_loss(model: &DfRnnModel, batch: &Batch, cfg: &DfRnnConfig, alpha: f64) -> (Tensor<1>, Tensor<1>) {
+    let targets = batch.targets.as_ref().expect("training batches carry targets");
+    let t = &cfg.train;
+    let wta = t.soft_wta.then_some(SoftWta { m: t.wta_m, d_hat: t.wta_d_hat, alpha });
+    let nets: &[Net] = if t.explicit_training { &Net::ALL } else { &[Net::Full] };
+    let mut objective: Option<Tensor<1>> = None;
+    let mut nll = None;
+    for &net in nets {
+        let loss = mixture_loss(&model.forward(batch, net, cfg.model.fut_steps), targets, wta);
+        if net == Net::Full {
+            nll = Some(loss.nll.detach());
+        }
+        objective = Some(match objective {
+            Some(o) => o + loss.objective,
+            None => loss.objective,
+        });
+    }
+    (objective.expect("at least one net"), nll.expect("the full net always runs"))
+}
+
+fn augmented(inputs: &SceneInputs, cfg: &DfRnnConfig, rng: &mut ChaCha8Rng) -> SceneInputs {
+    let mut s = inputs.clone();
+    if cfg.train.augment {
+        let angle = rng.random_range(0.0..std::f64::consts::TAU);
+        let t = cfg.train.augment_translation_m as f32;
+        let shift = [rng.random_range(-t..=t), rng.random_range(-t..=t)];
+        transform(&mut s, angle, shift);
+    }
+    s
+}
+
+/// Validation: the full net on `val` (no autodiff), scored with the metrics crate.
+pub fn validate(model: &DfRnnModel, val: &[SceneInputs], cfg: &DfRnnConfig, device: &Device) -> ValMetrics {
+    let device = device.clone().without_autodiff();
+    let model = model.valid().fork(&device);
+    let mc = &cfg.model;
+    let ctx = ScoreContext::new(mc.dt);
+    let mut m = ValMetrics::default();
+    let (mut nll_sum, mut nll_batches) = (0.0, 0usize);
+    for chunk in val.chunks(cfg.train.batch_size.max(1)) {
+        let batch = Batch::collate(chunk, mc, &device, true);
+        let targets = batch.targets.as_ref().expect("with targets");
+        let pred = model.forward(&batch, Net::Full, mc.fut_steps);
+        nll_sum += scalar(mixture_loss(&pred, targets, None).nll);
+        nll_batches += 1;
+        let i = mc.modes;
+        let t = mc.fut_steps;
+        let probs: Vec<f32> = burn::tensor::activation::softmax(pred.logits.mean_dim(1).reshape([batch.scenes * batch.agents, i]), 1)
+            .into_data()
+            .to_vec()
+            .unwrap_or_default();
+        let pos: Vec<f32> = pred.pos_mean.into_data().to_vec().unwrap_or_default();
+        for (row, gt) in targets.positions.iter().enumerate() {
+            if !batch.geometry.agent_mask[row] || gt.iter().all(Option::is_none) {
+                continue;
+            }
+            let at = |s: usize, k: usize| ((row * t + s) * i + k) * 2;
+            let forecast = Forecast {
+                agent: AgentId(row as u32),
+                modes: (0..i).map(|k| (0..t).map(|s| P2::new(pos[at(s, k)] as f64, pos[at(s, k) + 1] as f64)).collect()).collect(),
+                probabilities: {
+                    let p = &probs[row * i..(row + 1) * i];
+                    let sum: f64 = p.iter().map(|x| *x as f64).sum();
+                    p.iter().map(|x| *x as f64 / sum).collect()
+                },
+                std_devs: None,
+            };
+            let gt_pts: Vec<P2> = gt.iter().map(|g| g.map(|g| P2::new(g[0] as f64, g[1] as f64)).unwrap_or(P2::origin())).collect();
+            let valid: Vec<bool> = gt.iter().map(Option::is_some).collect();
+            let (Ok(k1), Ok(k6)) = (score_forecast(&forecast, &gt_pts, &valid, 1, &ctx), score_forecast(&forecast, &gt_pts, &valid, 6, &ctx)) else {
+                continue;
+            };
+            m.forecasts += 1;
+            m.min_ade_k1 += k1.min_ade;
+            m.min_fde_k1 += k1.min_fde;
+            m.miss_rate_k1 += k1.miss as u8 as f64;
+            m.min_ade_k6 += k6.min_ade;
+            m.min_fde_k6 += k6.min_fde;
+            m.miss_rate_k6 += k6.miss as u8 as f64;
+        }
+    }
+    let n = m.forecasts.max(1) as f64;
+    for v in [&mut m.min_ade_k1, &mut m.min_fde_k1, &mut m.miss_rate_k1, &mut m.min_ade_k6, &mut m.min_fde_k6, &mut m.miss_rate_k6] {
+        *v /= n;
+    }
+    m.nll = nll_sum / nll_batches.max(1) as f64;
+    m
+}
+
+/// Trains on `train`, validates on `val` after every epoch, writes
+/// `epoch_NNN.dfrnn`, `last.dfrnn` and `metrics.jsonl` to `opts.out_dir`.
+pub fn train(cfg: &DfRnnConfig, train: &[Scene], val: &[Scene], opts: &TrainOptions, obs: &mut dyn TrainObserver) -> Result<Vec<EpochReport>, TrainError> {
+    cfg.validate()?;
+    let other = |e: String| TrainError::Other(e);
+    std::fs::create_dir_all(&opts.out_dir).map_err(|e| other(format!("cannot create {}: {e}", opts.out_dir.display())))?;
+    let device = opts.device.clone().autodiff();
+    let train_inputs = prepare(train, &cfg.model)?;
+    let val_inputs = prepare(val, &cfg.model)?;
+    if train_inputs.is_empty() {
+        return Err(other("no training scenes; point --data at a folder with scenes (trafficloop generate writes them)".into()));
+    }
+    let epochs = opts.epochs.unwrap_or(cfg.train.epochs);
+    let bs = cfg.train.batch_size;
+    let batches = train_inputs.len().div_ceil(bs);
+    let total_steps = (epochs * batches) as u64;
+
+    let mut model = init_model(&cfg.model, &device, opts.seed);
+    let mut optim = AdamConfig::new().init();
+    let (mut first_epoch, mut step) = (1usize, 0u64);
+    let last_path = opts.out_dir.join(LAST_CHECKPOINT);
+    if opts.resume {
+        let ckpt = Checkpoint::load(&last_path)?;
+        ckpt.check_matches(&cfg.model, &last_path)?;
+        model = ckpt.model(&device, &last_path)?.fork(&device).train();
+        if !ckpt.optimizer.is_empty() {
+            optim = optim
+                .from_bytes(Bytes::from_bytes_vec(ckpt.optimizer.clone()))
+                .map_err(|e| other(format!("optimizer state in {}: {e}", last_path.display())))?;
+        }
+        first_epoch = ckpt.header.epoch + 1;
+        step = ckpt.header.step;
+    }
+
+    let mut reports = Vec::new();
+    for epoch in first_epoch..=epochs {
+        let started = Instant::now();
+        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ (epoch as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut order: Vec<usize> = (0..train_inputs.len()).collect();
+        order.shuffle(&mut rng);
+        obs.epoch_start(epoch, epochs, batches);
+        let (mut obj_sum, mut nll_sum, mut lr, mut alpha) = (0.0, 0.0, cfg.train.lr, 1.0);
+        for idx in order.chunks(bs) {
+            let scenes: Vec<SceneInputs> = idx.iter().map(|&k| augmented(&train_inputs[k], cfg, &mut rng)).collect();
+            let batch = Batch::collate(&scenes, &cfg.model, &device, true);
+            alpha = (1.0 - step as f64 / total_steps.max(1) as f64).max(0.0);
+            lr = cosine_lr(cfg.train.lr, cfg.train.lr_min, step, total_steps);
+            let (objective, nll) = training_loss(&model, &batch, cfg, alpha);
+            let mut grads = GradientsParams::from_grads(objective.backward(), &model);
+            let (m, _norm) = clip_global_norm(model, &mut grads, cfg.train.grad_clip_norm);
+            model = optim.step(lr, m, grads);
+            step += 1;
+            let o = scalar(objective);
+            obj_sum += o;
+            nll_sum += scalar(nll);
+            obs.batch_done(o);
+        }
+        let val_metrics = (!val_inputs.is_empty()).then(|| validate(&model, &val_inputs, cfg, &device));
+        let metrics: Vec<(String, f64)> = val_metrics
+            .map(|v| {
+                vec![
+                    ("val_nll".into(), v.nll),
+                    ("min_ade_k6".into(), v.min_ade_k6),
+                    ("min_fde_k6".into(), v.min_fde_k6),
+                    ("miss_rate_k6".into(), v.miss_rate_k6),
+                ]
+            })
+            .unwrap_or_default();
+        let optim_bytes = optim.into_bytes().map_err(|e| other(format!("optimizer state: {e}")))?.to_vec();
+        let ckpt = Checkpoint::new(&model, Checkpoint::header(cfg, epoch, step, opts.seed, metrics), optim_bytes).map_err(other)?;
+        let path = opts.out_dir.join(format!("epoch_{epoch:03}.dfrnn"));
+        ckpt.save(&path)?;
+        ckpt.save(&last_path)?;
+        let report = EpochReport {
+            epoch,
+            steps: step,
+            lr,
+            alpha,
+            train_objective: obj_sum / batches as f64,
+            train_nll: nll_sum / batches as f64,
+            val: val_metrics,
+            seconds: started.elapsed().as_secs_f64(),
+            checkpoint: path,
+        };
+        append_jsonl(&opts.out_dir.join("metrics.jsonl"), &report).map_err(other)?;
+        obs.epoch_done(&report);
+        reports.push(report);
+    }
+    Ok(reports)
+}
+
+fn append_jsonl(path: &Path, report: &EpochReport) -> Result<(), String> {
+    use std::io::Write;
+    let line = serde_json::to_string(report).map_err(|e| e.to_string())?;
+    let mut f = std::fs::OpenOptions::new().create(true).append(true).open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    writeln!(f, "{line}").map_err(|e| format!("{}: {e}", path.display()))
+}

@@ -1,0 +1,247 @@
+//! DF-RNN network tests: shapes and masks, the TRC and the loss against
+//! hand-computed values, and where gradients go in the explicit-training nets.
+
+mod dfrnn_support;
+
+use burn::module::{Module, ModuleVisitor, Param};
+use burn::nn::Linear;
+use burn::tensor::{Device, Tensor, TensorData};
+use dfrnn_support::{scene, tiny_config};
+use trafficloop_predictor::dfrnn::batch::{Batch, Targets};
+use trafficloop_predictor::dfrnn::features::scene_inputs;
+use trafficloop_predictor::dfrnn::loss::{SoftWta, mixture_loss, soft_wta_log_weights};
+use trafficloop_predictor::dfrnn::train::init_model;
+use trafficloop_predictor::dfrnn::trc::{Trc, TrcConfig};
+use trafficloop_predictor::dfrnn::{Net, Prediction};
+
+fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().to_vec::<f32>().unwrap()
+}
+
+fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D], device: &Device) -> Tensor<D> {
+    Tensor::from_data(TensorData::new(v, shape), device)
+}
+
+#[test]
+fn output_shapes_follow_the_batch_and_horizon() {
+    let cfg = tiny_config();
+    let device = Device::flex();
+    let model = init_model(&cfg.model, &device, 1);
+    let inputs: Vec<_> = [scene(1, 3), scene(2, 5)].iter().map(|s| scene_inputs(s, &cfg.model, &[]).unwrap()).collect();
+    let batch = Batch::collate(&inputs, &cfg.model, &device, true);
+    assert_eq!((batch.scenes, batch.agents), (2, 5));
+    assert!(batch.polylines >= 2, "the test map gives several polylines, got {}", batch.polylines);
+    for (net, horizon) in [(Net::Full, 30), (Net::SocialOnly, 7), (Net::MapOnly, 12)] {
+        let p = model.forward(&batch, net, horizon);
+        assert_eq!(p.pos_mean.dims(), [10, horizon, 3, 2]);
+        assert_eq!(p.vel_mean.dims(), [10, horizon, 3, 2]);
+        assert_eq!(p.pos_log_std.dims(), [10, horizon, 3, 2]);
+        assert_eq!(p.vel_log_std.dims(), [10, horizon, 3, 2]);
+        assert_eq!(p.logits.dims(), [10, horizon, 3]);
+        assert!(to_vec(p.pos_mean).iter().all(|x| x.is_finite()));
+    }
+    // Agent 1 of the 3-agent scene joined late: its first steps are padding.
+    assert_eq!(inputs[0].first_observed[1], 5);
+    let hist = to_vec(batch.history);
+    let f = trafficloop_predictor::dfrnn::features::AGENT_FEATURES;
+    assert!(hist[(20 + 4) * f..(20 + 5) * f].iter().all(|x| *x == 0.0), "padded history steps are zero");
+    assert_eq!(hist[(20 + 5) * f + 7], 1.0, "first observed step is marked valid");
+}
+
+#[test]
+fn padding_agents_and_polylines_changes_nothing() {
+    let cfg = tiny_config();
+    let device = Device::flex();
+    let model = init_model(&cfg.model, &device, 3);
+    let small = scene_inputs(&scene(4, 3), &cfg.model, &[]).unwrap();
+    let mut big_scene = scene(5, 7);
+    for t in &mut big_scene.tracks {
+        for s in &mut t.states {
+            s.position.x += 40.0; // a different anchor -> a different polyline set
+        }
+    }
+    let big = scene_inputs(&big_scene, &cfg.model, &[]).unwrap();
+    assert!(big.polylines.len() != small.polylines.len(), "the test needs different polyline counts");
+    let alone = Batch::collate(std::slice::from_ref(&small), &cfg.model, &device, false);
+    let padded = Batch::collate(&[small.clone(), big], &cfg.model, &device, false);
+    assert!(padded.agents > alone.agents && padded.polylines >= alone.polylines);
+    for net in Net::ALL {
+        let a = to_vec(model.forward(&alone, net, 30).pos_mean);
+        let b = to_vec(model.forward(&padded, net, 30).pos_mean);
+        let rows = 3 * 30 * 3 * 2;
+        let worst = a.iter().zip(&b[..rows]).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+        assert!(worst < 1e-4, "{net:?}: padding changed the forecast by {worst}");
+    }
+}
+
+fn linear(w: Vec<f32>, b: Option<Vec<f32>>, d_in: usize, d_out: usize, device: &Device) -> Linear {
+    Linear {
+        weight: Param::from_tensor(tensor(w, [d_in, d_out], device)),
+        bias: b.map(|b| Param::from_tensor(tensor(b, [d_out], device))),
+    }
+}
+
+#[test]
+fn trc_matches_the_paper_equations_by_hand() {
+    let device = Device::flex();
+    // hidden 2, s and p of size 1. h_proj columns: H1 | H2 | H3 | H4 | H5 (2 each).
+    let hw: Vec<f32> = (0..20).map(|k| ((k as f32) * 0.37).sin() * 0.8).collect();
+    let hb: Vec<f32> = (0..10).map(|k| 0.1 * k as f32 - 0.4).collect();
+    let sw: Vec<f32> = vec![0.5, -0.3, 0.2, 0.7, -0.6, 0.1];
+    let pw: Vec<f32> = vec![-0.2, 0.4, 0.9, -0.8];
+    let mut trc: Trc = TrcConfig::new(2, 1, 1).init(&device);
+    trc.h_proj = linear(hw.clone(), Some(hb.clone()), 2, 10, &device);
+    trc.s_proj = linear(sw.clone(), None, 1, 6, &device);
+    trc.p_proj = linear(pw.clone(), None, 1, 4, &device);
+    let (h, s, p, c) = ([0.3f32, -0.7], 0.9f32, -0.4f32, [0.25f32, -1.1]);
+    let (h_new, c_new) = trc.forward(
+        tensor(h.to_vec(), [1, 2], &device),
+        Some(tensor(vec![s], [1, 1], &device)),
+        tensor(vec![p], [1, 1], &device),
+        tensor(c.to_vec(), [1, 2], &device),
+    );
+    let sig = |x: f64| 1.0 / (1.0 + (-x).exp());
+    // (H h)_j for output column j, (S s)_j, (P p)_j.
+    let hh = |j: usize| (0..2).map(|r| hw[r * 10 + j] as f64 * h[r] as f64).sum::<f64>() + hb[j] as f64;
+    let ss = |j: usize| sw[j] as f64 * s as f64;
+    let pp = |j: usize| pw[j] as f64 * p as f64;
+    for unit in 0..2 {
+        let i = sig(hh(unit) + ss(unit));
+        let cand = (hh(2 + unit) + ss(2 + unit)).tanh();
+        let f = sig(hh(4 + unit) + ss(4 + unit));
+        let cc = c[unit] as f64 * f + i * cand;
+        let o = sig(hh(6 + unit) + pp(unit));
+        let u = (hh(8 + unit) + pp(2 + unit)).tanh();
+        let expect_h = cc.tanh() * o + u;
+        let got_h = to_vec(h_new.clone())[unit] as f64;
+        let got_c = to_vec(c_new.clone())[unit] as f64;
+        assert!((got_c - cc).abs() < 1e-5, "c[{unit}]: {got_c} vs {cc}");
+        assert!((got_h - expect_h).abs() < 1e-5, "h[{unit}]: {got_h} vs {expect_h}");
+    }
+}
+
+/// One agent, one step, two modes.
+fn tiny_prediction(device: &Device) -> (Prediction, Targets) {
+    let pred = Prediction {
+        pos_mean: tensor(vec![0.0, 0.0, 1.0, 1.0], [1, 1, 2, 2], device),
+        vel_mean: tensor(vec![1.0, 0.0, 0.0, 1.0], [1, 1, 2, 2], device),
+        pos_log_std: tensor(vec![0.0, 0.5, (2.0f32).ln(), -0.3], [1, 1, 2, 2], device),
+        vel_log_std: tensor(vec![0.2, 0.0, 0.1, -0.1], [1, 1, 2, 2], device),
+        logits: tensor(vec![0.5, -0.5], [1, 1, 2], device),
+    };
+    let targets = Targets {
+        z: tensor(vec![0.5, 0.2, 0.8, 0.1], [1, 1, 4], device),
+        step_mask: tensor(vec![1.0], [1, 1], device),
+        final_step: tensor(vec![1.0], [1, 1], device),
+        agent_mask: tensor(vec![1.0], [1], device),
+        positions: vec![vec![Some([0.5, 0.2])]],
+    };
+    (pred, targets)
+}
+
+fn log_normal(x: f64, mean: f64, log_std: f64) -> f64 {
+    let sd = log_std.exp();
+    -0.5 * ((x - mean) / sd).powi(2) - log_std - 0.5 * (2.0 * std::f64::consts::PI).ln()
+}
+
+#[test]
+fn mixture_nll_and_soft_wta_match_hand_computed_values() {
+    let device = Device::flex();
+    let (pred, targets) = tiny_prediction(&device);
+    let z = [0.5, 0.2, 0.8, 0.1];
+    let comps = [
+        ([0.0, 0.0, 1.0, 0.0], [0.0, 0.5, 0.2, 0.0], 0.5f64),
+        ([1.0, 1.0, 0.0, 1.0], [(2.0f64).ln(), -0.3, 0.1, -0.1], -0.5),
+    ];
+    let lse = (0.5f64.exp() + (-0.5f64).exp()).ln();
+    let log_w: Vec<f64> = comps.iter().map(|c| c.2 - lse).collect();
+    let log_n: Vec<f64> = comps
+        .iter()
+        .map(|(m, s, _)| (0..4).map(|d| log_normal(z[d], m[d], s[d] as f64)).sum::<f64>())
+        .collect();
+    let nll = -((log_w[0] + log_n[0]).exp() + (log_w[1] + log_n[1]).exp()).ln();
+    let plain = mixture_loss(&pred, &targets, None);
+    let got = to_vec(plain.nll)[0] as f64;
+    assert!((got - nll).abs() < 1e-4, "nll {got} vs hand {nll}");
+
+    let wta = SoftWta { m: 20.0, d_hat: 2.0, alpha: 0.5 };
+    let fde = [(0.5f64.powi(2) + 0.2f64.powi(2)).sqrt(), (0.5f64.powi(2) + 0.8f64.powi(2)).sqrt()];
+    let log_a: Vec<f64> = fde.iter().map(|f| 20.0 * 0.5 * (2.0 - f)).collect();
+    let got_a = to_vec(soft_wta_log_weights(&pred, &targets, wta));
+    for k in 0..2 {
+        assert!((got_a[k] as f64 - log_a[k]).abs() < 1e-3, "log a_{k}: {} vs {}", got_a[k], log_a[k]);
+    }
+    let obj = -((log_w[0] + log_a[0] + log_n[0]).exp() + (log_w[1] + log_a[1] + log_n[1]).exp()).ln();
+    let got_obj = to_vec(mixture_loss(&pred, &targets, Some(wta)).objective)[0] as f64;
+    assert!((got_obj - obj).abs() < 1e-3 * obj.abs().max(1.0), "soft-WTA objective {got_obj} vs {obj}");
+    // alpha = 1 switches soft WTA off.
+    let off = to_vec(mixture_loss(&pred, &targets, Some(SoftWta { alpha: 1.0, ..wta })).objective)[0] as f64;
+    assert!((off - nll).abs() < 1e-4);
+}
+
+struct GradSum<'a> {
+    grads: &'a burn::tensor::Gradients,
+    params: usize,
+    with_grad: usize,
+    abs_sum: f64,
+}
+
+impl ModuleVisitor for GradSum<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        self.params += 1;
+        if let Some(g) = param.val().grad(self.grads) {
+            self.with_grad += 1;
+            self.abs_sum += to_vec(g.abs().sum())[0] as f64;
+        }
+    }
+}
+
+fn grad_of<M: Module>(m: &M, grads: &burn::tensor::Gradients) -> f64 {
+    let mut v = GradSum { grads, params: 0, with_grad: 0, abs_sum: 0.0 };
+    m.visit(&mut v);
+    assert!(v.params > 0);
+    v.abs_sum
+}
+
+#[test]
+fn gradients_reach_exactly_the_modules_each_net_uses() {
+    let cfg = tiny_config();
+    let device = Device::flex().autodiff();
+    let model = init_model(&cfg.model, &device, 7);
+    let inputs: Vec<_> = [scene(8, 4), scene(9, 3)].iter().map(|s| scene_inputs(s, &cfg.model, &[]).unwrap()).collect();
+    let batch = Batch::collate(&inputs, &cfg.model, &device, true);
+    let groups = |m: &trafficloop_predictor::dfrnn::DfRnnModel, g: &burn::tensor::Gradients| {
+        let d = &m.decoder;
+        vec![
+            ("encoder", grad_of(&m.encoder, g)),
+            ("enc_social", grad_of(m.enc_social.as_ref().unwrap(), g)),
+            ("polyline", grad_of(m.polyline.as_ref().unwrap(), g)),
+            ("lane_attn", grad_of(m.lane_attn.as_ref().unwrap(), g)),
+            ("agent_lane", grad_of(d.agent_lane.as_ref().unwrap(), g)),
+            ("init_fc", grad_of(&m.init_fc, g)),
+            ("trc.h", grad_of(&d.trc.h_proj, g)),
+            ("trc.s", grad_of(&d.trc.s_proj, g)),
+            ("trc.p", grad_of(&d.trc.p_proj, g)),
+            ("dec_social", grad_of(d.social.as_ref().unwrap(), g)),
+            ("head", grad_of(&d.head, g)),
+        ]
+    };
+    let expect_unused = |net: Net| -> &'static [&'static str] {
+        match net {
+            Net::Full => &["init_fc"],
+            Net::SocialOnly => &["polyline", "lane_attn", "agent_lane", "init_fc"],
+            Net::MapOnly => &["encoder", "enc_social", "dec_social", "trc.s"],
+        }
+    };
+    for net in Net::ALL {
+        let loss = mixture_loss(&model.forward(&batch, net, 30), batch.targets.as_ref().unwrap(), None);
+        let grads = loss.objective.backward();
+        for (name, g) in groups(&model, &grads) {
+            if expect_unused(net).contains(&name) {
+                assert_eq!(g, 0.0, "{net:?}: gradient reached the skipped module {name}");
+            } else {
+                assert!(g > 0.0 && g.is_finite(), "{net:?}: no gradient reached {name}");
+            }
+        }
+    }
+}

@@ -1,0 +1,144 @@
+//! DF-RNN training, checkpoints and the Forecaster: a tiny model overfits a
+//! handful of scenes, checkpoints round-trip exactly and reject corruption
+//! and mismatches, and the same seed gives the same weights.
+
+mod dfrnn_support;
+
+use burn::tensor::Device;
+use dfrnn_support::{scene, tiny_config};
+use trafficloop_predictor::dfrnn::checkpoint::{Checkpoint, CheckpointError};
+use trafficloop_predictor::dfrnn::train::{LAST_CHECKPOINT, Silent, TrainOptions, init_model, train};
+use trafficloop_predictor::dfrnn::DfRnn;
+use trafficloop_sim::{AgentId, ForecastRequest, Forecaster};
+
+fn options(dir: &std::path::Path, epochs: usize, seed: u64) -> TrainOptions {
+    TrainOptions { seed, epochs: Some(epochs), out_dir: dir.to_path_buf(), resume: false, device: Device::flex() }
+}
+
+#[test]
+fn a_tiny_model_overfits_a_handful_of_scenes() {
+    let mut cfg = tiny_config();
+    cfg.train.augment = false;
+    cfg.train.lr = 5e-3;
+    cfg.train.lr_min = 5e-4;
+    let scenes: Vec<_> = (0..4).map(|k| scene(100 + k, 3)).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let reports = train(&cfg, &scenes, &scenes, &options(dir.path(), 60, 1), &mut Silent).unwrap();
+    let first = &reports[0];
+    let last = reports.last().unwrap();
+    let (v0, v1) = (first.val.unwrap(), last.val.unwrap());
+    eprintln!("nll {} -> {}, minFDE6 {} -> {}, minADE6 {}", v0.nll, v1.nll, v0.min_fde_k6, v1.min_fde_k6, v1.min_ade_k6);
+    assert!(v1.nll < v0.nll - 5.0, "validation NLL fell only from {} to {}", v0.nll, v1.nll);
+    assert!(v1.min_fde_k6 < 0.5, "minFDE(K=6) after overfitting is {} m", v1.min_fde_k6);
+    assert!(v1.min_fde_k6 < 0.2 * v0.min_fde_k6, "minFDE fell only from {} to {}", v0.min_fde_k6, v1.min_fde_k6);
+    assert_eq!(v1.forecasts, 12);
+    assert!(dir.path().join("epoch_060.dfrnn").exists() && dir.path().join("metrics.jsonl").exists());
+}
+
+#[test]
+fn checkpoints_round_trip_and_reject_corruption_and_mismatch() {
+    let cfg = tiny_config();
+    let scenes: Vec<_> = (0..3).map(|k| scene(200 + k, 4)).collect();
+    let dir = tempfile::tempdir().unwrap();
+    train(&cfg, &scenes, &[], &options(dir.path(), 1, 5), &mut Silent).unwrap();
+    let path = dir.path().join(LAST_CHECKPOINT);
+    let ckpt = Checkpoint::load(&path).unwrap();
+    assert_eq!(ckpt.header.config, cfg);
+    assert_eq!(ckpt.header.epoch, 1);
+
+    let test_scene = scene(300, 5).without_future();
+    let targets: Vec<AgentId> = (0..5).map(AgentId).collect();
+    let request = ForecastRequest { scene: &test_scene, targets: &targets, horizon: 30, modes: 3 };
+    let device = Device::flex();
+    let mut in_memory = DfRnn::new(ckpt.model(&device, &path).unwrap(), &device);
+    let mut loaded = DfRnn::from_checkpoint(&path).unwrap();
+    let a = in_memory.forecast(&request).unwrap();
+    let b = loaded.forecast(&request).unwrap();
+    assert_eq!(a, b, "a loaded checkpoint forecasts differently");
+    // Saving the loaded model again and loading that gives the same forecasts.
+    let again = Checkpoint::new(loaded.model(), ckpt.header.clone(), Vec::new()).unwrap();
+    let path2 = dir.path().join("again.dfrnn");
+    again.save(&path2).unwrap();
+    assert_eq!(DfRnn::from_checkpoint(&path2).unwrap().forecast(&request).unwrap(), a);
+
+    // Forecast shape and probabilities; pruning to fewer modes renormalises.
+    assert_eq!(a.len(), 5);
+    for f in &a {
+        assert_eq!((f.num_modes(), f.horizon()), (3, 30));
+        assert!((f.probabilities.iter().sum::<f64>() - 1.0).abs() < 1e-6);
+        assert!(f.probabilities.windows(2).all(|w| w[0] >= w[1]));
+    }
+    let two = loaded.forecast(&ForecastRequest { modes: 2, horizon: 12, ..request }).unwrap();
+    assert_eq!((two[0].num_modes(), two[0].horizon()), (2, 12));
+    assert_eq!(two[0].modes[0][..12], a[0].modes[0][..12]);
+    assert!((two[0].probabilities.iter().sum::<f64>() - 1.0).abs() < 1e-6);
+
+    // A flipped byte is caught by the checksum.
+    let mut bytes = std::fs::read(&path).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x5a;
+    let bad = dir.path().join("bad.dfrnn");
+    std::fs::write(&bad, &bytes).unwrap();
+    let err = DfRnn::from_checkpoint(&bad).unwrap_err();
+    assert!(matches!(err, CheckpointError::Corrupt { .. }), "{err}");
+    assert!(err.to_string().contains("bad.dfrnn") && err.to_string().contains("checksum"), "{err}");
+    // Truncation and foreign files too.
+    std::fs::write(&bad, &bytes[..100]).unwrap();
+    assert!(matches!(Checkpoint::load(&bad), Err(CheckpointError::Corrupt { .. })));
+    std::fs::write(&bad, b"not a checkpoint at all").unwrap();
+    assert!(matches!(Checkpoint::load(&bad), Err(CheckpointError::Corrupt { .. })));
+
+    // Resuming with another architecture names the field.
+    let mut other = cfg.clone();
+    other.model.hidden = 32;
+    let err = ckpt.check_matches(&other.model, &path).unwrap_err();
+    assert!(err.to_string().contains("model.hidden"), "{err}");
+    let mut opts = options(dir.path(), 2, 5);
+    opts.resume = true;
+    assert!(train(&other, &scenes, &[], &opts, &mut Silent).is_err());
+    // Resuming with the same config continues at epoch 2.
+    let reports = train(&cfg, &scenes, &[], &opts, &mut Silent).unwrap();
+    assert_eq!(reports.len(), 1);
+    assert_eq!(reports[0].epoch, 2);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_weights_and_another_seed_does_not() {
+    let cfg = tiny_config();
+    let device = Device::flex();
+    let s = scene(400, 4).without_future();
+    let targets = [AgentId(0), AgentId(2)];
+    let run = |seed| DfRnn::new(init_model(&cfg.model, &device, seed), &device).predict(&s, &targets, 30, 3).unwrap();
+    assert_eq!(run(11), run(11));
+    assert_ne!(run(11), run(12));
+}
+
+#[test]
+fn bad_requests_are_clear_errors() {
+    let cfg = tiny_config();
+    let device = Device::flex();
+    let model = DfRnn::new(init_model(&cfg.model, &device, 1), &device);
+    let s = scene(500, 3);
+    let err = model.predict(&s, &[AgentId(99)], 30, 3).unwrap_err();
+    assert!(err.to_string().contains("99"), "{err}");
+    let mut short = s.clone();
+    short.obs_steps = 10;
+    let err = model.predict(&short, &[AgentId(0)], 30, 3).unwrap_err();
+    assert!(err.to_string().contains("obs_steps"), "{err}");
+    assert!(model.predict(&s, &[AgentId(0)], 30, 0).is_err());
+}
+
+#[test]
+fn the_shipped_config_file_equals_the_defaults_and_typos_are_errors() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/dfrnn.toml");
+    let cfg = trafficloop_predictor::dfrnn::DfRnnConfig::load(&path).unwrap();
+    assert_eq!(cfg, trafficloop_predictor::dfrnn::DfRnnConfig::default());
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[model]\nhiden = 64\n").unwrap();
+    let err = trafficloop_predictor::dfrnn::DfRnnConfig::load(&bad).unwrap_err().to_string();
+    assert!(err.contains("bad.toml") && err.contains("hiden"), "{err}");
+    std::fs::write(&bad, "[model]\nhidden = 100\n").unwrap();
+    let err = trafficloop_predictor::dfrnn::DfRnnConfig::load(&bad).unwrap_err().to_string();
+    assert!(err.contains("model.hidden"), "{err}");
+}
