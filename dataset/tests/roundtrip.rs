@@ -143,8 +143,12 @@ fn av1_round_trips_positions_and_estimates_motion() {
         }
         // Straight constant-speed motion: the estimated velocity matches
         // inside the track (central differences are exact there).
-        let follower = r.tracks.iter().find(|t| t.id.0 == 5).expect("oncoming car");
-        let orig = s.track(follower.id).unwrap();
+        let orig = s
+            .tracks
+            .iter()
+            .find(|t| t.states.iter().all(|x| x.valid) && t.states.windows(2).all(|w| w[0].velocity == w[1].velocity))
+            .expect("a constant-velocity agent in the scene");
+        let follower = r.track(orig.id).unwrap();
         for k in 1..follower.states.len() - 1 {
             if follower.states[k - 1].valid && follower.states[k + 1].valid {
                 assert!((follower.states[k].velocity - orig.states[k].velocity).norm() < 1e-6);
