@@ -26,11 +26,14 @@ where
         fill(&mut w)?;
         w.flush().map_err(|e| DatasetError::io(path, e))?;
     }
-    tmp.persist(path).map_err(|e| DatasetError::io(path, e.error))?;
+    tmp.persist(path)
+        .map_err(|e| DatasetError::io(path, e.error))?;
     Ok(())
 }
 
 /// Writes a byte slice atomically.
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    write_atomic(path, |w| w.write_all(bytes).map_err(|e| DatasetError::io(path, e)))
+    write_atomic(path, |w| {
+        w.write_all(bytes).map_err(|e| DatasetError::io(path, e))
+    })
 }

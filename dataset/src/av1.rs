@@ -44,7 +44,15 @@ pub fn write_csv(path: &Path, scene: &Scene) -> Result<()> {
     write_atomic(path, |w| {
         let mut out = csv::Writer::from_writer(w);
         let err = |e: csv::Error| DatasetError::format(path, format!("csv: {e}"));
-        out.write_record(["TIMESTAMP", "TRACK_ID", "OBJECT_TYPE", "X", "Y", "CITY_NAME"]).map_err(err)?;
+        out.write_record([
+            "TIMESTAMP",
+            "TRACK_ID",
+            "OBJECT_TYPE",
+            "X",
+            "Y",
+            "CITY_NAME",
+        ])
+        .map_err(err)?;
         for k in 0..scene.obs_steps + scene.fut_steps {
             let ts = (((start + k as u64) as f64 * scene.dt) * 1e6).round() / 1e6;
             let ts = ts.to_string();
@@ -61,7 +69,8 @@ pub fn write_csv(path: &Path, scene: &Scene) -> Result<()> {
                     "OTHERS"
                 };
                 let (x, y) = (s.position.x.to_string(), s.position.y.to_string());
-                out.write_record([ts.as_str(), id.as_str(), ty, x.as_str(), y.as_str(), city]).map_err(err)?;
+                out.write_record([ts.as_str(), id.as_str(), ty, x.as_str(), y.as_str(), city])
+                    .map_err(err)?;
             }
         }
         out.flush().map_err(|e| DatasetError::io(path, e))
@@ -73,7 +82,10 @@ pub fn write_csv(path: &Path, scene: &Scene) -> Result<()> {
 pub fn write_scene(root: &Path, scene: &Scene) -> Result<PathBuf> {
     let csv = root.join("data").join(format!("{}.csv", scene.id));
     write_csv(&csv, scene)?;
-    av2::write_map(&root.join("maps").join(av2::map_file(&scene.id)), &scene.map)?;
+    av2::write_map(
+        &root.join("maps").join(av2::map_file(&scene.id)),
+        &scene.map,
+    )?;
     Ok(csv)
 }
 
@@ -106,7 +118,9 @@ pub fn read_csv(path: &Path, obs_steps: usize) -> Result<Scene> {
     stamps.dedup();
     let n = stamps.len();
     if n <= obs_steps {
-        return Err(bad(format!("{n} timestamps, need more than the {obs_steps} observed steps")));
+        return Err(bad(format!(
+            "{n} timestamps, need more than the {obs_steps} observed steps"
+        )));
     }
     let dt = (stamps[n - 1] - stamps[0]) / (n - 1) as f64;
     if !(dt > 0.0 && dt.is_finite()) {
@@ -119,11 +133,21 @@ pub fn read_csv(path: &Path, obs_steps: usize) -> Result<Scene> {
             order.push(&r.TRACK_ID);
         }
     }
-    let max = order.iter().filter_map(|s| parse_uuid(s)).max().map_or(0, |m| m + 1);
-    let mut others: Vec<&str> = order.iter().copied().filter(|s| parse_uuid(s).is_none()).collect();
+    let max = order
+        .iter()
+        .filter_map(|s| parse_uuid(s))
+        .max()
+        .map_or(0, |m| m + 1);
+    let mut others: Vec<&str> = order
+        .iter()
+        .copied()
+        .filter(|s| parse_uuid(s).is_none())
+        .collect();
     others.sort();
     let id_of = |s: &str| {
-        parse_uuid(s).map(AgentId).unwrap_or_else(|| AgentId(max + others.binary_search(&s).expect("listed") as u32))
+        parse_uuid(s)
+            .map(AgentId)
+            .unwrap_or_else(|| AgentId(max + others.binary_search(&s).expect("listed") as u32))
     };
     let slot: HashMap<&str, usize> = order.iter().enumerate().map(|(i, s)| (*s, i)).collect();
     let kind = AgentKind::Vehicle;
@@ -131,18 +155,29 @@ pub fn read_csv(path: &Path, obs_steps: usize) -> Result<Scene> {
         .iter()
         .map(|s| {
             let id = id_of(s);
-            Track { id, kind, start_step, states: vec![AgentState::invalid(id, kind); n] }
+            Track {
+                id,
+                kind,
+                start_step,
+                states: vec![AgentState::invalid(id, kind); n],
+            }
         })
         .collect();
     let (mut focal, mut ego) = (None, None);
     for r in &rows {
-        let k = stamps.binary_search_by(|t| t.total_cmp(&r.TIMESTAMP)).expect("listed");
+        let k = stamps
+            .binary_search_by(|t| t.total_cmp(&r.TIMESTAMP))
+            .expect("listed");
         let t = &mut tracks[slot[r.TRACK_ID.as_str()]];
         match r.OBJECT_TYPE.as_str() {
             "AGENT" => focal = Some(t.id),
             "AV" => ego = Some(t.id),
             "OTHERS" => {}
-            other => return Err(bad(format!("OBJECT_TYPE `{other}`: expected AV, AGENT or OTHERS"))),
+            other => {
+                return Err(bad(format!(
+                    "OBJECT_TYPE `{other}`: expected AV, AGENT or OTHERS"
+                )));
+            }
         }
         let s = &mut t.states[k];
         s.position = P2::new(r.X, r.Y);
@@ -154,8 +189,22 @@ pub fn read_csv(path: &Path, obs_steps: usize) -> Result<Scene> {
         estimate_motion(&mut t.states, dt);
     }
     let map = load_side_map(path, &rows[0].CITY_NAME)?;
-    let id = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene").to_string();
-    Ok(Scene { id, map: Arc::new(map), dt, obs_steps, fut_steps: n - obs_steps, tracks, focal, scored: vec![focal], ego })
+    let id = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("scene")
+        .to_string();
+    Ok(Scene {
+        id,
+        map: Arc::new(map),
+        dt,
+        obs_steps,
+        fut_steps: n - obs_steps,
+        tracks,
+        focal,
+        scored: vec![focal],
+        ego,
+    })
 }
 
 fn load_side_map(csv: &Path, city: &str) -> Result<Map> {
@@ -165,13 +214,20 @@ fn load_side_map(csv: &Path, city: &str) -> Result<Map> {
     let candidates = [dir.join("..").join("maps").join(&name), dir.join(&name)];
     match candidates.iter().find(|p| p.exists()) {
         Some(p) => av2::read_map(p, city),
-        None => Ok(Map::build(MapSpec { name: city.to_string(), ..Default::default() }).expect("an empty map builds")),
+        None => Ok(Map::build(MapSpec {
+            name: city.to_string(),
+            ..Default::default()
+        })
+        .expect("an empty map builds")),
     }
 }
 
 /// Velocities, headings and accelerations from positions (see module doc).
 fn estimate_motion(states: &mut [AgentState], dt: f64) {
-    let p: Vec<Option<P2>> = states.iter().map(|s| s.valid.then_some(s.position)).collect();
+    let p: Vec<Option<P2>> = states
+        .iter()
+        .map(|s| s.valid.then_some(s.position))
+        .collect();
     for i in 0..states.len() {
         let Some(pi) = p[i] else { continue };
         let prev = i.checked_sub(1).and_then(|j| p[j]);
@@ -196,7 +252,11 @@ fn estimate_motion(states: &mut [AgentState], dt: f64) {
             pending.push(i);
         }
     }
-    if let Some(first) = states.iter().find(|s| s.valid && s.speed() >= 0.5).map(|s| s.heading) {
+    if let Some(first) = states
+        .iter()
+        .find(|s| s.valid && s.speed() >= 0.5)
+        .map(|s| s.heading)
+    {
         for i in pending {
             states[i].heading = first;
         }

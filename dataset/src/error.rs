@@ -68,11 +68,17 @@ impl DatasetError {
     }
 
     pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
-        DatasetError::Io { path: path.to_path_buf(), source }
+        DatasetError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
     }
 
     pub(crate) fn format(path: &Path, reason: impl Into<String>) -> Self {
-        DatasetError::Format { path: path.to_path_buf(), reason: reason.into() }
+        DatasetError::Format {
+            path: path.to_path_buf(),
+            reason: reason.into(),
+        }
     }
 }
 

@@ -66,9 +66,20 @@ impl ExtractConfig {
 
 /// Cuts the scenes of one simulation run. `name` prefixes the scene ids
 /// (`<name>_<start step>`, reduced to `[A-Za-z0-9_-]` so ids are file names).
-pub fn extract_scenes(name: &str, map: &Arc<Map>, tracks: &[Track], dt: f64, cfg: &ExtractConfig) -> Vec<Scene> {
+pub fn extract_scenes(
+    name: &str,
+    map: &Arc<Map>,
+    tracks: &[Track],
+    dt: f64,
+    cfg: &ExtractConfig,
+) -> Vec<Scene> {
     let len = cfg.window.len();
-    let Some(last) = tracks.iter().filter(|t| !t.states.is_empty()).map(|t| t.end_step()).max() else {
+    let Some(last) = tracks
+        .iter()
+        .filter(|t| !t.states.is_empty())
+        .map(|t| t.end_step())
+        .max()
+    else {
         return Vec::new();
     };
     let prefix = sanitize_id(name);
@@ -88,7 +99,13 @@ pub fn extract_scenes(name: &str, map: &Arc<Map>, tracks: &[Track], dt: f64, cfg
 /// Replaces every character outside `[A-Za-z0-9_-]` with `_`.
 pub fn sanitize_id(name: &str) -> String {
     name.chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
@@ -103,17 +120,25 @@ fn cut_window(
 ) -> Option<Scene> {
     let len = cfg.window.len();
     let present = from + cfg.window.obs_steps as u64 - 1;
-    let full: Vec<&Track> = tracks.iter().filter(|t| t.covers(from, len) && !is_ego(t, from, len)).collect();
+    let full: Vec<&Track> = tracks
+        .iter()
+        .filter(|t| t.covers(from, len) && !is_ego(t, from, len))
+        .collect();
     let (focal, _) = full
         .iter()
-        .filter(|t| recent_focal.get(&t.id).is_none_or(|&start| start + (len as u64) <= from))
+        .filter(|t| {
+            recent_focal
+                .get(&t.id)
+                .is_none_or(|&start| start + (len as u64) <= from)
+        })
         .map(|t| (*t, interest(t, tracks, from, len, cfg.interaction_radius)))
         .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.id.cmp(&a.0.id)))?;
     recent_focal.insert(focal.id, from);
     let center = focal.at(present)?.position;
     let crop = map.crop(&center, cfg.crop_radius);
     let kept = crop_lane_ids(map, &center, cfg.crop_radius);
-    let remap = |l: Option<LaneId>| l.and_then(|id| kept.binary_search(&id).ok().map(|i| LaneId(i as u32)));
+    let remap =
+        |l: Option<LaneId>| l.and_then(|id| kept.binary_search(&id).ok().map(|i| LaneId(i as u32)));
     let mut scene_tracks = Vec::new();
     let mut ego = None;
     for t in tracks {
@@ -138,7 +163,9 @@ fn cut_window(
             continue;
         }
         let Some(s) = t.at(present) else { continue };
-        let moving = (0..len as u64).filter_map(|k| t.at(from + k)).any(|s| s.speed() >= 0.5);
+        let moving = (0..len as u64)
+            .filter_map(|k| t.at(from + k))
+            .any(|s| s.speed() >= 0.5);
         if moving && (s.position - center).norm() <= cfg.scored_radius {
             scored.push(t.id);
         }
@@ -158,13 +185,19 @@ fn cut_window(
 
 /// The lane ids `Map::crop` keeps, sorted: crop lane `i` is original lane `ids[i]`.
 fn crop_lane_ids(map: &Map, center: &P2, radius: f64) -> Vec<LaneId> {
-    let mut ids: Vec<LaneId> = map.lanes_within(center, radius).into_iter().map(|(id, _)| id).collect();
+    let mut ids: Vec<LaneId> = map
+        .lanes_within(center, radius)
+        .into_iter()
+        .map(|(id, _)| id)
+        .collect();
     ids.sort();
     ids
 }
 
 fn is_ego(t: &Track, from: u64, len: usize) -> bool {
-    (0..len as u64).filter_map(|k| t.at(from + k)).any(|s| s.is_ego)
+    (0..len as u64)
+        .filter_map(|k| t.at(from + k))
+        .any(|s| s.is_ego)
 }
 
 /// The interest score of the module doc, for a track valid over the window.
@@ -173,18 +206,26 @@ fn interest(t: &Track, all: &[Track], from: u64, len: usize, radius: f64) -> f64
     let has = |f: fn(Maneuver) -> bool| states.iter().any(|s| f(s.maneuver));
     let turn = has(|m| matches!(m, Maneuver::LeftTurn | Maneuver::RightTurn));
     let lane_change = has(|m| matches!(m, Maneuver::LaneChangeLeft | Maneuver::LaneChangeRight));
-    let stop_go = has(|m| matches!(m, Maneuver::Stopping | Maneuver::Starting | Maneuver::Yielding));
+    let stop_go = has(|m| {
+        matches!(
+            m,
+            Maneuver::Stopping | Maneuver::Starting | Maneuver::Yielding
+        )
+    });
     let stationary = states
         .iter()
         .filter(|s| s.maneuver == Maneuver::Stationary || s.speed() < 0.5)
         .count();
     let (first, last) = (states[0], states[states.len() - 1]);
-    let heading = (wrap_angle(last.heading - first.heading).abs() / std::f64::consts::FRAC_PI_2).min(1.0);
+    let heading =
+        (wrap_angle(last.heading - first.heading).abs() / std::f64::consts::FRAC_PI_2).min(1.0);
     let mut interacting = 0usize;
     for k in 0..len as u64 {
         let Some(me) = t.at(from + k) else { continue };
         let close = all.iter().any(|o| {
-            o.id != t.id && o.at(from + k).is_some_and(|s| (s.position - me.position).norm() <= radius)
+            o.id != t.id
+                && o.at(from + k)
+                    .is_some_and(|s| (s.position - me.position).norm() <= radius)
         });
         interacting += close as usize;
     }

@@ -23,8 +23,8 @@ mod plot;
 pub mod record;
 pub mod report;
 pub mod split;
-pub mod window;
 pub mod synthetic;
+pub mod window;
 mod writer;
 
 pub use error::DatasetError;

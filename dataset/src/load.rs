@@ -22,7 +22,10 @@ pub struct LoadOptions {
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        Self { skip_bad: false, av1_obs_steps: av1::AV1_OBS_STEPS }
+        Self {
+            skip_bad: false,
+            av1_obs_steps: av1::AV1_OBS_STEPS,
+        }
     }
 }
 
@@ -56,7 +59,12 @@ fn collect(dir: &Path, out: &mut Vec<Item>) -> Result<()> {
         .map(|e| e.map(|e| e.path()).map_err(|e| DatasetError::io(dir, e)))
         .collect::<Result<_>>()?;
     entries.sort();
-    let name = |p: &Path| p.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
+    let name = |p: &Path| {
+        p.file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_string()
+    };
     if entries.iter().any(|p| {
         let n = name(p);
         n.starts_with("scenario_") && n.ends_with(".parquet")
@@ -92,7 +100,10 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
     } else if path.exists() {
         items.push(Item::Shard(path.to_path_buf()));
     } else {
-        return Err(DatasetError::io(path, std::io::Error::new(std::io::ErrorKind::NotFound, "no such file or folder")));
+        return Err(DatasetError::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::NotFound, "no such file or folder"),
+        ));
     }
     if items.is_empty() {
         return Err(DatasetError::format(

@@ -5,7 +5,10 @@ use trafficloop_sim::{AgentState, V2};
 /// Accelerations by central differences of valid velocities (one-sided at
 /// gaps and ends, zero for an isolated state).
 pub fn fill_accelerations(states: &mut [AgentState], dt: f64) {
-    let v: Vec<Option<V2>> = states.iter().map(|s| s.valid.then_some(s.velocity)).collect();
+    let v: Vec<Option<V2>> = states
+        .iter()
+        .map(|s| s.valid.then_some(s.velocity))
+        .collect();
     for i in 0..states.len() {
         let Some(vi) = v[i] else { continue };
         let prev = i.checked_sub(1).and_then(|j| v[j]);
@@ -23,5 +26,7 @@ pub fn fill_accelerations(states: &mut [AgentState], dt: f64) {
 /// below 1 m/s where it is dominated by noise.
 pub fn curvature(s: &AgentState) -> Option<f64> {
     let v = s.speed();
-    (v >= 1.0).then(|| (s.velocity.x * s.acceleration.y - s.velocity.y * s.acceleration.x).abs() / (v * v * v))
+    (v >= 1.0).then(|| {
+        (s.velocity.x * s.acceleration.y - s.velocity.y * s.acceleration.x).abs() / (v * v * v)
+    })
 }

@@ -36,8 +36,9 @@ pub fn write_shard(path: &Path, scenes: &[Scene]) -> Result<()> {
         check_scene(s).map_err(DatasetError::Invalid)?;
     }
     let records: Vec<SceneRecord> = scenes.iter().map(SceneRecord::from_scene).collect();
-    let payload = postcard::to_stdvec(&records)
-        .map_err(|e| DatasetError::Invalid(format!("cannot encode scenes for {}: {e}", path.display())))?;
+    let payload = postcard::to_stdvec(&records).map_err(|e| {
+        DatasetError::Invalid(format!("cannot encode scenes for {}: {e}", path.display()))
+    })?;
     let mut head = Vec::with_capacity(HEADER);
     head.extend_from_slice(&MAGIC);
     head.extend_from_slice(&VERSION.to_le_bytes());
@@ -48,7 +49,9 @@ pub fn write_shard(path: &Path, scenes: &[Scene]) -> Result<()> {
     crc.update(&payload);
     head.extend_from_slice(&crc.finalize().to_le_bytes());
     write_atomic(path, |w| {
-        w.write_all(&head).and_then(|_| w.write_all(&payload)).map_err(|e| DatasetError::io(path, e))
+        w.write_all(&head)
+            .and_then(|_| w.write_all(&payload))
+            .map_err(|e| DatasetError::io(path, e))
     })
 }
 
@@ -76,21 +79,35 @@ pub fn read_shard(path: &Path) -> Result<Vec<Scene>> {
     if payload.len() as u64 != len {
         return Err(DatasetError::format(
             path,
-            format!("truncated or padded: the header announces {len} payload bytes, the file has {}", payload.len()),
+            format!(
+                "truncated or padded: the header announces {len} payload bytes, the file has {}",
+                payload.len()
+            ),
         ));
     }
     if computed != stored {
-        return Err(DatasetError::Checksum { path: path.to_path_buf(), stored, computed });
+        return Err(DatasetError::Checksum {
+            path: path.to_path_buf(),
+            stored,
+            computed,
+        });
     }
     if version != VERSION {
-        return Err(DatasetError::Version { path: path.to_path_buf(), found: version, expected: VERSION });
+        return Err(DatasetError::Version {
+            path: path.to_path_buf(),
+            found: version,
+            expected: VERSION,
+        });
     }
     let records: Vec<SceneRecord> = postcard::from_bytes(payload)
         .map_err(|e| DatasetError::format(path, format!("payload does not decode: {e}")))?;
     if records.len() as u64 != count {
         return Err(DatasetError::format(
             path,
-            format!("the header announces {count} scenes, the payload holds {}", records.len()),
+            format!(
+                "the header announces {count} scenes, the payload holds {}",
+                records.len()
+            ),
         ));
     }
     records.into_iter().map(|r| r.into_scene(path)).collect()

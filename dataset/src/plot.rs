@@ -41,7 +41,12 @@ pub fn font_ready() -> std::result::Result<(), String> {
 pub fn histogram_png(path: &Path, h: &Histogram) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| DatasetError::io(dir, e))?;
-    let tmp = dir.join(format!(".tmp-{}", path.file_name().and_then(|n| n.to_str()).unwrap_or("plot.png")));
+    let tmp = dir.join(format!(
+        ".tmp-{}",
+        path.file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or("plot.png")
+    ));
     draw(&tmp, h).map_err(|e| DatasetError::format(path, format!("drawing the histogram: {e}")))?;
     std::fs::rename(&tmp, path).map_err(|e| DatasetError::io(path, e))
 }
@@ -52,12 +57,19 @@ fn draw(path: &Path, h: &Histogram) -> std::result::Result<(), Box<dyn std::erro
     let top = h.bins.iter().copied().max().unwrap_or(0).max(1);
     let w = h.max_range / h.bins.len() as f64;
     let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{} — {} states", h.label, h.count()), ("sans-serif", 24))
+        .caption(
+            format!("{} — {} states", h.label, h.count()),
+            ("sans-serif", 24),
+        )
         .margin(12)
         .x_label_area_size(44)
         .y_label_area_size(70)
         .build_cartesian_2d(0.0..h.max_range, 0u64..top + top / 20 + 1)?;
-    chart.configure_mesh().x_desc(h.label).y_desc("states").draw()?;
+    chart
+        .configure_mesh()
+        .x_desc(h.label)
+        .y_desc("states")
+        .draw()?;
     chart.draw_series(h.bins.iter().enumerate().map(|(i, &c)| {
         let x0 = i as f64 * w;
         Rectangle::new([(x0, 0), (x0 + w * 0.95, c)], BLUE.mix(0.7).filled())

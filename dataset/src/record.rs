@@ -90,7 +90,10 @@ pub fn check_scene(s: &Scene) -> std::result::Result<(), String> {
     }
     for id in std::iter::once(&s.focal).chain(&s.scored) {
         if s.track(*id).is_none() {
-            return Err(format!("scene {}: agent {id} is focal or scored but has no track", s.id));
+            return Err(format!(
+                "scene {}: agent {id} is focal or scored but has no track",
+                s.id
+            ));
         }
     }
     Ok(())

@@ -28,7 +28,13 @@ pub struct Histogram {
 impl Histogram {
     /// `n` bins over `[0, max_range)`.
     pub fn new(label: &'static str, max_range: f64, n: usize) -> Self {
-        Self { label, max_range, bins: vec![0; n], sum: 0.0, max: 0.0 }
+        Self {
+            label,
+            max_range,
+            bins: vec![0; n],
+            sum: 0.0,
+            max: 0.0,
+        }
     }
 
     /// Adds a value (negative values count in the first bin).
@@ -141,21 +147,40 @@ impl DatasetStats {
         }
         let _ = writeln!(m, "\n## Scenes\n\n| split | scenes |\n|---|---:|");
         for split in Split::ALL {
-            let _ = writeln!(m, "| {} | {} |", split.as_str(), self.scenes.get(&split).copied().unwrap_or(0));
+            let _ = writeln!(
+                m,
+                "| {} | {} |",
+                split.as_str(),
+                self.scenes.get(&split).copied().unwrap_or(0)
+            );
         }
         let _ = writeln!(m, "| total | {} |", self.total_scenes());
-        let _ = writeln!(m, "\n## Agents by kind (tracks, one per agent per scene)\n\n| kind | agents |\n|---|---:|");
+        let _ = writeln!(
+            m,
+            "\n## Agents by kind (tracks, one per agent per scene)\n\n| kind | agents |\n|---|---:|"
+        );
         for k in AgentKind::ALL {
-            let _ = writeln!(m, "| {} | {} |", k.as_str(), self.agents.get(&k).copied().unwrap_or(0));
+            let _ = writeln!(
+                m,
+                "| {} | {} |",
+                k.as_str(),
+                self.agents.get(&k).copied().unwrap_or(0)
+            );
         }
         let _ = writeln!(m, "| scored (focal included) | {} |", self.scored);
-        let _ = writeln!(m, "\n## Maneuver labels (valid states)\n\n| label | all agents | focal agents |\n|---|---:|---:|");
+        let _ = writeln!(
+            m,
+            "\n## Maneuver labels (valid states)\n\n| label | all agents | focal agents |\n|---|---:|---:|"
+        );
         for l in Maneuver::ALL {
             let a = self.maneuvers.get(&l).copied().unwrap_or(0);
             let f = self.focal_maneuvers.get(&l).copied().unwrap_or(0);
             let _ = writeln!(m, "| {} | {a} | {f} |", l.as_str());
         }
-        let _ = writeln!(m, "\n## Distributions (valid states)\n\n| quantity | states | mean | median | p95 | max |\n|---|---:|---:|---:|---:|---:|");
+        let _ = writeln!(
+            m,
+            "\n## Distributions (valid states)\n\n| quantity | states | mean | median | p95 | max |\n|---|---:|---:|---:|---:|---:|"
+        );
         for h in [&self.speed, &self.accel, &self.curvature] {
             let _ = writeln!(
                 m,
@@ -186,7 +211,11 @@ impl DatasetStats {
         let mut images = Vec::new();
         match crate::plot::font_ready() {
             Ok(()) => {
-                for (h, file) in [(&self.speed, "hist_speed.png"), (&self.accel, "hist_accel.png"), (&self.curvature, "hist_curvature.png")] {
+                for (h, file) in [
+                    (&self.speed, "hist_speed.png"),
+                    (&self.accel, "hist_accel.png"),
+                    (&self.curvature, "hist_curvature.png"),
+                ] {
                     crate::plot::histogram_png(&dir.join(file), h)?;
                     images.push((file.to_string(), h.label.to_string()));
                 }

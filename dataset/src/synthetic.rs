@@ -14,7 +14,9 @@ use crate::window::Window;
 use std::sync::Arc;
 use trafficloop_sim::geom::{Polyline, unit};
 use trafficloop_sim::map::{Crosswalk, LaneSpec};
-use trafficloop_sim::{AgentId, AgentKind, AgentState, LaneId, LaneKind, Maneuver, Map, MapSpec, P2, Scene, Track};
+use trafficloop_sim::{
+    AgentId, AgentKind, AgentState, LaneId, LaneKind, Maneuver, Map, MapSpec, P2, Scene, Track,
+};
 
 const ROAD: f64 = 200.0;
 
@@ -42,7 +44,11 @@ fn lane(centerline: Vec<P2>, width: f64, kind: LaneKind) -> LaneSpec {
     LaneSpec {
         centerline,
         width,
-        speed_limit: if kind == LaneKind::Sidewalk { 1.5 } else { 13.9 },
+        speed_limit: if kind == LaneKind::Sidewalk {
+            1.5
+        } else {
+            13.9
+        },
         kind,
         is_intersection: false,
         predecessors: vec![],
@@ -60,13 +66,21 @@ pub fn synthetic_map_spec() -> MapSpec {
     let mut l1 = lane(line((0.0, 3.5), (ROAD, 3.5), 10.0), 3.5, LaneKind::Vehicle);
     l1.right = Some(LaneId(0));
     let l2 = lane(line((ROAD, 7.5), (0.0, 7.5), 10.0), 3.5, LaneKind::Vehicle);
-    let mut l3 = lane(line((ROAD, 0.0), (ROAD + 30.0, 0.0), 10.0), 3.5, LaneKind::Vehicle);
+    let mut l3 = lane(
+        line((ROAD, 0.0), (ROAD + 30.0, 0.0), 10.0),
+        3.5,
+        LaneKind::Vehicle,
+    );
     l3.is_intersection = true;
     l3.predecessors = vec![LaneId(0)];
     let mut l4 = lane(right_turn(), 3.5, LaneKind::Vehicle);
     l4.is_intersection = true;
     l4.predecessors = vec![LaneId(0)];
-    let l5 = lane(line((0.0, -3.0), (ROAD, -3.0), 10.0), 2.0, LaneKind::Sidewalk);
+    let l5 = lane(
+        line((0.0, -3.0), (ROAD, -3.0), 10.0),
+        2.0,
+        LaneKind::Sidewalk,
+    );
     MapSpec {
         name: "synthetic_town".into(),
         lanes: vec![l0, l1, l2, l3, l4, l5],
@@ -77,7 +91,12 @@ pub fn synthetic_map_spec() -> MapSpec {
             P2::new(ROAD, 2.0),
         ]],
         crosswalks: vec![Crosswalk {
-            polygon: vec![P2::new(100.0, -2.0), P2::new(100.0, 9.5), P2::new(104.0, 9.5), P2::new(104.0, -2.0)],
+            polygon: vec![
+                P2::new(100.0, -2.0),
+                P2::new(100.0, 9.5),
+                P2::new(104.0, 9.5),
+                P2::new(104.0, -2.0),
+            ],
             lane: None,
             crossing_lanes: vec![LaneId(0), LaneId(1), LaneId(2)],
         }],
@@ -112,7 +131,12 @@ fn scripts() -> Vec<Script> {
     let road0 = line((0.0, 0.0), (ROAD, 0.0), 10.0);
     let mut turn_path = road0.clone();
     turn_path.extend(right_turn().into_iter().skip(1));
-    let change = vec![P2::new(0.0, 3.5), P2::new(60.0, 3.5), P2::new(100.0, 0.0), P2::new(ROAD, 0.0)];
+    let change = vec![
+        P2::new(0.0, 3.5),
+        P2::new(60.0, 3.5),
+        P2::new(100.0, 0.0),
+        P2::new(ROAD, 0.0),
+    ];
     let base = |id, kind, path: Vec<P2>, s0, v0, start, end| Script {
         id,
         kind,
@@ -128,29 +152,70 @@ fn scripts() -> Vec<Script> {
     };
     let mut v = Vec::new();
     let mut turner = base(1, AgentKind::Vehicle, turn_path, 60.0, 9.0, 0, 400);
-    turner.labels = vec![(0.0, Straight, Some(0)), (ROAD - 10.0, RightTurn, Some(0)), (ROAD, RightTurn, Some(4))];
+    turner.labels = vec![
+        (0.0, Straight, Some(0)),
+        (ROAD - 10.0, RightTurn, Some(0)),
+        (ROAD, RightTurn, Some(4)),
+    ];
     v.push(turner);
     let mut changer = base(2, AgentKind::Vehicle, change, 0.0, 10.0, 20, 400);
-    changer.labels = vec![(0.0, Straight, Some(1)), (60.0, LaneChangeRight, Some(1)), (80.0, LaneChangeRight, Some(0)), (100.0, Straight, Some(0))];
+    changer.labels = vec![
+        (0.0, Straight, Some(1)),
+        (60.0, LaneChangeRight, Some(1)),
+        (80.0, LaneChangeRight, Some(0)),
+        (100.0, Straight, Some(0)),
+    ];
     v.push(changer);
     let mut braker = base(3, AgentKind::Bus, road0.clone(), 20.0, 8.0, 0, 400);
     braker.accel = -0.5;
     braker.labels = vec![(0.0, Stopping, Some(0))];
     v.push(braker);
-    let mut follower = base(4, AgentKind::Vehicle, line((0.0, 3.5), (ROAD, 3.5), 10.0), 30.0, 7.0, 0, 400);
+    let mut follower = base(
+        4,
+        AgentKind::Vehicle,
+        line((0.0, 3.5), (ROAD, 3.5), 10.0),
+        30.0,
+        7.0,
+        0,
+        400,
+    );
     follower.labels = vec![(0.0, Straight, Some(1))];
     follower.gap = Some((40, 44));
     v.push(follower);
-    let mut oncoming = base(5, AgentKind::Vehicle, line((ROAD, 7.5), (0.0, 7.5), 10.0), 0.0, 11.0, 5, 400);
+    let mut oncoming = base(
+        5,
+        AgentKind::Vehicle,
+        line((ROAD, 7.5), (0.0, 7.5), 10.0),
+        0.0,
+        11.0,
+        5,
+        400,
+    );
     oncoming.labels = vec![(0.0, Straight, Some(2))];
     v.push(oncoming);
-    let mut walker = base(6, AgentKind::Pedestrian, line((0.0, -3.0), (ROAD, -3.0), 10.0), 70.0, 1.4, 0, 400);
+    let mut walker = base(
+        6,
+        AgentKind::Pedestrian,
+        line((0.0, -3.0), (ROAD, -3.0), 10.0),
+        70.0,
+        1.4,
+        0,
+        400,
+    );
     walker.labels = vec![(0.0, Straight, Some(5))];
     v.push(walker);
     let mut cyclist = base(7, AgentKind::Cyclist, road0.clone(), 40.0, 4.5, 10, 150);
     cyclist.labels = vec![(0.0, Straight, Some(0))];
     v.push(cyclist);
-    let mut ego = base(9, AgentKind::Vehicle, line((0.0, 3.5), (ROAD, 3.5), 10.0), 50.0, 8.5, 0, 400);
+    let mut ego = base(
+        9,
+        AgentKind::Vehicle,
+        line((0.0, 3.5), (ROAD, 3.5), 10.0),
+        50.0,
+        8.5,
+        0,
+        400,
+    );
     ego.is_ego = true;
     ego.labels = vec![(0.0, Straight, Some(1))];
     v.push(ego);
@@ -167,7 +232,11 @@ pub fn synthetic_tracks(steps: u64, dt: f64) -> Vec<Track> {
         let mut states = Vec::new();
         for step in sc.start..steps.min(sc.end) {
             let t = (step - sc.start) as f64 * dt;
-            let stop_t = if sc.accel < 0.0 { sc.v0 / -sc.accel } else { f64::INFINITY };
+            let stop_t = if sc.accel < 0.0 {
+                sc.v0 / -sc.accel
+            } else {
+                f64::INFINITY
+            };
             let tt = t.min(stop_t);
             let v = sc.v0 + sc.accel * tt;
             let s = sc.s0 + sc.v0 * tt + 0.5 * sc.accel * tt * tt;
@@ -175,7 +244,12 @@ pub fn synthetic_tracks(steps: u64, dt: f64) -> Vec<Track> {
                 break;
             }
             let (p, h) = path.at(s);
-            let (_, label, lane) = *sc.labels.iter().rev().find(|(from, _, _)| *from <= s).unwrap_or(&sc.labels[0]);
+            let (_, label, lane) = *sc
+                .labels
+                .iter()
+                .rev()
+                .find(|(from, _, _)| *from <= s)
+                .unwrap_or(&sc.labels[0]);
             let label = if v < 0.1 { Maneuver::Stationary } else { label };
             let a = if t < stop_t { sc.accel } else { 0.0 };
             let valid = !sc.gap.is_some_and(|(g0, g1)| (g0..g1).contains(&step));
@@ -199,7 +273,12 @@ pub fn synthetic_tracks(steps: u64, dt: f64) -> Vec<Track> {
             states.push(st);
         }
         if !states.is_empty() {
-            out.push(Track { id: AgentId(sc.id), kind: sc.kind, start_step: sc.start, states });
+            out.push(Track {
+                id: AgentId(sc.id),
+                kind: sc.kind,
+                start_step: sc.start,
+                states,
+            });
         }
     }
     out
@@ -213,7 +292,10 @@ pub fn synthetic_scenes(n: usize, window: Window) -> Vec<Scene> {
     let mut cfg = ExtractConfig::new(window);
     cfg.stride = 10;
     let base = extract_scenes("synthetic", &map, &tracks, 0.1, &cfg);
-    assert!(!base.is_empty(), "the synthetic tracks hold at least one window");
+    assert!(
+        !base.is_empty(),
+        "the synthetic tracks hold at least one window"
+    );
     (0..n)
         .map(|i| {
             let mut s = base[i % base.len()].clone();

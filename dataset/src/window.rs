@@ -11,9 +11,15 @@ pub struct Window {
 
 impl Window {
     /// Argoverse 1 forecasting: 2 s observed + 3 s future at 10 Hz.
-    pub const AV1: Window = Window { obs_steps: 20, fut_steps: 30 };
+    pub const AV1: Window = Window {
+        obs_steps: 20,
+        fut_steps: 30,
+    };
     /// Argoverse 2 motion forecasting: 5 s observed + 6 s future at 10 Hz.
-    pub const AV2: Window = Window { obs_steps: 50, fut_steps: 60 };
+    pub const AV2: Window = Window {
+        obs_steps: 50,
+        fut_steps: 60,
+    };
 
     /// Total steps.
     pub fn len(&self) -> usize {

@@ -68,7 +68,10 @@ impl DatasetWriter {
             return Ok(());
         }
         let n = self.shards.entry(split).or_default();
-        let path = self.root.join(split.as_str()).join(format!("shard_{:05}.{}", *n, native::EXTENSION));
+        let path =
+            self.root
+                .join(split.as_str())
+                .join(format!("shard_{:05}.{}", *n, native::EXTENSION));
         *n += 1;
         native::write_shard(&path, &scenes)
     }

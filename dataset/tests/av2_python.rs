@@ -11,7 +11,10 @@ use trafficloop_dataset::{Window, av1, av2, synthetic};
 use trafficloop_sim::{LaneKind, Scene};
 
 fn python() -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root").to_path_buf();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf();
     let py = root.join(".venv-ref/bin/python");
     assert!(
         py.exists(),
@@ -22,8 +25,17 @@ fn python() -> PathBuf {
 }
 
 fn run_python(script: &str, args: &[&Path]) -> String {
-    let out = Command::new(python()).arg("-c").arg(script).args(args).output().expect("python runs");
-    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let out = Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .args(args)
+        .output()
+        .expect("python runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(out.status.success(), "python check failed:\n{text}");
     text
 }
@@ -35,7 +47,13 @@ fn pts(points: &[trafficloop_sim::P2]) -> serde_json::Value {
 /// What the av2 package must read back, built from the scene itself (not
 /// from the writer's output).
 fn expected(scene: &Scene, folder: &Path) -> serde_json::Value {
-    let tid = |id| if scene.ego == Some(id) { "AV".to_string() } else { format!("{id}") };
+    let tid = |id| {
+        if scene.ego == Some(id) {
+            "AV".to_string()
+        } else {
+            format!("{id}")
+        }
+    };
     let tracks: serde_json::Map<String, serde_json::Value> = scene
         .tracks
         .iter()
@@ -54,9 +72,22 @@ fn expected(scene: &Scene, folder: &Path) -> serde_json::Value {
                 .iter()
                 .enumerate()
                 .filter(|(_, s)| s.valid)
-                .map(|(k, s)| json!([k, k < scene.obs_steps, s.position.x, s.position.y, s.heading, s.velocity.x, s.velocity.y]))
+                .map(|(k, s)| {
+                    json!([
+                        k,
+                        k < scene.obs_steps,
+                        s.position.x,
+                        s.position.y,
+                        s.heading,
+                        s.velocity.x,
+                        s.velocity.y
+                    ])
+                })
                 .collect();
-            (tid(t.id), json!({"type": t.kind.as_str(), "category": cat, "states": states}))
+            (
+                tid(t.id),
+                json!({"type": t.kind.as_str(), "category": cat, "states": states}),
+            )
         })
         .collect();
     let map = &scene.map;
@@ -81,7 +112,11 @@ fn expected(scene: &Scene, folder: &Path) -> serde_json::Value {
         })
         .collect();
     let areas: Vec<_> = map.drivable_areas().iter().map(|a| pts(a)).collect();
-    let crossings: Vec<_> = map.crosswalks().iter().map(|c| json!([pts(&c.edge1()), pts(&c.edge2())])).collect();
+    let crossings: Vec<_> = map
+        .crosswalks()
+        .iter()
+        .map(|c| json!([pts(&c.edge1()), pts(&c.edge2())]))
+        .collect();
     let n = scene.obs_steps + scene.fut_steps;
     let start = scene.tracks[0].start_step as i64 * 100_000_000;
     json!({

@@ -13,15 +13,24 @@ fn flipped_byte_in_a_shard_is_a_checksum_error_naming_the_file() {
         b[at] ^= 0x40;
         std::fs::write(&path, &b).unwrap();
         let err = native::read_shard(&path).unwrap_err();
-        assert!(matches!(err, DatasetError::Checksum { .. }), "byte {at}: {err:?}");
+        assert!(
+            matches!(err, DatasetError::Checksum { .. }),
+            "byte {at}: {err:?}"
+        );
         let msg = err.to_string();
-        assert!(msg.contains("train.tlshard") && msg.contains("checksum"), "{msg}");
+        assert!(
+            msg.contains("train.tlshard") && msg.contains("checksum"),
+            "{msg}"
+        );
     }
     // Truncation is reported as such.
     bytes.truncate(bytes.len() - 7);
     std::fs::write(&path, &bytes).unwrap();
     let msg = native::read_shard(&path).unwrap_err().to_string();
-    assert!(msg.contains("truncated") && msg.contains("train.tlshard"), "{msg}");
+    assert!(
+        msg.contains("truncated") && msg.contains("train.tlshard"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -36,7 +45,17 @@ fn a_shard_of_another_version_says_so() {
     b[28..32].copy_from_slice(&crc.to_le_bytes());
     std::fs::write(&path, &b).unwrap();
     let err = native::read_shard(&path).unwrap_err();
-    assert!(matches!(err, DatasetError::Version { found: 7, expected: 1, .. }), "{err:?}");
+    assert!(
+        matches!(
+            err,
+            DatasetError::Version {
+                found: 7,
+                expected: 1,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
 }
 
 fn crc32_reseal(b: &[u8]) -> u32 {
@@ -46,7 +65,11 @@ fn crc32_reseal(b: &[u8]) -> u32 {
     for &byte in b[..28].iter().chain(&b[32..]) {
         crc ^= byte as u32;
         for _ in 0..8 {
-            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
         }
     }
     !crc
@@ -60,15 +83,24 @@ fn foreign_files_are_named_in_av2_and_av1_errors() {
     let parquet = folder.join(av2::scenario_file(&scene.id));
     std::fs::write(&parquet, b"PAR1 but not really").unwrap();
     let msg = av2::read_scenario_dir(&folder).unwrap_err().to_string();
-    assert!(msg.contains(&av2::scenario_file(&scene.id)) && msg.contains("parquet"), "{msg}");
+    assert!(
+        msg.contains(&av2::scenario_file(&scene.id)) && msg.contains("parquet"),
+        "{msg}"
+    );
 
     let map = folder.join(av2::map_file(&scene.id));
     std::fs::write(&map, br#"{"lane_segments": {}}"#).unwrap();
     let msg = av2::read_map(&map, "x").unwrap_err().to_string();
-    assert!(msg.contains(&av2::map_file(&scene.id)) && msg.contains("drivable_areas"), "{msg}");
+    assert!(
+        msg.contains(&av2::map_file(&scene.id)) && msg.contains("drivable_areas"),
+        "{msg}"
+    );
 
     let csv = dir.path().join("1.csv");
     std::fs::write(&csv, "TIMESTAMP,TRACK_ID,X\n0.0,a,1.0\n").unwrap();
     let msg = av1::read_csv(&csv, 20).unwrap_err().to_string();
-    assert!(msg.contains("1.csv") && msg.contains("Argoverse 1"), "{msg}");
+    assert!(
+        msg.contains("1.csv") && msg.contains("Argoverse 1"),
+        "{msg}"
+    );
 }

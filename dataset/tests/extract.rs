@@ -6,7 +6,10 @@ use trafficloop_dataset::{ExtractConfig, Window, extract_scenes, synthetic};
 use trafficloop_sim::{AgentId, Maneuver};
 
 fn setup() -> (Arc<trafficloop_sim::Map>, Vec<trafficloop_sim::Track>) {
-    (Arc::new(synthetic::synthetic_map()), synthetic::synthetic_tracks(300, 0.1))
+    (
+        Arc::new(synthetic::synthetic_map()),
+        synthetic::synthetic_tracks(300, 0.1),
+    )
 }
 
 #[test]
@@ -18,7 +21,14 @@ fn a_turning_agent_is_chosen_over_straight_and_braking_ones() {
     let first = &scenes[0];
     assert_eq!(first.id, "t_000120");
     let turner = first.track(first.focal).unwrap();
-    assert!(turner.states.iter().any(|s| s.maneuver == Maneuver::RightTurn), "focal {} does not turn", first.focal);
+    assert!(
+        turner
+            .states
+            .iter()
+            .any(|s| s.maneuver == Maneuver::RightTurn),
+        "focal {} does not turn",
+        first.focal
+    );
     assert_eq!(first.focal, AgentId(1));
     // Before the turn, the braking bus (a stop label) wins over plain driving.
     cfg.first_step = 0;
@@ -34,7 +44,11 @@ fn scenes_are_aligned_windows_with_consistent_roles() {
     assert!(scenes.len() >= 3, "{} scenes", scenes.len());
     let mut focal_windows: Vec<(AgentId, u64)> = Vec::new();
     for s in &scenes {
-        assert!(s.id.starts_with("run_a_b_"), "ids are file-name safe: {}", s.id);
+        assert!(
+            s.id.starts_with("run_a_b_"),
+            "ids are file-name safe: {}",
+            s.id
+        );
         let from = s.tracks[0].start_step;
         assert_eq!((s.obs_steps, s.fut_steps), (50, 60));
         for t in &s.tracks {
@@ -49,10 +63,16 @@ fn scenes_are_aligned_windows_with_consistent_roles() {
                     // Lane ids point at the same lane in the crop.
                     match (o.lane, st.lane) {
                         (Some(a), Some(b)) => {
-                            assert_eq!(map.lane(a).centerline.points(), s.map.lane(b).centerline.points())
+                            assert_eq!(
+                                map.lane(a).centerline.points(),
+                                s.map.lane(b).centerline.points()
+                            )
                         }
                         (Some(a), None) => assert!(
-                            s.map.lanes().iter().all(|l| l.centerline.points() != map.lane(a).centerline.points()),
+                            s.map
+                                .lanes()
+                                .iter()
+                                .all(|l| l.centerline.points() != map.lane(a).centerline.points()),
                             "lane {a} is in the crop but was dropped"
                         ),
                         (None, b) => assert_eq!(b, None),
@@ -61,13 +81,23 @@ fn scenes_are_aligned_windows_with_consistent_roles() {
             }
         }
         let focal = s.track(s.focal).unwrap();
-        assert!(focal.states.iter().all(|x| x.valid && !x.is_ego), "focal is fully observed and not the ego");
+        assert!(
+            focal.states.iter().all(|x| x.valid && !x.is_ego),
+            "focal is fully observed and not the ego"
+        );
         assert_eq!(s.scored[0], s.focal);
-        assert!(s.scored.iter().all(|id| s.track(*id).unwrap().states.iter().all(|x| x.valid)));
+        assert!(
+            s.scored
+                .iter()
+                .all(|id| s.track(*id).unwrap().states.iter().all(|x| x.valid))
+        );
         assert!(s.ego.is_none_or(|e| !s.scored.contains(&e)));
         assert!(s.map.lanes().len() <= map.lanes().len() && !s.map.lanes().is_empty());
         for (id, start) in &focal_windows {
-            assert!(!(*id == s.focal && start + 110 > from), "agent {id} focal in overlapping windows");
+            assert!(
+                !(*id == s.focal && start + 110 > from),
+                "agent {id} focal in overlapping windows"
+            );
         }
         focal_windows.push((s.focal, from));
     }
@@ -75,6 +105,9 @@ fn scenes_are_aligned_windows_with_consistent_roles() {
     let again = extract_scenes("run a/b", &map, &tracks, 0.1, &cfg);
     assert_eq!(again.len(), scenes.len());
     for (a, b) in scenes.iter().zip(&again) {
-        assert_eq!((&a.id, a.focal, &a.scored, a.ego, &a.tracks), (&b.id, b.focal, &b.scored, b.ego, &b.tracks));
+        assert_eq!(
+            (&a.id, a.focal, &a.scored, a.ego, &a.tracks),
+            (&b.id, b.focal, &b.scored, b.ego, &b.tracks)
+        );
     }
 }

@@ -31,18 +31,43 @@ fn report_counts_scenes_agents_and_labels_and_writes_pngs() {
     assert_eq!(stats.scenes[&Split::Test], 1);
     let tracks: usize = scenes.iter().map(|s| s.tracks.len()).sum();
     assert_eq!(stats.agents.values().sum::<usize>(), tracks);
-    let peds: usize = scenes.iter().map(|s| s.tracks.iter().filter(|t| t.kind == AgentKind::Pedestrian).count()).sum();
-    assert_eq!(stats.agents.get(&AgentKind::Pedestrian).copied().unwrap_or(0), peds);
-    let valid: u64 = scenes.iter().flat_map(|s| &s.tracks).map(|t| t.states.iter().filter(|x| x.valid).count() as u64).sum();
+    let peds: usize = scenes
+        .iter()
+        .map(|s| {
+            s.tracks
+                .iter()
+                .filter(|t| t.kind == AgentKind::Pedestrian)
+                .count()
+        })
+        .sum();
+    assert_eq!(
+        stats
+            .agents
+            .get(&AgentKind::Pedestrian)
+            .copied()
+            .unwrap_or(0),
+        peds
+    );
+    let valid: u64 = scenes
+        .iter()
+        .flat_map(|s| &s.tracks)
+        .map(|t| t.states.iter().filter(|x| x.valid).count() as u64)
+        .sum();
     assert_eq!(stats.maneuvers.values().sum::<u64>(), valid);
     assert_eq!(stats.speed.count(), valid);
     let dir = tempfile::tempdir().unwrap();
-    stats.write_report(dir.path(), "test report", &["a note".into()]).unwrap();
+    stats
+        .write_report(dir.path(), "test report", &["a note".into()])
+        .unwrap();
     let md = std::fs::read_to_string(dir.path().join("summary.md")).unwrap();
-    assert!(md.contains("| train | 3 |") && md.contains("| test | 1 |") && md.contains("a note"), "{md}");
+    assert!(
+        md.contains("| train | 3 |") && md.contains("| test | 1 |") && md.contains("a note"),
+        "{md}"
+    );
     assert!(md.contains(&format!("| pedestrian | {peds} |")), "{md}");
     for png in ["hist_speed.png", "hist_accel.png", "hist_curvature.png"] {
-        let bytes = std::fs::read(dir.path().join(png)).unwrap_or_else(|e| panic!("{png}: {e} (report: {md})"));
+        let bytes = std::fs::read(dir.path().join(png))
+            .unwrap_or_else(|e| panic!("{png}: {e} (report: {md})"));
         assert_eq!(&bytes[1..4], b"PNG");
         assert!(md.contains(png));
     }

@@ -6,7 +6,10 @@ use trafficloop_sim::{LaneKind, Map, Scene};
 
 fn scenes() -> Vec<Scene> {
     let s = synthetic::synthetic_scenes(3, Window::AV2);
-    assert!(s.iter().all(|s| s.tracks.len() >= 5), "scenes hold several agents");
+    assert!(
+        s.iter().all(|s| s.tracks.len() >= 5),
+        "scenes hold several agents"
+    );
     s
 }
 
@@ -36,7 +39,10 @@ fn native_shard_round_trips_every_field_exactly() {
     // Determinism: the same scenes give the same bytes.
     let again = dir.path().join("t.tlshard");
     native::write_shard(&again, &written).unwrap();
-    assert_eq!(std::fs::read(&path).unwrap(), std::fs::read(&again).unwrap());
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        std::fs::read(&again).unwrap()
+    );
 }
 
 /// The fields AV2 stores, per track: (timestep, valid, x, y, heading, vx, vy).
@@ -51,7 +57,14 @@ fn av2_view(s: &Scene) -> Vec<(u32, String, Vec<(bool, f64, f64, f64, f64, f64)>
                 .iter()
                 .map(|x| {
                     if x.valid {
-                        (true, x.position.x, x.position.y, x.heading, x.velocity.x, x.velocity.y)
+                        (
+                            true,
+                            x.position.x,
+                            x.position.y,
+                            x.heading,
+                            x.velocity.x,
+                            x.velocity.y,
+                        )
                     } else {
                         (false, 0.0, 0.0, 0.0, 0.0, 0.0)
                     }
@@ -82,9 +95,17 @@ fn av2_round_trips_tracks_and_map() {
         scored_r.sort();
         assert_eq!(scored_r, scored_w);
         // The ego comes back as the ego, with its states.
-        let ego_w = s.track(s.ego.expect("synthetic scenes have an ego")).unwrap();
+        let ego_w = s
+            .track(s.ego.expect("synthetic scenes have an ego"))
+            .unwrap();
         let ego_r = r.track(r.ego.expect("AV track read as ego")).unwrap();
-        assert!(ego_r.states.iter().zip(&ego_w.states).all(|(a, b)| a.valid == b.valid && a.position == b.position));
+        assert!(
+            ego_r
+                .states
+                .iter()
+                .zip(&ego_w.states)
+                .all(|(a, b)| a.valid == b.valid && a.position == b.position)
+        );
         assert!(ego_r.states.iter().filter(|x| x.valid).all(|x| x.is_ego));
         assert_same_map(&s.map, &r.map);
     }
@@ -92,7 +113,11 @@ fn av2_round_trips_tracks_and_map() {
 
 /// Lanes (sidewalks are not an AV2 lane type), graph, drivable areas and crosswalks.
 fn assert_same_map(w: &Map, r: &Map) {
-    let kept: Vec<_> = w.lanes().iter().filter(|l| l.kind != LaneKind::Sidewalk).collect();
+    let kept: Vec<_> = w
+        .lanes()
+        .iter()
+        .filter(|l| l.kind != LaneKind::Sidewalk)
+        .collect();
     assert_eq!(r.lanes().len(), kept.len());
     for (a, b) in kept.iter().zip(r.lanes()) {
         assert_eq!(a.kind, b.kind);
@@ -101,7 +126,12 @@ fn assert_same_map(w: &Map, r: &Map) {
         for (p, q) in a.centerline.points().iter().zip(b.centerline.points()) {
             assert!((p - q).norm() < 1e-9, "centerline {p} vs {q}");
         }
-        assert!((a.width - b.width).abs() < 1e-6, "width {} vs {}", a.width, b.width);
+        assert!(
+            (a.width - b.width).abs() < 1e-6,
+            "width {} vs {}",
+            a.width,
+            b.width
+        );
         assert_eq!(a.successors, b.successors);
         assert_eq!(a.predecessors, b.predecessors);
         assert_eq!((a.left, a.right), (b.left, b.right));
@@ -146,7 +176,10 @@ fn av1_round_trips_positions_and_estimates_motion() {
         let orig = s
             .tracks
             .iter()
-            .find(|t| t.states.iter().all(|x| x.valid) && t.states.windows(2).all(|w| w[0].velocity == w[1].velocity))
+            .find(|t| {
+                t.states.iter().all(|x| x.valid)
+                    && t.states.windows(2).all(|w| w[0].velocity == w[1].velocity)
+            })
             .expect("a constant-velocity agent in the scene");
         let follower = r.track(orig.id).unwrap();
         for k in 1..follower.states.len() - 1 {
@@ -163,15 +196,23 @@ fn av1_round_trips_positions_and_estimates_motion() {
 fn load_finds_every_format_and_skips_bad_files_on_request() {
     let dir = tempfile::tempdir().unwrap();
     let all = scenes();
-    for (format, sub) in [(Format::Native, "native"), (Format::Av2, "av2"), (Format::Av1, "av1")] {
+    for (format, sub) in [
+        (Format::Native, "native"),
+        (Format::Av2, "av2"),
+        (Format::Av1, "av1"),
+    ] {
         let mut w = trafficloop_dataset::DatasetWriter::new(&dir.path().join(sub), format);
         w.shard_size = 2;
         for s in &all {
-            w.push(trafficloop_dataset::Split::Train, s.clone()).unwrap();
+            w.push(trafficloop_dataset::Split::Train, s.clone())
+                .unwrap();
         }
         let counts = w.finish().unwrap();
         assert_eq!(counts[&trafficloop_dataset::Split::Train], all.len());
-        let opts = LoadOptions { av1_obs_steps: 50, ..Default::default() };
+        let opts = LoadOptions {
+            av1_obs_steps: 50,
+            ..Default::default()
+        };
         let got = load(&dir.path().join(sub), &opts).unwrap();
         assert_eq!(got.scenes.len(), all.len(), "{sub}");
         assert!(got.skipped.is_empty());
@@ -181,8 +222,18 @@ fn load_finds_every_format_and_skips_bad_files_on_request() {
     std::fs::write(&bad, b"hello, not a shard").unwrap();
     let err = load(&dir.path().join("native"), &LoadOptions::default()).unwrap_err();
     assert!(err.to_string().contains("zz_bad.tlshard"), "{err}");
-    assert!(err.to_string().contains("not a trafficloop native shard"), "{err}");
-    let got = load(&dir.path().join("native"), &LoadOptions { skip_bad: true, ..Default::default() }).unwrap();
+    assert!(
+        err.to_string().contains("not a trafficloop native shard"),
+        "{err}"
+    );
+    let got = load(
+        &dir.path().join("native"),
+        &LoadOptions {
+            skip_bad: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert_eq!(got.scenes.len(), all.len());
     assert_eq!(got.skipped.len(), 1);
     assert_eq!(got.skipped[0].path, bad);

@@ -14,7 +14,9 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use trafficloop_dataset::{DatasetStats, DatasetWriter, ExtractConfig, Format, Split, Window, extract_scenes};
+use trafficloop_dataset::{
+    DatasetStats, DatasetWriter, ExtractConfig, Format, Split, Window, extract_scenes,
+};
 use trafficloop_scenarios::RunSpec;
 use trafficloop_sim::{Scene, TrackRecorder};
 
@@ -47,10 +49,15 @@ pub struct GenerateArgs {
 /// Runs the subcommand.
 pub fn run(args: GenerateArgs) -> Result<()> {
     let format = Format::parse(&args.format).context("--format must be av2, av1 or native")?;
-    let window_name = args.window.clone().unwrap_or_else(|| if format == Format::Av2 { "av2" } else { "av1" }.into());
+    let window_name = args
+        .window
+        .clone()
+        .unwrap_or_else(|| if format == Format::Av2 { "av2" } else { "av1" }.into());
     let window = Window::parse(&window_name).context("--window must be av1 or av2")?;
     if format == Format::Av1 && window != Window::AV1 {
-        bail!("the Argoverse 1 CSV format holds 2 s + 3 s windows only: use `--window av1`, or `--format av2`/`native` for 5 s + 6 s");
+        bail!(
+            "the Argoverse 1 CSV format holds 2 s + 3 s windows only: use `--window av1`, or `--format av2`/`native` for 5 s + 6 s"
+        );
     }
     if args.scenes == Some(0) {
         bail!("--scenes must be at least 1");
@@ -70,7 +77,11 @@ pub fn run(args: GenerateArgs) -> Result<()> {
     let target = args.scenes.unwrap_or(usize::MAX);
     let mut written = 0usize;
     let sequential = runs.iter().any(|r| r.scenario.backend.name() == "sumo");
-    let batch = if sequential { 1 } else { rayon::current_num_threads().max(1) };
+    let batch = if sequential {
+        1
+    } else {
+        rayon::current_num_threads().max(1)
+    };
     'runs: for chunk in runs.chunks(batch) {
         let results: Vec<Result<Vec<Scene>>> = if sequential {
             chunk.iter().map(|r| simulate(r, window)).collect()
@@ -100,7 +111,11 @@ pub fn run(args: GenerateArgs) -> Result<()> {
     bar.finish_and_clear();
     let notes = report_notes(&args, format, &window_name, &seeds, written);
     stats
-        .write_report(&args.out, &format!("Dataset from suite `{}`", suite.name), &notes)
+        .write_report(
+            &args.out,
+            &format!("Dataset from suite `{}`", suite.name),
+            &notes,
+        )
         .context("writing the dataset report")?;
     if written == 0 {
         bail!(
@@ -109,7 +124,12 @@ pub fn run(args: GenerateArgs) -> Result<()> {
         );
     }
     if !args.quiet {
-        eprintln!("{written} scenes ({}) written to {}; report: {}", format.as_str(), args.out.display(), args.out.join("summary.md").display());
+        eprintln!(
+            "{written} scenes ({}) written to {}; report: {}",
+            format.as_str(),
+            args.out.display(),
+            args.out.join("summary.md").display()
+        );
     }
     Ok(())
 }
@@ -117,26 +137,40 @@ pub fn run(args: GenerateArgs) -> Result<()> {
 /// Simulates one run and cuts its scenes.
 fn simulate(run: &RunSpec, window: Window) -> Result<Vec<Scene>> {
     let name = run.run_name();
-    let sc = run.instantiate().with_context(|| format!("instantiating run `{name}`"))?;
+    let sc = run
+        .instantiate()
+        .with_context(|| format!("instantiating run `{name}`"))?;
     let mut sim = crate::runner::execute::build_simulator(&sc)?;
-    sim.reset(sc.seed).with_context(|| format!("resetting run `{name}`"))?;
+    sim.reset(sc.seed)
+        .with_context(|| format!("resetting run `{name}`"))?;
     let mut recorder = TrackRecorder::new();
     recorder.record(sim.step_index(), sim.agents());
     for _ in 0..sc.total_steps() {
-        sim.step().with_context(|| format!("simulating run `{name}`"))?;
+        sim.step()
+            .with_context(|| format!("simulating run `{name}`"))?;
         recorder.record(sim.step_index(), sim.agents());
     }
     let mut cfg = ExtractConfig::new(window);
     cfg.first_step = sc.warmup_steps();
     let map = sim.map().clone();
-    Ok(extract_scenes(&name, &map, &recorder.into_tracks(), sim.dt(), &cfg))
+    Ok(extract_scenes(
+        &name,
+        &map,
+        &recorder.into_tracks(),
+        sim.dt(),
+        &cfg,
+    ))
 }
 
 fn check_out_dir(out: &Path) -> Result<()> {
     if out.exists() {
-        let mut entries = std::fs::read_dir(out).with_context(|| format!("reading --out {}", out.display()))?;
+        let mut entries =
+            std::fs::read_dir(out).with_context(|| format!("reading --out {}", out.display()))?;
         if entries.next().is_some() {
-            bail!("--out {} is not empty: choose a new folder (generate never mixes datasets)", out.display());
+            bail!(
+                "--out {} is not empty: choose a new folder (generate never mixes datasets)",
+                out.display()
+            );
         }
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating --out {}", out.display()))
@@ -148,22 +182,37 @@ fn progress(args: &GenerateArgs, runs: usize) -> ProgressBar {
     }
     let bar = ProgressBar::with_draw_target(Some(runs as u64), ProgressDrawTarget::stderr());
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} runs  {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} runs  {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
 }
 
-fn report_notes(args: &GenerateArgs, format: Format, window: &str, seeds: &[(Split, u64)], written: usize) -> Vec<String> {
+fn report_notes(
+    args: &GenerateArgs,
+    format: Format,
+    window: &str,
+    seeds: &[(Split, u64)],
+    written: usize,
+) -> Vec<String> {
     let mut notes = vec![
         format!("suite: `{}`", args.suite.display()),
         format!("format: `{}`, window: `{window}`", format.as_str()),
         "split by simulation seed: seed % 10 == 8 -> val, == 9 -> test, else train".to_string(),
     ];
     for split in Split::ALL {
-        let s: Vec<String> = seeds.iter().filter(|(sp, _)| *sp == split).map(|(_, s)| s.to_string()).collect();
+        let s: Vec<String> = seeds
+            .iter()
+            .filter(|(sp, _)| *sp == split)
+            .map(|(_, s)| s.to_string())
+            .collect();
         if s.is_empty() {
-            notes.push(format!("{}: no seed of the suite falls in this split", split.as_str()));
+            notes.push(format!(
+                "{}: no seed of the suite falls in this split",
+                split.as_str()
+            ));
         } else {
             notes.push(format!("{} seeds: {}", split.as_str(), s.join(", ")));
         }

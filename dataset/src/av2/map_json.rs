@@ -63,7 +63,14 @@ struct StaticMap {
 }
 
 fn pts(points: &[P2]) -> Vec<Point> {
-    points.iter().map(|p| Point { x: p.x, y: p.y, z: 0.0 }).collect()
+    points
+        .iter()
+        .map(|p| Point {
+            x: p.x,
+            y: p.y,
+            z: 0.0,
+        })
+        .collect()
 }
 
 fn lane_type(kind: LaneKind) -> Option<&'static str> {
@@ -79,17 +86,23 @@ fn lane_type(kind: LaneKind) -> Option<&'static str> {
 fn opposing_on_left(map: &Map, lane: &Lane) -> bool {
     let (c, h) = lane.centerline.at(lane.length() / 2.0);
     let probe = c + V2::new(-h.sin(), h.cos()) * lane.width;
-    map.lanes_within(&probe, lane.width / 2.0).into_iter().any(|(id, pos)| {
-        let other = map.lane(id);
-        id != lane.id && other.kind.is_drivable() && wrap_angle(pos.heading - h).abs() > 150f64.to_radians()
-    })
+    map.lanes_within(&probe, lane.width / 2.0)
+        .into_iter()
+        .any(|(id, pos)| {
+            let other = map.lane(id);
+            id != lane.id
+                && other.kind.is_drivable()
+                && wrap_angle(pos.heading - h).abs() > 150f64.to_radians()
+        })
 }
 
 fn build(map: &Map) -> StaticMap {
     let exported = |id: &LaneId| lane_type(map.lane(*id).kind).is_some();
     let mut lane_segments = BTreeMap::new();
     for l in map.lanes() {
-        let Some(ty) = lane_type(l.kind) else { continue };
+        let Some(ty) = lane_type(l.kind) else {
+            continue;
+        };
         let (left, right) = l.boundaries();
         let left_n = l.left.filter(exported);
         let right_n = l.right.filter(exported);
@@ -103,7 +116,14 @@ fn build(map: &Map) -> StaticMap {
             } else {
                 "SOLID_WHITE"
             };
-            (lm, if right_n.is_some() { "DASHED_WHITE" } else { "SOLID_WHITE" })
+            (
+                lm,
+                if right_n.is_some() {
+                    "DASHED_WHITE"
+                } else {
+                    "SOLID_WHITE"
+                },
+            )
         };
         let id = l.id.0 as i64;
         lane_segments.insert(
@@ -115,18 +135,34 @@ fn build(map: &Map) -> StaticMap {
                 left_lane_boundary: pts(&left),
                 left_lane_mark_type: lm.to_string(),
                 left_neighbor_id: left_n.map(|n| n.0 as i64),
-                predecessors: l.predecessors.iter().filter(|p| exported(p)).map(|p| p.0 as i64).collect(),
+                predecessors: l
+                    .predecessors
+                    .iter()
+                    .filter(|p| exported(p))
+                    .map(|p| p.0 as i64)
+                    .collect(),
                 right_lane_boundary: pts(&right),
                 right_lane_mark_type: rm.to_string(),
                 right_neighbor_id: right_n.map(|n| n.0 as i64),
-                successors: l.successors.iter().filter(|s| exported(s)).map(|s| s.0 as i64).collect(),
+                successors: l
+                    .successors
+                    .iter()
+                    .filter(|s| exported(s))
+                    .map(|s| s.0 as i64)
+                    .collect(),
             },
         );
     }
     let mut next = map.lanes().len() as i64;
     let mut drivable_areas = BTreeMap::new();
     for a in map.drivable_areas() {
-        drivable_areas.insert(next.to_string(), DrivableArea { area_boundary: pts(a), id: next });
+        drivable_areas.insert(
+            next.to_string(),
+            DrivableArea {
+                area_boundary: pts(a),
+                id: next,
+            },
+        );
         next += 1;
     }
     let mut pedestrian_crossings = BTreeMap::new();
@@ -134,11 +170,21 @@ fn build(map: &Map) -> StaticMap {
         if c.polygon.len() != 4 {
             continue;
         }
-        pedestrian_crossings
-            .insert(next.to_string(), PedestrianCrossing { edge1: pts(&c.edge1()), edge2: pts(&c.edge2()), id: next });
+        pedestrian_crossings.insert(
+            next.to_string(),
+            PedestrianCrossing {
+                edge1: pts(&c.edge1()),
+                edge2: pts(&c.edge2()),
+                id: next,
+            },
+        );
         next += 1;
     }
-    StaticMap { drivable_areas, lane_segments, pedestrian_crossings }
+    StaticMap {
+        drivable_areas,
+        lane_segments,
+        pedestrian_crossings,
+    }
 }
 
 /// The map as the AV2 JSON document (for tests and tools).
@@ -173,7 +219,11 @@ fn p2(points: &[Point]) -> Vec<P2> {
 fn midline(left: &Polyline, right: &Polyline) -> Vec<P2> {
     let (l, r) = (left.points(), right.points());
     if l.len() == r.len() {
-        return l.iter().zip(r).map(|(a, b)| P2::from((a.coords + b.coords) / 2.0)).collect();
+        return l
+            .iter()
+            .zip(r)
+            .map(|(a, b)| P2::from((a.coords + b.coords) / 2.0))
+            .collect();
     }
     let n = l.len().max(r.len());
     (0..n)
@@ -201,8 +251,16 @@ pub fn read_map(path: &Path, city: &str) -> Result<Map> {
     let bad = |r: String| DatasetError::format(path, r);
     let mut segs: Vec<&LaneSegment> = doc.lane_segments.values().collect();
     segs.sort_by_key(|s| s.id);
-    let index: HashMap<i64, LaneId> = segs.iter().enumerate().map(|(i, s)| (s.id, LaneId(i as u32))).collect();
-    let links = |ids: &[i64]| ids.iter().filter_map(|i| index.get(i).copied()).collect::<Vec<_>>();
+    let index: HashMap<i64, LaneId> = segs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.id, LaneId(i as u32)))
+        .collect();
+    let links = |ids: &[i64]| {
+        ids.iter()
+            .filter_map(|i| index.get(i).copied())
+            .collect::<Vec<_>>()
+    };
     let mut lanes = Vec::with_capacity(segs.len());
     let mut strips = Vec::new();
     for s in &segs {
@@ -210,18 +268,40 @@ pub fn read_map(path: &Path, city: &str) -> Result<Map> {
             "VEHICLE" => LaneKind::Vehicle,
             "BIKE" => LaneKind::Bike,
             "BUS" => LaneKind::Bus,
-            other => return Err(bad(format!("lane segment {}: unknown lane_type `{other}`", s.id))),
+            other => {
+                return Err(bad(format!(
+                    "lane segment {}: unknown lane_type `{other}`",
+                    s.id
+                )));
+            }
         };
         let poly = |b: &[Point], side: &str| {
-            Polyline::new(p2(b)).map_err(|e| bad(format!("lane segment {}: {side}_lane_boundary: {e}", s.id)))
+            Polyline::new(p2(b))
+                .map_err(|e| bad(format!("lane segment {}: {side}_lane_boundary: {e}", s.id)))
         };
-        let (left, right) = (poly(&s.left_lane_boundary, "left")?, poly(&s.right_lane_boundary, "right")?);
-        let center = Polyline::new(midline(&left, &right))
-            .map_err(|e| bad(format!("lane segment {}: boundaries give no centerline: {e}", s.id)))?;
-        let dist = |b: &Polyline| b.points().iter().map(|p| center.project(p).distance).sum::<f64>() / b.points().len() as f64;
+        let (left, right) = (
+            poly(&s.left_lane_boundary, "left")?,
+            poly(&s.right_lane_boundary, "right")?,
+        );
+        let center = Polyline::new(midline(&left, &right)).map_err(|e| {
+            bad(format!(
+                "lane segment {}: boundaries give no centerline: {e}",
+                s.id
+            ))
+        })?;
+        let dist = |b: &Polyline| {
+            b.points()
+                .iter()
+                .map(|p| center.project(p).distance)
+                .sum::<f64>()
+                / b.points().len() as f64
+        };
         let width = dist(&left) + dist(&right);
         if !(width > 0.0) {
-            return Err(bad(format!("lane segment {}: left and right boundaries coincide", s.id)));
+            return Err(bad(format!(
+                "lane segment {}: left and right boundaries coincide",
+                s.id
+            )));
         }
         strips.push(strip_polygon(&center, width / 2.0));
         lanes.push(LaneSpec {
@@ -238,7 +318,9 @@ pub fn read_map(path: &Path, city: &str) -> Result<Map> {
     }
     let mut areas: Vec<&DrivableArea> = doc.drivable_areas.values().collect();
     areas.sort_by_key(|a| a.id);
-    let same = |a: &[P2], b: &[P2]| a.len() == b.len() && a.iter().zip(b).all(|(p, q)| (p - q).norm() < 1e-6);
+    let same = |a: &[P2], b: &[P2]| {
+        a.len() == b.len() && a.iter().zip(b).all(|(p, q)| (p - q).norm() < 1e-6)
+    };
     let junction_areas: Vec<Vec<P2>> = areas
         .iter()
         .map(|a| p2(&a.area_boundary))
@@ -249,16 +331,28 @@ pub fn read_map(path: &Path, city: &str) -> Result<Map> {
     let mut crosswalks = Vec::new();
     for c in crossings {
         if c.edge1.len() != 2 || c.edge2.len() != 2 {
-            return Err(bad(format!("pedestrian crossing {}: edge1 and edge2 need 2 points each", c.id)));
+            return Err(bad(format!(
+                "pedestrian crossing {}: edge1 and edge2 need 2 points each",
+                c.id
+            )));
         }
-        let polygon = vec![p2(&c.edge1)[0], p2(&c.edge1)[1], p2(&c.edge2)[1], p2(&c.edge2)[0]];
+        let polygon = vec![
+            p2(&c.edge1)[0],
+            p2(&c.edge1)[1],
+            p2(&c.edge2)[1],
+            p2(&c.edge2)[0],
+        ];
         let crossing_lanes = lanes
             .iter()
             .enumerate()
             .filter(|(_, l)| l.kind != LaneKind::Sidewalk && crosses(&l.centerline, &polygon))
             .map(|(i, _)| LaneId(i as u32))
             .collect();
-        crosswalks.push(Crosswalk { polygon, lane: None, crossing_lanes });
+        crosswalks.push(Crosswalk {
+            polygon,
+            lane: None,
+            crossing_lanes,
+        });
     }
     let spec = MapSpec {
         name: city.to_string(),
@@ -272,6 +366,9 @@ pub fn read_map(path: &Path, city: &str) -> Result<Map> {
 
 fn crosses(line: &[P2], polygon: &[P2]) -> bool {
     line.windows(2).any(|s| {
-        (0..polygon.len()).any(|i| segment_intersection(&s[0], &s[1], &polygon[i], &polygon[(i + 1) % polygon.len()]).is_some())
+        (0..polygon.len()).any(|i| {
+            segment_intersection(&s[0], &s[1], &polygon[i], &polygon[(i + 1) % polygon.len()])
+                .is_some()
+        })
     })
 }

@@ -53,7 +53,11 @@ pub fn read_scenario_dir(dir: &Path) -> Result<Scene> {
     let tracks = read_scenario(&parquet)?;
     let id = tracks.scenario_id.clone();
     let map_path = dir.join(map_file(&id));
-    let map_path = if map_path.exists() { map_path } else { find_one(dir, "log_map_archive_", ".json")? };
+    let map_path = if map_path.exists() {
+        map_path
+    } else {
+        find_one(dir, "log_map_archive_", ".json")?
+    };
     let map = read_map(&map_path, &tracks.city)?;
     Ok(tracks.into_scene(Arc::new(map)))
 }
@@ -71,7 +75,13 @@ fn find_one(dir: &Path, prefix: &str, suffix: &str) -> Result<PathBuf> {
     hits.sort();
     match hits.len() {
         1 => Ok(hits.remove(0)),
-        0 => Err(DatasetError::format(dir, format!("no `{prefix}*{suffix}` file in this Argoverse 2 scenario folder"))),
-        n => Err(DatasetError::format(dir, format!("{n} `{prefix}*{suffix}` files in one scenario folder; expected one"))),
+        0 => Err(DatasetError::format(
+            dir,
+            format!("no `{prefix}*{suffix}` file in this Argoverse 2 scenario folder"),
+        )),
+        n => Err(DatasetError::format(
+            dir,
+            format!("{n} `{prefix}*{suffix}` files in one scenario folder; expected one"),
+        )),
     }
 }

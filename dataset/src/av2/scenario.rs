@@ -9,7 +9,9 @@
 
 use crate::atomic::write_atomic;
 use crate::error::{DatasetError, Result};
-use arrow::array::{Array, ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
+use arrow::array::{
+    Array, ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray,
+};
 use arrow::datatypes::{DataType, Field, Schema};
 use std::collections::HashMap;
 use std::path::Path;
@@ -44,7 +46,11 @@ fn schema() -> Arc<Schema> {
 }
 
 fn track_id_str(scene: &Scene, id: AgentId) -> String {
-    if scene.ego == Some(id) { EGO_TRACK_ID.to_string() } else { id.0.to_string() }
+    if scene.ego == Some(id) {
+        EGO_TRACK_ID.to_string()
+    } else {
+        id.0.to_string()
+    }
 }
 
 fn dt_ns(dt: f64) -> i64 {
@@ -54,12 +60,26 @@ fn dt_ns(dt: f64) -> i64 {
 /// The scene's tracks as one arrow record batch in the AV2 layout.
 pub fn scenario_batch(scene: &Scene) -> Result<RecordBatch> {
     crate::record::check_scene(scene).map_err(DatasetError::Invalid)?;
-    let rows: usize = scene.tracks.iter().map(|t| t.states.iter().filter(|s| s.valid).count()).sum();
+    let rows: usize = scene
+        .tracks
+        .iter()
+        .map(|t| t.states.iter().filter(|s| s.valid).count())
+        .sum();
     let present = scene.obs_steps - 1;
-    let (mut observed, mut track_id, mut object_type, mut category, mut timestep) =
-        (Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows));
-    let (mut px, mut py, mut hd, mut vx, mut vy) =
-        (Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows));
+    let (mut observed, mut track_id, mut object_type, mut category, mut timestep) = (
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+    );
+    let (mut px, mut py, mut hd, mut vx, mut vy) = (
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+    );
     for t in &scene.tracks {
         let tid = track_id_str(scene, t.id);
         let cat: i64 = if t.id == scene.focal {
@@ -108,7 +128,8 @@ pub fn scenario_batch(scene: &Scene) -> Result<RecordBatch> {
         Arc::new(StringArray::from(vec![focal.as_str(); rows])),
         Arc::new(StringArray::from(vec![city.as_str(); rows])),
     ];
-    RecordBatch::try_new(schema(), columns).map_err(|e| DatasetError::Invalid(format!("scene {}: {e}", scene.id)))
+    RecordBatch::try_new(schema(), columns)
+        .map_err(|e| DatasetError::Invalid(format!("scene {}: {e}", scene.id)))
 }
 
 /// Writes the scene's tracks to `path` (atomically).
@@ -118,8 +139,10 @@ pub fn write_scenario(path: &Path, scene: &Scene) -> Result<()> {
         .set_compression(parquet::basic::Compression::SNAPPY)
         .build();
     write_atomic(path, |w| {
-        let pq = |e: parquet::errors::ParquetError| DatasetError::format(path, format!("parquet: {e}"));
-        let mut writer = parquet::arrow::ArrowWriter::try_new(w, batch.schema(), Some(props)).map_err(pq)?;
+        let pq =
+            |e: parquet::errors::ParquetError| DatasetError::format(path, format!("parquet: {e}"));
+        let mut writer =
+            parquet::arrow::ArrowWriter::try_new(w, batch.schema(), Some(props)).map_err(pq)?;
         writer.write(&batch).map_err(pq)?;
         writer.close().map_err(pq)?;
         Ok(())
@@ -185,21 +208,45 @@ struct Columns {
     city: StringArray,
 }
 
-fn column<T: Array + Clone + 'static>(path: &Path, batch: &RecordBatch, name: &str, ty: DataType) -> Result<T> {
+fn column<T: Array + Clone + 'static>(
+    path: &Path,
+    batch: &RecordBatch,
+    name: &str,
+    ty: DataType,
+) -> Result<T> {
     let col = batch.column_by_name(name).ok_or_else(|| {
-        DatasetError::format(path, format!("missing column `{name}`: not an Argoverse 2 scenario file"))
+        DatasetError::format(
+            path,
+            format!("missing column `{name}`: not an Argoverse 2 scenario file"),
+        )
     })?;
     if col.null_count() > 0 {
-        return Err(DatasetError::format(path, format!("column `{name}` has {} null values", col.null_count())));
+        return Err(DatasetError::format(
+            path,
+            format!("column `{name}` has {} null values", col.null_count()),
+        ));
     }
-    let cast = arrow::compute::cast(col, &ty)
-        .map_err(|e| DatasetError::format(path, format!("column `{name}` is {} and does not convert to {ty}: {e}", col.data_type())))?;
-    Ok(cast.as_any().downcast_ref::<T>().expect("cast gives the requested type").clone())
+    let cast = arrow::compute::cast(col, &ty).map_err(|e| {
+        DatasetError::format(
+            path,
+            format!(
+                "column `{name}` is {} and does not convert to {ty}: {e}",
+                col.data_type()
+            ),
+        )
+    })?;
+    Ok(cast
+        .as_any()
+        .downcast_ref::<T>()
+        .expect("cast gives the requested type")
+        .clone())
 }
 
 fn read_columns(path: &Path) -> Result<Columns> {
     let file = std::fs::File::open(path).map_err(|e| DatasetError::io(path, e))?;
-    let pq = |e: parquet::errors::ParquetError| DatasetError::format(path, format!("not a readable parquet file: {e}"));
+    let pq = |e: parquet::errors::ParquetError| {
+        DatasetError::format(path, format!("not a readable parquet file: {e}"))
+    };
     let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
         .map_err(pq)?
         .build()
@@ -207,7 +254,10 @@ fn read_columns(path: &Path) -> Result<Columns> {
     let batches: Vec<RecordBatch> = reader
         .collect::<std::result::Result<_, _>>()
         .map_err(|e| DatasetError::format(path, format!("parquet data: {e}")))?;
-    let schema = batches.first().map(|b| b.schema()).ok_or_else(|| DatasetError::format(path, "the file has no rows"))?;
+    let schema = batches
+        .first()
+        .map(|b| b.schema())
+        .ok_or_else(|| DatasetError::format(path, "the file has no rows"))?;
     let batch = arrow::compute::concat_batches(&schema, &batches)
         .map_err(|e| DatasetError::format(path, format!("parquet data: {e}")))?;
     if batch.num_rows() == 0 {
@@ -238,12 +288,22 @@ fn read_columns(path: &Path) -> Result<Columns> {
 /// (`AV` among them) get the numbers after the largest numeric id, in
 /// sorted order.
 fn assign_ids(ids: &[&str]) -> HashMap<String, AgentId> {
-    let max = ids.iter().filter_map(|s| s.parse::<u32>().ok()).max().map_or(0, |m| m + 1);
-    let mut other: Vec<&str> = ids.iter().copied().filter(|s| s.parse::<u32>().is_err()).collect();
+    let max = ids
+        .iter()
+        .filter_map(|s| s.parse::<u32>().ok())
+        .max()
+        .map_or(0, |m| m + 1);
+    let mut other: Vec<&str> = ids
+        .iter()
+        .copied()
+        .filter(|s| s.parse::<u32>().is_err())
+        .collect();
     other.sort();
     other.dedup();
-    let mut map: HashMap<String, AgentId> =
-        ids.iter().filter_map(|s| s.parse::<u32>().ok().map(|n| (s.to_string(), AgentId(n)))).collect();
+    let mut map: HashMap<String, AgentId> = ids
+        .iter()
+        .filter_map(|s| s.parse::<u32>().ok().map(|n| (s.to_string(), AgentId(n))))
+        .collect();
     for (i, s) in other.into_iter().enumerate() {
         map.insert(s.to_string(), AgentId(max + i as u32));
     }
@@ -257,7 +317,9 @@ pub fn read_scenario(path: &Path) -> Result<ScenarioTracks> {
     let num = c.num.value(0);
     let (start, end) = (c.start.value(0), c.end.value(0));
     if num < 2 || end <= start {
-        return Err(bad(format!("num_timestamps {num} with timestamps {start}..{end}: need >= 2 increasing timestamps")));
+        return Err(bad(format!(
+            "num_timestamps {num} with timestamps {start}..{end}: need >= 2 increasing timestamps"
+        )));
     }
     let step_ns = (end - start) / (num - 1);
     let num = num as usize;
@@ -268,9 +330,16 @@ pub fn read_scenario(path: &Path) -> Result<ScenarioTracks> {
         .max()
         .ok_or_else(|| bad("no row is `observed`: the scenario has no history".into()))?;
     if obs_steps as usize > num {
-        return Err(bad(format!("observed timestep {} is past num_timestamps {num}", obs_steps - 1)));
+        return Err(bad(format!(
+            "observed timestep {} is past num_timestamps {num}",
+            obs_steps - 1
+        )));
     }
-    let start_step = if start % step_ns == 0 { (start / step_ns) as u64 } else { 0 };
+    let start_step = if start % step_ns == 0 {
+        (start / step_ns) as u64
+    } else {
+        0
+    };
     let mut order: Vec<&str> = Vec::new();
     let mut seen: HashMap<&str, usize> = HashMap::new();
     for r in 0..rows {
@@ -287,7 +356,9 @@ pub fn read_scenario(path: &Path) -> Result<ScenarioTracks> {
     for r in 0..rows {
         let name = c.track_id.value(r);
         let slot = seen[name];
-        let Some(kind) = AgentKind::parse(c.object_type.value(r)) else { continue };
+        let Some(kind) = AgentKind::parse(c.object_type.value(r)) else {
+            continue;
+        };
         let id = ids[name];
         let track = tracks[slot].get_or_insert_with(|| Track {
             id,
@@ -317,9 +388,16 @@ pub fn read_scenario(path: &Path) -> Result<ScenarioTracks> {
         };
     }
     let focal_name = c.focal.value(0);
-    let focal = match (ids.get(focal_name), seen.get(focal_name).and_then(|&s| tracks[s].as_ref())) {
+    let focal = match (
+        ids.get(focal_name),
+        seen.get(focal_name).and_then(|&s| tracks[s].as_ref()),
+    ) {
         (Some(id), Some(_)) => *id,
-        _ => return Err(bad(format!("focal_track_id `{focal_name}` has no track of a moving object type"))),
+        _ => {
+            return Err(bad(format!(
+                "focal_track_id `{focal_name}` has no track of a moving object type"
+            )));
+        }
     };
     let mut scored = vec![focal];
     let mut out = Vec::new();
@@ -331,7 +409,10 @@ pub fn read_scenario(path: &Path) -> Result<ScenarioTracks> {
         }
         out.push(t);
     }
-    let ego = ids.get(EGO_TRACK_ID).copied().filter(|id| out.iter().any(|t| t.id == *id));
+    let ego = ids
+        .get(EGO_TRACK_ID)
+        .copied()
+        .filter(|id| out.iter().any(|t| t.id == *id));
     Ok(ScenarioTracks {
         scenario_id: c.scenario_id.value(0).to_string(),
         city: c.city.value(0).to_string(),
