@@ -1,10 +1,130 @@
-//! `trafficloop train` (being written).
+//! `trafficloop train`: trains DF-RNN on a dataset folder and writes a
+//! checkpoint per epoch (`epoch_NNN.dfrnn`, `last.dfrnn`) and
+//! `metrics.jsonl` to `--out`.
+//!
+//! Data: when `--data` holds `train/` and `val/` folders (what
+//! `trafficloop generate` writes, split by seed) they are used as such;
+//! otherwise every scene found is split deterministically, every
+//! `round(1 / train.val_fraction)`-th scene going to validation.
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use trafficloop_dataset::{LoadOptions, load};
+use trafficloop_predictor::dfrnn::DfRnnConfig;
+use trafficloop_predictor::dfrnn::train::{EpochReport, TrainObserver, TrainOptions, train};
+use trafficloop_sim::Scene;
 
 /// Arguments of `trafficloop train`.
 #[derive(clap::Args, Debug)]
-pub struct TrainArgs {}
+pub struct TrainArgs {
+    /// Dataset folder (native shards, Argoverse 2 or Argoverse 1 files).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Config file (TOML with `[model]` and `[train]` tables); defaults when absent.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Output folder for checkpoints and metrics.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Continue from `<out>/last.dfrnn` (same config required).
+    #[arg(long)]
+    pub resume: bool,
+    /// Override `train.epochs`.
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Seed of the run (weights, shuffling, augmentation).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+fn load_dir(dir: &Path) -> anyhow::Result<Vec<Scene>> {
+    Ok(load(dir, &LoadOptions::default()).with_context(|| format!("loading scenes from {}", dir.display()))?.scenes)
+}
+
+fn split_data(data: &Path, val_fraction: f64) -> anyhow::Result<(Vec<Scene>, Vec<Scene>)> {
+    let (train_dir, val_dir) = (data.join("train"), data.join("val"));
+    if train_dir.is_dir() {
+        let val = if val_dir.is_dir() { load_dir(&val_dir)? } else { Vec::new() };
+        return Ok((load_dir(&train_dir)?, val));
+    }
+    let all = load_dir(data)?;
+    if val_fraction <= 0.0 {
+        return Ok((all, Vec::new()));
+    }
+    let every = (1.0 / val_fraction).round().max(2.0) as usize;
+    let (mut train, mut val) = (Vec::new(), Vec::new());
+    for (i, s) in all.into_iter().enumerate() {
+        if i % every == every - 1 { val.push(s) } else { train.push(s) }
+    }
+    Ok((train, val))
+}
+
+struct Bar {
+    bar: Option<ProgressBar>,
+}
+
+impl TrainObserver for Bar {
+    fn epoch_start(&mut self, epoch: usize, epochs: usize, batches: usize) {
+        let bar = ProgressBar::new(batches as u64);
+        bar.set_style(
+            ProgressStyle::with_template("epoch {prefix} [{bar:30}] {pos}/{len} batches {msg} ({elapsed}<{eta})")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(format!("{epoch}/{epochs}"));
+        self.bar = Some(bar);
+    }
+
+    fn batch_done(&mut self, objective: f64) {
+        if let Some(b) = &self.bar {
+            b.set_message(format!("loss {objective:.3}"));
+            b.inc(1);
+        }
+    }
+
+    fn epoch_done(&mut self, r: &EpochReport) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+        let val = r.val.map_or("no validation scenes".to_string(), |v| {
+            format!(
+                "val nll {:.3} | K=6 minADE {:.3} minFDE {:.3} MR {:.3} | K=1 minADE {:.3} minFDE {:.3} MR {:.3} ({} forecasts)",
+                v.nll, v.min_ade_k6, v.min_fde_k6, v.miss_rate_k6, v.min_ade_k1, v.min_fde_k1, v.miss_rate_k1, v.forecasts
+            )
+        });
+        eprintln!(
+            "epoch {}: loss {:.3} nll {:.3} lr {:.2e} alpha {:.2} | {} | {:.1}s -> {}",
+            r.epoch,
+            r.train_objective,
+            r.train_nll,
+            r.lr,
+            r.alpha,
+            val,
+            r.seconds,
+            r.checkpoint.display()
+        );
+    }
+}
 
 /// Runs the subcommand.
-pub fn run(_args: TrainArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`trafficloop train` is not built yet")
+pub fn run(args: TrainArgs) -> anyhow::Result<()> {
+    let cfg = match &args.config {
+        Some(path) => DfRnnConfig::load(path)?,
+        None => DfRnnConfig::default(),
+    };
+    let (train_scenes, val_scenes) = split_data(&args.data, cfg.train.val_fraction)?;
+    if train_scenes.is_empty() {
+        bail!("no training scenes in {}; write some with `trafficloop generate`", args.data.display());
+    }
+    eprintln!("training on {} scenes, validating on {}", train_scenes.len(), val_scenes.len());
+    let opts = TrainOptions {
+        seed: args.seed,
+        epochs: args.epochs,
+        out_dir: args.out.clone(),
+        resume: args.resume,
+        device: trafficloop_predictor::dfrnn::Device::flex(),
+    };
+    train(&cfg, &train_scenes, &val_scenes, &opts, &mut Bar { bar: None })?;
+    Ok(())
 }
