@@ -1,6 +1,7 @@
 //! `trafficloop`: closed-loop traffic simulation benchmark for trajectory prediction.
 
 mod cmd;
+mod runner;
 
 use clap::{Parser, Subcommand};
 

@@ -1,10 +1,83 @@
-//! `trafficloop run` (being written).
+//! `trafficloop run`: run a suite with one or more predictors.
+
+use crate::runner::{self, RunRequest, SuiteOptions};
+use std::path::PathBuf;
+use trafficloop_predictor::registry::{self, PredictorOptions};
+
+/// The suite `trafficloop run` runs without arguments.
+pub const DEFAULT_SUITE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/suites/smoke.toml");
+
+/// The predictor `trafficloop run` scores when none is named.
+pub const DEFAULT_PREDICTOR: &str = "lane-follow";
 
 /// Arguments of `trafficloop run`.
 #[derive(clap::Args, Debug)]
-pub struct RunArgs {}
+pub struct RunArgs {
+    /// Suite file (default: the smoke suite shipped in scenarios/suites/).
+    pub suite: Option<PathBuf>,
+    /// Predictors to score, comma-separated (see `--list-predictors`).
+    #[arg(long, short = 'p', value_delimiter = ',')]
+    pub predictor: Vec<String>,
+    /// DF-RNN checkpoint (default: the one shipped under models/).
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Output directory (default: runs/<suite name>).
+    #[arg(long, short = 'o')]
+    pub out: Option<PathBuf>,
+    /// Also write <out>/recording.rrd for the rerun viewer.
+    #[arg(long)]
+    pub rrd: bool,
+    /// Scenario runs in parallel (default: the number of cores).
+    #[arg(long, short = 'j')]
+    pub jobs: Option<usize>,
+    /// Finish an interrupted run in --out, skipping its finished scenarios.
+    #[arg(long, conflicts_with = "overwrite")]
+    pub resume: bool,
+    /// Replace an existing output directory.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// No progress display.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+    /// Print the known predictor names and exit.
+    #[arg(long)]
+    pub list_predictors: bool,
+}
 
 /// Runs the subcommand.
-pub fn run(_args: RunArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`trafficloop run` is not built yet")
+pub fn run(args: RunArgs) -> anyhow::Result<()> {
+    if args.list_predictors {
+        for n in registry::names() {
+            println!("{n}");
+        }
+        return Ok(());
+    }
+    let suite = args.suite.unwrap_or_else(|| PathBuf::from(DEFAULT_SUITE));
+    let predictors = if args.predictor.is_empty() { vec![DEFAULT_PREDICTOR.to_string()] } else { args.predictor };
+    let out = match args.out {
+        Some(o) => o,
+        None => {
+            let stem = suite.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "suite".into());
+            PathBuf::from("runs").join(stem)
+        }
+    };
+    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let options = SuiteOptions {
+        predictors,
+        predictor_options: PredictorOptions { checkpoint: args.checkpoint, ..PredictorOptions::default() },
+        jobs,
+        rrd: args.rrd,
+    };
+    let summary = runner::run(RunRequest {
+        suite,
+        out,
+        options,
+        resume: args.resume,
+        overwrite: args.overwrite,
+        quiet: args.quiet,
+    })?;
+    if !args.quiet {
+        println!("{}", summary.display());
+    }
+    Ok(())
 }

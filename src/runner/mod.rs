@@ -1,0 +1,112 @@
+//! The suite runner: suite -> simulation -> predictors -> metrics -> outputs.
+
+mod artifacts;
+mod concat;
+mod ego;
+pub mod execute;
+mod forecasts_table;
+mod progress;
+mod report;
+pub mod results;
+pub mod rundir;
+pub mod scenes;
+pub mod suite;
+pub mod summary;
+
+use anyhow::{Context, Result};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+pub use suite::SuiteOptions;
+
+/// Everything `trafficloop run` was asked to do.
+pub struct RunRequest {
+    /// Suite file.
+    pub suite: PathBuf,
+    /// Output directory.
+    pub out: PathBuf,
+    /// How to run it.
+    pub options: SuiteOptions,
+    /// Skip runs already finished in `out`.
+    pub resume: bool,
+    /// Replace an existing output directory.
+    pub overwrite: bool,
+    /// No progress display.
+    pub quiet: bool,
+}
+
+/// Runs a suite and writes every output; returns the summary path.
+pub fn run(req: RunRequest) -> Result<PathBuf> {
+    let started = Instant::now();
+    let suite = trafficloop_scenarios::load_suite(&req.suite)?;
+    // Unknown predictor names fail before anything is simulated or written.
+    for name in &req.options.predictors {
+        trafficloop_predictor::registry::by_name(name, &req.options.predictor_options)?;
+    }
+    let dir = rundir::RunDir::prepare(&req.out, req.resume, req.overwrite)?;
+    dir.clean_partial();
+    let cancel = Arc::new(AtomicBool::new(false));
+    {
+        let cancel = cancel.clone();
+        // A second handler cannot be installed in the same process (tests
+        // call `run` once per process); ignore that case.
+        let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst));
+    }
+    let runs = suite::jobs(&suite, &req.options.predictors);
+    let display = progress::Display::new(runs.len(), req.quiet);
+    let counters = execute::Progress::default();
+    let outcome = display.watch(&counters, || {
+        suite::run_suite(&suite, &dir, &req.options, &counters, &cancel, &|_| display.finished_one())
+    })?;
+    if cancel.load(Ordering::SeqCst) {
+        anyhow::bail!(
+            "interrupted: {} of {} scenario runs are finished and saved in {}; run the same command with --resume to finish",
+            dir.finished_runs().len(),
+            runs.len(),
+            dir.root().display()
+        );
+    }
+    let summary = summary::build(&suite.name, &req.options.predictors, &outcome.results, &outcome.failed, started.elapsed().as_secs_f64());
+    let finished: Vec<String> = outcome.results.iter().map(|r| r.run.clone()).collect();
+    concat::concat_parquet(
+        &finished.iter().map(|r| dir.run_path(r).join(suite::SCORES_FILE)).collect::<Vec<_>>(),
+        &dir.root().join("forecasts.parquet"),
+    )?;
+    concat::concat_parquet(
+        &finished.iter().map(|r| dir.run_path(r).join(trafficloop_viz::rundata::TRACKS_FILE)).collect::<Vec<_>>(),
+        &dir.root().join("tracks.parquet"),
+    )?;
+    if req.options.rrd {
+        let dirs: Vec<PathBuf> = finished.iter().map(|r| dir.run_path(r)).collect();
+        artifacts::write_suite_recording(dir.root(), &dirs)?;
+    }
+    let snapshots: Vec<(String, String)> = finished
+        .iter()
+        .filter(|r| dir.run_path(r).join(artifacts::SNAPSHOT).is_file())
+        .map(|r| (r.clone(), format!("scenarios/{r}/{}", artifacts::SNAPSHOT)))
+        .collect();
+    let json = serde_json::to_string_pretty(&summary).context("encoding summary.json")?;
+    dir.write_atomic("summary.md", report::render(&summary, &snapshots).as_bytes())?;
+    dir.write_atomic("summary.json", json.as_bytes())?;
+    let path = dir.root().join("summary.json");
+    if !req.quiet {
+        eprintln!(
+            "trafficloop: {} scenario runs ({} resumed, {} failed) -> {}",
+            outcome.results.len(),
+            outcome.resumed,
+            outcome.failed.len(),
+            dir.root().display()
+        );
+    }
+    if !outcome.failed.is_empty() {
+        anyhow::bail!(
+            "{} of {} scenario runs failed (listed in {}); the others are saved",
+            outcome.failed.len(),
+            runs.len(),
+            path.display()
+        );
+    }
+    Ok(path)
+}

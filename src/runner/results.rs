@@ -1,0 +1,44 @@
+//! What one finished scenario run leaves on disk (`result.json`) — enough to
+//! rebuild the suite summary on `--resume` without re-simulating.
+
+use super::execute::Latency;
+use serde::{Deserialize, Serialize};
+use trafficloop_metrics::PredictionAccumulator;
+use trafficloop_metrics::closed_loop::ClosedLoopStats;
+
+/// Per-predictor results of one run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PredictorResult {
+    /// Predictor name.
+    pub name: String,
+    /// Its scored forecasts, accumulated (exact sums: merge order free).
+    pub accumulator: PredictionAccumulator,
+    /// Forecasting time.
+    pub latency: Latency,
+}
+
+/// The `result.json` of one finished run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunResult {
+    /// Unique run name (`<scenario>__seed<k>`, plus `__<predictor>` for
+    /// closed-loop runs, which simulate once per predictor).
+    pub run: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed.
+    pub seed: u64,
+    /// Backend that simulated it.
+    pub backend: String,
+    /// Simulated steps.
+    pub sim_steps: u64,
+    /// Agent-steps simulated.
+    pub agent_steps: u64,
+    /// Wall-clock seconds the run took (not deterministic; reports only).
+    pub wall_s: f64,
+    /// The predictors scored in this run, in the order they were named.
+    pub predictors: Vec<PredictorResult>,
+    /// Whether an ego drove (planning with the run's only predictor).
+    pub has_ego: bool,
+    /// Closed-loop statistics of the simulation (ego and background).
+    pub closed_loop: ClosedLoopStats,
+}

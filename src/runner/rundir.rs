@@ -1,0 +1,105 @@
+//! The run directory: `<out>/scenarios/<run>/` per finished run, written in
+//! a temporary sibling and renamed into place when complete, so a directory
+//! that exists is always whole.
+
+use super::results::RunResult;
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+
+/// An output directory of `trafficloop run`.
+pub struct RunDir {
+    root: PathBuf,
+}
+
+impl RunDir {
+    /// Opens `root` for a run. Without `resume`, a directory that already
+    /// holds finished runs is refused (unless `overwrite`), so results are
+    /// never mixed or lost by accident.
+    pub fn prepare(root: &Path, resume: bool, overwrite: bool) -> Result<Self> {
+        let scenarios = root.join("scenarios");
+        if scenarios.exists() && !resume {
+            if !overwrite {
+                bail!(
+                    "{} already holds results of a run; pass --resume to finish it, --overwrite to replace it, or choose another --out",
+                    root.display()
+                );
+            }
+            std::fs::remove_dir_all(root).with_context(|| format!("removing {}", root.display()))?;
+        }
+        std::fs::create_dir_all(&scenarios).with_context(|| format!("creating {}", scenarios.display()))?;
+        Ok(Self { root: root.to_path_buf() })
+    }
+
+    /// The output directory.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// Directory of a finished run.
+    pub fn run_path(&self, run: &str) -> PathBuf {
+        self.root.join("scenarios").join(run)
+    }
+
+    /// Finished runs present on disk, by name.
+    pub fn finished_runs(&self) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(self.root.join("scenarios"))
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter(|e| e.path().join("result.json").is_file())
+            .filter_map(|e| e.file_name().into_string().ok())
+            .filter(|n| !n.starts_with('.'))
+            .collect();
+        names.sort();
+        names
+    }
+
+    /// The result of a run finished earlier, if its directory exists.
+    pub fn load_finished(&self, run: &str) -> Option<Result<RunResult>> {
+        let path = self.run_path(run).join("result.json");
+        path.is_file().then(|| {
+            let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+            serde_json::from_str(&text).with_context(|| {
+                format!("{} is not a trafficloop run result; delete that run directory to rerun it", path.display())
+            })
+        })
+    }
+
+    /// Writes a finished run: `write` fills a temporary directory, then
+    /// `result.json` is added and the directory renamed into place.
+    pub fn save_finished(&self, result: &RunResult, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+        let final_path = self.run_path(&result.run);
+        let tmp = self.root.join("scenarios").join(format!(".partial-{}-{}", result.run, std::process::id()));
+        if tmp.exists() {
+            std::fs::remove_dir_all(&tmp).ok();
+        }
+        std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        write(&tmp)?;
+        let json = serde_json::to_string_pretty(result)?;
+        std::fs::write(tmp.join("result.json"), json).with_context(|| format!("writing result of {}", result.run))?;
+        if final_path.exists() {
+            std::fs::remove_dir_all(&final_path).ok();
+        }
+        std::fs::rename(&tmp, &final_path)
+            .with_context(|| format!("moving {} into place at {}", tmp.display(), final_path.display()))?;
+        Ok(())
+    }
+
+    /// Removes leftovers of runs that were interrupted while being written.
+    pub fn clean_partial(&self) {
+        for e in std::fs::read_dir(self.root.join("scenarios")).into_iter().flatten().flatten() {
+            if e.file_name().to_string_lossy().starts_with(".partial-") {
+                std::fs::remove_dir_all(e.path()).ok();
+            }
+        }
+    }
+
+    /// Writes a file of the run directory atomically (temp + rename).
+    pub fn write_atomic(&self, name: &str, bytes: &[u8]) -> Result<()> {
+        let path = self.root.join(name);
+        let tmp = self.root.join(format!(".{name}.tmp"));
+        std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
+        Ok(())
+    }
+}

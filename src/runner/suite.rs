@@ -1,0 +1,177 @@
+//! Runs every scenario x seed of a suite in parallel, writing each finished
+//! run atomically so nothing is lost on Ctrl-C or a crash, and `--resume`
+//! picks up where a run stopped.
+
+use super::execute::{Progress, RunOutput, execute};
+use super::forecasts_table::{self, RunKeys};
+use super::results::{PredictorResult, RunResult};
+use super::rundir::RunDir;
+use anyhow::{Context, Result};
+use rayon::prelude::*;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+use trafficloop_metrics::PredictionAccumulator;
+use trafficloop_predictor::registry::{self, PredictorOptions};
+use trafficloop_scenarios::{RunSpec, Suite};
+
+/// How to run a suite.
+pub struct SuiteOptions {
+    /// Predictor names.
+    pub predictors: Vec<String>,
+    /// Options shared by the predictors (checkpoint, ...).
+    pub predictor_options: PredictorOptions,
+    /// Parallel scenario runs.
+    pub jobs: usize,
+    /// Write a rerun recording per run.
+    pub rrd: bool,
+}
+
+/// Per-run table of scored forecasts (concatenated into `<out>/forecasts.parquet`).
+pub const SCORES_FILE: &str = "scores.parquet";
+
+/// A run that failed, reported in the summary while the suite goes on.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FailedRun {
+    /// Run name.
+    pub run: String,
+    /// The error, with its causes.
+    pub error: String,
+}
+
+/// What a suite run produced, in suite order.
+pub struct SuiteOutcome {
+    /// Finished runs (newly run or resumed from disk), in suite order.
+    pub results: Vec<RunResult>,
+    /// Failed runs.
+    pub failed: Vec<FailedRun>,
+    /// Runs skipped because they were already on disk.
+    pub resumed: usize,
+}
+
+/// One unit of work: a scenario run with the predictors scored in it.
+/// Without an ego all predictors share one simulation; with an ego the
+/// traffic depends on the ego's plans, so each predictor gets its own.
+pub struct Job {
+    /// Scenario x seed.
+    pub spec: RunSpec,
+    /// Predictors of this job.
+    pub predictors: Vec<String>,
+    /// Unique name (the run directory).
+    pub name: String,
+}
+
+/// The jobs of a suite, in suite order.
+pub fn jobs(suite: &Suite, predictors: &[String]) -> Vec<Job> {
+    let mut out = Vec::new();
+    for spec in suite.runs() {
+        if spec.scenario.ego.is_some() {
+            for p in predictors {
+                let name = format!("{}__{p}", spec.run_name());
+                out.push(Job { spec: RunSpec { scenario: spec.scenario.clone(), seed: spec.seed }, predictors: vec![p.clone()], name });
+            }
+        } else {
+            out.push(Job { name: spec.run_name(), spec, predictors: predictors.to_vec() });
+        }
+    }
+    out
+}
+
+/// Runs the suite into `dir`; `done` reports each finished run to the progress display.
+pub fn run_suite(
+    suite: &Suite,
+    dir: &RunDir,
+    opts: &SuiteOptions,
+    progress: &Progress,
+    cancel: &AtomicBool,
+    done: &(dyn Fn(&str) + Sync),
+) -> Result<SuiteOutcome> {
+    let runs = jobs(suite, &opts.predictors);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .context("starting the worker threads")?;
+    let outcomes: Vec<(String, Result<(RunResult, bool)>)> = pool.install(|| {
+        runs.par_iter()
+            .map(|job| {
+                let name = job.name.clone();
+                let r = if let Some(existing) = dir.load_finished(&name) {
+                    existing.map(|r| (r, true))
+                } else {
+                    run_one(job, dir, opts, progress, cancel).map(|r| (r, false))
+                };
+                done(&name);
+                (name, r)
+            })
+            .collect()
+    });
+    let mut results = Vec::new();
+    let mut failed = Vec::new();
+    let mut resumed = 0;
+    for (run, r) in outcomes {
+        match r {
+            Ok((res, was_resumed)) => {
+                resumed += usize::from(was_resumed);
+                results.push(res);
+            }
+            Err(e) => failed.push(FailedRun { run, error: format!("{e:#}") }),
+        }
+    }
+    Ok(SuiteOutcome { results, failed, resumed })
+}
+
+fn run_one(
+    job: &Job,
+    dir: &RunDir,
+    opts: &SuiteOptions,
+    progress: &Progress,
+    cancel: &AtomicBool,
+) -> Result<RunResult> {
+    let t0 = Instant::now();
+    let sc = job.spec.instantiate().with_context(|| format!("preparing run `{}`", job.name))?;
+    let mut predictors = job
+        .predictors
+        .iter()
+        .map(|n| registry::by_name(n, &opts.predictor_options).map_err(anyhow::Error::from))
+        .collect::<Result<Vec<_>>>()?;
+    // A panic inside a backend or predictor fails this run only.
+    let out: RunOutput = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        execute(&sc, &mut predictors, progress, cancel)
+    }))
+    .map_err(|p| {
+        let msg = p
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_else(|| "unknown panic".into());
+        anyhow::anyhow!("panicked: {msg}")
+    })??;
+    let names: Vec<String> = job.predictors.clone();
+    let mut per: Vec<PredictionAccumulator> = vec![PredictionAccumulator::new(); names.len()];
+    for f in &out.forecasts {
+        per[f.predictor].add(&f.evaluation);
+    }
+    let result = RunResult {
+        run: job.name.clone(),
+        scenario: sc.name.clone(),
+        seed: sc.seed,
+        backend: format!("{:?}", sc.backend).to_lowercase(),
+        sim_steps: out.sim_steps,
+        agent_steps: out.agent_steps,
+        wall_s: t0.elapsed().as_secs_f64(),
+        predictors: names
+            .iter()
+            .zip(per)
+            .zip(&out.latency)
+            .map(|((name, accumulator), latency)| PredictorResult { name: name.clone(), accumulator, latency: *latency })
+            .collect(),
+        has_ego: sc.traffic.ego.is_some(),
+        closed_loop: out.closed_loop.clone(),
+    };
+    dir.save_finished(&result, |tmp| {
+        let keys = RunKeys { scenario: &sc.name, seed: sc.seed, predictors: &names };
+        forecasts_table::write(&tmp.join(SCORES_FILE), &[(keys, &out.forecasts)])?;
+        super::artifacts::write_run_artifacts(tmp, &result.run, &sc, &out, &names)?;
+        Ok(())
+    })?;
+    Ok(result)
+}

@@ -1,0 +1,122 @@
+//! `summary.json` (DESIGN §8 schema) from the finished runs of a suite.
+
+use super::results::RunResult;
+use super::suite::FailedRun;
+use indexmap::IndexMap;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use trafficloop_metrics::closed_loop::summary::{ClosedLoopSummary, TrafficSummary};
+use trafficloop_metrics::closed_loop::ClosedLoopStats;
+use trafficloop_metrics::{PredictionAccumulator, PredictionSummary};
+
+/// One scenario run's metrics for one predictor.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioEntry {
+    /// Scenario name.
+    pub name: String,
+    /// Seed.
+    pub seed: u64,
+    /// Its metrics.
+    pub metrics: PredictionSummary,
+}
+
+/// One predictor's block of summary.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct PredictorSummary {
+    /// Prediction metrics over the suite.
+    pub metrics: PredictionSummary,
+    /// Closed-loop metrics of the ego over the runs with one (`episodes` = 0 without).
+    pub closed_loop: ClosedLoopSummary,
+    /// Mean forecasting time per scene (ms; timing, not deterministic).
+    pub latency_ms_per_scene: f64,
+    /// Per scenario run.
+    pub per_scenario: Vec<ScenarioEntry>,
+}
+
+/// summary.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Suite name.
+    pub suite: String,
+    /// Backend(s) used, comma-separated.
+    pub backend: String,
+    /// Seeds run.
+    pub seeds: Vec<u64>,
+    /// Scenario runs finished.
+    pub scenarios: usize,
+    /// Simulated steps over all runs.
+    pub sim_steps: u64,
+    /// Agent-steps over all runs.
+    pub agent_steps: u64,
+    /// Wall-clock seconds of the whole command (timing, not deterministic).
+    pub wall_s: f64,
+    /// Per predictor, in the order they were named.
+    pub predictors: IndexMap<String, PredictorSummary>,
+    /// Background traffic.
+    pub traffic: TrafficSummary,
+    /// Runs that failed (the rest of the suite still ran).
+    pub failed: Vec<FailedRun>,
+}
+
+/// Builds the summary from runs in suite order.
+pub fn build(suite: &str, predictors: &[String], runs: &[RunResult], failed: &[FailedRun], wall_s: f64) -> Summary {
+    let mut backends: Vec<String> = runs.iter().map(|r| r.backend.clone()).collect();
+    backends.sort();
+    backends.dedup();
+    let mut seeds: Vec<u64> = runs.iter().map(|r| r.seed).collect();
+    seeds.sort();
+    seeds.dedup();
+    let mut traffic = ClosedLoopStats::default();
+    for r in runs {
+        traffic.merge(&r.closed_loop);
+    }
+    let mut blocks = Vec::new();
+    for name in predictors {
+        let mut total = PredictionAccumulator::new();
+        let mut ego = ClosedLoopStats::default();
+        let mut per_scenario = Vec::new();
+        let (mut scenes, mut seconds) = (0u64, 0.0f64);
+        for r in runs {
+            let Some(p) = r.predictors.iter().find(|p| &p.name == name) else { continue };
+            total.merge(&p.accumulator);
+            if r.has_ego {
+                ego.merge(&r.closed_loop);
+            }
+            scenes += p.latency.scenes;
+            seconds += p.latency.seconds;
+            per_scenario.push(ScenarioEntry { name: r.scenario.clone(), seed: r.seed, metrics: p.accumulator.summary() });
+        }
+        blocks.push((
+            name.clone(),
+            PredictorSummary {
+                metrics: total.summary(),
+                closed_loop: ego.summary().0,
+                latency_ms_per_scene: if scenes > 0 { seconds * 1000.0 / scenes as f64 } else { 0.0 },
+                per_scenario,
+            },
+        ));
+    }
+    Summary {
+        suite: suite.to_string(),
+        backend: backends.join(","),
+        seeds,
+        scenarios: runs.len(),
+        sim_steps: runs.iter().map(|r| r.sim_steps).sum(),
+        agent_steps: runs.iter().map(|r| r.agent_steps).sum(),
+        wall_s,
+        predictors: blocks.into_iter().collect(),
+        traffic: traffic.summary().1,
+        failed: failed.to_vec(),
+    }
+}
+
+/// Groups present in any predictor's breakdown (for report tables).
+pub fn group_names(summary: &Summary, pick: impl Fn(&PredictionSummary) -> Vec<String>) -> Vec<String> {
+    let mut names: BTreeMap<String, ()> = BTreeMap::new();
+    for p in summary.predictors.values() {
+        for n in pick(&p.metrics) {
+            names.insert(n, ());
+        }
+    }
+    names.into_keys().collect()
+}

@@ -1,0 +1,58 @@
+//! Closed loop end to end: the ego plans with each predictor's forecasts on
+//! the closed-loop suite. With the oracle it drives collision-free; with a
+//! predictor that believes everyone stands still, collisions or TTC
+//! violations appear; the same seed gives the same results.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_trafficloop");
+
+fn suite() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/suites/closed-loop.toml")
+}
+
+fn run(out: &Path) -> Value {
+    let o = Command::new(BIN)
+        .args(["run", suite().to_str().unwrap(), "--predictor", "oracle,stationary", "--quiet", "--jobs", "2"])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "closed-loop run failed: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+fn strip_timing(mut v: Value) -> Value {
+    fn strip(v: &mut Value) {
+        match v {
+            Value::Object(m) => {
+                m.remove("wall_s");
+                m.remove("latency_ms_per_scene");
+                m.values_mut().for_each(strip);
+            }
+            Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    strip(&mut v);
+    v
+}
+
+#[test]
+fn oracle_drives_safely_stationary_belief_does_not_and_runs_repeat() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = run(&dir.path().join("a"));
+    let oracle = &first["predictors"]["oracle"]["closed_loop"];
+    let stationary = &first["predictors"]["stationary"]["closed_loop"];
+    let episodes = oracle["episodes"].as_u64().unwrap();
+    assert!(episodes >= 5, "every scenario of the suite has an ego: {oracle:#}");
+    assert!(oracle["distance_km"].as_f64().unwrap() > 0.1, "the ego drives: {oracle:#}");
+    assert_eq!(oracle["collisions"].as_u64().unwrap(), 0, "oracle collisions: {oracle:#}");
+    let trouble = stationary["collisions"].as_u64().unwrap() + stationary["ttc_violations"].as_u64().unwrap();
+    assert!(trouble > 0, "a predictor that believes everyone stands still must cause trouble: {stationary:#}");
+    // Both predictors were also scored as predictors on their own traffic.
+    assert_eq!(first["predictors"]["oracle"]["metrics"]["min_fde_k6"].as_f64(), Some(0.0));
+    let second = run(&dir.path().join("b"));
+    assert_eq!(strip_timing(first), strip_timing(second));
+}
