@@ -61,14 +61,16 @@ pub fn write_run_artifacts(dir: &Path, run: &str, sc: &Scenario, out: &RunOutput
     Ok(())
 }
 
-/// Writes `<out>/recording.rrd`: one recording per finished run, in suite
-/// order, drawn from the run data on disk — the same path `trafficloop viz`
-/// takes, so both give the same file.
+/// Writes `<out>/recording.rrd`: one recording per finished run (ordered
+/// by run name, as `trafficloop viz` lists them), drawn from the run data
+/// on disk — the same path `trafficloop viz` takes, so both give the same file.
 pub fn write_suite_recording(out: &Path, run_dirs: &[std::path::PathBuf]) -> Result<()> {
+    let mut run_dirs = run_dirs.to_vec();
+    run_dirs.sort();
     let path = out.join("recording.rrd");
     let tmp = out.join(".recording.rrd.tmp");
     let mut w = trafficloop_viz::RecordingWriter::create(&tmp, trafficloop_viz::APP_ID)?;
-    for dir in run_dirs {
+    for dir in &run_dirs {
         let data = trafficloop_viz::rundata::read_scenario_dir(dir)?;
         w.add(&data.as_log())?;
     }

@@ -42,7 +42,8 @@ pub struct Summary {
     pub backend: String,
     /// Seeds run.
     pub seeds: Vec<u64>,
-    /// Scenario runs finished.
+    /// Scenario x seed runs finished (a closed-loop scenario counts once,
+    /// though it is simulated once per predictor).
     pub scenarios: usize,
     /// Simulated steps over all runs.
     pub sim_steps: u64,
@@ -100,7 +101,12 @@ pub fn build(suite: &str, predictors: &[String], runs: &[RunResult], failed: &[F
         suite: suite.to_string(),
         backend: backends.join(","),
         seeds,
-        scenarios: runs.len(),
+        scenarios: {
+            let mut pairs: Vec<(&str, u64)> = runs.iter().map(|r| (r.scenario.as_str(), r.seed)).collect();
+            pairs.sort();
+            pairs.dedup();
+            pairs.len()
+        },
         sim_steps: runs.iter().map(|r| r.sim_steps).sum(),
         agent_steps: runs.iter().map(|r| r.agent_steps).sum(),
         wall_s,
