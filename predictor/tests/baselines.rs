@@ -211,7 +211,7 @@ fn lane_follow_gives_one_mode_per_branch_along_each_centerline() {
 #[test]
 fn lane_follow_prefers_the_branch_the_agent_is_turning_into() {
     // On the stem at x = 47, already yawing left at 0.3 rad/s (a 33 m circle).
-    let (r, speed, h0) = (100.0 / 3.0, 10.0, 0.1);
+    let (r, speed, h0): (f64, f64, f64) = (100.0 / 3.0, 10.0, 0.1);
     let p0 = P2::new(47.0, 0.0);
     let centre = p0 + V2::new(-h0.sin(), h0.cos()) * r;
     let pos: Vec<P2> = (0..OBS + FUT)
