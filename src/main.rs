@@ -7,7 +7,11 @@ use clap::{Parser, Subcommand};
 
 /// Command line of trafficloop.
 #[derive(Parser, Debug)]
-#[command(name = "trafficloop", version, about = "Closed-loop traffic simulation benchmark for trajectory prediction")]
+#[command(
+    name = "trafficloop",
+    version,
+    about = "Closed-loop traffic simulation benchmark for trajectory prediction"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

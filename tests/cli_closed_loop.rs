@@ -15,11 +15,23 @@ fn suite() -> PathBuf {
 
 fn run(out: &Path) -> Value {
     let o = Command::new(BIN)
-        .args(["run", suite().to_str().unwrap(), "--predictor", "oracle,stationary", "--quiet", "--jobs", "2"])
+        .args([
+            "run",
+            suite().to_str().unwrap(),
+            "--predictor",
+            "oracle,stationary",
+            "--quiet",
+            "--jobs",
+            "2",
+        ])
         .args(["--out", out.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(o.status.success(), "closed-loop run failed: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "closed-loop run failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 
@@ -46,13 +58,30 @@ fn oracle_drives_safely_stationary_belief_does_not_and_runs_repeat() {
     let oracle = &first["predictors"]["oracle"]["closed_loop"];
     let stationary = &first["predictors"]["stationary"]["closed_loop"];
     let episodes = oracle["episodes"].as_u64().unwrap();
-    assert!(episodes >= 5, "every scenario of the suite has an ego: {oracle:#}");
-    assert!(oracle["distance_km"].as_f64().unwrap() > 0.1, "the ego drives: {oracle:#}");
-    assert_eq!(oracle["collisions"].as_u64().unwrap(), 0, "oracle collisions: {oracle:#}");
-    let trouble = stationary["collisions"].as_u64().unwrap() + stationary["ttc_violations"].as_u64().unwrap();
-    assert!(trouble > 0, "a predictor that believes everyone stands still must cause trouble: {stationary:#}");
+    assert!(
+        episodes >= 5,
+        "every scenario of the suite has an ego: {oracle:#}"
+    );
+    assert!(
+        oracle["distance_km"].as_f64().unwrap() > 0.1,
+        "the ego drives: {oracle:#}"
+    );
+    assert_eq!(
+        oracle["collisions"].as_u64().unwrap(),
+        0,
+        "oracle collisions: {oracle:#}"
+    );
+    let trouble =
+        stationary["collisions"].as_u64().unwrap() + stationary["ttc_violations"].as_u64().unwrap();
+    assert!(
+        trouble > 0,
+        "a predictor that believes everyone stands still must cause trouble: {stationary:#}"
+    );
     // Both predictors were also scored as predictors on their own traffic.
-    assert_eq!(first["predictors"]["oracle"]["metrics"]["min_fde_k6"].as_f64(), Some(0.0));
+    assert_eq!(
+        first["predictors"]["oracle"]["metrics"]["min_fde_k6"].as_f64(),
+        Some(0.0)
+    );
     let second = run(&dir.path().join("b"));
     assert_eq!(strip_timing(first), strip_timing(second));
 }

@@ -16,7 +16,9 @@ use trafficloop_predictor::dfrnn::features::scene_inputs;
 use trafficloop_predictor::dfrnn::train::{clip_global_norm, init_model, scalar, training_loss};
 use trafficloop_predictor::dfrnn::{DfRnn, DfRnnConfig, Net};
 use trafficloop_sim::map::LaneSpec;
-use trafficloop_sim::{AgentId, AgentKind, AgentState, LaneKind, Map, MapSpec, Maneuver, P2, Scene, Track, V2};
+use trafficloop_sim::{
+    AgentId, AgentKind, AgentState, LaneKind, Maneuver, Map, MapSpec, P2, Scene, Track, V2,
+};
 
 const AGENTS: usize = 32;
 
@@ -25,7 +27,9 @@ fn bench_map() -> Arc<Map> {
     let lanes = (0..24)
         .map(|k| {
             let y = -40.0 + 3.5 * k as f64;
-            let mut pts: Vec<P2> = (0..=14).map(|i| P2::new(-70.0 + 10.0 * i as f64, y)).collect();
+            let mut pts: Vec<P2> = (0..=14)
+                .map(|i| P2::new(-70.0 + 10.0 * i as f64, y))
+                .collect();
             if k % 2 == 1 {
                 pts.reverse();
             }
@@ -42,7 +46,14 @@ fn bench_map() -> Arc<Map> {
             }
         })
         .collect();
-    Arc::new(Map::build(MapSpec { name: "bench".into(), lanes, ..Default::default() }).expect("valid map"))
+    Arc::new(
+        Map::build(MapSpec {
+            name: "bench".into(),
+            lanes,
+            ..Default::default()
+        })
+        .expect("valid map"),
+    )
 }
 
 fn bench_scene(seed: u64, map: &Arc<Map>) -> Scene {
@@ -72,7 +83,12 @@ fn bench_scene(seed: u64, map: &Arc<Map>) -> Scene {
                     }
                 })
                 .collect();
-            Track { id: AgentId(k as u32), kind: AgentKind::Vehicle, start_step: 0, states }
+            Track {
+                id: AgentId(k as u32),
+                kind: AgentKind::Vehicle,
+                start_step: 0,
+                states,
+            }
         })
         .collect();
     Scene {
@@ -94,7 +110,10 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn env(name: &str, default: usize) -> usize {
-    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
 }
 
 fn run(threads: usize, label: &str) {
@@ -123,7 +142,9 @@ fn run(threads: usize, label: &str) {
     let mut predict_ms = Vec::new();
     for i in 0..infer_iters + 3 {
         let t0 = Instant::now();
-        let f = model.predict(&scene, &targets, 30, 6).expect("bench predict");
+        let f = model
+            .predict(&scene, &targets, 30, 6)
+            .expect("bench predict");
         assert_eq!(f.len(), AGENTS);
         if i >= 3 {
             predict_ms.push(t0.elapsed().as_secs_f64() * 1e3);
@@ -133,7 +154,9 @@ fn run(threads: usize, label: &str) {
     // Training: batch of 32 scenes, the three nets, backward, clip, Adam step.
     let train_iters = env("DFRNN_BENCH_TRAIN_ITERS", 5);
     let ad = device.clone().autodiff();
-    let scenes: Vec<_> = (0..32).map(|s| scene_inputs(&bench_scene(s, &map), &cfg.model, &[]).expect("valid")).collect();
+    let scenes: Vec<_> = (0..32)
+        .map(|s| scene_inputs(&bench_scene(s, &map), &cfg.model, &[]).expect("valid"))
+        .collect();
     let mut tmodel = init_model(&cfg.model, &ad, 0);
     let mut optim = AdamConfig::new().init();
     let mut step_s = Vec::new();
@@ -167,9 +190,14 @@ fn run(threads: usize, label: &str) {
 
 fn main() {
     // `cargo bench` passes `--bench`; anything else (e.g. a filter) is ignored.
-    let all = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let all = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
     for (threads, label) in [(1, "one thread"), (all, "all threads")] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool");
         pool.install(|| run(threads, label));
     }
 }

@@ -108,10 +108,14 @@ pub const PREDICTORS: &[Entry] = &[
         build: |o| {
             let path = o.checkpoint.as_ref().ok_or_else(|| RegistryError::Build {
                 name: "dfrnn",
-                reason: "needs --checkpoint PATH (a .dfrnn file written by `trafficloop train`)".into(),
+                reason: "needs --checkpoint PATH (a .dfrnn file written by `trafficloop train`)"
+                    .into(),
             })?;
-            let model = crate::dfrnn::DfRnn::from_checkpoint(path)
-                .map_err(|e| RegistryError::Build { name: "dfrnn", reason: e.to_string() })?;
+            let model =
+                crate::dfrnn::DfRnn::from_checkpoint(path).map_err(|e| RegistryError::Build {
+                    name: "dfrnn",
+                    reason: e.to_string(),
+                })?;
             Ok(Box::new(model))
         },
     },

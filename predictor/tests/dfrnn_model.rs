@@ -27,10 +27,17 @@ fn output_shapes_follow_the_batch_and_horizon() {
     let cfg = tiny_config();
     let device = Device::flex();
     let model = init_model(&cfg.model, &device, 1);
-    let inputs: Vec<_> = [scene(1, 3), scene(2, 5)].iter().map(|s| scene_inputs(s, &cfg.model, &[]).unwrap()).collect();
+    let inputs: Vec<_> = [scene(1, 3), scene(2, 5)]
+        .iter()
+        .map(|s| scene_inputs(s, &cfg.model, &[]).unwrap())
+        .collect();
     let batch = Batch::collate(&inputs, &cfg.model, &device, true);
     assert_eq!((batch.scenes, batch.agents), (2, 5));
-    assert!(batch.polylines >= 2, "the test map gives several polylines, got {}", batch.polylines);
+    assert!(
+        batch.polylines >= 2,
+        "the test map gives several polylines, got {}",
+        batch.polylines
+    );
     for (net, horizon) in [(Net::Full, 30), (Net::SocialOnly, 7), (Net::MapOnly, 12)] {
         let p = model.forward(&batch, net, horizon);
         assert_eq!(p.pos_mean.dims(), [10, horizon, 3, 2]);
@@ -44,8 +51,15 @@ fn output_shapes_follow_the_batch_and_horizon() {
     assert_eq!(inputs[0].first_observed[1], 5);
     let hist = to_vec(batch.history);
     let f = trafficloop_predictor::dfrnn::features::AGENT_FEATURES;
-    assert!(hist[(20 + 4) * f..(20 + 5) * f].iter().all(|x| *x == 0.0), "padded history steps are zero");
-    assert_eq!(hist[(20 + 5) * f + 7], 1.0, "first observed step is marked valid");
+    assert!(
+        hist[(20 + 4) * f..(20 + 5) * f].iter().all(|x| *x == 0.0),
+        "padded history steps are zero"
+    );
+    assert_eq!(
+        hist[(20 + 5) * f + 7],
+        1.0,
+        "first observed step is marked valid"
+    );
 }
 
 #[test]
@@ -61,7 +75,10 @@ fn padding_agents_and_polylines_changes_nothing() {
         }
     }
     let big = scene_inputs(&big_scene, &cfg.model, &[]).unwrap();
-    assert!(big.polylines.len() != small.polylines.len(), "the test needs different polyline counts");
+    assert!(
+        big.polylines.len() != small.polylines.len(),
+        "the test needs different polyline counts"
+    );
     let alone = Batch::collate(std::slice::from_ref(&small), &cfg.model, &device, false);
     let padded = Batch::collate(&[small.clone(), big], &cfg.model, &device, false);
     assert!(padded.agents > alone.agents && padded.polylines >= alone.polylines);
@@ -69,8 +86,15 @@ fn padding_agents_and_polylines_changes_nothing() {
         let a = to_vec(model.forward(&alone, net, 30).pos_mean);
         let b = to_vec(model.forward(&padded, net, 30).pos_mean);
         let rows = 3 * 30 * 3 * 2;
-        let worst = a.iter().zip(&b[..rows]).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
-        assert!(worst < 1e-4, "{net:?}: padding changed the forecast by {worst}");
+        let worst = a
+            .iter()
+            .zip(&b[..rows])
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
+        assert!(
+            worst < 1e-4,
+            "{net:?}: padding changed the forecast by {worst}"
+        );
     }
 }
 
@@ -102,7 +126,12 @@ fn trc_matches_the_paper_equations_by_hand() {
     );
     let sig = |x: f64| 1.0 / (1.0 + (-x).exp());
     // (H h)_j for output column j, (S s)_j, (P p)_j.
-    let hh = |j: usize| (0..2).map(|r| hw[r * 10 + j] as f64 * h[r] as f64).sum::<f64>() + hb[j] as f64;
+    let hh = |j: usize| {
+        (0..2)
+            .map(|r| hw[r * 10 + j] as f64 * h[r] as f64)
+            .sum::<f64>()
+            + hb[j] as f64
+    };
     let ss = |j: usize| sw[j] as f64 * s as f64;
     let pp = |j: usize| pw[j] as f64 * p as f64;
     for unit in 0..2 {
@@ -116,7 +145,10 @@ fn trc_matches_the_paper_equations_by_hand() {
         let got_h = to_vec(h_new.clone())[unit] as f64;
         let got_c = to_vec(c_new.clone())[unit] as f64;
         assert!((got_c - cc).abs() < 1e-5, "c[{unit}]: {got_c} vs {cc}");
-        assert!((got_h - expect_h).abs() < 1e-5, "h[{unit}]: {got_h} vs {expect_h}");
+        assert!(
+            (got_h - expect_h).abs() < 1e-5,
+            "h[{unit}]: {got_h} vs {expect_h}"
+        );
     }
 }
 
@@ -157,25 +189,46 @@ fn mixture_nll_and_soft_wta_match_hand_computed_values() {
     let log_w: Vec<f64> = comps.iter().map(|c| c.2 - lse).collect();
     let log_n: Vec<f64> = comps
         .iter()
-        .map(|(m, s, _)| (0..4).map(|d| log_normal(z[d], m[d], s[d] as f64)).sum::<f64>())
+        .map(|(m, s, _)| {
+            (0..4)
+                .map(|d| log_normal(z[d], m[d], s[d] as f64))
+                .sum::<f64>()
+        })
         .collect();
     let nll = -((log_w[0] + log_n[0]).exp() + (log_w[1] + log_n[1]).exp()).ln();
     let plain = mixture_loss(&pred, &targets, None);
     let got = to_vec(plain.nll)[0] as f64;
     assert!((got - nll).abs() < 1e-4, "nll {got} vs hand {nll}");
 
-    let wta = SoftWta { m: 20.0, d_hat: 2.0, alpha: 0.5 };
-    let fde = [(0.5f64.powi(2) + 0.2f64.powi(2)).sqrt(), (0.5f64.powi(2) + 0.8f64.powi(2)).sqrt()];
+    let wta = SoftWta {
+        m: 20.0,
+        d_hat: 2.0,
+        alpha: 0.5,
+    };
+    let fde = [
+        (0.5f64.powi(2) + 0.2f64.powi(2)).sqrt(),
+        (0.5f64.powi(2) + 0.8f64.powi(2)).sqrt(),
+    ];
     let log_a: Vec<f64> = fde.iter().map(|f| 20.0 * 0.5 * (2.0 - f)).collect();
     let got_a = to_vec(soft_wta_log_weights(&pred, &targets, wta));
     for k in 0..2 {
-        assert!((got_a[k] as f64 - log_a[k]).abs() < 1e-3, "log a_{k}: {} vs {}", got_a[k], log_a[k]);
+        assert!(
+            (got_a[k] as f64 - log_a[k]).abs() < 1e-3,
+            "log a_{k}: {} vs {}",
+            got_a[k],
+            log_a[k]
+        );
     }
-    let obj = -((log_w[0] + log_a[0] + log_n[0]).exp() + (log_w[1] + log_a[1] + log_n[1]).exp()).ln();
+    let obj =
+        -((log_w[0] + log_a[0] + log_n[0]).exp() + (log_w[1] + log_a[1] + log_n[1]).exp()).ln();
     let got_obj = to_vec(mixture_loss(&pred, &targets, Some(wta)).objective)[0] as f64;
-    assert!((got_obj - obj).abs() < 1e-3 * obj.abs().max(1.0), "soft-WTA objective {got_obj} vs {obj}");
+    assert!(
+        (got_obj - obj).abs() < 1e-3 * obj.abs().max(1.0),
+        "soft-WTA objective {got_obj} vs {obj}"
+    );
     // alpha = 1 switches soft WTA off.
-    let off = to_vec(mixture_loss(&pred, &targets, Some(SoftWta { alpha: 1.0, ..wta })).objective)[0] as f64;
+    let off = to_vec(mixture_loss(&pred, &targets, Some(SoftWta { alpha: 1.0, ..wta })).objective)
+        [0] as f64;
     assert!((off - nll).abs() < 1e-4);
 }
 
@@ -197,7 +250,12 @@ impl ModuleVisitor for GradSum<'_> {
 }
 
 fn grad_of<M: Module>(m: &M, grads: &burn::tensor::Gradients) -> f64 {
-    let mut v = GradSum { grads, params: 0, with_grad: 0, abs_sum: 0.0 };
+    let mut v = GradSum {
+        grads,
+        params: 0,
+        with_grad: 0,
+        abs_sum: 0.0,
+    };
     m.visit(&mut v);
     assert!(v.params > 0);
     v.abs_sum
@@ -208,7 +266,10 @@ fn gradients_reach_exactly_the_modules_each_net_uses() {
     let cfg = tiny_config();
     let device = Device::flex().autodiff();
     let model = init_model(&cfg.model, &device, 7);
-    let inputs: Vec<_> = [scene(8, 4), scene(9, 3)].iter().map(|s| scene_inputs(s, &cfg.model, &[]).unwrap()).collect();
+    let inputs: Vec<_> = [scene(8, 4), scene(9, 3)]
+        .iter()
+        .map(|s| scene_inputs(s, &cfg.model, &[]).unwrap())
+        .collect();
     let batch = Batch::collate(&inputs, &cfg.model, &device, true);
     let groups = |m: &trafficloop_predictor::dfrnn::DfRnnModel, g: &burn::tensor::Gradients| {
         let d = &m.decoder;
@@ -234,13 +295,23 @@ fn gradients_reach_exactly_the_modules_each_net_uses() {
         }
     };
     for net in Net::ALL {
-        let loss = mixture_loss(&model.forward(&batch, net, 30), batch.targets.as_ref().unwrap(), None);
+        let loss = mixture_loss(
+            &model.forward(&batch, net, 30),
+            batch.targets.as_ref().unwrap(),
+            None,
+        );
         let grads = loss.objective.backward();
         for (name, g) in groups(&model, &grads) {
             if expect_unused(net).contains(&name) {
-                assert_eq!(g, 0.0, "{net:?}: gradient reached the skipped module {name}");
+                assert_eq!(
+                    g, 0.0,
+                    "{net:?}: gradient reached the skipped module {name}"
+                );
             } else {
-                assert!(g > 0.0 && g.is_finite(), "{net:?}: no gradient reached {name}");
+                assert!(
+                    g > 0.0 && g.is_finite(),
+                    "{net:?}: no gradient reached {name}"
+                );
             }
         }
     }

@@ -6,13 +6,21 @@ mod dfrnn_support;
 
 use burn::tensor::Device;
 use dfrnn_support::{scene, tiny_config};
-use trafficloop_predictor::dfrnn::checkpoint::{Checkpoint, CheckpointError};
-use trafficloop_predictor::dfrnn::train::{LAST_CHECKPOINT, Silent, TrainOptions, init_model, train};
 use trafficloop_predictor::dfrnn::DfRnn;
+use trafficloop_predictor::dfrnn::checkpoint::{Checkpoint, CheckpointError};
+use trafficloop_predictor::dfrnn::train::{
+    LAST_CHECKPOINT, Silent, TrainOptions, init_model, train,
+};
 use trafficloop_sim::{AgentId, ForecastRequest, Forecaster};
 
 fn options(dir: &std::path::Path, epochs: usize, seed: u64) -> TrainOptions {
-    TrainOptions { seed, epochs: Some(epochs), out_dir: dir.to_path_buf(), resume: false, device: Device::flex() }
+    TrainOptions {
+        seed,
+        epochs: Some(epochs),
+        out_dir: dir.to_path_buf(),
+        resume: false,
+        device: Device::flex(),
+    }
 }
 
 #[test]
@@ -23,19 +31,45 @@ fn a_tiny_model_overfits_a_handful_of_scenes() {
     cfg.train.lr_min = 5e-4;
     let scenes: Vec<_> = (0..4).map(|k| scene(100 + k, 3)).collect();
     let dir = tempfile::tempdir().unwrap();
-    let reports = train(&cfg, &scenes, &scenes, &options(dir.path(), 250, 1), &mut Silent).unwrap();
+    let reports = train(
+        &cfg,
+        &scenes,
+        &scenes,
+        &options(dir.path(), 250, 1),
+        &mut Silent,
+    )
+    .unwrap();
     let first = &reports[0];
     let last = reports.last().unwrap();
     let (v0, v1) = (first.val.unwrap(), last.val.unwrap());
-    eprintln!("nll {} -> {}, minFDE6 {} -> {}, minADE6 {}", v0.nll, v1.nll, v0.min_fde_k6, v1.min_fde_k6, v1.min_ade_k6);
-    assert!(v1.nll < v0.nll - 5.0, "validation NLL fell only from {} to {}", v0.nll, v1.nll);
+    eprintln!(
+        "nll {} -> {}, minFDE6 {} -> {}, minADE6 {}",
+        v0.nll, v1.nll, v0.min_fde_k6, v1.min_fde_k6, v1.min_ade_k6
+    );
+    assert!(
+        v1.nll < v0.nll - 5.0,
+        "validation NLL fell only from {} to {}",
+        v0.nll,
+        v1.nll
+    );
     // 250 epochs on 4 scenes take ~15 s in the test profile and bring
     // minFDE(K=6) from ~26 m to ~1.4 m (measured); below the 2 m miss
     // threshold and a tenth of the start is what this test guarantees.
-    assert!(v1.min_fde_k6 < 2.0, "minFDE(K=6) after overfitting is {} m", v1.min_fde_k6);
-    assert!(v1.min_fde_k6 < 0.1 * v0.min_fde_k6, "minFDE fell only from {} to {}", v0.min_fde_k6, v1.min_fde_k6);
+    assert!(
+        v1.min_fde_k6 < 2.0,
+        "minFDE(K=6) after overfitting is {} m",
+        v1.min_fde_k6
+    );
+    assert!(
+        v1.min_fde_k6 < 0.1 * v0.min_fde_k6,
+        "minFDE fell only from {} to {}",
+        v0.min_fde_k6,
+        v1.min_fde_k6
+    );
     assert_eq!(v1.forecasts, 12);
-    assert!(dir.path().join("epoch_250.dfrnn").exists() && dir.path().join("metrics.jsonl").exists());
+    assert!(
+        dir.path().join("epoch_250.dfrnn").exists() && dir.path().join("metrics.jsonl").exists()
+    );
 }
 
 #[test]
@@ -51,7 +85,12 @@ fn checkpoints_round_trip_and_reject_corruption_and_mismatch() {
 
     let test_scene = scene(300, 5).without_future();
     let targets: Vec<AgentId> = (0..5).map(AgentId).collect();
-    let request = ForecastRequest { scene: &test_scene, targets: &targets, horizon: 30, modes: 3 };
+    let request = ForecastRequest {
+        scene: &test_scene,
+        targets: &targets,
+        horizon: 30,
+        modes: 3,
+    };
     let device = Device::flex();
     let mut in_memory = DfRnn::new(ckpt.model(&device, &path).unwrap(), &device);
     let mut loaded = DfRnn::from_checkpoint(&path).unwrap();
@@ -62,7 +101,13 @@ fn checkpoints_round_trip_and_reject_corruption_and_mismatch() {
     let again = Checkpoint::new(loaded.model(), ckpt.header.clone(), Vec::new()).unwrap();
     let path2 = dir.path().join("again.dfrnn");
     again.save(&path2).unwrap();
-    assert_eq!(DfRnn::from_checkpoint(&path2).unwrap().forecast(&request).unwrap(), a);
+    assert_eq!(
+        DfRnn::from_checkpoint(&path2)
+            .unwrap()
+            .forecast(&request)
+            .unwrap(),
+        a
+    );
 
     // Forecast shape and probabilities; pruning to fewer modes renormalises.
     assert_eq!(a.len(), 5);
@@ -71,7 +116,13 @@ fn checkpoints_round_trip_and_reject_corruption_and_mismatch() {
         assert!((f.probabilities.iter().sum::<f64>() - 1.0).abs() < 1e-6);
         assert!(f.probabilities.windows(2).all(|w| w[0] >= w[1]));
     }
-    let two = loaded.forecast(&ForecastRequest { modes: 2, horizon: 12, ..request }).unwrap();
+    let two = loaded
+        .forecast(&ForecastRequest {
+            modes: 2,
+            horizon: 12,
+            ..request
+        })
+        .unwrap();
     assert_eq!((two[0].num_modes(), two[0].horizon()), (2, 12));
     assert_eq!(two[0].modes[0][..12], a[0].modes[0][..12]);
     assert!((two[0].probabilities.iter().sum::<f64>() - 1.0).abs() < 1e-6);
@@ -84,12 +135,21 @@ fn checkpoints_round_trip_and_reject_corruption_and_mismatch() {
     std::fs::write(&bad, &bytes).unwrap();
     let err = DfRnn::from_checkpoint(&bad).unwrap_err();
     assert!(matches!(err, CheckpointError::Corrupt { .. }), "{err}");
-    assert!(err.to_string().contains("bad.dfrnn") && err.to_string().contains("checksum"), "{err}");
+    assert!(
+        err.to_string().contains("bad.dfrnn") && err.to_string().contains("checksum"),
+        "{err}"
+    );
     // Truncation and foreign files too.
     std::fs::write(&bad, &bytes[..100]).unwrap();
-    assert!(matches!(Checkpoint::load(&bad), Err(CheckpointError::Corrupt { .. })));
+    assert!(matches!(
+        Checkpoint::load(&bad),
+        Err(CheckpointError::Corrupt { .. })
+    ));
     std::fs::write(&bad, b"not a checkpoint at all").unwrap();
-    assert!(matches!(Checkpoint::load(&bad), Err(CheckpointError::Corrupt { .. })));
+    assert!(matches!(
+        Checkpoint::load(&bad),
+        Err(CheckpointError::Corrupt { .. })
+    ));
 
     // Resuming with another architecture names the field.
     let mut other = cfg.clone();
@@ -111,7 +171,11 @@ fn the_same_seed_gives_the_same_weights_and_another_seed_does_not() {
     let device = Device::flex();
     let s = scene(400, 4).without_future();
     let targets = [AgentId(0), AgentId(2)];
-    let run = |seed| DfRnn::new(init_model(&cfg.model, &device, seed), &device).predict(&s, &targets, 30, 3).unwrap();
+    let run = |seed| {
+        DfRnn::new(init_model(&cfg.model, &device, seed), &device)
+            .predict(&s, &targets, 30, 3)
+            .unwrap()
+    };
     assert_eq!(run(11), run(11));
     assert_ne!(run(11), run(12));
 }
@@ -139,9 +203,13 @@ fn the_shipped_config_file_equals_the_defaults_and_typos_are_errors() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "[model]\nhiden = 64\n").unwrap();
-    let err = trafficloop_predictor::dfrnn::DfRnnConfig::load(&bad).unwrap_err().to_string();
+    let err = trafficloop_predictor::dfrnn::DfRnnConfig::load(&bad)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("bad.toml") && err.contains("hiden"), "{err}");
     std::fs::write(&bad, "[model]\nhidden = 100\n").unwrap();
-    let err = trafficloop_predictor::dfrnn::DfRnnConfig::load(&bad).unwrap_err().to_string();
+    let err = trafficloop_predictor::dfrnn::DfRnnConfig::load(&bad)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("model.hidden"), "{err}");
 }

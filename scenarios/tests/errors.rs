@@ -186,5 +186,11 @@ fn unreadable_file_names_the_file() {
 fn driver_range_of_the_wrong_shape_says_what_is_allowed() {
     let (e, p) = scenario_error("bad_range.toml");
     let line = line_with(&p, "time_headway", 0);
-    assert_error(e, &p, "drivers.time_headway", line, &["a number or a [lo, hi] pair"]);
+    assert_error(
+        e,
+        &p,
+        "drivers.time_headway",
+        line,
+        &["a number or a [lo, hi] pair"],
+    );
 }

@@ -76,7 +76,9 @@ impl AgentKind {
 
 /// Ground-truth maneuver label of an agent at a step, from the driver
 /// model's own state (not inferred from the track).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Maneuver {
     /// Following its lane without turning.
@@ -229,6 +231,11 @@ impl Track {
                     .unwrap_or_else(|| AgentState::invalid(self.id, self.kind))
             })
             .collect();
-        Track { id: self.id, kind: self.kind, start_step: from, states }
+        Track {
+            id: self.id,
+            kind: self.kind,
+            start_step: from,
+            states,
+        }
     }
 }

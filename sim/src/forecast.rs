@@ -20,7 +20,12 @@ pub struct Forecast {
 impl Forecast {
     /// A single-mode forecast with probability 1.
     pub fn single(agent: AgentId, trajectory: Vec<P2>) -> Self {
-        Self { agent, modes: vec![trajectory], probabilities: vec![1.0], std_devs: None }
+        Self {
+            agent,
+            modes: vec![trajectory],
+            probabilities: vec![1.0],
+            std_devs: None,
+        }
     }
 
     /// Number of modes.

@@ -73,7 +73,9 @@ pub struct Polyline {
 
 impl std::fmt::Debug for Polyline {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Polyline").field("points", &self.points).finish()
+        f.debug_struct("Polyline")
+            .field("points", &self.points)
+            .finish()
     }
 }
 
@@ -218,7 +220,8 @@ impl Polyline {
                 let normal = V2::new(-h.sin(), h.cos());
                 // Keep the offset distance exact at mitred corners.
                 let scale = if i > 0 && i < n - 1 {
-                    let half = wrap_angle(self.segment_heading(i) - self.segment_heading(i - 1)) / 2.0;
+                    let half =
+                        wrap_angle(self.segment_heading(i) - self.segment_heading(i - 1)) / 2.0;
                     1.0 / half.cos().max(0.2)
                 } else {
                     1.0
@@ -232,7 +235,9 @@ impl Polyline {
     pub fn resampled(&self, step: f64) -> Vec<P2> {
         let len = self.length();
         let n = ((len / step).ceil() as usize).max(1);
-        (0..=n).map(|i| self.at(len * i as f64 / n as f64).0).collect()
+        (0..=n)
+            .map(|i| self.at(len * i as f64 / n as f64).0)
+            .collect()
     }
 }
 
@@ -287,7 +292,12 @@ mod tests {
 
     #[test]
     fn projection_gives_arc_length_heading_and_side() {
-        let pl = Polyline::new(vec![P2::new(0.0, 0.0), P2::new(10.0, 0.0), P2::new(10.0, 10.0)]).unwrap();
+        let pl = Polyline::new(vec![
+            P2::new(0.0, 0.0),
+            P2::new(10.0, 0.0),
+            P2::new(10.0, 10.0),
+        ])
+        .unwrap();
         let pr = pl.project(&P2::new(4.0, 1.5));
         assert!((pr.arc_length - 4.0).abs() < 1e-9);
         assert!((pr.distance - 1.5).abs() < 1e-9);

@@ -22,7 +22,11 @@ impl Uniform {
 
     /// Draws a value.
     pub fn sample(&self, rng: &mut impl rand::Rng) -> f64 {
-        if self.hi > self.lo { rng.random_range(self.lo..=self.hi) } else { self.lo }
+        if self.hi > self.lo {
+            rng.random_range(self.lo..=self.hi)
+        } else {
+            self.lo
+        }
     }
 }
 
@@ -84,7 +88,13 @@ pub struct AgentMix {
 
 impl Default for AgentMix {
     fn default() -> Self {
-        Self { weights: vec![(AgentKind::Vehicle, 0.9), (AgentKind::Bus, 0.05), (AgentKind::Motorcyclist, 0.05)] }
+        Self {
+            weights: vec![
+                (AgentKind::Vehicle, 0.9),
+                (AgentKind::Bus, 0.05),
+                (AgentKind::Motorcyclist, 0.05),
+            ],
+        }
     }
 }
 
@@ -129,6 +139,12 @@ pub struct TrafficConfig {
 
 impl Default for TrafficConfig {
     fn default() -> Self {
-        Self { dt: 0.1, flows: Vec::new(), pedestrians_per_hour: 0.0, drivers: Default::default(), ego: None }
+        Self {
+            dt: 0.1,
+            flows: Vec::new(),
+            pedestrians_per_hour: 0.0,
+            drivers: Default::default(),
+            ego: None,
+        }
     }
 }

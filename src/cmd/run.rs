@@ -53,18 +53,32 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let suite = args.suite.unwrap_or_else(|| PathBuf::from(DEFAULT_SUITE));
-    let predictors = if args.predictor.is_empty() { vec![DEFAULT_PREDICTOR.to_string()] } else { args.predictor };
+    let predictors = if args.predictor.is_empty() {
+        vec![DEFAULT_PREDICTOR.to_string()]
+    } else {
+        args.predictor
+    };
     let out = match args.out {
         Some(o) => o,
         None => {
-            let stem = suite.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "suite".into());
+            let stem = suite
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "suite".into());
             PathBuf::from("runs").join(stem)
         }
     };
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
     let options = SuiteOptions {
         predictors,
-        predictor_options: PredictorOptions { checkpoint: args.checkpoint, ..PredictorOptions::default() },
+        predictor_options: PredictorOptions {
+            checkpoint: args.checkpoint,
+            ..PredictorOptions::default()
+        },
         jobs,
         rrd: args.rrd,
     };

@@ -39,13 +39,19 @@ pub struct TrainArgs {
 }
 
 fn load_dir(dir: &Path) -> anyhow::Result<Vec<Scene>> {
-    Ok(load(dir, &LoadOptions::default()).with_context(|| format!("loading scenes from {}", dir.display()))?.scenes)
+    Ok(load(dir, &LoadOptions::default())
+        .with_context(|| format!("loading scenes from {}", dir.display()))?
+        .scenes)
 }
 
 fn split_data(data: &Path, val_fraction: f64) -> anyhow::Result<(Vec<Scene>, Vec<Scene>)> {
     let (train_dir, val_dir) = (data.join("train"), data.join("val"));
     if train_dir.is_dir() {
-        let val = if val_dir.is_dir() { load_dir(&val_dir)? } else { Vec::new() };
+        let val = if val_dir.is_dir() {
+            load_dir(&val_dir)?
+        } else {
+            Vec::new()
+        };
         return Ok((load_dir(&train_dir)?, val));
     }
     let all = load_dir(data)?;
@@ -55,7 +61,11 @@ fn split_data(data: &Path, val_fraction: f64) -> anyhow::Result<(Vec<Scene>, Vec
     let every = (1.0 / val_fraction).round().max(2.0) as usize;
     let (mut train, mut val) = (Vec::new(), Vec::new());
     for (i, s) in all.into_iter().enumerate() {
-        if i % every == every - 1 { val.push(s) } else { train.push(s) }
+        if i % every == every - 1 {
+            val.push(s)
+        } else {
+            train.push(s)
+        }
     }
     Ok((train, val))
 }
@@ -68,9 +78,11 @@ impl TrainObserver for Bar {
     fn epoch_start(&mut self, epoch: usize, epochs: usize, batches: usize) {
         let bar = ProgressBar::new(batches as u64);
         bar.set_style(
-            ProgressStyle::with_template("epoch {prefix} [{bar:30}] {pos}/{len} batches {msg} ({elapsed}<{eta})")
-                .expect("valid template")
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "epoch {prefix} [{bar:30}] {pos}/{len} batches {msg} ({elapsed}<{eta})",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
         );
         bar.set_prefix(format!("{epoch}/{epochs}"));
         self.bar = Some(bar);
@@ -115,9 +127,16 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     };
     let (train_scenes, val_scenes) = split_data(&args.data, cfg.train.val_fraction)?;
     if train_scenes.is_empty() {
-        bail!("no training scenes in {}; write some with `trafficloop generate`", args.data.display());
+        bail!(
+            "no training scenes in {}; write some with `trafficloop generate`",
+            args.data.display()
+        );
     }
-    eprintln!("training on {} scenes, validating on {}", train_scenes.len(), val_scenes.len());
+    eprintln!(
+        "training on {} scenes, validating on {}",
+        train_scenes.len(),
+        val_scenes.len()
+    );
     let opts = TrainOptions {
         seed: args.seed,
         epochs: args.epochs,
@@ -125,6 +144,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         resume: args.resume,
         device: trafficloop_predictor::dfrnn::Device::flex(),
     };
-    train(&cfg, &train_scenes, &val_scenes, &opts, &mut Bar { bar: None })?;
+    train(
+        &cfg,
+        &train_scenes,
+        &val_scenes,
+        &opts,
+        &mut Bar { bar: None },
+    )?;
     Ok(())
 }

@@ -16,7 +16,9 @@ fn forecast_sets(out: &RunOutput, names: &[String]) -> Vec<PredictorForecasts> {
     let mut sets: Vec<PredictorForecasts> = Vec::new();
     for f in &out.forecasts {
         let name = &names[f.predictor];
-        let same = sets.last().is_some_and(|s| s.made_at_step == f.made_at_step && &s.predictor == name);
+        let same = sets
+            .last()
+            .is_some_and(|s| s.made_at_step == f.made_at_step && &s.predictor == name);
         if !same {
             sets.push(PredictorForecasts {
                 predictor: name.clone(),
@@ -28,17 +30,40 @@ fn forecast_sets(out: &RunOutput, names: &[String]) -> Vec<PredictorForecasts> {
         let set = sets.last_mut().expect("pushed above");
         set.forecasts.push(f.forecast.clone());
         let k6 = &f.evaluation.k6;
-        set.scores.push(Some(ForecastScore { min_ade: k6.min_ade, min_fde: k6.min_fde, miss: k6.miss }));
+        set.scores.push(Some(ForecastScore {
+            min_ade: k6.min_ade,
+            min_fde: k6.min_fde,
+            miss: k6.miss,
+        }));
     }
     sets
 }
 
 /// Writes the viz run data and the snapshot.
-pub fn write_run_artifacts(dir: &Path, run: &str, sc: &Scenario, out: &RunOutput, names: &[String]) -> Result<()> {
+pub fn write_run_artifacts(
+    dir: &Path,
+    run: &str,
+    sc: &Scenario,
+    out: &RunOutput,
+    names: &[String],
+) -> Result<()> {
     let forecasts = forecast_sets(out, names);
-    let signals: Vec<SignalSample> =
-        out.signals.iter().map(|(step, states)| SignalSample { step: *step, states: states.clone() }).collect();
-    let ego_plans: Vec<EgoPlan> = out.ego_plans.iter().map(|(step, points)| EgoPlan { step: *step, points: points.clone() }).collect();
+    let signals: Vec<SignalSample> = out
+        .signals
+        .iter()
+        .map(|(step, states)| SignalSample {
+            step: *step,
+            states: states.clone(),
+        })
+        .collect();
+    let ego_plans: Vec<EgoPlan> = out
+        .ego_plans
+        .iter()
+        .map(|(step, points)| EgoPlan {
+            step: *step,
+            points: points.clone(),
+        })
+        .collect();
     let log = ScenarioLog {
         name: run,
         seed: sc.seed,
@@ -53,7 +78,8 @@ pub fn write_run_artifacts(dir: &Path, run: &str, sc: &Scenario, out: &RunOutput
         ego_plans: &ego_plans,
         metric_series: &[],
     };
-    trafficloop_viz::rundata::write_scenario_dir(dir, &log).with_context(|| format!("writing the run data of {run}"))?;
+    trafficloop_viz::rundata::write_scenario_dir(dir, &log)
+        .with_context(|| format!("writing the run data of {run}"))?;
     if !forecasts.is_empty() {
         trafficloop_viz::snapshot_scenario(&dir.join(SNAPSHOT), &log, None)
             .with_context(|| format!("drawing the snapshot of {run}"))?;

@@ -8,14 +8,19 @@ use std::path::Path;
 /// Concatenates parquet files of one schema into `out` (temp + rename).
 /// With no inputs nothing is written.
 pub fn concat_parquet(inputs: &[std::path::PathBuf], out: &Path) -> Result<()> {
-    let Some(first) = inputs.first() else { return Ok(()) };
+    let Some(first) = inputs.first() else {
+        return Ok(());
+    };
     let tmp = out.with_extension("parquet.tmp");
-    let schema = ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(first).with_context(|| format!("opening {}", first.display()))?)?
-        .schema()
-        .clone();
+    let schema = ParquetRecordBatchReaderBuilder::try_new(
+        std::fs::File::open(first).with_context(|| format!("opening {}", first.display()))?,
+    )?
+    .schema()
+    .clone();
     let mut w = ArrowWriter::try_new(std::fs::File::create(&tmp)?, schema, None)?;
     for input in inputs {
-        let file = std::fs::File::open(input).with_context(|| format!("opening {}", input.display()))?;
+        let file =
+            std::fs::File::open(input).with_context(|| format!("opening {}", input.display()))?;
         let reader = ParquetRecordBatchReaderBuilder::try_new(file)
             .with_context(|| format!("reading {}", input.display()))?
             .build()?;

@@ -6,10 +6,10 @@ use super::execute::build_simulator;
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use trafficloop_scenarios::Scenario;
+use trafficloop_sim::P2;
+use trafficloop_sim::map::{SignalId, SignalState};
 use trafficloop_sim::planner::{EgoPlanner, PlannerConfig, PredictedAgent};
 use trafficloop_sim::{AgentId, EgoCommand, Forecast, Simulator, TrackRecorder};
-use trafficloop_sim::map::{SignalId, SignalState};
-use trafficloop_sim::P2;
 
 /// Record the ego's planned path every this many steps (for recordings).
 const PLAN_LOG_EVERY: u64 = 5;
@@ -30,7 +30,11 @@ impl EgoDriver {
     pub fn for_scenario(sc: &Scenario) -> Option<Self> {
         let ego = sc.traffic.ego.as_ref()?;
         Some(Self {
-            planner: EgoPlanner::new(PlannerConfig::default(), ego.route.clone(), ego.desired_speed),
+            planner: EgoPlanner::new(
+                PlannerConfig::default(),
+                ego.route.clone(),
+                ego.desired_speed,
+            ),
             latest: BTreeMap::new(),
             latest_step: 0,
             commands: Vec::new(),
@@ -45,21 +49,37 @@ impl EgoDriver {
     }
 
     /// Plans and commands the ego for the step after `step`.
-    pub fn act(&mut self, sim: &mut dyn Simulator, step: u64, signals: &[(SignalId, SignalState)]) -> Result<()> {
-        let Some(ego_id) = sim.ego() else { return Ok(()) };
+    pub fn act(
+        &mut self,
+        sim: &mut dyn Simulator,
+        step: u64,
+        signals: &[(SignalId, SignalState)],
+    ) -> Result<()> {
+        let Some(ego_id) = sim.ego() else {
+            return Ok(());
+        };
         let agents = sim.agents();
-        let Some(ego) = agents.iter().find(|a| a.id == ego_id) else { return Ok(()) };
+        let Some(ego) = agents.iter().find(|a| a.id == ego_id) else {
+            return Ok(());
+        };
         let age = (step - self.latest_step) as usize;
         let others: Vec<PredictedAgent<'_>> = agents
             .iter()
             .filter(|a| a.id != ego_id)
-            .map(|a| PredictedAgent { state: a, forecast: self.latest.get(&a.id), age_steps: age })
+            .map(|a| PredictedAgent {
+                state: a,
+                forecast: self.latest.get(&a.id),
+                age_steps: age,
+            })
             .collect();
-        let plan = self.planner.plan(sim.map(), ego, &others, signals, step as f64 * sim.dt());
+        let plan = self
+            .planner
+            .plan(sim.map(), ego, &others, signals, step as f64 * sim.dt());
         if step % PLAN_LOG_EVERY == 0 {
             self.plans.push((step, plan.path.clone()));
         }
-        sim.set_ego_command(plan.command).with_context(|| format!("commanding the ego at step {step}"))?;
+        sim.set_ego_command(plan.command)
+            .with_context(|| format!("commanding the ego at step {step}"))?;
         self.commands.push((step, plan.command));
         Ok(())
     }
@@ -68,7 +88,12 @@ impl EgoDriver {
 /// Re-simulates the scenario from step 0 with the ego commands sent so far
 /// (the simulation is deterministic given seed and commands), then holds
 /// the last command for `fut` more steps: the future the oracle reports.
-pub fn future_by_replay(sc: &Scenario, commands: &[(u64, EgoCommand)], upto: u64, fut: usize) -> Result<TrackRecorder> {
+pub fn future_by_replay(
+    sc: &Scenario,
+    commands: &[(u64, EgoCommand)],
+    upto: u64,
+    fut: usize,
+) -> Result<TrackRecorder> {
     let mut sim = build_simulator(sc)?;
     sim.reset(sc.seed)?;
     let mut rec = TrackRecorder::new();

@@ -12,7 +12,9 @@ use trafficloop_metrics::closed_loop::{ClosedLoopConfig, ClosedLoopRecorder, Clo
 use trafficloop_metrics::{ForecastEvaluation, ScoreContext, evaluate_forecast};
 use trafficloop_scenarios::Scenario;
 use trafficloop_sim::map::{SignalId, SignalState};
-use trafficloop_sim::{Forecast, ForecastRequest, Forecaster, Map, Scene, SimEvent, Simulator, Track, TrackRecorder};
+use trafficloop_sim::{
+    Forecast, ForecastRequest, Forecaster, Map, Scene, SimEvent, Simulator, Track, TrackRecorder,
+};
 
 /// One forecast with its evaluation, as stored per run.
 #[derive(Debug, Clone)]
@@ -100,10 +102,14 @@ pub fn execute(
     cancel: &AtomicBool,
 ) -> Result<RunOutput> {
     let mut sim = build_simulator(sc)?;
-    sim.reset(sc.seed).with_context(|| format!("resetting scenario `{}`", sc.name))?;
+    sim.reset(sc.seed)
+        .with_context(|| format!("resetting scenario `{}`", sc.name))?;
     let dt = sim.dt();
     let map = sim.map().clone();
-    let window = Window { obs: sc.forecasting.obs_steps, fut: sc.forecasting.fut_steps };
+    let window = Window {
+        obs: sc.forecasting.obs_steps,
+        fut: sc.forecasting.fut_steps,
+    };
     let every = sc.forecasting.every.max(1) as u64;
     let warmup = (sc.warmup_s / dt).round() as u64;
     let total = warmup + (sc.duration_s / dt).round() as u64;
@@ -115,7 +121,14 @@ pub fn execute(
         sc.name
     );
     let ego_route = sc.traffic.ego.as_ref().map(|e| e.route.clone());
-    let mut closed = ClosedLoopRecorder::new(map.clone(), ego_route.as_deref(), ClosedLoopConfig { dt, ..Default::default() })?;
+    let mut closed = ClosedLoopRecorder::new(
+        map.clone(),
+        ego_route.as_deref(),
+        ClosedLoopConfig {
+            dt,
+            ..Default::default()
+        },
+    )?;
 
     let mut recorder = TrackRecorder::new();
     let mut events = Vec::new();
@@ -135,7 +148,8 @@ pub fn execute(
             let now = &signals.last().expect("step 0 is recorded").1;
             driver.act(sim.as_mut(), step - 1, now)?;
         }
-        sim.step().with_context(|| format!("scenario `{}` seed {}", sc.name, sc.seed))?;
+        sim.step()
+            .with_context(|| format!("scenario `{}` seed {}", sc.name, sc.seed))?;
         closed.observe(step, sim.agents(), sim.events())?;
         progress.steps.fetch_add(1, Ordering::Relaxed);
         agent_steps += sim.agents().len() as u64;
@@ -166,7 +180,9 @@ pub fn execute(
                                 horizon: window.fut,
                                 modes: sc.forecasting.modes,
                             };
-                            let out = p.forecast(&request).with_context(|| format!("predictor `{}` at step {step}", p.name()))?;
+                            let out = p.forecast(&request).with_context(|| {
+                                format!("predictor `{}` at step {step}", p.name())
+                            })?;
                             driver.update_forecasts(step, &out);
                         }
                         per.push(None);
@@ -179,7 +195,9 @@ pub fn execute(
                         modes: sc.forecasting.modes,
                     };
                     let t0 = Instant::now();
-                    let out = p.forecast(&request).with_context(|| format!("predictor `{}` at step {step}", p.name()))?;
+                    let out = p
+                        .forecast(&request)
+                        .with_context(|| format!("predictor `{}` at step {step}", p.name()))?;
                     latency[i].seconds += t0.elapsed().as_secs_f64();
                     latency[i].scenes += 1;
                     if let Some(driver) = ego.as_mut() {
@@ -187,14 +205,32 @@ pub fn execute(
                     }
                     per.push(Some(out));
                 }
-                pending.push_back(Pending { step, scene, forecasts: per, window, modes: sc.forecasting.modes });
+                pending.push_back(Pending {
+                    step,
+                    scene,
+                    forecasts: per,
+                    window,
+                    modes: sc.forecasting.modes,
+                });
             }
         }
-        while pending.front().is_some_and(|p| p.step + window.fut as u64 <= step) {
+        while pending
+            .front()
+            .is_some_and(|p| p.step + window.fut as u64 <= step)
+        {
             let due = pending.pop_front().expect("checked non-empty");
             let before = forecasts.len();
-            score_due(due, predictors, &recorder, &ctx, &mut latency, &mut forecasts)?;
-            progress.scored.fetch_add((forecasts.len() - before) as u64, Ordering::Relaxed);
+            score_due(
+                due,
+                predictors,
+                &recorder,
+                &ctx,
+                &mut latency,
+                &mut forecasts,
+            )?;
+            progress
+                .scored
+                .fetch_add((forecasts.len() - before) as u64, Ordering::Relaxed);
         }
     }
     // Forecasts are only made when their horizon lies inside the run, so
@@ -242,9 +278,13 @@ fn score_due(
             }
         };
         for f in list {
-            let track = full
-                .track(f.agent)
-                .with_context(|| format!("predictor `{}` forecast unknown agent {}", predictors[i].name(), f.agent))?;
+            let track = full.track(f.agent).with_context(|| {
+                format!(
+                    "predictor `{}` forecast unknown agent {}",
+                    predictors[i].name(),
+                    f.agent
+                )
+            })?;
             let future = &track.states[window.obs..];
             let gt: Vec<_> = future.iter().map(|s| s.position).collect();
             let valid: Vec<bool> = future.iter().map(|s| s.valid).collect();
@@ -255,8 +295,19 @@ fn score_due(
             }
             let present = &track.states[window.obs - 1];
             let evaluation = evaluate_forecast(&f, &gt, &valid, track.kind, present.maneuver, ctx)
-                .with_context(|| format!("scoring predictor `{}` at step {}", predictors[i].name(), due.step))?;
-            out.push(ScoredForecast { predictor: i, made_at_step: due.step, forecast: f, evaluation });
+                .with_context(|| {
+                    format!(
+                        "scoring predictor `{}` at step {}",
+                        predictors[i].name(),
+                        due.step
+                    )
+                })?;
+            out.push(ScoredForecast {
+                predictor: i,
+                made_at_step: due.step,
+                forecast: f,
+                evaluation,
+            });
         }
     }
     Ok(())

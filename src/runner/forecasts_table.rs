@@ -4,7 +4,8 @@
 use super::execute::ScoredForecast;
 use anyhow::{Context, Result};
 use arrow::array::{
-    ArrayRef, BooleanBuilder, Float64Builder, ListBuilder, RecordBatch, StringBuilder, UInt32Builder, UInt64Builder,
+    ArrayRef, BooleanBuilder, Float64Builder, ListBuilder, RecordBatch, StringBuilder,
+    UInt32Builder, UInt64Builder,
 };
 use arrow::datatypes::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
@@ -57,7 +58,8 @@ pub fn write(path: &Path, runs: &[(RunKeys<'_>, &[ScoredForecast])]) -> Result<(
             c.maneuver.append_value(e.maneuver.as_str());
             c.complete.append_value(e.complete);
             c.future_steps.append_value(e.future_steps as u32);
-            c.valid_future_steps.append_value(e.valid_future_steps as u32);
+            c.valid_future_steps
+                .append_value(e.valid_future_steps as u32);
             c.num_modes.append_value(r.forecast.modes.len() as u32);
             c.min_ade_k1.append_value(e.k1.min_ade);
             c.min_fde_k1.append_value(e.k1.min_fde);
@@ -79,12 +81,21 @@ pub fn write(path: &Path, runs: &[(RunKeys<'_>, &[ScoredForecast])]) -> Result<(
             c.fde_2s_k6.append_option(h[1].map(|h| h.min_fde));
             c.ade_3s_k6.append_option(h[2].map(|h| h.min_ade));
             c.fde_3s_k6.append_option(h[2].map(|h| h.min_fde));
-            c.probabilities.append_value(r.forecast.probabilities.iter().map(|p| Some(*p)));
-            c.modes_x.append_value(r.forecast.modes.iter().flatten().map(|p| Some(p.x)));
-            c.modes_y.append_value(r.forecast.modes.iter().flatten().map(|p| Some(p.y)));
+            c.probabilities
+                .append_value(r.forecast.probabilities.iter().map(|p| Some(*p)));
+            c.modes_x
+                .append_value(r.forecast.modes.iter().flatten().map(|p| Some(p.x)));
+            c.modes_y
+                .append_value(r.forecast.modes.iter().flatten().map(|p| Some(p.y)));
         }
     }
-    let list = |n: &str| Field::new(n, DataType::List(Arc::new(Field::new("item", DataType::Float64, true))), false);
+    let list = |n: &str| {
+        Field::new(
+            n,
+            DataType::List(Arc::new(Field::new("item", DataType::Float64, true))),
+            false,
+        )
+    };
     let f = |n: &str, t: DataType, null: bool| Field::new(n, t, null);
     use DataType::*;
     let mut fields = vec![
@@ -113,7 +124,14 @@ pub fn write(path: &Path, runs: &[(RunKeys<'_>, &[ScoredForecast])]) -> Result<(
         f("best_mode_k6", UInt32, false),
         f("p_best_k6", Float64, false),
     ];
-    for n in ["ade_1s_k6", "fde_1s_k6", "ade_2s_k6", "fde_2s_k6", "ade_3s_k6", "fde_3s_k6"] {
+    for n in [
+        "ade_1s_k6",
+        "fde_1s_k6",
+        "ade_2s_k6",
+        "fde_2s_k6",
+        "ade_3s_k6",
+        "fde_3s_k6",
+    ] {
         fields.push(f(n, Float64, true));
     }
     fields.push(list("probabilities"));
@@ -155,10 +173,13 @@ pub fn write(path: &Path, runs: &[(RunKeys<'_>, &[ScoredForecast])]) -> Result<(
         Arc::new(c.modes_x.finish()),
         Arc::new(c.modes_y.finish()),
     ];
-    let batch = RecordBatch::try_new(schema.clone(), arrays).context("building the forecasts table")?;
-    let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let batch =
+        RecordBatch::try_new(schema.clone(), arrays).context("building the forecasts table")?;
+    let file =
+        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
     let mut w = ArrowWriter::try_new(file, schema, None)?;
     w.write(&batch)?;
-    w.close().with_context(|| format!("writing {}", path.display()))?;
+    w.close()
+        .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }

@@ -58,7 +58,9 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
     let display = progress::Display::new(runs.len(), req.quiet);
     let counters = execute::Progress::default();
     let outcome = display.watch(&counters, || {
-        suite::run_suite(&suite, &dir, &req.options, &counters, &cancel, &|_| display.finished_one())
+        suite::run_suite(&suite, &dir, &req.options, &counters, &cancel, &|_| {
+            display.finished_one()
+        })
     })?;
     if cancel.load(Ordering::SeqCst) {
         anyhow::bail!(
@@ -68,14 +70,26 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
             dir.root().display()
         );
     }
-    let summary = summary::build(&suite.name, &req.options.predictors, &outcome.results, &outcome.failed, started.elapsed().as_secs_f64());
+    let summary = summary::build(
+        &suite.name,
+        &req.options.predictors,
+        &outcome.results,
+        &outcome.failed,
+        started.elapsed().as_secs_f64(),
+    );
     let finished: Vec<String> = outcome.results.iter().map(|r| r.run.clone()).collect();
     concat::concat_parquet(
-        &finished.iter().map(|r| dir.run_path(r).join(suite::SCORES_FILE)).collect::<Vec<_>>(),
+        &finished
+            .iter()
+            .map(|r| dir.run_path(r).join(suite::SCORES_FILE))
+            .collect::<Vec<_>>(),
         &dir.root().join("forecasts.parquet"),
     )?;
     concat::concat_parquet(
-        &finished.iter().map(|r| dir.run_path(r).join(trafficloop_viz::rundata::TRACKS_FILE)).collect::<Vec<_>>(),
+        &finished
+            .iter()
+            .map(|r| dir.run_path(r).join(trafficloop_viz::rundata::TRACKS_FILE))
+            .collect::<Vec<_>>(),
         &dir.root().join("tracks.parquet"),
     )?;
     if req.options.rrd {
@@ -88,7 +102,10 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
         .map(|r| (r.clone(), format!("scenarios/{r}/{}", artifacts::SNAPSHOT)))
         .collect();
     let json = serde_json::to_string_pretty(&summary).context("encoding summary.json")?;
-    dir.write_atomic("summary.md", report::render(&summary, &snapshots).as_bytes())?;
+    dir.write_atomic(
+        "summary.md",
+        report::render(&summary, &snapshots).as_bytes(),
+    )?;
     dir.write_atomic("summary.json", json.as_bytes())?;
     let path = dir.root().join("summary.json");
     if !req.quiet {

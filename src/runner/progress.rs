@@ -14,10 +14,16 @@ pub struct Display {
 impl Display {
     /// A bar for `runs` scenario runs (hidden when `quiet`).
     pub fn new(runs: usize, quiet: bool) -> Self {
-        let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(Some(runs as u64), ProgressDrawTarget::stderr()) };
+        let bar = if quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::with_draw_target(Some(runs as u64), ProgressDrawTarget::stderr())
+        };
         bar.set_style(
-            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} runs  {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} runs  {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         Self { bar }
     }
@@ -37,7 +43,10 @@ impl Display {
                 while !done_ref.load(Ordering::Relaxed) {
                     let steps = counters.steps.load(Ordering::Relaxed);
                     let scored = counters.scored.load(Ordering::Relaxed);
-                    bar.set_message(format!("{:.0} s simulated, {scored} forecasts scored", steps as f64 * 0.1));
+                    bar.set_message(format!(
+                        "{:.0} s simulated, {scored} forecasts scored",
+                        steps as f64 * 0.1
+                    ));
                     bar.tick();
                     std::thread::sleep(Duration::from_millis(200));
                 }

@@ -10,7 +10,14 @@ fn num(v: Option<f64>) -> String {
 
 fn table(out: &mut String, header: &[&str], rows: Vec<Vec<String>>) {
     let _ = writeln!(out, "| {} |", header.join(" | "));
-    let _ = writeln!(out, "|{}", header.iter().map(|h| if h.is_empty() { "---|" } else { "---:|" }).collect::<String>());
+    let _ = writeln!(
+        out,
+        "|{}",
+        header
+            .iter()
+            .map(|h| if h.is_empty() { "---|" } else { "---:|" })
+            .collect::<String>()
+    );
     for r in rows {
         let _ = writeln!(out, "| {} |", r.join(" | "));
     }
@@ -32,11 +39,27 @@ fn main_row(name: &str, b: &MetricBlock) -> Vec<String> {
     ]
 }
 
-const MAIN_HEADER: [&str; 10] =
-    ["", "forecasts", "minADE₁", "minFDE₁", "MR₁", "minADE₆", "minFDE₆", "MR₆", "brier-minFDE₆", "DAC₆"];
+const MAIN_HEADER: [&str; 10] = [
+    "",
+    "forecasts",
+    "minADE₁",
+    "minFDE₁",
+    "MR₁",
+    "minADE₆",
+    "minFDE₆",
+    "MR₆",
+    "brier-minFDE₆",
+    "DAC₆",
+];
 
 /// One breakdown table: rows are groups, columns minFDE₆ / MR₆ per predictor.
-fn breakdown(out: &mut String, title: &str, s: &Summary, groups: &[String], get: impl Fn(&PredictionSummary, &str) -> Option<MetricBlock>) {
+fn breakdown(
+    out: &mut String,
+    title: &str,
+    s: &Summary,
+    groups: &[String],
+    get: impl Fn(&PredictionSummary, &str) -> Option<MetricBlock>,
+) {
     if groups.is_empty() {
         return;
     }
@@ -54,7 +77,12 @@ fn breakdown(out: &mut String, title: &str, s: &Summary, groups: &[String], get:
             let mut row = vec![g.clone()];
             for p in s.predictors.values() {
                 let b = get(&p.metrics, g).unwrap_or_default();
-                row.extend([b.forecasts.to_string(), num(b.min_ade_k6), num(b.min_fde_k6), num(b.miss_rate_k6)]);
+                row.extend([
+                    b.forecasts.to_string(),
+                    num(b.min_ade_k6),
+                    num(b.min_fde_k6),
+                    num(b.miss_rate_k6),
+                ]);
             }
             row
         })
@@ -77,7 +105,11 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
         "Complete futures only (Argoverse-1 style); K = 1 and K = 6, miss = minFDE > 2 m, DAC over on-road agents.\n"
     );
     let _ = writeln!(out, "## Overall\n");
-    let mut rows: Vec<Vec<String>> = s.predictors.iter().map(|(n, p)| main_row(n, &p.metrics.overall.complete)).collect();
+    let mut rows: Vec<Vec<String>> = s
+        .predictors
+        .iter()
+        .map(|(n, p)| main_row(n, &p.metrics.overall.complete))
+        .collect();
     for (row, p) in rows.iter_mut().zip(s.predictors.values()) {
         row.push(format!("{:.2}", p.latency_ms_per_scene));
     }
@@ -85,9 +117,19 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
     header.push("ms/scene");
     table(&mut out, &header, rows);
 
-    if s.predictors.values().any(|p| p.metrics.overall.partial.forecasts > 0) {
-        let _ = writeln!(out, "## Partial futures (agents that left the map early; scored on their valid steps)\n");
-        let rows = s.predictors.iter().map(|(n, p)| main_row(n, &p.metrics.overall.partial)).collect();
+    if s.predictors
+        .values()
+        .any(|p| p.metrics.overall.partial.forecasts > 0)
+    {
+        let _ = writeln!(
+            out,
+            "## Partial futures (agents that left the map early; scored on their valid steps)\n"
+        );
+        let rows = s
+            .predictors
+            .iter()
+            .map(|(n, p)| main_row(n, &p.metrics.overall.partial))
+            .collect();
         table(&mut out, &MAIN_HEADER, rows);
     }
 
@@ -97,10 +139,24 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
         .iter()
         .map(|(n, p)| {
             let b = &p.metrics.overall.complete;
-            vec![n.clone(), num(b.ade_1s_k6), num(b.fde_1s_k6), num(b.ade_2s_k6), num(b.fde_2s_k6), num(b.ade_3s_k6), num(b.fde_3s_k6)]
+            vec![
+                n.clone(),
+                num(b.ade_1s_k6),
+                num(b.fde_1s_k6),
+                num(b.ade_2s_k6),
+                num(b.fde_2s_k6),
+                num(b.ade_3s_k6),
+                num(b.fde_3s_k6),
+            ]
         })
         .collect();
-    table(&mut out, &["", "ADE 1 s", "FDE 1 s", "ADE 2 s", "FDE 2 s", "ADE 3 s", "FDE 3 s"], rows);
+    table(
+        &mut out,
+        &[
+            "", "ADE 1 s", "FDE 1 s", "ADE 2 s", "FDE 2 s", "ADE 3 s", "FDE 3 s",
+        ],
+        rows,
+    );
 
     let _ = writeln!(out, "## Per scenario (K = 6)\n");
     let mut header = vec!["scenario".to_string(), "seed".to_string()];
@@ -120,7 +176,11 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
                 .map(|(i, e)| {
                     let mut row = vec![e.name.clone(), e.seed.to_string()];
                     for p in s.predictors.values() {
-                        let b = p.per_scenario.get(i).map(|x| x.metrics.overall.complete.clone()).unwrap_or_default();
+                        let b = p
+                            .per_scenario
+                            .get(i)
+                            .map(|x| x.metrics.overall.complete.clone())
+                            .unwrap_or_default();
                         row.push(num(b.min_fde_k6));
                         row.push(num(b.miss_rate_k6));
                     }
@@ -139,14 +199,23 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
     table(&mut out, &h, rows);
 
     let kinds = group_names(s, |m| m.by_kind.keys().cloned().collect());
-    breakdown(&mut out, "Per agent kind", s, &kinds, |m, g| m.by_kind.get(g).map(|x| x.complete.clone()));
-    let maneuvers = group_names(s, |m| m.by_maneuver.keys().cloned().collect());
-    breakdown(&mut out, "Per maneuver (label at the forecast's present step)", s, &maneuvers, |m, g| {
-        m.by_maneuver.get(g).map(|x| x.complete.clone())
+    breakdown(&mut out, "Per agent kind", s, &kinds, |m, g| {
+        m.by_kind.get(g).map(|x| x.complete.clone())
     });
+    let maneuvers = group_names(s, |m| m.by_maneuver.keys().cloned().collect());
+    breakdown(
+        &mut out,
+        "Per maneuver (label at the forecast's present step)",
+        s,
+        &maneuvers,
+        |m, g| m.by_maneuver.get(g).map(|x| x.complete.clone()),
+    );
 
     if s.predictors.values().any(|p| p.closed_loop.episodes > 0) {
-        let _ = writeln!(out, "## Closed loop (the ego plans with each predictor's forecasts)\n");
+        let _ = writeln!(
+            out,
+            "## Closed loop (the ego plans with each predictor's forecasts)\n"
+        );
         let rows = s
             .predictors
             .iter()
@@ -167,7 +236,17 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
             .collect();
         table(
             &mut out,
-            &["", "episodes", "collisions", "per km", "at fault", "TTC < 0.95 s steps", "off-road", "progress (m)", "km"],
+            &[
+                "",
+                "episodes",
+                "collisions",
+                "per km",
+                "at fault",
+                "TTC < 0.95 s steps",
+                "off-road",
+                "progress (m)",
+                "km",
+            ],
             rows,
         );
     }
@@ -177,11 +256,20 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
         &mut out,
         &["", "value"],
         vec![
-            vec!["background collisions".into(), t.background_collisions.to_string()],
+            vec![
+                "background collisions".into(),
+                t.background_collisions.to_string(),
+            ],
             vec!["collisions per km".into(), num(t.collision_rate_per_km)],
-            vec!["off-road agent-steps".into(), t.offroad_agent_steps.to_string()],
+            vec![
+                "off-road agent-steps".into(),
+                t.offroad_agent_steps.to_string(),
+            ],
             vec!["off-road rate".into(), num(t.offroad_rate)],
-            vec!["distance driven (km)".into(), format!("{:.1}", t.distance_km)],
+            vec![
+                "distance driven (km)".into(),
+                format!("{:.1}", t.distance_km),
+            ],
         ],
     );
     if !s.failed.is_empty() {

@@ -24,10 +24,14 @@ impl RunDir {
                     root.display()
                 );
             }
-            std::fs::remove_dir_all(root).with_context(|| format!("removing {}", root.display()))?;
+            std::fs::remove_dir_all(root)
+                .with_context(|| format!("removing {}", root.display()))?;
         }
-        std::fs::create_dir_all(&scenarios).with_context(|| format!("creating {}", scenarios.display()))?;
-        Ok(Self { root: root.to_path_buf() })
+        std::fs::create_dir_all(&scenarios)
+            .with_context(|| format!("creating {}", scenarios.display()))?;
+        Ok(Self {
+            root: root.to_path_buf(),
+        })
     }
 
     /// The output directory.
@@ -58,36 +62,58 @@ impl RunDir {
     pub fn load_finished(&self, run: &str) -> Option<Result<RunResult>> {
         let path = self.run_path(run).join("result.json");
         path.is_file().then(|| {
-            let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("reading {}", path.display()))?;
             serde_json::from_str(&text).with_context(|| {
-                format!("{} is not a trafficloop run result; delete that run directory to rerun it", path.display())
+                format!(
+                    "{} is not a trafficloop run result; delete that run directory to rerun it",
+                    path.display()
+                )
             })
         })
     }
 
     /// Writes a finished run: `write` fills a temporary directory, then
     /// `result.json` is added and the directory renamed into place.
-    pub fn save_finished(&self, result: &RunResult, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    pub fn save_finished(
+        &self,
+        result: &RunResult,
+        write: impl FnOnce(&Path) -> Result<()>,
+    ) -> Result<()> {
         let final_path = self.run_path(&result.run);
-        let tmp = self.root.join("scenarios").join(format!(".partial-{}-{}", result.run, std::process::id()));
+        let tmp = self.root.join("scenarios").join(format!(
+            ".partial-{}-{}",
+            result.run,
+            std::process::id()
+        ));
         if tmp.exists() {
             std::fs::remove_dir_all(&tmp).ok();
         }
         std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         write(&tmp)?;
         let json = serde_json::to_string_pretty(result)?;
-        std::fs::write(tmp.join("result.json"), json).with_context(|| format!("writing result of {}", result.run))?;
+        std::fs::write(tmp.join("result.json"), json)
+            .with_context(|| format!("writing result of {}", result.run))?;
         if final_path.exists() {
             std::fs::remove_dir_all(&final_path).ok();
         }
-        std::fs::rename(&tmp, &final_path)
-            .with_context(|| format!("moving {} into place at {}", tmp.display(), final_path.display()))?;
+        std::fs::rename(&tmp, &final_path).with_context(|| {
+            format!(
+                "moving {} into place at {}",
+                tmp.display(),
+                final_path.display()
+            )
+        })?;
         Ok(())
     }
 
     /// Removes leftovers of runs that were interrupted while being written.
     pub fn clean_partial(&self) {
-        for e in std::fs::read_dir(self.root.join("scenarios")).into_iter().flatten().flatten() {
+        for e in std::fs::read_dir(self.root.join("scenarios"))
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
             if e.file_name().to_string_lossy().starts_with(".partial-") {
                 std::fs::remove_dir_all(e.path()).ok();
             }

@@ -67,10 +67,21 @@ pub fn jobs(suite: &Suite, predictors: &[String]) -> Vec<Job> {
         if spec.scenario.ego.is_some() {
             for p in predictors {
                 let name = format!("{}__{p}", spec.run_name());
-                out.push(Job { spec: RunSpec { scenario: spec.scenario.clone(), seed: spec.seed }, predictors: vec![p.clone()], name });
+                out.push(Job {
+                    spec: RunSpec {
+                        scenario: spec.scenario.clone(),
+                        seed: spec.seed,
+                    },
+                    predictors: vec![p.clone()],
+                    name,
+                });
             }
         } else {
-            out.push(Job { name: spec.run_name(), spec, predictors: predictors.to_vec() });
+            out.push(Job {
+                name: spec.run_name(),
+                spec,
+                predictors: predictors.to_vec(),
+            });
         }
     }
     out
@@ -113,10 +124,17 @@ pub fn run_suite(
                 resumed += usize::from(was_resumed);
                 results.push(res);
             }
-            Err(e) => failed.push(FailedRun { run, error: format!("{e:#}") }),
+            Err(e) => failed.push(FailedRun {
+                run,
+                error: format!("{e:#}"),
+            }),
         }
     }
-    Ok(SuiteOutcome { results, failed, resumed })
+    Ok(SuiteOutcome {
+        results,
+        failed,
+        resumed,
+    })
 }
 
 fn run_one(
@@ -127,7 +145,10 @@ fn run_one(
     cancel: &AtomicBool,
 ) -> Result<RunResult> {
     let t0 = Instant::now();
-    let sc = job.spec.instantiate().with_context(|| format!("preparing run `{}`", job.name))?;
+    let sc = job
+        .spec
+        .instantiate()
+        .with_context(|| format!("preparing run `{}`", job.name))?;
     let mut predictors = job
         .predictors
         .iter()
@@ -162,13 +183,21 @@ fn run_one(
             .iter()
             .zip(per)
             .zip(&out.latency)
-            .map(|((name, accumulator), latency)| PredictorResult { name: name.clone(), accumulator, latency: *latency })
+            .map(|((name, accumulator), latency)| PredictorResult {
+                name: name.clone(),
+                accumulator,
+                latency: *latency,
+            })
             .collect(),
         has_ego: sc.traffic.ego.is_some(),
         closed_loop: out.closed_loop.clone(),
     };
     dir.save_finished(&result, |tmp| {
-        let keys = RunKeys { scenario: &sc.name, seed: sc.seed, predictors: &names };
+        let keys = RunKeys {
+            scenario: &sc.name,
+            seed: sc.seed,
+            predictors: &names,
+        };
         forecasts_table::write(&tmp.join(SCORES_FILE), &[(keys, &out.forecasts)])?;
         super::artifacts::write_run_artifacts(tmp, &result.run, &sc, &out, &names)?;
         Ok(())

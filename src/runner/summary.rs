@@ -5,8 +5,8 @@ use super::suite::FailedRun;
 use indexmap::IndexMap;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use trafficloop_metrics::closed_loop::summary::{ClosedLoopSummary, TrafficSummary};
 use trafficloop_metrics::closed_loop::ClosedLoopStats;
+use trafficloop_metrics::closed_loop::summary::{ClosedLoopSummary, TrafficSummary};
 use trafficloop_metrics::{PredictionAccumulator, PredictionSummary};
 
 /// One scenario run's metrics for one predictor.
@@ -60,7 +60,13 @@ pub struct Summary {
 }
 
 /// Builds the summary from runs in suite order.
-pub fn build(suite: &str, predictors: &[String], runs: &[RunResult], failed: &[FailedRun], wall_s: f64) -> Summary {
+pub fn build(
+    suite: &str,
+    predictors: &[String],
+    runs: &[RunResult],
+    failed: &[FailedRun],
+    wall_s: f64,
+) -> Summary {
     let mut backends: Vec<String> = runs.iter().map(|r| r.backend.clone()).collect();
     backends.sort();
     backends.dedup();
@@ -78,21 +84,31 @@ pub fn build(suite: &str, predictors: &[String], runs: &[RunResult], failed: &[F
         let mut per_scenario = Vec::new();
         let (mut scenes, mut seconds) = (0u64, 0.0f64);
         for r in runs {
-            let Some(p) = r.predictors.iter().find(|p| &p.name == name) else { continue };
+            let Some(p) = r.predictors.iter().find(|p| &p.name == name) else {
+                continue;
+            };
             total.merge(&p.accumulator);
             if r.has_ego {
                 ego.merge(&r.closed_loop);
             }
             scenes += p.latency.scenes;
             seconds += p.latency.seconds;
-            per_scenario.push(ScenarioEntry { name: r.scenario.clone(), seed: r.seed, metrics: p.accumulator.summary() });
+            per_scenario.push(ScenarioEntry {
+                name: r.scenario.clone(),
+                seed: r.seed,
+                metrics: p.accumulator.summary(),
+            });
         }
         blocks.push((
             name.clone(),
             PredictorSummary {
                 metrics: total.summary(),
                 closed_loop: ego.summary().0,
-                latency_ms_per_scene: if scenes > 0 { seconds * 1000.0 / scenes as f64 } else { 0.0 },
+                latency_ms_per_scene: if scenes > 0 {
+                    seconds * 1000.0 / scenes as f64
+                } else {
+                    0.0
+                },
                 per_scenario,
             },
         ));
@@ -102,7 +118,8 @@ pub fn build(suite: &str, predictors: &[String], runs: &[RunResult], failed: &[F
         backend: backends.join(","),
         seeds,
         scenarios: {
-            let mut pairs: Vec<(&str, u64)> = runs.iter().map(|r| (r.scenario.as_str(), r.seed)).collect();
+            let mut pairs: Vec<(&str, u64)> =
+                runs.iter().map(|r| (r.scenario.as_str(), r.seed)).collect();
             pairs.sort();
             pairs.dedup();
             pairs.len()
@@ -117,7 +134,10 @@ pub fn build(suite: &str, predictors: &[String], runs: &[RunResult], failed: &[F
 }
 
 /// Groups present in any predictor's breakdown (for report tables).
-pub fn group_names(summary: &Summary, pick: impl Fn(&PredictionSummary) -> Vec<String>) -> Vec<String> {
+pub fn group_names(
+    summary: &Summary,
+    pick: impl Fn(&PredictionSummary) -> Vec<String>,
+) -> Vec<String> {
     let mut names: BTreeMap<String, ()> = BTreeMap::new();
     for p in summary.predictors.values() {
         for n in pick(&p.metrics) {

@@ -94,7 +94,11 @@ impl RecordingBuilder {
         app_id: &str,
         recording_id: &str,
     ) -> Result<(), VizError> {
-        let store_id = StoreId::new(StoreKind::Recording, rerun::external::re_log_types::ApplicationId::new_or_unknown(app_id), recording_id.to_owned());
+        let store_id = StoreId::new(
+            StoreKind::Recording,
+            rerun::external::re_log_types::ApplicationId::new_or_unknown(app_id),
+            recording_id.to_owned(),
+        );
         let info = StoreInfo::new(
             store_id.clone(),
             StoreSource::Other(format!("trafficloop-viz {}", env!("CARGO_PKG_VERSION"))),

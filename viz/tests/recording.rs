@@ -36,7 +36,12 @@ fn recording_verifies_and_holds_the_documented_layout() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("recording.rrd");
     write_recording(&file, APP_ID, &[fx.log()]).unwrap();
-    let (ok, text) = rrd(&[OsStr::new("verify"), OsStr::new("--check-footers"), OsStr::new("false"), file.as_os_str()]);
+    let (ok, text) = rrd(&[
+        OsStr::new("verify"),
+        OsStr::new("--check-footers"),
+        OsStr::new("false"),
+        file.as_os_str(),
+    ]);
     assert!(ok, "rerun rrd verify failed:\n{text}");
 
     let rows = rows_per_entity(&file);
@@ -161,7 +166,12 @@ fn several_scenarios_share_one_file_as_separate_recordings() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("recording.rrd");
     write_recording(&file, APP_ID, &[a.log(), b.log()]).unwrap();
-    let (ok, text) = rrd(&[OsStr::new("verify"), OsStr::new("--check-footers"), OsStr::new("false"), file.as_os_str()]);
+    let (ok, text) = rrd(&[
+        OsStr::new("verify"),
+        OsStr::new("--check-footers"),
+        OsStr::new("false"),
+        file.as_os_str(),
+    ]);
     assert!(ok, "rerun rrd verify failed:\n{text}");
     let (ok, text) = rrd(&[OsStr::new("print"), file.as_os_str()]);
     assert!(ok, "{text}");

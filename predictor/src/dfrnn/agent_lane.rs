@@ -57,14 +57,21 @@ impl AgentLaneAttention {
         let keys = kv.pop().expect("2 chunks");
         let b = poly_mask.dims()[0];
         let has_lane = poly_mask.sum_dim(1).clamp_max(1.0).reshape([b, 1, 1]);
-        LaneKeys { keys, values, has_lane }
+        LaneKeys {
+            keys,
+            values,
+            has_lane,
+        }
     }
 
     /// `h`: `[B, A, H]`; `bias`: `[B, A, P]` (discount, -1e9 on padding) -> `h + out(attn)`.
     pub fn forward(&self, h: Tensor<3>, lanes: &LaneKeys, bias: Tensor<3>) -> Tensor<3> {
         let d = h.dims()[2];
         let q = self.query.forward(h.clone());
-        let logits = q.matmul(lanes.keys.clone().swap_dims(1, 2)).mul_scalar(1.0 / (d as f64).sqrt()) + bias;
+        let logits = q
+            .matmul(lanes.keys.clone().swap_dims(1, 2))
+            .mul_scalar(1.0 / (d as f64).sqrt())
+            + bias;
         let ctx = softmax(logits, 2).matmul(lanes.values.clone());
         h + self.out.forward(ctx) * lanes.has_lane.clone()
     }

@@ -11,7 +11,9 @@ pub const MASKED: f32 = -1e9;
 /// `[B, N]` 0/1 key mask -> `[B, 1, 1, N]` additive bias.
 pub fn key_bias(mask: Tensor<2>) -> Tensor<4> {
     let [b, n] = mask.dims();
-    mask.sub_scalar(1.0).mul_scalar(-MASKED).reshape([b, 1, 1, n])
+    mask.sub_scalar(1.0)
+        .mul_scalar(-MASKED)
+        .reshape([b, 1, 1, n])
 }
 
 /// `[B, N, H*dh]` -> `[B, H, N, dh]`.
@@ -29,6 +31,9 @@ pub fn merge_heads(x: Tensor<4>) -> Tensor<3> {
 /// softmax(q k^T / sqrt(dh) + bias) v, with `bias` broadcastable to `[B, H, Nq, Nk]`.
 pub fn attend(q: Tensor<4>, k: Tensor<4>, v: Tensor<4>, bias: Tensor<4>) -> Tensor<4> {
     let dh = q.dims()[3];
-    let scores = q.matmul(k.swap_dims(2, 3)).mul_scalar(1.0 / (dh as f64).sqrt()) + bias;
+    let scores = q
+        .matmul(k.swap_dims(2, 3))
+        .mul_scalar(1.0 / (dh as f64).sqrt())
+        + bias;
     softmax(scores, 3).matmul(v)
 }

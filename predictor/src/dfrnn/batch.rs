@@ -66,10 +66,25 @@ pub struct Batch {
 
 impl Batch {
     /// Pads `scenes` into one batch on `device`. `with_targets` adds the ground truth.
-    pub fn collate(scenes: &[SceneInputs], cfg: &ModelConfig, device: &Device, with_targets: bool) -> Batch {
+    pub fn collate(
+        scenes: &[SceneInputs],
+        cfg: &ModelConfig,
+        device: &Device,
+        with_targets: bool,
+    ) -> Batch {
         let b = scenes.len();
-        let a = scenes.iter().map(|s| s.agents.len()).max().unwrap_or(1).max(1);
-        let p = scenes.iter().map(|s| s.polylines.len()).max().unwrap_or(1).max(1);
+        let a = scenes
+            .iter()
+            .map(|s| s.agents.len())
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        let p = scenes
+            .iter()
+            .map(|s| s.polylines.len())
+            .max()
+            .unwrap_or(1)
+            .max(1);
         let (t_obs, t_fut, l) = (cfg.obs_steps, cfg.fut_steps, cfg.polyline_points);
         let ps = cfg.position_scale_m as f32;
         let vs = cfg.velocity_scale as f32;
@@ -94,7 +109,16 @@ impl Batch {
                 agent_mask[row] = 1.0;
                 for (k, f) in hist.iter().enumerate() {
                     let o = (row * t_obs + k) * AGENT_FEATURES;
-                    let scaled = [f[0] / ps, f[1] / ps, f[2] / vs, f[3] / vs, f[4] / vs, f[5] / vs, f[6], f[7]];
+                    let scaled = [
+                        f[0] / ps,
+                        f[1] / ps,
+                        f[2] / vs,
+                        f[3] / vs,
+                        f[4] / vs,
+                        f[5] / vs,
+                        f[6],
+                        f[7],
+                    ];
                     history[o..o + AGENT_FEATURES].copy_from_slice(&scaled);
                 }
                 let present = hist[t_obs - 1];

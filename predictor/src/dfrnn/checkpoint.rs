@@ -63,7 +63,9 @@ pub enum CheckpointError {
         source: std::io::Error,
     },
     /// Not a DF-RNN checkpoint, truncated, or its checksum does not match.
-    #[error("checkpoint {path} is corrupt: {reason}; re-copy it or retrain (the file must come from `trafficloop train`)")]
+    #[error(
+        "checkpoint {path} is corrupt: {reason}; re-copy it or retrain (the file must come from `trafficloop train`)"
+    )]
     Corrupt {
         /// File.
         path: PathBuf,
@@ -71,7 +73,9 @@ pub enum CheckpointError {
         reason: String,
     },
     /// Its architecture differs from the configuration asked for.
-    #[error("checkpoint {path} does not match the config: model.{field} is {checkpoint} in the checkpoint but {config} in the config; use the checkpoint's config or start a fresh run")]
+    #[error(
+        "checkpoint {path} does not match the config: model.{field} is {checkpoint} in the checkpoint but {config} in the config; use the checkpoint's config or start a fresh run"
+    )]
     Mismatch {
         /// File.
         path: PathBuf,
@@ -99,20 +103,47 @@ fn put_section(out: &mut Vec<u8>, bytes: &[u8]) {
 
 impl Checkpoint {
     /// Captures a model (the optimizer record may be empty).
-    pub fn new(model: &DfRnnModel, header: CheckpointHeader, optimizer: Vec<u8>) -> Result<Self, String> {
-        let weights = model.clone().into_record().into_bytes().map_err(|e| e.to_string())?;
-        Ok(Self { header, weights: weights.to_vec(), optimizer })
+    pub fn new(
+        model: &DfRnnModel,
+        header: CheckpointHeader,
+        optimizer: Vec<u8>,
+    ) -> Result<Self, String> {
+        let weights = model
+            .clone()
+            .into_record()
+            .into_bytes()
+            .map_err(|e| e.to_string())?;
+        Ok(Self {
+            header,
+            weights: weights.to_vec(),
+            optimizer,
+        })
     }
 
     /// A fresh header for `config`.
-    pub fn header(config: &DfRnnConfig, epoch: usize, step: u64, seed: u64, metrics: Vec<(String, f64)>) -> CheckpointHeader {
-        CheckpointHeader { format: FORMAT.into(), version: VERSION, config: config.clone(), epoch, step, seed, metrics }
+    pub fn header(
+        config: &DfRnnConfig,
+        epoch: usize,
+        step: u64,
+        seed: u64,
+        metrics: Vec<(String, f64)>,
+    ) -> CheckpointHeader {
+        CheckpointHeader {
+            format: FORMAT.into(),
+            version: VERSION,
+            config: config.clone(),
+            epoch,
+            step,
+            seed,
+            metrics,
+        }
     }
 
     /// Serialises to bytes (with the checksum).
     pub fn to_bytes(&self) -> Vec<u8> {
         let header = serde_json::to_vec_pretty(&self.header).expect("the header always serialises");
-        let mut out = Vec::with_capacity(self.weights.len() + self.optimizer.len() + header.len() + 64);
+        let mut out =
+            Vec::with_capacity(self.weights.len() + self.optimizer.len() + header.len() + 64);
         out.extend_from_slice(MAGIC);
         put_section(&mut out, &header);
         put_section(&mut out, &self.weights);
@@ -124,7 +155,10 @@ impl Checkpoint {
 
     /// Writes atomically (temporary file + rename).
     pub fn save(&self, path: &Path) -> Result<(), CheckpointError> {
-        let io = |source| CheckpointError::Io { path: path.to_path_buf(), source };
+        let io = |source| CheckpointError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
         let tmp = path.with_extension("tmp");
         std::fs::write(&tmp, self.to_bytes()).map_err(io)?;
         std::fs::rename(&tmp, path).map_err(io)
@@ -132,15 +166,22 @@ impl Checkpoint {
 
     /// Parses bytes read from `path` (used in error messages).
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, CheckpointError> {
-        let corrupt = |reason: String| CheckpointError::Corrupt { path: path.to_path_buf(), reason };
+        let corrupt = |reason: String| CheckpointError::Corrupt {
+            path: path.to_path_buf(),
+            reason,
+        };
         if bytes.len() < MAGIC.len() + 4 || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(corrupt("it does not start with the DF-RNN checkpoint magic".into()));
+            return Err(corrupt(
+                "it does not start with the DF-RNN checkpoint magic".into(),
+            ));
         }
         let (body, crc) = bytes.split_at(bytes.len() - 4);
         let stored = u32::from_le_bytes(crc.try_into().expect("4 bytes"));
         let actual = crc32fast::hash(body);
         if stored != actual {
-            return Err(corrupt(format!("checksum mismatch (stored {stored:08x}, computed {actual:08x})")));
+            return Err(corrupt(format!(
+                "checksum mismatch (stored {stored:08x}, computed {actual:08x})"
+            )));
         }
         let mut at = MAGIC.len();
         let mut section = |name: &str| -> Result<&[u8], CheckpointError> {
@@ -148,7 +189,9 @@ impl Checkpoint {
                 .get(at..at + 8)
                 .map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")) as usize)
                 .ok_or_else(|| corrupt(format!("truncated before the {name} length")))?;
-            let data = body.get(at + 8..at + 8 + len).ok_or_else(|| corrupt(format!("truncated inside the {name}")))?;
+            let data = body
+                .get(at + 8..at + 8 + len)
+                .ok_or_else(|| corrupt(format!("truncated inside the {name}")))?;
             at += 8 + len;
             Ok(data)
         };
@@ -156,24 +199,43 @@ impl Checkpoint {
         let header: CheckpointHeader =
             serde_json::from_slice(header).map_err(|e| corrupt(format!("header JSON: {e}")))?;
         if header.format != FORMAT || header.version != VERSION {
-            return Err(corrupt(format!("format {} v{}, expected {FORMAT} v{VERSION}", header.format, header.version)));
+            return Err(corrupt(format!(
+                "format {} v{}, expected {FORMAT} v{VERSION}",
+                header.format, header.version
+            )));
         }
         let weights = section("weights")?.to_vec();
         let optimizer = section("optimizer state")?.to_vec();
-        Ok(Self { header, weights, optimizer })
+        Ok(Self {
+            header,
+            weights,
+            optimizer,
+        })
     }
 
     /// Reads and verifies a checkpoint file.
     pub fn load(path: &Path) -> Result<Self, CheckpointError> {
-        let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io { path: path.to_path_buf(), source })?;
+        let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Self::from_bytes(&bytes, path)
     }
 
     /// Builds the model its header describes, with its weights, on `device`.
     pub fn model(&self, device: &Device, path: &Path) -> Result<DfRnnModel, CheckpointError> {
-        let weights = |reason: String| CheckpointError::Weights { path: path.to_path_buf(), reason };
-        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(self.weights.clone())).map_err(|e| weights(e.to_string()))?;
-        self.header.config.model.init(device).try_load_record(record).map_err(|e| weights(e.to_string()))
+        let weights = |reason: String| CheckpointError::Weights {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(self.weights.clone()))
+            .map_err(|e| weights(e.to_string()))?;
+        self.header
+            .config
+            .model
+            .init(device)
+            .try_load_record(record)
+            .map_err(|e| weights(e.to_string()))
     }
 
     /// Errors unless the checkpoint's architecture equals `config`'s.

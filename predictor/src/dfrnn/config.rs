@@ -114,7 +114,11 @@ pub struct Ablation {
 
 impl Default for Ablation {
     fn default() -> Self {
-        Self { social: true, map: true, decoder_map: true }
+        Self {
+            social: true,
+            map: true,
+            decoder_map: true,
+        }
     }
 }
 
@@ -210,11 +214,20 @@ impl DfRnnConfig {
     /// Reads a TOML (or, for `.json` files, JSON) config and validates it.
     pub fn load(path: &std::path::Path) -> Result<Self, ConfigError> {
         let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: p.clone(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: p.clone(),
+            source,
+        })?;
         let cfg: Self = if path.extension().is_some_and(|e| e == "json") {
-            serde_json::from_str(&text).map_err(|e| ConfigError::Parse { path: p.clone(), message: e.to_string() })?
+            serde_json::from_str(&text).map_err(|e| ConfigError::Parse {
+                path: p.clone(),
+                message: e.to_string(),
+            })?
         } else {
-            toml::from_str(&text).map_err(|e| ConfigError::Parse { path: p.clone(), message: e.to_string() })?
+            toml::from_str(&text).map_err(|e| ConfigError::Parse {
+                path: p.clone(),
+                message: e.to_string(),
+            })?
         };
         cfg.validate()?;
         Ok(cfg)
@@ -229,13 +242,25 @@ impl DfRnnConfig {
             return bad("train.batch_size", "must be >= 1 (paper default 32)".into());
         }
         if !(t.lr > 0.0 && t.lr.is_finite()) || !(t.lr_min >= 0.0 && t.lr_min <= t.lr) {
-            return bad("train.lr", format!("need 0 <= lr_min <= lr and lr > 0, got lr {} lr_min {}", t.lr, t.lr_min));
+            return bad(
+                "train.lr",
+                format!(
+                    "need 0 <= lr_min <= lr and lr > 0, got lr {} lr_min {}",
+                    t.lr, t.lr_min
+                ),
+            );
         }
         if !(t.grad_clip_norm > 0.0) {
-            return bad("train.grad_clip_norm", format!("must be > 0 (default 5), got {}", t.grad_clip_norm));
+            return bad(
+                "train.grad_clip_norm",
+                format!("must be > 0 (default 5), got {}", t.grad_clip_norm),
+            );
         }
         if !(0.0..1.0).contains(&t.val_fraction) {
-            return bad("train.val_fraction", format!("must be in [0, 1), got {}", t.val_fraction));
+            return bad(
+                "train.val_fraction",
+                format!("must be in [0, 1), got {}", t.val_fraction),
+            );
         }
         Ok(())
     }
@@ -246,28 +271,68 @@ impl ModelConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |field, message: String| Err(ConfigError::Invalid { field, message });
         if self.obs_steps < 2 || self.fut_steps == 0 {
-            return bad("model.obs_steps", format!("need obs_steps >= 2 and fut_steps >= 1, got {} / {}", self.obs_steps, self.fut_steps));
+            return bad(
+                "model.obs_steps",
+                format!(
+                    "need obs_steps >= 2 and fut_steps >= 1, got {} / {}",
+                    self.obs_steps, self.fut_steps
+                ),
+            );
         }
         if !(self.dt > 0.0) {
-            return bad("model.dt", format!("must be > 0 s (0.1 at 10 Hz), got {}", self.dt));
+            return bad(
+                "model.dt",
+                format!("must be > 0 s (0.1 at 10 Hz), got {}", self.dt),
+            );
         }
         if self.hidden == 0 || self.hidden % self.social_heads.max(1) != 0 {
-            return bad("model.hidden", format!("must be a positive multiple of social_heads ({}), got {}", self.social_heads, self.hidden));
+            return bad(
+                "model.hidden",
+                format!(
+                    "must be a positive multiple of social_heads ({}), got {}",
+                    self.social_heads, self.hidden
+                ),
+            );
         }
         if self.map_hidden == 0 || self.map_hidden % self.lane_heads.max(1) != 0 {
-            return bad("model.map_hidden", format!("must be a positive multiple of lane_heads ({}), got {}", self.lane_heads, self.map_hidden));
+            return bad(
+                "model.map_hidden",
+                format!(
+                    "must be a positive multiple of lane_heads ({}), got {}",
+                    self.lane_heads, self.map_hidden
+                ),
+            );
         }
-        if self.modes == 0 || self.map_every == 0 || self.polyline_points < 2 || self.max_agents == 0 {
-            return bad("model.modes", "modes, map_every, max_agents must be >= 1 and polyline_points >= 2".into());
+        if self.modes == 0
+            || self.map_every == 0
+            || self.polyline_points < 2
+            || self.max_agents == 0
+        {
+            return bad(
+                "model.modes",
+                "modes, map_every, max_agents must be >= 1 and polyline_points >= 2".into(),
+            );
         }
         if self.conv_kernel % 2 == 0 {
-            return bad("model.conv_kernel", format!("must be odd for same-length convolutions, got {}", self.conv_kernel));
+            return bad(
+                "model.conv_kernel",
+                format!(
+                    "must be odd for same-length convolutions, got {}",
+                    self.conv_kernel
+                ),
+            );
         }
         if let Err(e) = self.smoother.validate() {
             return bad("model.smoother", e.to_string());
         }
-        if !(self.discount_lambda_m > 0.0) || !(self.polyline_spacing_m > 0.0) || !(self.map_radius_m > 0.0) {
-            return bad("model.discount_lambda_m", "discount_lambda_m, polyline_spacing_m and map_radius_m must be > 0".into());
+        if !(self.discount_lambda_m > 0.0)
+            || !(self.polyline_spacing_m > 0.0)
+            || !(self.map_radius_m > 0.0)
+        {
+            return bad(
+                "model.discount_lambda_m",
+                "discount_lambda_m, polyline_spacing_m and map_radius_m must be > 0".into(),
+            );
         }
         Ok(())
     }

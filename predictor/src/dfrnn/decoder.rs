@@ -70,7 +70,14 @@ pub struct Prediction {
 
 /// The discount bias `[B, A, P]` for agents at `pos` moving with `vel`
 /// (row-major `[B*A]` CPU vectors), -1e9 on padding polylines.
-pub fn discount_bias(pos: &[[f32; 2]], vel: &[[f32; 2]], geo: &BatchGeometry, agents: usize, polys: usize, cfg: &ModelConfig) -> Vec<f32> {
+pub fn discount_bias(
+    pos: &[[f32; 2]],
+    vel: &[[f32; 2]],
+    geo: &BatchGeometry,
+    agents: usize,
+    polys: usize,
+    cfg: &ModelConfig,
+) -> Vec<f32> {
     let mut out = vec![MASKED; pos.len() * polys];
     for (row, (p, v)) in pos.iter().zip(vel).enumerate() {
         let scene = &geo.polylines[row / agents];
@@ -88,18 +95,37 @@ fn pairs(t: Tensor<2>) -> Vec<[f32; 2]> {
 
 impl Decoder {
     /// Fuses the map into `h` `[N, H]` for agents at `pos`/`vel` (detached).
-    pub fn fuse_map(&self, h: Tensor<2>, pos: Tensor<2>, vel: Tensor<2>, lanes: &LaneKeys, geo: &BatchGeometry, shape: (usize, usize), cfg: &ModelConfig) -> Tensor<2> {
-        let attn = self.agent_lane.as_ref().expect("map fusion needs the agent-to-lane layer");
+    pub fn fuse_map(
+        &self,
+        h: Tensor<2>,
+        pos: Tensor<2>,
+        vel: Tensor<2>,
+        lanes: &LaneKeys,
+        geo: &BatchGeometry,
+        shape: (usize, usize),
+        cfg: &ModelConfig,
+    ) -> Tensor<2> {
+        let attn = self
+            .agent_lane
+            .as_ref()
+            .expect("map fusion needs the agent-to-lane layer");
         let (b, a) = shape;
         let [n, d] = h.dims();
         let p = lanes.keys.dims()[1];
         let bias = discount_bias(&pairs(pos.detach()), &pairs(vel.detach()), geo, a, p, cfg);
         let bias = Tensor::<3>::from_data(TensorData::new(bias, [b, a, p]), &h.device());
-        attn.forward(h.reshape([b, a, d]), lanes, bias).reshape([n, d])
+        attn.forward(h.reshape([b, a, d]), lanes, bias)
+            .reshape([n, d])
     }
 
     /// Runs the decoder for `horizon` steps.
-    pub fn run(&self, start: DecoderStart, geo: &BatchGeometry, horizon: usize, cfg: &ModelConfig) -> Prediction {
+    pub fn run(
+        &self,
+        start: DecoderStart,
+        geo: &BatchGeometry,
+        horizon: usize,
+        cfg: &ModelConfig,
+    ) -> Prediction {
         let (b, a) = start.shape;
         let modes = cfg.modes;
         let (ps, vs) = (cfg.position_scale_m, cfg.velocity_scale);
@@ -107,8 +133,16 @@ impl Decoder {
         let d = start.h.dims()[1];
         let device = start.h.device();
         let (mut h, mut c, mut s) = (start.h, start.c, start.s);
-        let mut pos = start.last_pos.clone().reshape([n, 1, 2]).repeat_dim(1, modes);
-        let vel0 = start.last_vel.clone().reshape([n, 1, 2]).repeat_dim(1, modes);
+        let mut pos = start
+            .last_pos
+            .clone()
+            .reshape([n, 1, 2])
+            .repeat_dim(1, modes);
+        let vel0 = start
+            .last_vel
+            .clone()
+            .reshape([n, 1, 2])
+            .repeat_dim(1, modes);
         let zeros = Tensor::<3>::zeros([n, modes, 2], &device);
         let uniform = Tensor::<2>::full([n, modes], 1.0 / modes as f64, &device);
         let mut p = Tensor::cat(
@@ -127,13 +161,23 @@ impl Decoder {
             if let Some(lanes) = &start.lanes
                 && t % cfg.map_every == 0
             {
-                h = self.fuse_map(h, mean_pos.clone(), mean_vel.clone(), lanes, geo, (b, a), cfg);
+                h = self.fuse_map(
+                    h,
+                    mean_pos.clone(),
+                    mean_vel.clone(),
+                    lanes,
+                    geo,
+                    (b, a),
+                    cfg,
+                );
             }
             let (h_new, c_new) = self.trc.forward(h, s.clone(), p, c);
             c = c_new;
             let q = match &self.social {
                 Some(block) if start.social => {
-                    let q = block.forward(h_new.clone().reshape([b, a, d]), start.agent_bias.clone()).reshape([n, d]);
+                    let q = block
+                        .forward(h_new.clone().reshape([b, a, d]), start.agent_bias.clone())
+                        .reshape([n, d]);
                     s = Some(q.clone());
                     q
                 }

@@ -38,12 +38,18 @@ pub struct Encoder {
 impl EncoderConfig {
     /// Builds the encoder.
     pub fn init(&self, device: &Device) -> Encoder {
-        let conv = |i, o| Conv1dConfig::new(i, o, self.kernel).with_padding(PaddingConfig1d::Same).init(device);
+        let conv = |i, o| {
+            Conv1dConfig::new(i, o, self.kernel)
+                .with_padding(PaddingConfig1d::Same)
+                .init(device)
+        };
         Encoder {
             conv1: conv(self.input, self.channels),
             conv2: conv(self.channels, self.channels),
             lstm_x: LinearConfig::new(self.channels, 4 * self.hidden).init(device),
-            lstm_h: LinearConfig::new(self.hidden, 4 * self.hidden).with_bias(false).init(device),
+            lstm_h: LinearConfig::new(self.hidden, 4 * self.hidden)
+                .with_bias(false)
+                .init(device),
             hidden: self.hidden,
         }
     }
@@ -60,7 +66,11 @@ impl Encoder {
         let mut h = Tensor::<2>::zeros([n, self.hidden], &device);
         let mut c = Tensor::<2>::zeros([n, self.hidden], &device);
         for k in 0..t {
-            let g = gates_x.clone().narrow(1, k, 1).reshape([n, 4 * self.hidden]) + self.lstm_h.forward(h);
+            let g = gates_x
+                .clone()
+                .narrow(1, k, 1)
+                .reshape([n, 4 * self.hidden])
+                + self.lstm_h.forward(h);
             let mut g = g.chunk(4, 1);
             let o = sigmoid(g.pop().expect("4 gates"));
             let cand = tanh(g.pop().expect("4 gates"));

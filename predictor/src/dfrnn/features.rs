@@ -70,7 +70,9 @@ pub enum FeatureError {
         agent: AgentId,
     },
     /// A requested agent has no state at the present step.
-    #[error("scene {scene}: agent {agent} is not observed at the present step, so it cannot be forecast")]
+    #[error(
+        "scene {scene}: agent {agent} is not observed at the present step, so it cannot be forecast"
+    )]
     TargetMissing {
         /// Scene id.
         scene: String,
@@ -92,18 +94,36 @@ pub enum FeatureError {
 /// Builds the inputs of a scene. `must_include` agents are kept even beyond
 /// `max_agents` (the forecaster's targets); the rest are the agents observed
 /// at the present step, nearest to the anchor first.
-pub fn scene_inputs(scene: &Scene, cfg: &ModelConfig, must_include: &[AgentId]) -> Result<SceneInputs, FeatureError> {
+pub fn scene_inputs(
+    scene: &Scene,
+    cfg: &ModelConfig,
+    must_include: &[AgentId],
+) -> Result<SceneInputs, FeatureError> {
     if scene.obs_steps < cfg.obs_steps {
-        return Err(FeatureError::TooFewObserved { scene: scene.id.clone(), have: scene.obs_steps, need: cfg.obs_steps });
+        return Err(FeatureError::TooFewObserved {
+            scene: scene.id.clone(),
+            have: scene.obs_steps,
+            need: cfg.obs_steps,
+        });
     }
     let present = scene.obs_steps - 1;
     let first = scene.obs_steps - cfg.obs_steps;
-    let present_state = |id: AgentId| scene.track(id).and_then(|t| t.states.get(present)).filter(|s| s.valid);
-    let anchor = present_state(scene.focal)
-        .ok_or_else(|| FeatureError::AnchorMissing { scene: scene.id.clone(), agent: scene.focal })?;
+    let present_state = |id: AgentId| {
+        scene
+            .track(id)
+            .and_then(|t| t.states.get(present))
+            .filter(|s| s.valid)
+    };
+    let anchor = present_state(scene.focal).ok_or_else(|| FeatureError::AnchorMissing {
+        scene: scene.id.clone(),
+        agent: scene.focal,
+    })?;
     for &id in must_include {
         if present_state(id).is_none() {
-            return Err(FeatureError::TargetMissing { scene: scene.id.clone(), agent: id });
+            return Err(FeatureError::TargetMissing {
+                scene: scene.id.clone(),
+                agent: id,
+            });
         }
     }
     let origin = anchor.position;
@@ -113,7 +133,12 @@ pub fn scene_inputs(scene: &Scene, cfg: &ModelConfig, must_include: &[AgentId]) 
         .tracks
         .iter()
         .filter(|t| t.id != scene.focal && !must_include.contains(&t.id))
-        .filter_map(|t| t.states.get(present).filter(|s| s.valid).map(|s| ((s.position - origin).norm(), t.id)))
+        .filter_map(|t| {
+            t.states
+                .get(present)
+                .filter(|s| s.valid)
+                .map(|s| ((s.position - origin).norm(), t.id))
+        })
         .collect();
     others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut agents = vec![scene.focal];
@@ -123,18 +148,26 @@ pub fn scene_inputs(scene: &Scene, cfg: &ModelConfig, must_include: &[AgentId]) 
 
     let mut smoothed = Vec::with_capacity(agents.len());
     for &id in &agents {
-        let track = scene.track(id).expect("agents come from the scene's tracks");
+        let track = scene
+            .track(id)
+            .expect("agents come from the scene's tracks");
         let window = &track.states[first..=present];
-        let s = smooth_states(window, scene.dt, &cfg.smoother).map_err(|e| FeatureError::Smoothing {
-            scene: scene.id.clone(),
-            agent: id,
-            message: e.to_string(),
+        let s = smooth_states(window, scene.dt, &cfg.smoother).map_err(|e| {
+            FeatureError::Smoothing {
+                scene: scene.id.clone(),
+                agent: id,
+                message: e.to_string(),
+            }
         })?;
         smoothed.push(s);
     }
     let rotation = if cfg.rotate_to_anchor {
         let v = smoothed[0].velocity[cfg.obs_steps - 1];
-        if v.norm() > cfg.discount_min_speed { heading_of(&v) } else { anchor.heading }
+        if v.norm() > cfg.discount_min_speed {
+            heading_of(&v)
+        } else {
+            anchor.heading
+        }
     } else {
         0.0
     };
@@ -154,7 +187,16 @@ pub fn scene_inputs(scene: &Scene, cfg: &ModelConfig, must_include: &[AgentId]) 
                 let v = frame.vector(&s.velocity[k]);
                 let a = frame.vector(&s.acceleration[k]);
                 let t = (k as f64 - (cfg.obs_steps - 1) as f64) * scene.dt;
-                [p[0], p[1], v[0], v[1], a[0], a[1], t as f32, if s.observed[k] { 1.0 } else { 0.0 }]
+                [
+                    p[0],
+                    p[1],
+                    v[0],
+                    v[1],
+                    a[0],
+                    a[1],
+                    t as f32,
+                    if s.observed[k] { 1.0 } else { 0.0 },
+                ]
             })
             .collect();
         history.push(steps);
@@ -163,14 +205,20 @@ pub fn scene_inputs(scene: &Scene, cfg: &ModelConfig, must_include: &[AgentId]) 
     let future = agents
         .iter()
         .map(|&id| {
-            let track = scene.track(id).expect("agents come from the scene's tracks");
+            let track = scene
+                .track(id)
+                .expect("agents come from the scene's tracks");
             (0..cfg.fut_steps)
                 .map(|k| {
-                    track.states.get(scene.obs_steps + k).filter(|st| st.valid && k < scene.fut_steps).map(|st| {
-                        let p = frame.point(&st.position);
-                        let v = frame.vector(&st.velocity);
-                        [p[0], p[1], v[0], v[1]]
-                    })
+                    track
+                        .states
+                        .get(scene.obs_steps + k)
+                        .filter(|st| st.valid && k < scene.fut_steps)
+                        .map(|st| {
+                            let p = frame.point(&st.position);
+                            let v = frame.vector(&st.velocity);
+                            [p[0], p[1], v[0], v[1]]
+                        })
                 })
                 .collect()
         })
@@ -231,7 +279,10 @@ fn polylines(scene: &Scene, cfg: &ModelConfig, frame: &Frame) -> Vec<PolylineInp
         while start + 1 < pts.len() {
             let end = (start + cfg.polyline_points).min(pts.len());
             let seg = &pts[start..end];
-            let near = seg.iter().map(|p| (p - frame.origin).norm()).fold(f64::INFINITY, f64::min);
+            let near = seg
+                .iter()
+                .map(|p| (p - frame.origin).norm())
+                .fold(f64::INFINITY, f64::min);
             if near <= radius {
                 found.push((
                     near,
@@ -264,7 +315,10 @@ pub fn point_features(poly: &PolylineInput, pos_scale: f32) -> Vec<[f32; POINT_F
     (0..n)
         .map(|i| {
             let (a, b) = if i + 1 < n { (i, i + 1) } else { (i - 1, i) };
-            let d = [poly.points[b][0] - poly.points[a][0], poly.points[b][1] - poly.points[a][1]];
+            let d = [
+                poly.points[b][0] - poly.points[a][0],
+                poly.points[b][1] - poly.points[a][1],
+            ];
             let len = (d[0] * d[0] + d[1] * d[1]).sqrt().max(1e-6);
             let p = poly.points[i];
             [
@@ -293,7 +347,11 @@ pub fn discount(pos: [f32; 2], vel: [f32; 2], points: &[[f32; 2]], cfg: &ModelCo
         let (ax, ay) = (w[0][0] as f64, w[0][1] as f64);
         let (dx, dy) = (w[1][0] as f64 - ax, w[1][1] as f64 - ay);
         let len2 = dx * dx + dy * dy;
-        let t = if len2 > 0.0 { (((px - ax) * dx + (py - ay) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if len2 > 0.0 {
+            (((px - ax) * dx + (py - ay) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let (cx, cy) = (ax + t * dx - px, ay + t * dy - py);
         let d = (cx * cx + cy * cy).sqrt();
         if d < best.0 {

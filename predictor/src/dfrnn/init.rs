@@ -32,10 +32,15 @@ impl ModuleMapper for SeededInit {
             _ => {}
         }
         let bound = 1.0 / (self.fan_in.max(1) as f64).sqrt();
-        let values: Vec<f32> = (0..shape.num_elements()).map(|_| self.rng.random_range(-bound..bound) as f32).collect();
+        let values: Vec<f32> = (0..shape.num_elements())
+            .map(|_| self.rng.random_range(-bound..bound) as f32)
+            .collect();
         let device = param.lazy_device();
         let id = param.id;
-        let mut fresh = Param::from_tensor(Tensor::<D>::from_data(TensorData::new(values, shape), &device));
+        let mut fresh = Param::from_tensor(Tensor::<D>::from_data(
+            TensorData::new(values, shape),
+            &device,
+        ));
         fresh.id = id;
         fresh
     }
@@ -44,5 +49,8 @@ impl ModuleMapper for SeededInit {
 /// Builds a model on `device` whose weights depend only on `seed`.
 pub fn init_model(cfg: &ModelConfig, device: &burn::tensor::Device, seed: u64) -> DfRnnModel {
     let model = cfg.init(device);
-    model.map(&mut SeededInit { rng: ChaCha8Rng::seed_from_u64(seed), fan_in: 1 })
+    model.map(&mut SeededInit {
+        rng: ChaCha8Rng::seed_from_u64(seed),
+        fan_in: 1,
+    })
 }

@@ -25,7 +25,9 @@ pub struct LaneAttention {
 impl LaneAttentionConfig {
     /// Builds the layer.
     pub fn init(&self, device: &Device) -> LaneAttention {
-        LaneAttention { block: InteractionBlockConfig::new(self.d_model, self.heads).init(device) }
+        LaneAttention {
+            block: InteractionBlockConfig::new(self.d_model, self.heads).init(device),
+        }
     }
 }
 

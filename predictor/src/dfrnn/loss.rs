@@ -48,7 +48,10 @@ pub fn component_log_prob(pred: &Prediction, targets: &Targets) -> Tensor<3> {
     let half_log_2pi = 0.5 * (2.0 * std::f64::consts::PI).ln();
     let gauss = |mean: Tensor<4>, log_std: Tensor<4>, x: Tensor<4>| {
         let r = (x - mean) * log_std.clone().neg().exp();
-        (r.powi_scalar(2).mul_scalar(-0.5) - log_std).sub_scalar(half_log_2pi).sum_dim(3).reshape([n, t, i])
+        (r.powi_scalar(2).mul_scalar(-0.5) - log_std)
+            .sub_scalar(half_log_2pi)
+            .sum_dim(3)
+            .reshape([n, t, i])
     };
     let lp = gauss(pred.pos_mean.clone(), pred.pos_log_std.clone(), gt_pos)
         + gauss(pred.vel_mean.clone(), pred.vel_log_std.clone(), gt_vel);
@@ -58,27 +61,47 @@ pub fn component_log_prob(pred: &Prediction, targets: &Targets) -> Tensor<3> {
 /// `[N, I]`: FDE of each mode's mean at each agent's last known future step (no gradient).
 pub fn mode_fde(pred: &Prediction, targets: &Targets) -> Tensor<2> {
     let [n, t, i, _] = pred.pos_mean.dims();
-    let last = targets.final_step.clone().narrow(1, 0, t).reshape([n, t, 1, 1]);
-    let gt = targets.z.clone().narrow(1, 0, t).narrow(2, 0, 2).reshape([n, t, 1, 2]);
-    let diff = ((pred.pos_mean.clone().detach() - gt) * last).sum_dim(1).reshape([n, i, 2]);
+    let last = targets
+        .final_step
+        .clone()
+        .narrow(1, 0, t)
+        .reshape([n, t, 1, 1]);
+    let gt = targets
+        .z
+        .clone()
+        .narrow(1, 0, t)
+        .narrow(2, 0, 2)
+        .reshape([n, t, 1, 2]);
+    let diff = ((pred.pos_mean.clone().detach() - gt) * last)
+        .sum_dim(1)
+        .reshape([n, i, 2]);
     diff.powi_scalar(2).sum_dim(2).reshape([n, i]).sqrt()
 }
 
 /// `[N, I]`: log a_i = m (1 - alpha) (d_hat - FDE_i), no gradient.
 pub fn soft_wta_log_weights(pred: &Prediction, targets: &Targets, wta: SoftWta) -> Tensor<2> {
-    mode_fde(pred, targets).neg().add_scalar(wta.d_hat).mul_scalar(wta.m * (1.0 - wta.alpha)).detach()
+    mode_fde(pred, targets)
+        .neg()
+        .add_scalar(wta.d_hat)
+        .mul_scalar(wta.m * (1.0 - wta.alpha))
+        .detach()
 }
 
 /// Mean over known agent-steps of the (soft-WTA weighted) mixture NLL.
 pub fn mixture_loss(pred: &Prediction, targets: &Targets, wta: Option<SoftWta>) -> Loss {
     let [n, t, i, _] = pred.pos_mean.dims();
     let lp = component_log_prob(pred, targets);
-    let mask = targets.step_mask.clone().narrow(1, 0, t) * targets.agent_mask.clone().reshape([n, 1]);
+    let mask =
+        targets.step_mask.clone().narrow(1, 0, t) * targets.agent_mask.clone().reshape([n, 1]);
     let count = mask.clone().sum().clamp_min(1.0);
-    let mean = |per_step: Tensor<3>| (per_step.reshape([n, t]).neg() * mask.clone()).sum() / count.clone();
+    let mean =
+        |per_step: Tensor<3>| (per_step.reshape([n, t]).neg() * mask.clone()).sum() / count.clone();
     let nll = mean(log_sum_exp(lp.clone(), 2));
     let objective = match wta {
-        Some(w) => mean(log_sum_exp(lp + soft_wta_log_weights(pred, targets, w).reshape([n, 1, i]), 2)),
+        Some(w) => mean(log_sum_exp(
+            lp + soft_wta_log_weights(pred, targets, w).reshape([n, 1, i]),
+            2,
+        )),
         None => nll.clone(),
     };
     Loss { objective, nll }

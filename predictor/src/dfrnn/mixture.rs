@@ -61,7 +61,9 @@ impl MixtureHead {
     /// squashed smoothly into `(-limit, limit)` by `limit * tanh(x / limit)`.
     pub fn forward(&self, x: Tensor<2>, velocity_scale: f64, limit: f64) -> StepMixture {
         let n = x.dims()[0];
-        let out = self.fc3.forward(relu(self.fc2.forward(relu(self.fc1.forward(x)))));
+        let out = self
+            .fc3
+            .forward(relu(self.fc2.forward(relu(self.fc1.forward(x)))));
         let out = out.reshape([n, self.modes, 7]);
         let squash = |t: Tensor<3>| t.div_scalar(limit).tanh().mul_scalar(limit);
         StepMixture {

@@ -24,9 +24,9 @@ pub mod social;
 pub mod train;
 pub mod trc;
 
+/// The burn device type (Flex CPU by default; CUDA/wgpu behind burn features).
+pub use burn::tensor::Device;
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use config::{Ablation, DfRnnConfig, ModelConfig, TrainConfig};
 pub use forecaster::DfRnn;
 pub use model::{DfRnnModel, Net, Prediction};
-/// The burn device type (Flex CPU by default; CUDA/wgpu behind burn features).
-pub use burn::tensor::Device;

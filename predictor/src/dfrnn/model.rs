@@ -62,15 +62,32 @@ impl ModelConfig {
         let h = self.hidden;
         let ab = self.ablation;
         DfRnnModel {
-            encoder: EncoderConfig::new(AGENT_FEATURES, self.enc_conv_channels, h, self.conv_kernel).init(device),
-            enc_social: ab.social.then(|| InteractionBlockConfig::new(h, self.social_heads).init(device)),
-            polyline: ab.map.then(|| PolylineEncoderConfig::new(POINT_FEATURES, self.map_hidden, self.conv_kernel).init(device)),
-            lane_attn: ab.map.then(|| LaneAttentionConfig::new(self.map_hidden, self.lane_heads).init(device)),
+            encoder: EncoderConfig::new(
+                AGENT_FEATURES,
+                self.enc_conv_channels,
+                h,
+                self.conv_kernel,
+            )
+            .init(device),
+            enc_social: ab
+                .social
+                .then(|| InteractionBlockConfig::new(h, self.social_heads).init(device)),
+            polyline: ab.map.then(|| {
+                PolylineEncoderConfig::new(POINT_FEATURES, self.map_hidden, self.conv_kernel)
+                    .init(device)
+            }),
+            lane_attn: ab
+                .map
+                .then(|| LaneAttentionConfig::new(self.map_hidden, self.lane_heads).init(device)),
             init_fc: LinearConfig::new(2, h).init(device),
             decoder: Decoder {
                 trc: TrcConfig::new(h, h, self.p_dim()).init(device),
-                social: ab.social.then(|| InteractionBlockConfig::new(h, self.social_heads).init(device)),
-                agent_lane: ab.map.then(|| AgentLaneAttentionConfig::new(h, self.map_hidden).init(device)),
+                social: ab
+                    .social
+                    .then(|| InteractionBlockConfig::new(h, self.social_heads).init(device)),
+                agent_lane: ab
+                    .map
+                    .then(|| AgentLaneAttentionConfig::new(h, self.map_hidden).init(device)),
                 head: MixtureHeadConfig::new(h, self.head_hidden, self.modes).init(device),
             },
             cfg: self.clone(),
@@ -89,12 +106,18 @@ impl DfRnnModel {
         let agent_bias = key_bias(batch.agent_mask.clone());
 
         let (mut h0, s0) = if net == Net::MapOnly {
-            (self.init_fc.forward(batch.last_pos.clone().div_scalar(cfg.position_scale_m)), None)
+            (
+                self.init_fc
+                    .forward(batch.last_pos.clone().div_scalar(cfg.position_scale_m)),
+                None,
+            )
         } else {
             let e = self.encoder.forward(batch.history.clone());
             match &self.enc_social {
                 Some(block) if social => {
-                    let e = block.forward(e.reshape([b, a, d]), agent_bias.clone()).reshape([n, d]);
+                    let e = block
+                        .forward(e.reshape([b, a, d]), agent_bias.clone())
+                        .reshape([n, d]);
                     (e.clone(), Some(e))
                 }
                 _ => (e, None),
@@ -103,7 +126,9 @@ impl DfRnnModel {
 
         let lanes = match (&self.polyline, &self.lane_attn, &self.decoder.agent_lane) {
             (Some(poly), Some(lane_attn), Some(agent_lane)) if map => {
-                let m = poly.forward(batch.points.clone(), batch.point_mask.clone()).reshape([b, p, cfg.map_hidden]);
+                let m = poly
+                    .forward(batch.points.clone(), batch.point_mask.clone())
+                    .reshape([b, p, cfg.map_hidden]);
                 let m = lane_attn.forward(m, batch.poly_mask.clone());
                 Some(agent_lane.keys(m, batch.poly_mask.clone()))
             }
@@ -112,7 +137,15 @@ impl DfRnnModel {
         // Map in the encoder (Table II ablation): fuse once at the present state.
         let lanes = match lanes {
             Some(l) if !cfg.ablation.decoder_map => {
-                h0 = self.decoder.fuse_map(h0, batch.last_pos.clone(), batch.last_vel.clone(), &l, &batch.geometry, (b, a), cfg);
+                h0 = self.decoder.fuse_map(
+                    h0,
+                    batch.last_pos.clone(),
+                    batch.last_vel.clone(),
+                    &l,
+                    &batch.geometry,
+                    (b, a),
+                    cfg,
+                );
                 None
             }
             other => other,

@@ -33,7 +33,11 @@ pub struct PolylineEncoder {
 impl PolylineEncoderConfig {
     /// Builds the encoder.
     pub fn init(&self, device: &Device) -> PolylineEncoder {
-        let conv = |i, o| Conv1dConfig::new(i, o, self.kernel).with_padding(PaddingConfig1d::Same).init(device);
+        let conv = |i, o| {
+            Conv1dConfig::new(i, o, self.kernel)
+                .with_padding(PaddingConfig1d::Same)
+                .init(device)
+        };
         PolylineEncoder {
             conv1: conv(self.input, self.hidden),
             conv2: conv(self.hidden, self.hidden),
@@ -48,7 +52,8 @@ impl PolylineEncoder {
         let [n, l, _] = points.dims();
         let x = relu(self.conv1.forward(points.swap_dims(1, 2)));
         let x = relu(self.conv2.forward(x)).swap_dims(1, 2);
-        let score = self.score.forward(x.clone()).reshape([n, l]) + mask.sub_scalar(1.0).mul_scalar(-MASKED);
+        let score = self.score.forward(x.clone()).reshape([n, l])
+            + mask.sub_scalar(1.0).mul_scalar(-MASKED);
         let w = softmax(score, 1).unsqueeze_dim::<3>(2);
         let d = x.dims()[2];
         (x * w).sum_dim(1).reshape([n, d])

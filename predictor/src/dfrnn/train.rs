@@ -157,19 +157,27 @@ struct ScaleGrads<'a> {
 impl ModuleMapper for ScaleGrads<'_> {
     fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
         if let Some(g) = self.grads.remove::<D>(param.id) {
-            self.grads.register::<D>(param.id, g.mul_scalar(self.factor));
+            self.grads
+                .register::<D>(param.id, g.mul_scalar(self.factor));
         }
         param
     }
 }
 
 /// Scales the gradients so their global L2 norm is at most `max_norm`; returns the norm before.
-pub fn clip_global_norm(model: DfRnnModel, grads: &mut GradientsParams, max_norm: f64) -> (DfRnnModel, f64) {
+pub fn clip_global_norm(
+    model: DfRnnModel,
+    grads: &mut GradientsParams,
+    max_norm: f64,
+) -> (DfRnnModel, f64) {
     let mut v = SquaredNorm { grads, total: None };
     model.visit(&mut v);
     let norm = v.total.map(|t| scalar(t).sqrt()).unwrap_or(0.0);
     if norm > max_norm {
-        let mut m = ScaleGrads { grads, factor: max_norm / (norm + 1e-6) };
+        let mut m = ScaleGrads {
+            grads,
+            factor: max_norm / (norm + 1e-6),
+        };
         return (model.map(&mut m), norm);
     }
     (model, norm)
@@ -177,19 +185,42 @@ pub fn clip_global_norm(model: DfRnnModel, grads: &mut GradientsParams, max_norm
 
 /// The value of a one-element tensor.
 pub fn scalar(t: Tensor<1>) -> f64 {
-    t.into_data().to_vec::<f32>().map(|v| v[0] as f64).unwrap_or(f64::NAN)
+    t.into_data()
+        .to_vec::<f32>()
+        .map(|v| v[0] as f64)
+        .unwrap_or(f64::NAN)
 }
 
 /// One training step's loss: explicit training sums the three nets.
-pub fn training_loss(model: &DfRnnModel, batch: &Batch, cfg: &DfRnnConfig, alpha: f64) -> (Tensor<1>, Tensor<1>) {
-    let targets = batch.targets.as_ref().expect("training batches carry targets");
+pub fn training_loss(
+    model: &DfRnnModel,
+    batch: &Batch,
+    cfg: &DfRnnConfig,
+    alpha: f64,
+) -> (Tensor<1>, Tensor<1>) {
+    let targets = batch
+        .targets
+        .as_ref()
+        .expect("training batches carry targets");
     let t = &cfg.train;
-    let wta = t.soft_wta.then_some(SoftWta { m: t.wta_m, d_hat: t.wta_d_hat, alpha });
-    let nets: &[Net] = if t.explicit_training { &Net::ALL } else { &[Net::Full] };
+    let wta = t.soft_wta.then_some(SoftWta {
+        m: t.wta_m,
+        d_hat: t.wta_d_hat,
+        alpha,
+    });
+    let nets: &[Net] = if t.explicit_training {
+        &Net::ALL
+    } else {
+        &[Net::Full]
+    };
     let mut objective: Option<Tensor<1>> = None;
     let mut nll = None;
     for &net in nets {
-        let loss = mixture_loss(&model.forward(batch, net, cfg.model.fut_steps), targets, wta);
+        let loss = mixture_loss(
+            &model.forward(batch, net, cfg.model.fut_steps),
+            targets,
+            wta,
+        );
         if net == Net::Full {
             nll = Some(loss.nll.detach());
         }
@@ -198,7 +229,10 @@ pub fn training_loss(model: &DfRnnModel, batch: &Batch, cfg: &DfRnnConfig, alpha
             None => loss.objective,
         });
     }
-    (objective.expect("at least one net"), nll.expect("the full net always runs"))
+    (
+        objective.expect("at least one net"),
+        nll.expect("the full net always runs"),
+    )
 }
 
 fn augmented(inputs: &SceneInputs, cfg: &DfRnnConfig, rng: &mut ChaCha8Rng) -> SceneInputs {
@@ -213,7 +247,12 @@ fn augmented(inputs: &SceneInputs, cfg: &DfRnnConfig, rng: &mut ChaCha8Rng) -> S
 }
 
 /// Validation: the full net on `val` (no autodiff), scored with the metrics crate.
-pub fn validate(model: &DfRnnModel, val: &[SceneInputs], cfg: &DfRnnConfig, device: &Device) -> ValMetrics {
+pub fn validate(
+    model: &DfRnnModel,
+    val: &[SceneInputs],
+    cfg: &DfRnnConfig,
+    device: &Device,
+) -> ValMetrics {
     let device = device.clone().without_autodiff();
     let model = model.valid().fork(&device);
     let mc = &cfg.model;
@@ -228,10 +267,15 @@ pub fn validate(model: &DfRnnModel, val: &[SceneInputs], cfg: &DfRnnConfig, devi
         nll_batches += 1;
         let i = mc.modes;
         let t = mc.fut_steps;
-        let probs: Vec<f32> = burn::tensor::activation::softmax(pred.logits.mean_dim(1).reshape([batch.scenes * batch.agents, i]), 1)
-            .into_data()
-            .to_vec()
-            .unwrap_or_default();
+        let probs: Vec<f32> = burn::tensor::activation::softmax(
+            pred.logits
+                .mean_dim(1)
+                .reshape([batch.scenes * batch.agents, i]),
+            1,
+        )
+        .into_data()
+        .to_vec()
+        .unwrap_or_default();
         let pos: Vec<f32> = pred.pos_mean.into_data().to_vec().unwrap_or_default();
         for (row, gt) in targets.positions.iter().enumerate() {
             if !batch.geometry.agent_mask[row] || gt.iter().all(Option::is_none) {
@@ -240,7 +284,13 @@ pub fn validate(model: &DfRnnModel, val: &[SceneInputs], cfg: &DfRnnConfig, devi
             let at = |s: usize, k: usize| ((row * t + s) * i + k) * 2;
             let forecast = Forecast {
                 agent: AgentId(row as u32),
-                modes: (0..i).map(|k| (0..t).map(|s| P2::new(pos[at(s, k)] as f64, pos[at(s, k) + 1] as f64)).collect()).collect(),
+                modes: (0..i)
+                    .map(|k| {
+                        (0..t)
+                            .map(|s| P2::new(pos[at(s, k)] as f64, pos[at(s, k) + 1] as f64))
+                            .collect()
+                    })
+                    .collect(),
                 probabilities: {
                     let p = &probs[row * i..(row + 1) * i];
                     let sum: f64 = p.iter().map(|x| *x as f64).sum();
@@ -248,9 +298,18 @@ pub fn validate(model: &DfRnnModel, val: &[SceneInputs], cfg: &DfRnnConfig, devi
                 },
                 std_devs: None,
             };
-            let gt_pts: Vec<P2> = gt.iter().map(|g| g.map(|g| P2::new(g[0] as f64, g[1] as f64)).unwrap_or(P2::origin())).collect();
+            let gt_pts: Vec<P2> = gt
+                .iter()
+                .map(|g| {
+                    g.map(|g| P2::new(g[0] as f64, g[1] as f64))
+                        .unwrap_or(P2::origin())
+                })
+                .collect();
             let valid: Vec<bool> = gt.iter().map(Option::is_some).collect();
-            let (Ok(k1), Ok(k6)) = (score_forecast(&forecast, &gt_pts, &valid, 1, &ctx), score_forecast(&forecast, &gt_pts, &valid, 6, &ctx)) else {
+            let (Ok(k1), Ok(k6)) = (
+                score_forecast(&forecast, &gt_pts, &valid, 1, &ctx),
+                score_forecast(&forecast, &gt_pts, &valid, 6, &ctx),
+            ) else {
                 continue;
             };
             m.forecasts += 1;
@@ -263,7 +322,14 @@ pub fn validate(model: &DfRnnModel, val: &[SceneInputs], cfg: &DfRnnConfig, devi
         }
     }
     let n = m.forecasts.max(1) as f64;
-    for v in [&mut m.min_ade_k1, &mut m.min_fde_k1, &mut m.miss_rate_k1, &mut m.min_ade_k6, &mut m.min_fde_k6, &mut m.miss_rate_k6] {
+    for v in [
+        &mut m.min_ade_k1,
+        &mut m.min_fde_k1,
+        &mut m.miss_rate_k1,
+        &mut m.min_ade_k6,
+        &mut m.min_fde_k6,
+        &mut m.miss_rate_k6,
+    ] {
         *v /= n;
     }
     m.nll = nll_sum / nll_batches.max(1) as f64;
@@ -272,10 +338,17 @@ pub fn validate(model: &DfRnnModel, val: &[SceneInputs], cfg: &DfRnnConfig, devi
 
 /// Trains on `train`, validates on `val` after every epoch, writes
 /// `epoch_NNN.dfrnn`, `last.dfrnn` and `metrics.jsonl` to `opts.out_dir`.
-pub fn train(cfg: &DfRnnConfig, train: &[Scene], val: &[Scene], opts: &TrainOptions, obs: &mut dyn TrainObserver) -> Result<Vec<EpochReport>, TrainError> {
+pub fn train(
+    cfg: &DfRnnConfig,
+    train: &[Scene],
+    val: &[Scene],
+    opts: &TrainOptions,
+    obs: &mut dyn TrainObserver,
+) -> Result<Vec<EpochReport>, TrainError> {
     cfg.validate()?;
     let other = |e: String| TrainError::Other(e);
-    std::fs::create_dir_all(&opts.out_dir).map_err(|e| other(format!("cannot create {}: {e}", opts.out_dir.display())))?;
+    std::fs::create_dir_all(&opts.out_dir)
+        .map_err(|e| other(format!("cannot create {}: {e}", opts.out_dir.display())))?;
     let device = opts.device.clone().autodiff();
     let train_inputs = prepare(train, &cfg.model)?;
     let val_inputs = prepare(val, &cfg.model)?;
@@ -307,13 +380,18 @@ pub fn train(cfg: &DfRnnConfig, train: &[Scene], val: &[Scene], opts: &TrainOpti
     let mut reports = Vec::new();
     for epoch in first_epoch..=epochs {
         let started = Instant::now();
-        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ (epoch as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut rng = ChaCha8Rng::seed_from_u64(
+            opts.seed ^ (epoch as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+        );
         let mut order: Vec<usize> = (0..train_inputs.len()).collect();
         order.shuffle(&mut rng);
         obs.epoch_start(epoch, epochs, batches);
         let (mut obj_sum, mut nll_sum, mut lr, mut alpha) = (0.0, 0.0, cfg.train.lr, 1.0);
         for idx in order.chunks(bs) {
-            let scenes: Vec<SceneInputs> = idx.iter().map(|&k| augmented(&train_inputs[k], cfg, &mut rng)).collect();
+            let scenes: Vec<SceneInputs> = idx
+                .iter()
+                .map(|&k| augmented(&train_inputs[k], cfg, &mut rng))
+                .collect();
             let batch = Batch::collate(&scenes, &cfg.model, &device, true);
             alpha = (1.0 - step as f64 / total_steps.max(1) as f64).max(0.0);
             lr = cosine_lr(cfg.train.lr, cfg.train.lr_min, step, total_steps);
@@ -327,7 +405,8 @@ pub fn train(cfg: &DfRnnConfig, train: &[Scene], val: &[Scene], opts: &TrainOpti
             nll_sum += scalar(nll);
             obs.batch_done(o);
         }
-        let val_metrics = (!val_inputs.is_empty()).then(|| validate(&model, &val_inputs, cfg, &device));
+        let val_metrics =
+            (!val_inputs.is_empty()).then(|| validate(&model, &val_inputs, cfg, &device));
         let metrics: Vec<(String, f64)> = val_metrics
             .map(|v| {
                 vec![
@@ -338,8 +417,16 @@ pub fn train(cfg: &DfRnnConfig, train: &[Scene], val: &[Scene], opts: &TrainOpti
                 ]
             })
             .unwrap_or_default();
-        let optim_bytes = optim.into_bytes().map_err(|e| other(format!("optimizer state: {e}")))?.to_vec();
-        let ckpt = Checkpoint::new(&model, Checkpoint::header(cfg, epoch, step, opts.seed, metrics), optim_bytes).map_err(other)?;
+        let optim_bytes = optim
+            .into_bytes()
+            .map_err(|e| other(format!("optimizer state: {e}")))?
+            .to_vec();
+        let ckpt = Checkpoint::new(
+            &model,
+            Checkpoint::header(cfg, epoch, step, opts.seed, metrics),
+            optim_bytes,
+        )
+        .map_err(other)?;
         let path = opts.out_dir.join(format!("epoch_{epoch:03}.dfrnn"));
         ckpt.save(&path)?;
         ckpt.save(&last_path)?;
@@ -364,6 +451,10 @@ pub fn train(cfg: &DfRnnConfig, train: &[Scene], val: &[Scene], opts: &TrainOpti
 fn append_jsonl(path: &Path, report: &EpochReport) -> Result<(), String> {
     use std::io::Write;
     let line = serde_json::to_string(report).map_err(|e| e.to_string())?;
-    let mut f = std::fs::OpenOptions::new().create(true).append(true).open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     writeln!(f, "{line}").map_err(|e| format!("{}: {e}", path.display()))
 }

@@ -45,8 +45,12 @@ impl TrcConfig {
     pub fn init(&self, device: &Device) -> Trc {
         Trc {
             h_proj: LinearConfig::new(self.hidden, 5 * self.hidden).init(device),
-            s_proj: LinearConfig::new(self.social, 3 * self.hidden).with_bias(false).init(device),
-            p_proj: LinearConfig::new(self.params, 2 * self.hidden).with_bias(false).init(device),
+            s_proj: LinearConfig::new(self.social, 3 * self.hidden)
+                .with_bias(false)
+                .init(device),
+            p_proj: LinearConfig::new(self.params, 2 * self.hidden)
+                .with_bias(false)
+                .init(device),
             hidden: self.hidden,
         }
     }
@@ -54,7 +58,13 @@ impl TrcConfig {
 
 impl Trc {
     /// One step: `(h [N,H], s [N,S] or None = no social input, p [N,P], c_prev [N,H])` -> `(h_new, c)`.
-    pub fn forward(&self, h: Tensor<2>, s: Option<Tensor<2>>, p: Tensor<2>, c_prev: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+    pub fn forward(
+        &self,
+        h: Tensor<2>,
+        s: Option<Tensor<2>>,
+        p: Tensor<2>,
+        c_prev: Tensor<2>,
+    ) -> (Tensor<2>, Tensor<2>) {
         let n = self.hidden;
         let hh = self.h_proj.forward(h);
         let mut cell_gates = hh.clone().narrow(1, 0, 3 * n);

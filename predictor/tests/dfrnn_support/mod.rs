@@ -6,33 +6,58 @@
 use std::sync::Arc;
 use trafficloop_predictor::dfrnn::{DfRnnConfig, ModelConfig};
 use trafficloop_sim::map::LaneSpec;
-use trafficloop_sim::{AgentId, AgentKind, AgentState, LaneKind, Map, MapSpec, Maneuver, P2, Scene, Track, V2};
+use trafficloop_sim::{
+    AgentId, AgentKind, AgentState, LaneKind, Maneuver, Map, MapSpec, P2, Scene, Track, V2,
+};
 
 /// The test map: lanes 0 and 1 run along +x at y = 0 and y = 3.5; lane 2 curves left from (100, 0).
 pub fn map() -> Arc<Map> {
-    let straight = |y: f64| (0..=20).map(|i| P2::new(-100.0 + 10.0 * i as f64, y)).collect::<Vec<_>>();
+    let straight = |y: f64| {
+        (0..=20)
+            .map(|i| P2::new(-100.0 + 10.0 * i as f64, y))
+            .collect::<Vec<_>>()
+    };
     let curve: Vec<P2> = (0..=12)
         .map(|i| {
             let a = std::f64::consts::FRAC_PI_2 * i as f64 / 12.0;
             P2::new(100.0 + 30.0 * a.sin(), 30.0 - 30.0 * a.cos())
         })
         .collect();
-    let lane = |centerline: Vec<P2>, left, right, successors: Vec<u32>, predecessors: Vec<u32>| LaneSpec {
-        centerline,
-        width: 3.5,
-        speed_limit: 14.0,
-        kind: LaneKind::Vehicle,
-        is_intersection: false,
-        predecessors: predecessors.into_iter().map(trafficloop_sim::LaneId).collect(),
-        successors: successors.into_iter().map(trafficloop_sim::LaneId).collect(),
-        left,
-        right,
-    };
+    let lane =
+        |centerline: Vec<P2>, left, right, successors: Vec<u32>, predecessors: Vec<u32>| LaneSpec {
+            centerline,
+            width: 3.5,
+            speed_limit: 14.0,
+            kind: LaneKind::Vehicle,
+            is_intersection: false,
+            predecessors: predecessors
+                .into_iter()
+                .map(trafficloop_sim::LaneId)
+                .collect(),
+            successors: successors
+                .into_iter()
+                .map(trafficloop_sim::LaneId)
+                .collect(),
+            left,
+            right,
+        };
     let spec = MapSpec {
         name: "test".into(),
         lanes: vec![
-            lane(straight(0.0), Some(trafficloop_sim::LaneId(1)), None, vec![2], vec![]),
-            lane(straight(3.5), None, Some(trafficloop_sim::LaneId(0)), vec![], vec![]),
+            lane(
+                straight(0.0),
+                Some(trafficloop_sim::LaneId(1)),
+                None,
+                vec![2],
+                vec![],
+            ),
+            lane(
+                straight(3.5),
+                None,
+                Some(trafficloop_sim::LaneId(0)),
+                vec![],
+                vec![],
+            ),
             lane(curve, None, None, vec![], vec![0]),
         ],
         ..Default::default()
@@ -41,18 +66,29 @@ pub fn map() -> Arc<Map> {
 }
 
 fn lcg(state: &mut u64) -> f64 {
-    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*state >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// A state on a constant-turn-rate path at time `t`.
 fn state(id: u32, p0: P2, heading0: f64, speed: f64, yaw_rate: f64, t: f64) -> AgentState {
     let (pos, heading) = if yaw_rate.abs() < 1e-9 {
-        (p0 + V2::new(heading0.cos(), heading0.sin()) * speed * t, heading0)
+        (
+            p0 + V2::new(heading0.cos(), heading0.sin()) * speed * t,
+            heading0,
+        )
     } else {
         let h = heading0 + yaw_rate * t;
         let r = speed / yaw_rate;
-        (p0 + V2::new(r * (h.sin() - heading0.sin()), -r * (h.cos() - heading0.cos())), h)
+        (
+            p0 + V2::new(
+                r * (h.sin() - heading0.sin()),
+                -r * (h.cos() - heading0.cos()),
+            ),
+            h,
+        )
     };
     let velocity = V2::new(heading.cos(), heading.sin()) * speed;
     let acceleration = V2::new(-heading.sin(), heading.cos()) * speed * yaw_rate;
@@ -84,7 +120,11 @@ pub fn scene(seed: u64, agents: usize) -> Scene {
             let lane_y = if k % 2 == 0 { 0.0 } else { 3.5 };
             let x0 = -60.0 + 12.0 * k as f64 + 4.0 * lcg(&mut rng);
             let speed = 4.0 + 8.0 * lcg(&mut rng);
-            let yaw = if k % 3 == 2 { 0.05 * (lcg(&mut rng) - 0.5) } else { 0.0 };
+            let yaw = if k % 3 == 2 {
+                0.05 * (lcg(&mut rng) - 0.5)
+            } else {
+                0.0
+            };
             let p0 = P2::new(x0, lane_y + 0.3 * (lcg(&mut rng) - 0.5));
             let states = (0..steps)
                 .map(|i| {
@@ -95,7 +135,12 @@ pub fn scene(seed: u64, agents: usize) -> Scene {
                     s
                 })
                 .collect();
-            Track { id: AgentId(k as u32), kind: AgentKind::Vehicle, start_step: 0, states }
+            Track {
+                id: AgentId(k as u32),
+                kind: AgentKind::Vehicle,
+                start_step: 0,
+                states,
+            }
         })
         .collect();
     Scene {

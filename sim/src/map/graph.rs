@@ -60,11 +60,12 @@ impl Map {
                 continue;
             }
             let lane = self.lane(id);
-            let moves = lane
-                .successors
-                .iter()
-                .map(|s| (*s, lane.length()))
-                .chain(lane.left.iter().chain(lane.right.iter()).map(|s| (*s, LANE_CHANGE_COST)));
+            let moves = lane.successors.iter().map(|s| (*s, lane.length())).chain(
+                lane.left
+                    .iter()
+                    .chain(lane.right.iter())
+                    .map(|s| (*s, LANE_CHANGE_COST)),
+            );
             for (next, w) in moves {
                 let nd = d + w;
                 if nd < dist[next.index()] {
@@ -87,14 +88,23 @@ impl Map {
 
     /// Every lane sequence reachable by successor links from arc length `s`
     /// on `start`, cut at `max_distance` metres (one sequence per branch).
-    pub fn reachable_sequences(&self, start: LaneId, s: f64, max_distance: f64) -> Vec<LaneSequence> {
+    pub fn reachable_sequences(
+        &self,
+        start: LaneId,
+        s: f64,
+        max_distance: f64,
+    ) -> Vec<LaneSequence> {
         let mut out = Vec::new();
         let first = self.lane(start).length() - s.clamp(0.0, self.lane(start).length());
         let mut stack = vec![(vec![start], first)];
         while let Some((lanes, len)) = stack.pop() {
             let last = self.lane(*lanes.last().unwrap());
             if len >= max_distance || last.successors.is_empty() || lanes.len() > 64 {
-                out.push(LaneSequence { lanes, start_s: s, length: len.min(max_distance) });
+                out.push(LaneSequence {
+                    lanes,
+                    start_s: s,
+                    length: len.min(max_distance),
+                });
                 continue;
             }
             for succ in last.successors.iter().rev() {
@@ -118,7 +128,13 @@ impl Map {
                 continue;
             }
             let l = self.lane(id);
-            stack.extend(l.successors.iter().chain(l.left.iter()).chain(l.right.iter()).copied());
+            stack.extend(
+                l.successors
+                    .iter()
+                    .chain(l.left.iter())
+                    .chain(l.right.iter())
+                    .copied(),
+            );
         }
         seen
     }

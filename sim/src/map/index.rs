@@ -13,7 +13,9 @@ pub(super) struct SpatialIndex {
 
 impl std::fmt::Debug for SpatialIndex {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SpatialIndex").field("leaves", &self.bvh.leaf_count()).finish()
+        f.debug_struct("SpatialIndex")
+            .field("leaves", &self.bvh.leaf_count())
+            .finish()
     }
 }
 
@@ -32,13 +34,17 @@ impl SpatialIndex {
     /// Index of polylines, one leaf per polyline.
     pub(super) fn from_polylines<'a>(lines: impl Iterator<Item = &'a [P2]>) -> Self {
         let leaves: Vec<Aabb> = lines.map(aabb_of).collect();
-        Self { bvh: Bvh::from_leaves(BvhBuildStrategy::default(), &leaves) }
+        Self {
+            bvh: Bvh::from_leaves(BvhBuildStrategy::default(), &leaves),
+        }
     }
 
     /// Index of polygons, one leaf per polygon.
     pub(super) fn from_polygons(polys: &[Vec<P2>]) -> Self {
         let leaves: Vec<Aabb> = polys.iter().map(|p| aabb_of(p.iter())).collect();
-        Self { bvh: Bvh::from_leaves(BvhBuildStrategy::default(), &leaves) }
+        Self {
+            bvh: Bvh::from_leaves(BvhBuildStrategy::default(), &leaves),
+        }
     }
 
     /// Items whose box intersects the square of half-size `r` around `p`.
@@ -46,7 +52,11 @@ impl SpatialIndex {
         let c = PVec::new(p.x as f32, p.y as f32);
         let half = PVec::splat(r as f32 + 1e-3);
         let query = Aabb::new(c - half, c + half);
-        let mut hits: Vec<usize> = self.bvh.intersect_aabb(&query).map(|i| i as usize).collect();
+        let mut hits: Vec<usize> = self
+            .bvh
+            .intersect_aabb(&query)
+            .map(|i| i as usize)
+            .collect();
         hits.sort_unstable();
         hits.into_iter()
     }

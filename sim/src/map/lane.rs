@@ -158,7 +158,10 @@ impl Lane {
 
     /// Left and right boundaries (offset centerline by half the width).
     pub fn boundaries(&self) -> (Vec<P2>, Vec<P2>) {
-        (self.centerline.offset(self.width / 2.0), self.centerline.offset(-self.width / 2.0))
+        (
+            self.centerline.offset(self.width / 2.0),
+            self.centerline.offset(-self.width / 2.0),
+        )
     }
 }
 
@@ -183,8 +186,24 @@ pub(super) fn compute_conflicts(lanes: &mut [Lane]) {
                 first_crossing(&la.centerline, &lb.centerline)
             };
             if let Some((sa, sb)) = hit {
-                found.push((a, LaneConflict { other: LaneId(b as u32), s_self: sa, s_other: sb, merge }));
-                found.push((b, LaneConflict { other: LaneId(a as u32), s_self: sb, s_other: sa, merge }));
+                found.push((
+                    a,
+                    LaneConflict {
+                        other: LaneId(b as u32),
+                        s_self: sa,
+                        s_other: sb,
+                        merge,
+                    },
+                ));
+                found.push((
+                    b,
+                    LaneConflict {
+                        other: LaneId(a as u32),
+                        s_self: sb,
+                        s_other: sa,
+                        merge,
+                    },
+                ));
             }
         }
     }
@@ -196,7 +215,10 @@ pub(super) fn compute_conflicts(lanes: &mut [Lane]) {
 /// Axis-aligned bounds (min, max) of a polyline's points.
 fn bounds(points: &[P2]) -> (P2, P2) {
     points.iter().fold((points[0], points[0]), |(lo, hi), p| {
-        (P2::new(lo.x.min(p.x), lo.y.min(p.y)), P2::new(hi.x.max(p.x), hi.y.max(p.y)))
+        (
+            P2::new(lo.x.min(p.x), lo.y.min(p.y)),
+            P2::new(hi.x.max(p.x), hi.y.max(p.y)),
+        )
     })
 }
 

@@ -152,10 +152,11 @@ impl Map {
                     reason: format!("speed_limit must be > 0 m/s, got {}", l.speed_limit),
                 });
             }
-            let centerline = Polyline::new(l.centerline.clone()).map_err(|e| MapError::BadLane {
-                lane: i as u32,
-                reason: format!("centerline: {e}"),
-            })?;
+            let centerline =
+                Polyline::new(l.centerline.clone()).map_err(|e| MapError::BadLane {
+                    lane: i as u32,
+                    reason: format!("centerline: {e}"),
+                })?;
             lanes.push(Lane::new(LaneId(i as u32), l, centerline));
         }
         lane::compute_conflicts(&mut lanes);
@@ -315,7 +316,11 @@ impl Map {
     /// A copy of the map holding only lanes within `radius` of `center` (their
     /// graph links restricted to kept lanes) and the areas near it.
     pub fn crop(&self, center: &P2, radius: f64) -> Map {
-        let keep: Vec<LaneId> = self.lanes_within(center, radius).into_iter().map(|(id, _)| id).collect();
+        let keep: Vec<LaneId> = self
+            .lanes_within(center, radius)
+            .into_iter()
+            .map(|(id, _)| id)
+            .collect();
         let mut keep_sorted = keep.clone();
         keep_sorted.sort();
         let remap = |id: &LaneId| keep_sorted.binary_search(id).ok().map(|i| LaneId(i as u32));
@@ -340,7 +345,13 @@ impl Map {
         let spec = MapSpec {
             name: self.name.clone(),
             lanes,
-            junction_areas: self.spec.junction_areas.iter().filter(|a| near(a)).cloned().collect(),
+            junction_areas: self
+                .spec
+                .junction_areas
+                .iter()
+                .filter(|a| near(a))
+                .cloned()
+                .collect(),
             crosswalks: self
                 .crosswalks
                 .iter()

@@ -72,7 +72,10 @@ impl SignalController {
             }
             u -= p.duration;
         }
-        self.phases.last().and_then(|p| p.states.get(group).copied()).unwrap_or(SignalState::Red)
+        self.phases
+            .last()
+            .and_then(|p| p.states.get(group).copied())
+            .unwrap_or(SignalState::Red)
     }
 
     /// Seconds until `group` next turns green from time `t` (0 when green).

@@ -55,30 +55,44 @@ pub fn check(map: &Map) -> Vec<MapIssue> {
             let start = succ.centerline.points()[0];
             let gap = (end - start).norm();
             if gap > MAX_JOINT_GAP {
-                push(format!("ends {gap:.3} m from the start of successor {s} (max {MAX_JOINT_GAP} m)"));
+                push(format!(
+                    "ends {gap:.3} m from the start of successor {s} (max {MAX_JOINT_GAP} m)"
+                ));
             }
             let kink = wrap_angle(succ.centerline.start_heading() - l.centerline.end_heading())
                 .abs()
                 .to_degrees();
             if kink > MAX_JOINT_KINK_DEG {
-                push(format!("heading jumps {kink:.1} deg into successor {s} (max {MAX_JOINT_KINK_DEG})"));
+                push(format!(
+                    "heading jumps {kink:.1} deg into successor {s} (max {MAX_JOINT_KINK_DEG})"
+                ));
             }
             if !succ.predecessors.contains(&l.id) {
-                push(format!("lists {s} as successor, but {s} does not list it as predecessor"));
+                push(format!(
+                    "lists {s} as successor, but {s} does not list it as predecessor"
+                ));
             }
         }
         for p in &l.predecessors {
             if !map.lane(*p).successors.contains(&l.id) {
-                push(format!("lists {p} as predecessor, but {p} does not list it as successor"));
+                push(format!(
+                    "lists {p} as predecessor, but {p} does not list it as successor"
+                ));
             }
         }
         let (wlo, whi) = width_range(l.kind);
         if l.width < wlo || l.width > whi {
-            push(format!("width {:.2} m outside the realistic range {wlo}-{whi} m", l.width));
+            push(format!(
+                "width {:.2} m outside the realistic range {wlo}-{whi} m",
+                l.width
+            ));
         }
         let (vlo, vhi) = speed_range(l.kind);
         if l.speed_limit < vlo || l.speed_limit > vhi {
-            push(format!("speed limit {:.1} m/s outside the realistic range {vlo}-{vhi} m/s", l.speed_limit));
+            push(format!(
+                "speed limit {:.1} m/s outside the realistic range {vlo}-{vhi} m/s",
+                l.speed_limit
+            ));
         }
         if l.kind.is_drivable() {
             let n = (l.length() / 1.0).ceil().max(1.0) as usize;
@@ -114,11 +128,17 @@ pub fn check(map: &Map) -> Vec<MapIssue> {
     let exits: Vec<usize> = map.exit_lanes().map(|l| l.id.index()).collect();
     for l in lanes {
         if !from_entry[l.id.index()] {
-            issues.push(MapIssue { lane: l.id.0, problem: "is not reachable from any entry lane".into() });
+            issues.push(MapIssue {
+                lane: l.id.0,
+                problem: "is not reachable from any entry lane".into(),
+            });
         }
         let reach = map.reachable_from(l.id);
         if !exits.iter().any(|&x| reach[x]) {
-            issues.push(MapIssue { lane: l.id.0, problem: "cannot reach any exit lane".into() });
+            issues.push(MapIssue {
+                lane: l.id.0,
+                problem: "cannot reach any exit lane".into(),
+            });
         }
     }
     issues

@@ -37,7 +37,15 @@ pub struct Rollout {
 impl Candidate {
     /// Drives the path with constant acceleration `a` from speed `v0`, the
     /// speed kept in `[0, v_max]`, stopping before `stop` (m along the path) if given.
-    pub fn rollout(&self, v0: f64, a: f64, v_max: f64, steps: usize, dt: f64, stop: Option<f64>) -> Rollout {
+    pub fn rollout(
+        &self,
+        v0: f64,
+        a: f64,
+        v_max: f64,
+        steps: usize,
+        dt: f64,
+        stop: Option<f64>,
+    ) -> Rollout {
         let mut poses = Vec::with_capacity(steps);
         let (mut s, mut v) = (0.0f64, v0);
         let mut first_accel = a;
@@ -52,8 +60,15 @@ impl Candidate {
             let w = 1.0 - (s / self.blend_m).min(1.0);
             poses.push((p + self.offset * w, h));
         }
-        let stop_violation = stop.map(|d| (s - (d - 1.0)).max(0.0) * f64::from(u8::from(v > 0.1 || s > d))).unwrap_or(0.0);
-        Rollout { poses, distance: s, first_accel, stop_violation }
+        let stop_violation = stop
+            .map(|d| (s - (d - 1.0)).max(0.0) * f64::from(u8::from(v > 0.1 || s > d)))
+            .unwrap_or(0.0);
+        Rollout {
+            poses,
+            distance: s,
+            first_accel,
+            stop_violation,
+        }
     }
 }
 
@@ -75,7 +90,12 @@ fn path_along(map: &Map, lanes: &[LaneId], s0: f64, max_len: f64) -> Option<Poly
         let lane = map.lane(*id);
         let start = if i == 0 { s0 } else { 0.0 };
         pts.push(lane.centerline.at(start).0);
-        for (p, c) in lane.centerline.points().iter().zip(lane.centerline.cumulative()) {
+        for (p, c) in lane
+            .centerline
+            .points()
+            .iter()
+            .zip(lane.centerline.cumulative())
+        {
             if *c > start {
                 pts.push(*p);
             }
@@ -88,7 +108,9 @@ fn path_along(map: &Map, lanes: &[LaneId], s0: f64, max_len: f64) -> Option<Poly
     // Extend straight ahead so rollouts never run off the end of the map.
     let n = pts.len();
     if n >= 2 {
-        let dir = (pts[n - 1] - pts[n - 2]).try_normalize(1e-9).unwrap_or(V2::x());
+        let dir = (pts[n - 1] - pts[n - 2])
+            .try_normalize(1e-9)
+            .unwrap_or(V2::x());
         pts.push(pts[n - 1] + dir * max_len);
     }
     Polyline::new(pts).ok()
@@ -96,8 +118,16 @@ fn path_along(map: &Map, lanes: &[LaneId], s0: f64, max_len: f64) -> Option<Poly
 
 /// Stay on the current lane, or change to a same-kind neighbour from which
 /// the route's goal is still reachable.
-pub fn candidate_paths(map: &Map, ego: &AgentState, route: &[LaneId], cfg: &PlannerConfig) -> Vec<Candidate> {
-    let Some(current) = ego.lane.or_else(|| map.best_lane_for(&ego.position, ego.heading, 10.0, &[]).map(|(l, _)| l)) else {
+pub fn candidate_paths(
+    map: &Map,
+    ego: &AgentState,
+    route: &[LaneId],
+    cfg: &PlannerConfig,
+) -> Vec<Candidate> {
+    let Some(current) = ego.lane.or_else(|| {
+        map.best_lane_for(&ego.position, ego.heading, 10.0, &[])
+            .map(|(l, _)| l)
+    }) else {
         return Vec::new();
     };
     let max_len = ego.speed().max(15.0) * cfg.horizon_s * 1.5 + 20.0;
@@ -110,12 +140,26 @@ pub fn candidate_paths(map: &Map, ego: &AgentState, route: &[LaneId], cfg: &Plan
     }
     let mut out = Vec::new();
     for (target, change) in options {
-        let Some(lanes) = lanes_ahead(map, target, route) else { continue };
+        let Some(lanes) = lanes_ahead(map, target, route) else {
+            continue;
+        };
         let s0 = map.lane(target).position_of(&ego.position).s;
-        let Some(path) = path_along(map, &lanes, s0, max_len) else { continue };
+        let Some(path) = path_along(map, &lanes, s0, max_len) else {
+            continue;
+        };
         let offset = ego.position - path.at(0.0).0;
-        let blend_m = if change { (ego.speed() * cfg.lane_change_s).max(12.0) } else { (ego.speed() * 1.5).max(6.0) };
-        out.push(Candidate { target_lane: target, lane_change: change, path, offset, blend_m });
+        let blend_m = if change {
+            (ego.speed() * cfg.lane_change_s).max(12.0)
+        } else {
+            (ego.speed() * 1.5).max(6.0)
+        };
+        out.push(Candidate {
+            target_lane: target,
+            lane_change: change,
+            path,
+            offset,
+            blend_m,
+        });
     }
     out
 }

@@ -36,24 +36,49 @@ impl Obstacle {
                             let i = (p.age_steps + t).min(m.len() - 1);
                             let prev = if i == 0 { s.position } else { m[i - 1] };
                             let d = m[i] - prev;
-                            let h = if d.norm() > 1e-3 { heading_of(&d) } else { s.heading };
+                            let h = if d.norm() > 1e-3 {
+                                heading_of(&d)
+                            } else {
+                                s.heading
+                            };
                             (m[i], h, *prob)
                         })
                         .collect()
                 })
                 .collect(),
             None => (0..steps)
-                .map(|t| vec![(s.position + s.velocity * (0.1 * (t + 1) as f64), s.heading, 1.0)])
+                .map(|t| {
+                    vec![(
+                        s.position + s.velocity * (0.1 * (t + 1) as f64),
+                        s.heading,
+                        1.0,
+                    )]
+                })
                 .collect(),
         };
-        Self { steps: per_step, length: s.length, width: s.width }
+        Self {
+            steps: per_step,
+            length: s.length,
+            width: s.width,
+        }
     }
 }
 
 /// Clearance between two oriented boxes (0 when they overlap), parry2d.
-pub fn footprint_distance(a: (P2, f64), a_size: (f64, f64), b: (P2, f64), b_size: (f64, f64)) -> f64 {
-    let ca = Cuboid::new(parry2d::math::Vector::new(a_size.0 as f32 / 2.0, a_size.1 as f32 / 2.0));
-    let cb = Cuboid::new(parry2d::math::Vector::new(b_size.0 as f32 / 2.0, b_size.1 as f32 / 2.0));
+pub fn footprint_distance(
+    a: (P2, f64),
+    a_size: (f64, f64),
+    b: (P2, f64),
+    b_size: (f64, f64),
+) -> f64 {
+    let ca = Cuboid::new(parry2d::math::Vector::new(
+        a_size.0 as f32 / 2.0,
+        a_size.1 as f32 / 2.0,
+    ));
+    let cb = Cuboid::new(parry2d::math::Vector::new(
+        b_size.0 as f32 / 2.0,
+        b_size.1 as f32 / 2.0,
+    ));
     let pa = Pose::new(to_parry(&a.0), a.1 as f32);
     let pb = Pose::new(to_parry(&b.0), b.1 as f32);
     distance_cuboid_cuboid(&pa.inv_mul(&pb), &ca, &cb) as f64
@@ -69,7 +94,9 @@ pub fn conflict_cost(roll: &Rollout, obstacles: &[Obstacle], cfg: &PlannerConfig
     for (t, pose) in roll.poses.iter().enumerate() {
         let discount = 1.0 - 0.5 * t as f64 / n;
         for o in obstacles {
-            let Some(modes) = o.steps.get(t) else { continue };
+            let Some(modes) = o.steps.get(t) else {
+                continue;
+            };
             let r = reach + 0.5 * o.length.hypot(o.width);
             for (p, h, prob) in modes {
                 if (p - pose.0).norm() > r {
@@ -77,7 +104,11 @@ pub fn conflict_cost(roll: &Rollout, obstacles: &[Obstacle], cfg: &PlannerConfig
                 }
                 let d = footprint_distance(*pose, ego, (*p, *h), (o.length, o.width));
                 if d < cfg.safety_margin_m {
-                    let deficit = if d <= 0.0 { 1.0 } else { (cfg.safety_margin_m - d) / cfg.safety_margin_m * 0.5 };
+                    let deficit = if d <= 0.0 {
+                        1.0
+                    } else {
+                        (cfg.safety_margin_m - d) / cfg.safety_margin_m * 0.5
+                    };
                     total += prob * deficit * discount;
                 }
             }
@@ -105,7 +136,11 @@ pub fn red_stop_distance(
             break;
         }
         if let Some(head) = map.signal_for_lane(id) {
-            let state = signals.iter().find(|(s, _)| *s == head.id).map(|(_, st)| *st).unwrap_or(SignalState::Green);
+            let state = signals
+                .iter()
+                .find(|(s, _)| *s == head.id)
+                .map(|(_, st)| *st)
+                .unwrap_or(SignalState::Green);
             let stop = match state {
                 SignalState::Red => true,
                 SignalState::Amber => dist > comfortable,

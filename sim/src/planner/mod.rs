@@ -100,7 +100,12 @@ pub struct EgoPlanner {
 impl EgoPlanner {
     /// A planner following `route` at up to `desired_speed`.
     pub fn new(cfg: PlannerConfig, route: Vec<LaneId>, desired_speed: f64) -> Self {
-        Self { cfg, route, desired_speed, previous_accel: 0.0 }
+        Self {
+            cfg,
+            route,
+            desired_speed,
+            previous_accel: 0.0,
+        }
     }
 
     /// Settings.
@@ -120,19 +125,33 @@ impl EgoPlanner {
     ) -> Plan {
         let _ = time_s;
         let steps = (self.cfg.horizon_s / self.cfg.step_s).round() as usize;
-        let obstacles: Vec<Obstacle> = others.iter().map(|o| Obstacle::from_prediction(o, steps)).collect();
+        let obstacles: Vec<Obstacle> = others
+            .iter()
+            .map(|o| Obstacle::from_prediction(o, steps))
+            .collect();
         let paths = candidate_paths(map, ego, &self.route, &self.cfg);
         let stop = cost::red_stop_distance(map, ego, &self.route, signals);
         let mut best: Option<Plan> = None;
         for cand in &paths {
             for &a in &self.cfg.accelerations {
-                let roll = cand.rollout(ego.speed(), a, self.desired_speed, steps, self.cfg.step_s, stop);
+                let roll = cand.rollout(
+                    ego.speed(),
+                    a,
+                    self.desired_speed,
+                    steps,
+                    self.cfg.step_s,
+                    stop,
+                );
                 let conflict = cost::conflict_cost(&roll, &obstacles, &self.cfg);
                 let progress = roll.distance;
                 let comfort = a * a + (a - self.previous_accel).powi(2);
                 let total = self.cfg.w_conflict * conflict - self.cfg.w_progress * progress
                     + self.cfg.w_comfort * comfort
-                    + if cand.lane_change { self.cfg.w_lane_change } else { 0.0 }
+                    + if cand.lane_change {
+                        self.cfg.w_lane_change
+                    } else {
+                        0.0
+                    }
                     + roll.stop_violation * 1e3;
                 if best.as_ref().is_none_or(|b| total < b.cost) {
                     best = Some(Plan {
@@ -148,7 +167,10 @@ impl EgoPlanner {
             }
         }
         let plan = best.unwrap_or_else(|| Plan {
-            command: EgoCommand { acceleration: -6.0, target_lane: None },
+            command: EgoCommand {
+                acceleration: -6.0,
+                target_lane: None,
+            },
             path: Vec::new(),
             cost: f64::INFINITY,
             conflict: 0.0,

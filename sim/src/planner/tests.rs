@@ -18,7 +18,10 @@ fn two_lane_road() -> Map {
     };
     Map::build(MapSpec {
         name: "road".into(),
-        lanes: vec![lane(0.0, Some(LaneId(1)), None), lane(3.5, None, Some(LaneId(0)))],
+        lanes: vec![
+            lane(0.0, Some(LaneId(1)), None),
+            lane(3.5, None, Some(LaneId(0))),
+        ],
         ..Default::default()
     })
     .unwrap()
@@ -62,7 +65,11 @@ fn blocked_lane_means_brake_or_change_lanes() {
     let ego = car(0, 10.0, 0.0, 12.0, 0);
     let blocker = car(1, 40.0, 0.0, 0.0, 0);
     let f = stand_still(&blocker);
-    let others = [PredictedAgent { state: &blocker, forecast: Some(&f), age_steps: 0 }];
+    let others = [PredictedAgent {
+        state: &blocker,
+        forecast: Some(&f),
+        age_steps: 0,
+    }];
     let mut planner = EgoPlanner::new(PlannerConfig::default(), vec![LaneId(0)], 12.0);
     let plan = planner.plan(&map, &ego, &others, &[], 0.0);
     assert!(
@@ -73,8 +80,16 @@ fn blocked_lane_means_brake_or_change_lanes() {
     let blocker2 = car(2, 38.0, 3.5, 0.0, 1);
     let f2 = stand_still(&blocker2);
     let others = [
-        PredictedAgent { state: &blocker, forecast: Some(&f), age_steps: 0 },
-        PredictedAgent { state: &blocker2, forecast: Some(&f2), age_steps: 0 },
+        PredictedAgent {
+            state: &blocker,
+            forecast: Some(&f),
+            age_steps: 0,
+        },
+        PredictedAgent {
+            state: &blocker2,
+            forecast: Some(&f2),
+            age_steps: 0,
+        },
     ];
     let plan = planner.plan(&map, &ego, &others, &[], 0.0);
     assert!(plan.command.acceleration < -1.0, "{plan:?}");
@@ -82,8 +97,18 @@ fn blocked_lane_means_brake_or_change_lanes() {
 
 #[test]
 fn footprint_distance_is_zero_on_overlap_and_exact_apart() {
-    let d = footprint_distance((P2::new(0.0, 0.0), 0.0), (4.0, 2.0), (P2::new(10.0, 0.0), 0.0), (4.0, 2.0));
+    let d = footprint_distance(
+        (P2::new(0.0, 0.0), 0.0),
+        (4.0, 2.0),
+        (P2::new(10.0, 0.0), 0.0),
+        (4.0, 2.0),
+    );
     assert!((d - 6.0).abs() < 1e-5, "{d}");
-    let d = footprint_distance((P2::new(0.0, 0.0), 0.0), (4.0, 2.0), (P2::new(1.0, 0.5), 1.0), (4.0, 2.0));
+    let d = footprint_distance(
+        (P2::new(0.0, 0.0), 0.0),
+        (4.0, 2.0),
+        (P2::new(1.0, 0.5), 1.0),
+        (4.0, 2.0),
+    );
     assert_eq!(d, 0.0);
 }
