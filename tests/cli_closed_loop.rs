@@ -3,6 +3,9 @@
 //! predictor that believes everyone stands still, collisions or TTC
 //! violations appear; the same seed gives the same results.
 
+mod common;
+
+use common::without_timing;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -33,22 +36,6 @@ fn run(out: &Path) -> Value {
         String::from_utf8_lossy(&o.stderr)
     );
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
-}
-
-fn strip_timing(mut v: Value) -> Value {
-    fn strip(v: &mut Value) {
-        match v {
-            Value::Object(m) => {
-                m.remove("wall_s");
-                m.remove("latency_ms_per_scene");
-                m.values_mut().for_each(strip);
-            }
-            Value::Array(a) => a.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    strip(&mut v);
-    v
 }
 
 #[test]
@@ -83,5 +70,5 @@ fn oracle_drives_safely_stationary_belief_does_not_and_runs_repeat() {
         Some(0.0)
     );
     let second = run(&dir.path().join("b"));
-    assert_eq!(strip_timing(first), strip_timing(second));
+    assert_eq!(without_timing(first), without_timing(second));
 }

@@ -2,6 +2,9 @@
 //! smoke suite: outputs, metric sanity, determinism across --jobs, resume
 //! after an interruption, and malformed input.
 
+mod common;
+
+use common::without_timing;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -40,23 +43,6 @@ fn run_smoke(out: &Path, jobs: &str, extra: &[&str]) -> Output {
 fn read_summary(dir: &Path) -> Value {
     let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json exists");
     serde_json::from_str(&text).expect("summary.json is JSON")
-}
-
-/// The summary without its timing fields (the only ones that vary between runs).
-fn without_timing(mut v: Value) -> Value {
-    fn strip(v: &mut Value) {
-        match v {
-            Value::Object(m) => {
-                m.remove("wall_s");
-                m.remove("latency_ms_per_scene");
-                m.values_mut().for_each(strip);
-            }
-            Value::Array(a) => a.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    strip(&mut v);
-    v
 }
 
 /// One shared run of the smoke suite with two jobs (the slow part).
