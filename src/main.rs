@@ -1,6 +1,7 @@
 //! `trafficloop`: closed-loop traffic simulation benchmark for trajectory prediction.
 
 mod cmd;
+mod evaluate;
 mod runner;
 
 use clap::{Parser, Subcommand};
@@ -25,6 +26,10 @@ enum Command {
     Generate(cmd::generate::GenerateArgs),
     /// Train DF-RNN on a dataset.
     Train(cmd::train::TrainArgs),
+    /// Score predictors on dataset scenes (a generated split or Argoverse files).
+    Eval(cmd::eval::EvalArgs),
+    /// Train and score the rows of the DF-RNN paper's ablation study (Table II).
+    Ablate(cmd::ablate::AblateArgs),
     /// Build a rerun recording offline from a finished run or a dataset scene.
     Viz(cmd::viz::VizArgs),
 }
@@ -42,6 +47,8 @@ fn main() -> std::process::ExitCode {
         Command::Run(a) => cmd::run::run(a),
         Command::Generate(a) => cmd::generate::run(a),
         Command::Train(a) => cmd::train::run(a),
+        Command::Eval(a) => cmd::eval::run(a),
+        Command::Ablate(a) => cmd::ablate::run(a),
         Command::Viz(a) => cmd::viz::run(a),
     };
     match result {

@@ -15,7 +15,7 @@ use trafficloop_predictor::dfrnn::trc::{Trc, TrcConfig};
 use trafficloop_predictor::dfrnn::{Net, Prediction};
 
 fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().to_vec::<f32>().unwrap()
+    t.into_data().try_to_vec::<f32>().unwrap()
 }
 
 fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D], device: &Device) -> Tensor<D> {

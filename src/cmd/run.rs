@@ -2,7 +2,7 @@
 
 use crate::runner::{self, RunRequest, SuiteOptions};
 use std::path::PathBuf;
-use trafficloop_predictor::registry::{self, PredictorOptions};
+use trafficloop_predictor::registry;
 
 /// The suite `trafficloop run` runs without arguments.
 pub const DEFAULT_SUITE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/suites/smoke.toml");
@@ -74,11 +74,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             .unwrap_or(1)
     });
     let options = SuiteOptions {
+        predictor_options: super::predictor_options(args.checkpoint, &predictors),
         predictors,
-        predictor_options: PredictorOptions {
-            checkpoint: args.checkpoint,
-            ..PredictorOptions::default()
-        },
         jobs,
         rrd: args.rrd,
     };

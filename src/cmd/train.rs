@@ -4,8 +4,9 @@
 //!
 //! Data: when `--data` holds `train/` and `val/` folders (what
 //! `trafficloop generate` writes, split by seed) they are used as such;
-//! otherwise every scene found is split deterministically, every
-//! `round(1 / train.val_fraction)`-th scene going to validation.
+//! otherwise the scenes of `train/` (or of `--data` itself) are split
+//! deterministically, every `round(1 / train.val_fraction)`-th scene going
+//! to validation.
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -46,17 +47,17 @@ fn load_dir(dir: &Path) -> anyhow::Result<Vec<Scene>> {
 
 fn split_data(data: &Path, val_fraction: f64) -> anyhow::Result<(Vec<Scene>, Vec<Scene>)> {
     let (train_dir, val_dir) = (data.join("train"), data.join("val"));
-    if train_dir.is_dir() {
-        let val = if val_dir.is_dir() {
-            load_dir(&val_dir)?
-        } else {
-            Vec::new()
-        };
-        return Ok((load_dir(&train_dir)?, val));
+    if train_dir.is_dir() && val_dir.is_dir() {
+        return Ok((load_dir(&train_dir)?, load_dir(&val_dir)?));
     }
-    let all = load_dir(data)?;
+    let all = load_dir(if train_dir.is_dir() { &train_dir } else { data })?;
+    Ok(split_every(all, val_fraction))
+}
+
+/// Every `round(1 / val_fraction)`-th scene to validation, the rest to training.
+fn split_every(all: Vec<Scene>, val_fraction: f64) -> (Vec<Scene>, Vec<Scene>) {
     if val_fraction <= 0.0 {
-        return Ok((all, Vec::new()));
+        return (all, Vec::new());
     }
     let every = (1.0 / val_fraction).round().max(2.0) as usize;
     let (mut train, mut val) = (Vec::new(), Vec::new());
@@ -67,11 +68,19 @@ fn split_data(data: &Path, val_fraction: f64) -> anyhow::Result<(Vec<Scene>, Vec
             train.push(s)
         }
     }
-    Ok((train, val))
+    (train, val)
 }
 
-struct Bar {
+/// Training progress: a bar per epoch and one line per finished epoch.
+pub(crate) struct Bar {
     bar: Option<ProgressBar>,
+}
+
+impl Bar {
+    /// A display with no epoch started.
+    pub(crate) fn new() -> Self {
+        Self { bar: None }
+    }
 }
 
 impl TrainObserver for Bar {
@@ -144,12 +153,6 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         resume: args.resume,
         device: trafficloop_predictor::dfrnn::Device::flex(),
     };
-    train(
-        &cfg,
-        &train_scenes,
-        &val_scenes,
-        &opts,
-        &mut Bar { bar: None },
-    )?;
+    train(&cfg, &train_scenes, &val_scenes, &opts, &mut Bar::new())?;
     Ok(())
 }

@@ -72,18 +72,18 @@ impl DfRnn {
             1,
         )
         .into_data()
-        .to_vec()
+        .try_to_vec::<f32>()
         .map_err(|e| ForecastError::Failed(format!("{e:?}")))?;
         let pos: Vec<f32> = pred
             .pos_mean
             .into_data()
-            .to_vec()
+            .try_to_vec::<f32>()
             .map_err(|e| ForecastError::Failed(format!("{e:?}")))?;
         let std: Vec<f32> = pred
             .pos_log_std
             .exp()
             .into_data()
-            .to_vec()
+            .try_to_vec::<f32>()
             .map_err(|e| ForecastError::Failed(format!("{e:?}")))?;
         let keep = modes.min(i);
         let mut out = Vec::with_capacity(targets.len());

@@ -186,7 +186,7 @@ pub fn clip_global_norm(
 /// The value of a one-element tensor.
 pub fn scalar(t: Tensor<1>) -> f64 {
     t.into_data()
-        .to_vec::<f32>()
+        .try_to_vec::<f32>()
         .map(|v| v[0] as f64)
         .unwrap_or(f64::NAN)
 }
@@ -274,9 +274,13 @@ pub fn validate(
             1,
         )
         .into_data()
-        .to_vec()
+        .try_to_vec::<f32>()
         .unwrap_or_default();
-        let pos: Vec<f32> = pred.pos_mean.into_data().to_vec().unwrap_or_default();
+        let pos: Vec<f32> = pred
+            .pos_mean
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap_or_default();
         for (row, gt) in targets.positions.iter().enumerate() {
             if !batch.geometry.agent_mask[row] || gt.iter().all(Option::is_none) {
                 continue;

@@ -1,0 +1,119 @@
+//! `trafficloop eval`: scores predictors on dataset scenes (a split that
+//! `trafficloop generate` wrote, or Argoverse 1/2 files) and prints a
+//! Markdown table; `--out` also writes the full metrics as JSON.
+
+use crate::evaluate::{PredictorScores, evaluate_scenes, scores_table};
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::{Path, PathBuf};
+use trafficloop_dataset::{LoadOptions, load};
+use trafficloop_predictor::registry;
+
+/// Arguments of `trafficloop eval`.
+#[derive(clap::Args, Debug)]
+pub struct EvalArgs {
+    /// Dataset folder: the root `trafficloop generate` wrote (then `--split`
+    /// picks the folder), or any folder or file of scenes.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Split folder to score when `--data` has one.
+    #[arg(long, default_value = "test", value_parser = ["train", "val", "test"])]
+    pub split: String,
+    /// Predictors to score, comma-separated.
+    #[arg(
+        long,
+        short = 'p',
+        value_delimiter = ',',
+        default_value = "dfrnn,lane-follow,cv"
+    )]
+    pub predictor: Vec<String>,
+    /// DF-RNN checkpoint (default: the one shipped under models/).
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Also write the metrics (summary.json field names) to this JSON file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Skip files that fail to load (listed on stderr) instead of stopping.
+    #[arg(long)]
+    pub skip_bad_files: bool,
+    /// No progress bar.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// The folder of scenes `--data` and `--split` name.
+pub fn split_folder(data: &Path, split: &str) -> PathBuf {
+    let sub = data.join(split);
+    if sub.is_dir() {
+        sub
+    } else {
+        data.to_path_buf()
+    }
+}
+
+/// Loads scenes, reporting skipped files.
+pub fn load_scenes(dir: &Path, skip_bad: bool) -> Result<Vec<trafficloop_sim::Scene>> {
+    let opts = LoadOptions {
+        skip_bad,
+        ..LoadOptions::default()
+    };
+    let loaded =
+        load(dir, &opts).with_context(|| format!("loading scenes from {}", dir.display()))?;
+    for s in &loaded.skipped {
+        eprintln!("skipped {}: {}", s.path.display(), s.error);
+    }
+    if loaded.scenes.is_empty() {
+        bail!(
+            "no scenes in {}; write some with `trafficloop generate --suite S --out DIR`",
+            dir.display()
+        );
+    }
+    Ok(loaded.scenes)
+}
+
+/// A progress bar over `n` scenes (hidden when quiet).
+pub fn scene_bar(n: usize, quiet: bool, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(n as u64);
+    if quiet {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        ProgressStyle::with_template(&format!(
+            "{what} [{{bar:30}}] {{pos}}/{{len}} scenes ({{elapsed}}<{{eta}})"
+        ))
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+/// Runs the subcommand.
+pub fn run(args: EvalArgs) -> Result<()> {
+    let dir = split_folder(&args.data, &args.split);
+    let scenes = load_scenes(&dir, args.skip_bad_files)?;
+    let opts = super::predictor_options(args.checkpoint.clone(), &args.predictor);
+    let mut predictors = args
+        .predictor
+        .iter()
+        .map(|n| registry::by_name(n, &opts))
+        .collect::<Result<Vec<_>, _>>()?;
+    let bar = scene_bar(scenes.len(), args.quiet, "eval");
+    let scores = evaluate_scenes(&scenes, &mut predictors, Some(&bar))?;
+    bar.finish_and_clear();
+    println!(
+        "{} scenes from {} (complete futures; K = 6 and K = 1)\n\n{}",
+        scenes.len(),
+        dir.display(),
+        scores_table(&scores)
+    );
+    if let Some(out) = &args.out {
+        write_json(out, &dir, &scores)?;
+    }
+    Ok(())
+}
+
+fn write_json(out: &Path, dir: &Path, scores: &[PredictorScores]) -> Result<()> {
+    let doc = serde_json::json!({ "data": dir, "predictors": scores });
+    let bytes = serde_json::to_vec_pretty(&doc)?;
+    super::write_atomic(out, &bytes)
+}

@@ -1,0 +1,139 @@
+//! Offline evaluation: predictors scored on dataset scenes (a split written
+//! by `trafficloop generate`, or Argoverse files) with the metrics of
+//! `trafficloop run` (DESIGN §7), used by `trafficloop eval` and
+//! `trafficloop ablate`.
+//!
+//! Each scene is forecast once per predictor for its scored agents, from the
+//! scene with its future hidden (only the oracle sees it), and every
+//! forecast is scored against the scene's own future with its map for DAC.
+
+use anyhow::{Context, Result};
+use indicatif::ProgressBar;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+use trafficloop_metrics::{
+    MetricBlock, PredictionAccumulator, PredictionSummary, ScoreContext, evaluate_forecast,
+};
+use trafficloop_sim::{ForecastRequest, Forecaster, Scene};
+
+/// Modes asked of every predictor (the Argoverse K).
+pub const EVAL_MODES: usize = 6;
+
+/// One predictor's numbers over a set of scenes.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PredictorScores {
+    /// Predictor name.
+    pub predictor: String,
+    /// Scenes forecast.
+    pub scenes: usize,
+    /// Seconds spent in `forecast`.
+    pub forecast_seconds: f64,
+    /// The metrics, with the field names of summary.json.
+    pub metrics: PredictionSummary,
+}
+
+/// Scores every predictor on every scene, in scene order.
+pub fn evaluate_scenes(
+    scenes: &[Scene],
+    predictors: &mut [Box<dyn Forecaster>],
+    progress: Option<&ProgressBar>,
+) -> Result<Vec<PredictorScores>> {
+    let mut acc = vec![PredictionAccumulator::new(); predictors.len()];
+    let mut seconds = vec![0.0; predictors.len()];
+    for scene in scenes {
+        let hidden = scene.without_future();
+        let ctx = ScoreContext::new(scene.dt).with_map(&scene.map);
+        for (i, p) in predictors.iter_mut().enumerate() {
+            let request = ForecastRequest {
+                scene: if p.needs_future() { scene } else { &hidden },
+                targets: &scene.scored,
+                horizon: scene.fut_steps,
+                modes: EVAL_MODES,
+            };
+            let t0 = Instant::now();
+            let forecasts = p
+                .forecast(&request)
+                .with_context(|| format!("predictor `{}` on scene {}", p.name(), scene.id))?;
+            seconds[i] += t0.elapsed().as_secs_f64();
+            for f in forecasts {
+                let track = scene.track(f.agent).with_context(|| {
+                    format!(
+                        "predictor `{}` forecast agent {} that scene {} does not have",
+                        p.name(),
+                        f.agent,
+                        scene.id
+                    )
+                })?;
+                let future = &track.states[scene.obs_steps..];
+                let valid: Vec<bool> = future.iter().map(|s| s.valid).collect();
+                if !valid.contains(&true) {
+                    continue;
+                }
+                let gt: Vec<_> = future.iter().map(|s| s.position).collect();
+                let present = &track.states[scene.obs_steps - 1];
+                let e = evaluate_forecast(&f, &gt, &valid, track.kind, present.maneuver, &ctx)
+                    .with_context(|| {
+                        format!(
+                            "scoring predictor `{}` on scene {} agent {}",
+                            p.name(),
+                            scene.id,
+                            f.agent
+                        )
+                    })?;
+                acc[i].add(&e);
+            }
+        }
+        if let Some(bar) = progress {
+            bar.inc(1);
+        }
+    }
+    Ok(predictors
+        .iter()
+        .zip(acc.iter().zip(seconds))
+        .map(|(p, (a, s))| PredictorScores {
+            predictor: p.name().to_string(),
+            scenes: scenes.len(),
+            forecast_seconds: s,
+            metrics: PredictionSummary::from_accumulator(a),
+        })
+        .collect())
+}
+
+fn cell(v: Option<f64>, digits: usize) -> String {
+    v.map_or("–".into(), |v| format!("{v:.digits$}"))
+}
+
+/// The header of [`table_row`]'s rows: the paper's Table II columns (K = 6)
+/// and the same at K = 1.
+pub const TABLE_HEADER: &str = "| minADE6 | minFDE6 | MR6 | DAC6 | minADE1 | minFDE1 | MR1 | DAC1 | forecasts |\n\
+|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+
+/// One Markdown table row (without the leading label cell) of the
+/// complete-future numbers of a block.
+pub fn table_row(b: &MetricBlock) -> String {
+    format!(
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+        cell(b.min_ade_k6, 3),
+        cell(b.min_fde_k6, 3),
+        cell(b.miss_rate_k6, 3),
+        cell(b.dac_k6, 4),
+        cell(b.min_ade_k1, 3),
+        cell(b.min_fde_k1, 3),
+        cell(b.miss_rate_k1, 3),
+        cell(b.dac_k1, 4),
+        b.forecasts
+    )
+}
+
+/// A Markdown table of predictors' complete-future numbers.
+pub fn scores_table(scores: &[PredictorScores]) -> String {
+    let mut s = format!("| predictor {TABLE_HEADER}\n").replacen("\n|", "\n|---|", 1);
+    for p in scores {
+        s.push_str(&format!(
+            "| {} {}\n",
+            p.predictor,
+            table_row(&p.metrics.overall.complete)
+        ));
+    }
+    s
+}

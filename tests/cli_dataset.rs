@@ -1,0 +1,295 @@
+//! End-to-end tests of the dataset commands through the real binary:
+//! `trafficloop generate` (native and Argoverse 2) split by seed,
+//! `trafficloop eval` on the generated splits, and `trafficloop ablate`
+//! with a tiny network (its resume and its errors).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+const BIN: &str = env!("CARGO_BIN_EXE_trafficloop");
+
+fn trafficloop(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("the trafficloop binary runs")
+}
+
+fn ok(o: &Output, what: &str) -> String {
+    assert!(
+        o.status.success(),
+        "{what} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/scenarios")
+        .join(name)
+}
+
+/// A suite of the smoke road with seeds for each split (8 -> val, 9 -> test).
+fn write_suite(dir: &Path) -> PathBuf {
+    let path = dir.join("suite.toml");
+    let text = format!(
+        "name = \"split-test\"\nseeds = [0, 8, 9]\nscenario_files = [{:?}]\n",
+        scenario("smoke_road.toml").to_str().unwrap()
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// One generated native dataset shared by the tests (the slow part).
+fn native_dataset() -> &'static (tempfile::TempDir, PathBuf) {
+    static DATA: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    DATA.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let suite = write_suite(dir.path());
+        let out = dir.path().join("data");
+        ok(
+            &trafficloop(&[
+                "generate",
+                "--suite",
+                suite.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ]),
+            "generate",
+        );
+        (dir, out)
+    })
+}
+
+fn metrics_of<'a>(doc: &'a Value, predictor: &str) -> &'a Value {
+    doc["predictors"]
+        .as_array()
+        .expect("a predictor list")
+        .iter()
+        .find(|p| p["predictor"] == predictor)
+        .map(|p| &p["metrics"])
+        .unwrap_or_else(|| panic!("no {predictor} in {doc}"))
+}
+
+#[test]
+fn generate_splits_by_seed_and_reports() {
+    let (_, data) = native_dataset();
+    for split in ["train", "val", "test"] {
+        let shards: Vec<_> = std::fs::read_dir(data.join(split))
+            .unwrap_or_else(|e| panic!("{split}/ missing: {e}"))
+            .collect();
+        assert!(!shards.is_empty(), "{split}/ is empty");
+    }
+    let report = std::fs::read_to_string(data.join("summary.md")).unwrap();
+    assert!(report.contains("val seeds: 8"), "{report}");
+    assert!(report.contains("test seeds: 9"), "{report}");
+    assert!(data.join("hist_speed.png").is_file());
+}
+
+#[test]
+fn eval_scores_the_test_split_like_run_does() {
+    let (dir, data) = native_dataset();
+    let json = dir.path().join("eval.json");
+    let stdout = ok(
+        &trafficloop(&[
+            "eval",
+            "--data",
+            data.to_str().unwrap(),
+            "-p",
+            "oracle,cv,lane-follow",
+            "--out",
+            json.to_str().unwrap(),
+            "--quiet",
+        ]),
+        "eval",
+    );
+    assert!(
+        stdout.contains("| predictor | minADE6 | minFDE6 | MR6 | DAC6 |"),
+        "{stdout}"
+    );
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(doc["data"].as_str().unwrap().ends_with("test"), "{doc}");
+    let oracle = metrics_of(&doc, "oracle");
+    let cv = metrics_of(&doc, "cv");
+    let n = oracle["forecasts"].as_u64().unwrap();
+    assert!(n > 0, "no forecasts scored");
+    assert_eq!(
+        cv["forecasts"].as_u64(),
+        Some(n),
+        "same agents for every predictor"
+    );
+    assert_eq!(oracle["min_fde_k6"].as_f64(), Some(0.0));
+    assert_eq!(oracle["miss_rate_k6"].as_f64(), Some(0.0));
+    assert!(
+        cv["min_fde_k6"].as_f64().unwrap() > 0.1,
+        "cv cannot be exact"
+    );
+    // The test split is held out: scoring it differs from scoring val.
+    let val = ok(
+        &trafficloop(&[
+            "eval",
+            "--data",
+            data.to_str().unwrap(),
+            "--split",
+            "val",
+            "-p",
+            "cv",
+            "-q",
+        ]),
+        "eval val",
+    );
+    assert!(val.contains("/val"), "{val}");
+}
+
+#[test]
+fn eval_of_a_missing_folder_is_a_clear_error_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("eval.json");
+    let missing = dir.path().join("nothing-here");
+    let o = trafficloop(&[
+        "eval",
+        "--data",
+        missing.to_str().unwrap(),
+        "-p",
+        "cv",
+        "--out",
+        json.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("nothing-here"), "{err}");
+    assert!(!json.exists());
+}
+
+#[test]
+fn av2_export_is_read_back_by_eval() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = write_suite(dir.path());
+    let out = dir.path().join("av2");
+    ok(
+        &trafficloop(&[
+            "generate",
+            "--suite",
+            suite.to_str().unwrap(),
+            "--format",
+            "av2",
+            "--out",
+            out.to_str().unwrap(),
+            "--scenes",
+            "3",
+            "--quiet",
+        ]),
+        "generate av2",
+    );
+    let scenario_dirs: Vec<PathBuf> = ["train", "val", "test"]
+        .iter()
+        .filter_map(|s| std::fs::read_dir(out.join(s)).ok())
+        .flatten()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(
+        scenario_dirs.len(),
+        3,
+        "--scenes 3 gives three scenario folders"
+    );
+    for d in &scenario_dirs {
+        let id = d.file_name().unwrap().to_str().unwrap();
+        assert!(
+            d.join(format!("scenario_{id}.parquet")).is_file(),
+            "{}",
+            d.display()
+        );
+        assert!(
+            d.join(format!("log_map_archive_{id}.json")).is_file(),
+            "{}",
+            d.display()
+        );
+    }
+    let json = dir.path().join("eval.json");
+    ok(
+        &trafficloop(&[
+            "eval",
+            "--data",
+            out.join("train").to_str().unwrap(),
+            "-p",
+            "oracle",
+            "--out",
+            json.to_str().unwrap(),
+            "-q",
+        ]),
+        "eval av2",
+    );
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(metrics_of(&doc, "oracle")["min_fde_k6"].as_f64(), Some(0.0));
+}
+
+const TINY: &str = "[model]\nhidden = 16\nenc_conv_channels = 8\nsocial_heads = 2\nmap_hidden = 8\n\
+lane_heads = 2\nmodes = 3\nhead_hidden = 16\nmax_polylines = 24\n[train]\nbatch_size = 4\n";
+
+#[test]
+fn ablate_trains_scores_and_resumes_rows() {
+    let (dir, data) = native_dataset();
+    let config = dir.path().join("tiny.toml");
+    std::fs::write(&config, TINY).unwrap();
+    let out = dir.path().join("ablation");
+    let args = [
+        "ablate",
+        "--data",
+        data.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+        "--epochs",
+        "1",
+        "--train-scenes",
+        "4",
+        "--rows",
+        "full,no-map",
+        "-q",
+    ];
+    let first = ok(&trafficloop(&args), "ablate");
+    assert!(first.contains("| DF-RNN (full) |"), "{first}");
+    assert!(first.contains("| w/o map |"), "{first}");
+    assert!(first.contains("1 epochs on 4 training scenes"), "{first}");
+    for row in ["full", "no-map"] {
+        assert!(
+            out.join(row).join("last.dfrnn").is_file(),
+            "{row} checkpoint"
+        );
+        let r: Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(row).join("result.json")).unwrap(),
+        )
+        .unwrap();
+        assert!(
+            r["metrics"]["forecasts"].as_u64().unwrap() > 0,
+            "{row}: {r}"
+        );
+    }
+    let table = std::fs::read_to_string(out.join("ablation.md")).unwrap();
+    // A second run finds every row done and rebuilds the same table.
+    let again = trafficloop(&args);
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{stderr}");
+    assert!(stderr.contains("full: done before"), "{stderr}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("ablation.md")).unwrap(),
+        table
+    );
+
+    let bad = trafficloop(&[
+        "ablate",
+        "--data",
+        data.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--rows",
+        "no-such-row",
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown row `no-such-row`"));
+}
