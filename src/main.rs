@@ -32,6 +32,10 @@ enum Command {
     Ablate(cmd::ablate::AblateArgs),
     /// Build a rerun recording offline from a finished run or a dataset scene.
     Viz(cmd::viz::VizArgs),
+    /// Runs one SUMO job of a suite (started by `trafficloop run`; libsumo
+    /// holds one simulation per process).
+    #[command(hide = true)]
+    Worker(runner::worker::WorkerArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -50,6 +54,7 @@ fn main() -> std::process::ExitCode {
         Command::Eval(a) => cmd::eval::run(a),
         Command::Ablate(a) => cmd::ablate::run(a),
         Command::Viz(a) => cmd::viz::run(a),
+        Command::Worker(a) => runner::worker::main(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -46,11 +46,13 @@ pub struct Scenario {
     pub seed: u64,
     /// Backend.
     pub backend: Backend,
-    /// The built map.
+    /// The built map. Empty for SUMO scenarios: their backend parses the
+    /// network (the runner reads it from `Simulator::map`).
     pub map: Arc<Map>,
     /// Named exit groups of the map (entries are in `map.entries()`).
     pub exits: Vec<NamedLanes>,
-    /// Demand, drivers and ego, resolved to lanes.
+    /// Demand, drivers and ego, resolved to lanes (SUMO scenarios: only the
+    /// step length; their demand is in `backend`).
     pub traffic: TrafficConfig,
     /// Scored time after the warm-up (s).
     pub duration_s: f64,
@@ -77,10 +79,7 @@ impl ScenarioSpec {
     /// SUMO scenarios have no generated map: their backend reads `[sumo]`.
     pub fn instantiate(&self, seed: u64) -> Result<Scenario, ScenarioError> {
         let Some(params) = &self.map else {
-            return Err(self.error(
-                "backend",
-                "a sumo scenario is instantiated by the SUMO backend from its [sumo] section, not from a generated map",
-            ));
+            return self.instantiate_sumo(seed);
         };
         let generated = params
             .generate(seed)
@@ -108,6 +107,36 @@ impl ScenarioSpec {
             map: Arc::new(map),
             exits,
             traffic,
+            duration_s: self.duration_s,
+            warmup_s: self.warmup_s,
+            forecasting: self.forecasting,
+        })
+    }
+
+    /// A SUMO scenario: network and demand stay in `[sumo]` (the backend
+    /// builds them from the seed), so the map here is empty.
+    fn instantiate_sumo(&self, seed: u64) -> Result<Scenario, ScenarioError> {
+        if self.ego.is_some() {
+            return Err(self.error(
+                "ego",
+                "is not supported with backend = \"sumo\" yet (an ego route names rapier map entries and exits); remove [ego] or use a rapier scenario",
+            ));
+        }
+        let map = Map::build(Default::default())
+            .map_err(|e| self.error("backend", format!("empty map: {e}")))?;
+        Ok(Scenario {
+            name: self.name.clone(),
+            seed,
+            backend: self.backend.clone(),
+            map: Arc::new(map),
+            exits: Vec::new(),
+            traffic: TrafficConfig {
+                dt: self.dt,
+                flows: Vec::new(),
+                pedestrians_per_hour: 0.0,
+                drivers: self.drivers.clone(),
+                ego: None,
+            },
             duration_s: self.duration_s,
             warmup_s: self.warmup_s,
             forecasting: self.forecasting,

@@ -174,8 +174,12 @@ fn sumo_section_is_parsed_and_checked() {
     assert_eq!(g.grid_number, 3);
     assert_eq!(s.random_trips.as_ref().unwrap().period_s, 1.5);
     assert!(spec.map.is_none());
-    let e = spec.instantiate(0).unwrap_err();
-    assert_eq!(e.field, "backend");
+    // The SUMO backend builds network and demand; the scenario only carries
+    // the settings, an empty map and no rapier flows.
+    let sc = spec.instantiate(0).unwrap();
+    assert!(matches!(sc.backend, Backend::Sumo(_)));
+    assert!(sc.map.lanes().is_empty() && sc.traffic.flows.is_empty());
+    assert!(sc.total_steps() > 0);
 
     let p = fixture("bad", "sumo_missing_net.toml");
     let e = load_scenario(&p).unwrap_err();

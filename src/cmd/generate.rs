@@ -140,7 +140,10 @@ fn simulate(run: &RunSpec, window: Window) -> Result<Vec<Scene>> {
     let sc = run
         .instantiate()
         .with_context(|| format!("instantiating run `{name}`"))?;
-    let mut sim = crate::runner::execute::build_simulator(&sc)?;
+    // SUMO runs take turns (libsumo: one simulation per process); the
+    // guard outlives the simulator.
+    let _turn = crate::runner::backend::sumo_turn(&sc);
+    let mut sim = crate::runner::backend::build_simulator(&sc)?;
     sim.reset(sc.seed)
         .with_context(|| format!("resetting run `{name}`"))?;
     let mut recorder = TrackRecorder::new();

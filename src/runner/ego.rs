@@ -2,7 +2,7 @@
 //! of its predictor (`sim::planner`), and, for a predictor that needs the
 //! future (the oracle), obtains it by deterministic re-simulation.
 
-use super::execute::build_simulator;
+use super::backend::build_simulator;
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use trafficloop_scenarios::Scenario;

@@ -13,7 +13,7 @@ use trafficloop_metrics::{ForecastEvaluation, ScoreContext, evaluate_forecast};
 use trafficloop_scenarios::Scenario;
 use trafficloop_sim::map::{SignalId, SignalState};
 use trafficloop_sim::{
-    Forecast, ForecastRequest, Forecaster, Map, Scene, SimEvent, Simulator, Track, TrackRecorder,
+    Forecast, ForecastRequest, Forecaster, Map, Scene, SimEvent, Track, TrackRecorder,
 };
 
 /// One forecast with its evaluation, as stored per run.
@@ -80,20 +80,6 @@ struct Pending {
     modes: usize,
 }
 
-/// Builds the backend of a scenario.
-pub fn build_simulator(sc: &Scenario) -> Result<Box<dyn Simulator>> {
-    match &sc.backend {
-        trafficloop_scenarios::Backend::Rapier => Ok(Box::new(
-            trafficloop_sim::rapier::RapierSim::new(sc.map.clone(), sc.traffic.clone(), sc.seed)
-                .with_context(|| format!("setting up scenario `{}`", sc.name))?,
-        )),
-        trafficloop_scenarios::Backend::Sumo(_) => anyhow::bail!(
-            "scenario `{}` uses the SUMO backend, which `trafficloop run` does not drive yet (the backend itself is `trafficloop_sim::sumo`, feature `sumo`)",
-            sc.name
-        ),
-    }
-}
-
 /// Runs one scenario with every predictor on the same simulated traffic.
 pub fn execute(
     sc: &Scenario,
@@ -101,7 +87,7 @@ pub fn execute(
     progress: &Progress,
     cancel: &AtomicBool,
 ) -> Result<RunOutput> {
-    let mut sim = build_simulator(sc)?;
+    let mut sim = super::backend::build_simulator(sc)?;
     sim.reset(sc.seed)
         .with_context(|| format!("resetting scenario `{}`", sc.name))?;
     let dt = sim.dt();

@@ -1,6 +1,7 @@
 //! The suite runner: suite -> simulation -> predictors -> metrics -> outputs.
 
 mod artifacts;
+pub mod backend;
 mod concat;
 mod ego;
 pub mod execute;
@@ -12,6 +13,7 @@ pub mod rundir;
 pub mod scenes;
 pub mod suite;
 pub mod summary;
+pub mod worker;
 
 use anyhow::{Context, Result};
 use std::path::PathBuf;

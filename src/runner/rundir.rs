@@ -34,6 +34,19 @@ impl RunDir {
         })
     }
 
+    /// Opens a directory another process prepared (a worker's view).
+    pub fn open(root: &Path) -> Result<Self> {
+        if !root.join("scenarios").is_dir() {
+            bail!(
+                "{} is not a prepared run directory (no scenarios/ folder)",
+                root.display()
+            );
+        }
+        Ok(Self {
+            root: root.to_path_buf(),
+        })
+    }
+
     /// The output directory.
     pub fn root(&self) -> &Path {
         &self.root

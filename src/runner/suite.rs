@@ -12,7 +12,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use trafficloop_metrics::PredictionAccumulator;
 use trafficloop_predictor::registry::{self, PredictorOptions};
-use trafficloop_scenarios::{RunSpec, Suite};
+use trafficloop_scenarios::{Backend, RunSpec, Suite};
 
 /// How to run a suite.
 pub struct SuiteOptions {
@@ -107,6 +107,8 @@ pub fn run_suite(
                 let name = job.name.clone();
                 let r = if let Some(existing) = dir.load_finished(&name) {
                     existing.map(|r| (r, true))
+                } else if matches!(job.spec.scenario.backend, Backend::Sumo(_)) {
+                    super::worker::run_in_worker(suite, job, dir, opts).map(|r| (r, false))
                 } else {
                     run_one(job, dir, opts, progress, cancel).map(|r| (r, false))
                 };
@@ -137,7 +139,8 @@ pub fn run_suite(
     })
 }
 
-fn run_one(
+/// Runs one job in this process and saves its run directory.
+pub fn run_one(
     job: &Job,
     dir: &RunDir,
     opts: &SuiteOptions,
@@ -175,7 +178,7 @@ fn run_one(
         run: job.name.clone(),
         scenario: sc.name.clone(),
         seed: sc.seed,
-        backend: format!("{:?}", sc.backend).to_lowercase(),
+        backend: sc.backend.name().to_string(),
         sim_steps: out.sim_steps,
         agent_steps: out.agent_steps,
         wall_s: t0.elapsed().as_secs_f64(),
