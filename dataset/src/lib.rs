@@ -19,7 +19,7 @@ pub mod format;
 pub mod load;
 pub mod motion;
 pub mod native;
-mod plot;
+pub mod plot;
 pub mod record;
 pub mod report;
 pub mod split;

@@ -1,4 +1,6 @@
-//! PNG histograms with plotters. plotters draws text with ab_glyph, which
+//! PNG charts for reports with plotters: the dataset report's histograms
+//! and line charts (the training curve of `trafficloop train`). plotters
+//! draws text with ab_glyph, which
 //! needs a TrueType font registered once: `TRAFFICLOOP_FONT` (a .ttf path)
 //! or DejaVu Sans from the usual system locations.
 
@@ -39,6 +41,42 @@ pub fn font_ready() -> std::result::Result<(), String> {
 
 /// Draws a histogram to `path` (written beside it, then renamed into place).
 pub fn histogram_png(path: &Path, h: &Histogram) -> Result<()> {
+    write_png(path, |tmp| draw(tmp, h))
+}
+
+/// One line of a [`line_chart_png`]: a label and its (x, y) points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// Points in x order.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A chart of lines sharing one x axis, in two stacked panels so series of
+/// different units each get their own y axis: `top` and `bottom`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineChart {
+    /// Title above the chart.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// Upper panel: y label and series.
+    pub top: (String, Vec<Series>),
+    /// Lower panel: y label and series.
+    pub bottom: (String, Vec<Series>),
+}
+
+/// Draws a line chart to `path` (written beside it, then renamed into place).
+pub fn line_chart_png(path: &Path, chart: &LineChart) -> Result<()> {
+    write_png(path, |tmp| draw_lines(tmp, chart))
+}
+
+fn write_png(
+    path: &Path,
+    draw: impl FnOnce(&Path) -> std::result::Result<(), Box<dyn std::error::Error>>,
+) -> Result<()> {
+    font_ready().map_err(|e| DatasetError::format(path, e))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| DatasetError::io(dir, e))?;
     let tmp = dir.join(format!(
@@ -47,8 +85,71 @@ pub fn histogram_png(path: &Path, h: &Histogram) -> Result<()> {
             .and_then(|n| n.to_str())
             .unwrap_or("plot.png")
     ));
-    draw(&tmp, h).map_err(|e| DatasetError::format(path, format!("drawing the histogram: {e}")))?;
+    draw(&tmp).map_err(|e| DatasetError::format(path, format!("drawing the chart: {e}")))?;
     std::fs::rename(&tmp, path).map_err(|e| DatasetError::io(path, e))
+}
+
+const COLORS: [RGBColor; 4] = [BLUE, RED, GREEN, MAGENTA];
+
+fn draw_lines(path: &Path, c: &LineChart) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let root = BitMapBackend::new(path, (900, 760)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(&c.title, ("sans-serif", 24))?;
+    let (upper, lower) = root.split_vertically(360);
+    let all = || {
+        c.top
+            .1
+            .iter()
+            .chain(&c.bottom.1)
+            .flat_map(|s| s.points.iter())
+    };
+    let x_max = all().map(|p| p.0).fold(1.0_f64, f64::max);
+    let x_min = all().map(|p| p.0).fold(x_max, f64::min).min(x_max - 1.0);
+    for (area, (y_label, series)) in [(upper, &c.top), (lower, &c.bottom)] {
+        let ys = || {
+            series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.1))
+                .filter(|y| y.is_finite())
+        };
+        let (lo, hi) = (
+            ys().fold(f64::INFINITY, f64::min),
+            ys().fold(f64::NEG_INFINITY, f64::max),
+        );
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let pad = ((hi - lo) * 0.08).max(1e-6);
+        let mut chart = ChartBuilder::on(&area)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x_min..x_max, (lo - pad)..(hi + pad))?;
+        chart
+            .configure_mesh()
+            .x_desc(c.x_label.as_str())
+            .y_desc(y_label.as_str())
+            .draw()?;
+        for (i, s) in series.iter().enumerate() {
+            let color = COLORS[i % COLORS.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    color.stroke_width(2),
+                ))?
+                .label(s.label.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                });
+            chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
 }
 
 fn draw(path: &Path, h: &Histogram) -> std::result::Result<(), Box<dyn std::error::Error>> {

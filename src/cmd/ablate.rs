@@ -166,7 +166,7 @@ pub fn run(args: AblateArgs) -> Result<()> {
             resume: dir.join(LAST_CHECKPOINT).is_file(),
             device: trafficloop_predictor::dfrnn::Device::flex(),
         };
-        train(&cfg, &train_scenes, &val, &opts, &mut Bar::new())?;
+        train(&cfg, &train_scenes, &val, &opts, &mut Bar::new(&dir))?;
         let model = DfRnn::from_checkpoint(&dir.join(LAST_CHECKPOINT))?;
         let mut predictors: Vec<Box<dyn Forecaster>> = vec![Box::new(model)];
         let bar = scene_bar(test.len(), args.quiet, row.name);

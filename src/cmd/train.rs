@@ -71,16 +71,67 @@ fn split_every(all: Vec<Scene>, val_fraction: f64) -> (Vec<Scene>, Vec<Scene>) {
     (train, val)
 }
 
-/// Training progress: a bar per epoch and one line per finished epoch.
+/// Training progress: a bar per epoch, one line per finished epoch and
+/// the training curve redrawn into `<out>/training_curve.png`.
 pub(crate) struct Bar {
     bar: Option<ProgressBar>,
+    out: PathBuf,
 }
 
 impl Bar {
-    /// A display with no epoch started.
-    pub(crate) fn new() -> Self {
-        Self { bar: None }
+    /// A display for a training writing into `out`.
+    pub(crate) fn new(out: &Path) -> Self {
+        Self {
+            bar: None,
+            out: out.to_path_buf(),
+        }
     }
+}
+
+/// File name of the training curve.
+pub const CURVE: &str = "training_curve.png";
+
+/// Draws the curve of every epoch in `<dir>/metrics.jsonl` (all epochs,
+/// also those before a `--resume`) into `<dir>/training_curve.png`.
+pub fn write_curve(dir: &Path) -> anyhow::Result<()> {
+    use trafficloop_dataset::plot::{LineChart, Series, line_chart_png};
+    let path = dir.join("metrics.jsonl");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let rows: Vec<serde_json::Value> = text
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(serde_json::from_str)
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("{} has a line that is not JSON", path.display()))?;
+    let series = |label: &str, get: &dyn Fn(&serde_json::Value) -> Option<f64>| Series {
+        label: label.to_string(),
+        points: rows
+            .iter()
+            .filter_map(|r| Some((r["epoch"].as_f64()?, get(r)?)))
+            .collect(),
+    };
+    let chart = LineChart {
+        title: format!("DF-RNN training ({})", dir.display()),
+        x_label: "epoch".into(),
+        top: (
+            "mixture NLL".into(),
+            vec![
+                series("train NLL", &|r| r["train_nll"].as_f64()),
+                series("val NLL", &|r| r["val"]["nll"].as_f64()),
+            ],
+        ),
+        bottom: (
+            "metres".into(),
+            vec![
+                series("val minFDE6", &|r| r["val"]["min_fde_k6"].as_f64()),
+                series("val minADE6", &|r| r["val"]["min_ade_k6"].as_f64()),
+                series("val minFDE1", &|r| r["val"]["min_fde_k1"].as_f64()),
+            ],
+        ),
+    };
+    line_chart_png(&dir.join(CURVE), &chart)?;
+    Ok(())
 }
 
 impl TrainObserver for Bar {
@@ -125,6 +176,9 @@ impl TrainObserver for Bar {
             r.seconds,
             r.checkpoint.display()
         );
+        if let Err(e) = write_curve(&self.out) {
+            eprintln!("warning: no training curve: {e:#}");
+        }
     }
 }
 
@@ -153,6 +207,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         resume: args.resume,
         device: trafficloop_predictor::dfrnn::Device::flex(),
     };
-    train(&cfg, &train_scenes, &val_scenes, &opts, &mut Bar::new())?;
+    train(
+        &cfg,
+        &train_scenes,
+        &val_scenes,
+        &opts,
+        &mut Bar::new(&args.out),
+    )?;
     Ok(())
 }
