@@ -125,7 +125,7 @@ pub fn run(args: AblateArgs) -> Result<()> {
             );
         }
     }
-    let train_scenes = subset(
+    let train_scenes = super::subset(
         load_scenes(&args.data.join("train"), false)?,
         args.train_scenes,
     );
@@ -205,22 +205,6 @@ fn selected_rows(names: &[String]) -> Result<Vec<&'static AblationRow>> {
         .collect()
 }
 
-/// An evenly spaced subset of exactly `n` items (all when `n` is absent or larger).
-fn subset<T>(items: Vec<T>, n: Option<usize>) -> Vec<T> {
-    match n {
-        Some(n) if n > 0 && n < items.len() => {
-            let len = items.len();
-            items
-                .into_iter()
-                .enumerate()
-                .filter(|(i, _)| (i * n) % len < n)
-                .map(|(_, s)| s)
-                .collect()
-        }
-        _ => items,
-    }
-}
-
 fn ablation_table(
     results: &[(&AblationRow, PredictorScores)],
     epochs: usize,
@@ -245,19 +229,6 @@ fn ablation_table(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn subset_is_evenly_spaced_and_exact() {
-        let pick = |len: usize, n: Option<usize>| subset((0..len).collect::<Vec<_>>(), n);
-        assert_eq!(pick(10, Some(5)), vec![0, 2, 4, 6, 8]);
-        assert_eq!(pick(9, Some(3)), vec![0, 3, 6]);
-        assert_eq!(pick(10, Some(4)), vec![0, 3, 5, 8]);
-        for (len, n) in [(11537, 3000), (100, 7), (13, 12)] {
-            assert_eq!(pick(len, Some(n)).len(), n, "{len} {n}");
-        }
-        assert_eq!(pick(7, Some(9)).len(), 7);
-        assert_eq!(pick(7, None).len(), 7);
-    }
 
     #[test]
     fn every_row_changes_the_config_except_full() {

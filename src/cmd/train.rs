@@ -37,6 +37,10 @@ pub struct TrainArgs {
     /// Seed of the run (weights, shuffling, augmentation).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Train on an evenly spaced subset of this many training scenes
+    /// (neighbouring windows of one run overlap, so every other one loses little).
+    #[arg(long)]
+    pub train_scenes: Option<usize>,
 }
 
 fn load_dir(dir: &Path) -> anyhow::Result<Vec<Scene>> {
@@ -189,6 +193,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         None => DfRnnConfig::default(),
     };
     let (train_scenes, val_scenes) = split_data(&args.data, cfg.train.val_fraction)?;
+    let train_scenes = super::subset(train_scenes, args.train_scenes);
     if train_scenes.is_empty() {
         bail!(
             "no training scenes in {}; write some with `trafficloop generate`",
