@@ -32,8 +32,10 @@ if ! "$venv/bin/python" -c "import torch, numpy" 2>/dev/null; then
   "$venv/bin/pip" install --quiet torch numpy
 fi
 echo "== PyTorch eager (same architecture) =="
+# The same number of polylines as the scene the Rust bench built.
+polylines="$(sed -n 's/^RESULT .*"polylines":\([0-9]*\).*/\1/p' "$out/rust.txt" | head -1)"
 "$venv/bin/python" benches/reference/dfrnn_torch.py --threads 1 "$threads" \
-  --infer-iters "$infer" --train-iters "$train" | tee "$out/torch.txt"
+  --infer-iters "$infer" --train-iters "$train" --polylines "${polylines:-128}" | tee "$out/torch.txt"
 
 echo "== ratios (PyTorch time / burn time; > 1 means burn is faster) =="
 python3 - "$out/rust.txt" "$out/torch.txt" <<'PY'

@@ -277,6 +277,9 @@ if __name__ == "__main__":
     ap.add_argument("--threads", type=int, nargs="+", default=[1, torch.get_num_threads()])
     ap.add_argument("--infer-iters", type=int, default=30)
     ap.add_argument("--train-iters", type=int, default=5)
+    ap.add_argument("--polylines", type=int, default=P,
+                    help="polylines per scene (bench.sh passes the count the Rust bench's scene has)")
     args = ap.parse_args()
+    P = args.polylines
     for t in args.threads:
         bench(t, args.infer_iters, args.train_iters)

@@ -41,6 +41,10 @@ pub struct AblateArgs {
     /// Use an evenly spaced subset of this many training scenes.
     #[arg(long)]
     pub train_scenes: Option<usize>,
+    /// Validate each epoch on an evenly spaced subset of this many validation
+    /// scenes (the table is always scored on the whole test split).
+    #[arg(long)]
+    pub val_scenes: Option<usize>,
     /// Rows to run, comma-separated (default: all, in the paper's order).
     #[arg(long, value_delimiter = ',')]
     pub rows: Vec<String>,
@@ -129,7 +133,7 @@ pub fn run(args: AblateArgs) -> Result<()> {
         load_scenes(&args.data.join("train"), false)?,
         args.train_scenes,
     );
-    let val = load_scenes(&args.data.join("val"), false)?;
+    let val = super::subset(load_scenes(&args.data.join("val"), false)?, args.val_scenes);
     let test = load_scenes(&args.data.join("test"), false)?;
     let epochs = args.epochs.unwrap_or(base.train.epochs);
     eprintln!(
