@@ -316,6 +316,23 @@ fn unknown_predictor_is_refused_before_simulating() {
     );
 }
 
+#[test]
+fn default_run_forecasts_with_the_shipped_dfrnn() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    // No --predictor and no --checkpoint: DF-RNN from models/ and the
+    // lane-following baseline, as a fresh clone runs it.
+    let o = trafficloop(&["run", "--quiet", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = read_summary(&out);
+    let mut names: Vec<&String> = s["predictors"].as_object().unwrap().keys().collect();
+    names.sort();
+    assert_eq!(names, ["dfrnn", "lane-follow"]);
+    assert!(metric(&s, "dfrnn", "forecasts") > 100.0, "{s}");
+    let fde = metric(&s, "dfrnn", "min_fde_k6");
+    assert!(fde.is_finite() && fde > 0.0, "dfrnn minFDE6 {fde}");
+}
+
 fn rerun_cli() -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv-ref/bin/rerun");
     assert!(

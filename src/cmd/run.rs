@@ -7,15 +7,18 @@ use trafficloop_predictor::registry;
 /// The suite `trafficloop run` runs without arguments.
 pub const DEFAULT_SUITE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/suites/smoke.toml");
 
-/// The predictor `trafficloop run` scores when none is named.
-pub const DEFAULT_PREDICTOR: &str = "lane-follow";
+/// The predictors `trafficloop run` scores when none is named: DF-RNN with
+/// the shipped checkpoint, and the lane-following baseline beside it for
+/// reference.
+pub const DEFAULT_PREDICTORS: [&str; 2] = ["dfrnn", "lane-follow"];
 
 /// Arguments of `trafficloop run`.
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
     /// Suite file (default: the smoke suite shipped in scenarios/suites/).
     pub suite: Option<PathBuf>,
-    /// Predictors to score, comma-separated (see `--list-predictors`).
+    /// Predictors to score, comma-separated (see `--list-predictors`;
+    /// default: dfrnn with the shipped checkpoint, and lane-follow).
     #[arg(long, short = 'p', value_delimiter = ',')]
     pub predictor: Vec<String>,
     /// DF-RNN checkpoint (default: the one shipped under models/).
@@ -54,7 +57,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     }
     let suite = args.suite.unwrap_or_else(|| PathBuf::from(DEFAULT_SUITE));
     let predictors = if args.predictor.is_empty() {
-        vec![DEFAULT_PREDICTOR.to_string()]
+        DEFAULT_PREDICTORS.map(String::from).to_vec()
     } else {
         args.predictor
     };
