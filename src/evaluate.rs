@@ -7,13 +7,12 @@
 //! scene with its future hidden (only the oracle sees it), and every
 //! forecast is scored against the scene's own future with its map for DAC.
 
+use crate::runner::scenes::evaluate_in_scene;
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
-use trafficloop_metrics::{
-    MetricBlock, PredictionAccumulator, PredictionSummary, ScoreContext, evaluate_forecast,
-};
+use trafficloop_metrics::{MetricBlock, PredictionAccumulator, PredictionSummary, ScoreContext};
 use trafficloop_sim::{ForecastRequest, Forecaster, Scene};
 
 /// Modes asked of every predictor (the Argoverse K).
@@ -56,31 +55,11 @@ pub fn evaluate_scenes(
                 .with_context(|| format!("predictor `{}` on scene {}", p.name(), scene.id))?;
             seconds[i] += t0.elapsed().as_secs_f64();
             for f in forecasts {
-                let track = scene.track(f.agent).with_context(|| {
-                    format!(
-                        "predictor `{}` forecast agent {} that scene {} does not have",
-                        p.name(),
-                        f.agent,
-                        scene.id
-                    )
-                })?;
-                let future = &track.states[scene.obs_steps..];
-                let valid: Vec<bool> = future.iter().map(|s| s.valid).collect();
-                if !valid.contains(&true) {
-                    continue;
+                let scored = evaluate_in_scene(&f, scene, &ctx)
+                    .with_context(|| format!("predictor `{}`", p.name()))?;
+                if let Some(e) = scored {
+                    acc[i].add(&e);
                 }
-                let gt: Vec<_> = future.iter().map(|s| s.position).collect();
-                let present = &track.states[scene.obs_steps - 1];
-                let e = evaluate_forecast(&f, &gt, &valid, track.kind, present.maneuver, &ctx)
-                    .with_context(|| {
-                        format!(
-                            "scoring predictor `{}` on scene {} agent {}",
-                            p.name(),
-                            scene.id,
-                            f.agent
-                        )
-                    })?;
-                acc[i].add(&e);
             }
         }
         if let Some(bar) = progress {
@@ -103,10 +82,14 @@ fn cell(v: Option<f64>, digits: usize) -> String {
     v.map_or("–".into(), |v| format!("{v:.digits$}"))
 }
 
-/// The header of [`table_row`]'s rows: the paper's Table II columns (K = 6)
-/// and the same at K = 1.
-pub const TABLE_HEADER: &str = "| minADE6 | minFDE6 | MR6 | DAC6 | minADE1 | minFDE1 | MR1 | DAC1 | forecasts |\n\
-|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+/// The Markdown header of a table of [`table_row`]s under a first column
+/// named `label`: the paper's Table II columns (K = 6) and the same at K = 1.
+pub fn table_header(label: &str) -> String {
+    format!(
+        "| {label} | minADE6 | minFDE6 | MR6 | DAC6 | minADE1 | minFDE1 | MR1 | DAC1 | forecasts |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+    )
+}
 
 /// One Markdown table row (without the leading label cell) of the
 /// complete-future numbers of a block.
@@ -127,7 +110,7 @@ pub fn table_row(b: &MetricBlock) -> String {
 
 /// A Markdown table of predictors' complete-future numbers.
 pub fn scores_table(scores: &[PredictorScores]) -> String {
-    let mut s = format!("| predictor {TABLE_HEADER}\n").replacen("\n|", "\n|---|", 1);
+    let mut s = table_header("predictor");
     for p in scores {
         s.push_str(&format!(
             "| {} {}\n",

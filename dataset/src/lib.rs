@@ -10,7 +10,7 @@
 //! - [`report`]: `summary.md` and PNG histograms.
 #![warn(missing_docs)]
 
-mod atomic;
+pub mod atomic;
 pub mod av1;
 pub mod av2;
 pub mod error;

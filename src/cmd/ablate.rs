@@ -16,9 +16,10 @@
 
 use super::eval::{load_scenes, scene_bar};
 use super::train::Bar;
-use crate::evaluate::{PredictorScores, TABLE_HEADER, evaluate_scenes, table_row};
+use crate::evaluate::{PredictorScores, evaluate_scenes, table_header, table_row};
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
+use trafficloop_dataset::atomic::write_bytes_atomic;
 use trafficloop_predictor::dfrnn::train::{LAST_CHECKPOINT, TrainOptions, train};
 use trafficloop_predictor::dfrnn::{DfRnn, DfRnnConfig};
 use trafficloop_sim::Forecaster;
@@ -177,14 +178,14 @@ pub fn run(args: AblateArgs) -> Result<()> {
         let mut scores = evaluate_scenes(&test, &mut predictors, Some(&bar))?.remove(0);
         bar.finish_and_clear();
         scores.predictor = row.name.to_string();
-        super::write_atomic(&result, &serde_json::to_vec_pretty(&scores)?)?;
+        write_bytes_atomic(&result, &serde_json::to_vec_pretty(&scores)?)?;
         results.push((row, scores));
     }
     let table = ablation_table(&results, epochs, train_scenes.len(), test.len());
     println!("{table}");
-    super::write_atomic(&args.out.join("ablation.md"), table.as_bytes())?;
+    write_bytes_atomic(&args.out.join("ablation.md"), table.as_bytes())?;
     let json: Vec<_> = results.iter().map(|(_, s)| s).collect();
-    super::write_atomic(
+    write_bytes_atomic(
         &args.out.join("ablation.json"),
         &serde_json::to_vec_pretty(&json)?,
     )?;
@@ -217,9 +218,9 @@ fn ablation_table(
 ) -> String {
     let mut s = format!(
         "DF-RNN ablation (Table II rows), {epochs} epochs on {train_scenes} training scenes, \
-         scored on {test_scenes} test scenes (complete futures)\n\n| row {TABLE_HEADER}\n"
-    )
-    .replacen("\n|---:", "\n|---|---:", 1);
+         scored on {test_scenes} test scenes (complete futures)\n\n{}",
+        table_header("row")
+    );
     for (row, scores) in results {
         s.push_str(&format!(
             "| {} {}\n",

@@ -6,6 +6,7 @@ use crate::evaluate::{PredictorScores, evaluate_scenes, scores_table};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
+use trafficloop_dataset::atomic::write_bytes_atomic;
 use trafficloop_dataset::{LoadOptions, load};
 use trafficloop_predictor::registry;
 
@@ -115,5 +116,5 @@ pub fn run(args: EvalArgs) -> Result<()> {
 fn write_json(out: &Path, dir: &Path, scores: &[PredictorScores]) -> Result<()> {
     let doc = serde_json::json!({ "data": dir, "predictors": scores });
     let bytes = serde_json::to_vec_pretty(&doc)?;
-    super::write_atomic(out, &bytes)
+    Ok(write_bytes_atomic(out, &bytes)?)
 }

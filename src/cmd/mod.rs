@@ -7,8 +7,7 @@ pub mod run;
 pub mod train;
 pub mod viz;
 
-use anyhow::{Context, Result};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use trafficloop_predictor::registry::PredictorOptions;
 
 /// The DF-RNN checkpoint shipped with the repository (models/README.md says
@@ -28,25 +27,6 @@ pub fn predictor_options(checkpoint: Option<PathBuf>, predictors: &[String]) -> 
         checkpoint,
         ..PredictorOptions::default()
     }
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder, so
-/// a reader never sees a partial file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp",
-        path.file_name()
-            .map(|n| n.to_string_lossy())
-            .unwrap_or_default()
-    ));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }
 
 /// An evenly spaced subset of exactly `n` items (all when `n` is absent or larger).

@@ -2,14 +2,14 @@
 //! each predictor, score each forecast when the simulation reaches its horizon.
 
 use super::ego::{EgoDriver, future_by_replay};
-use super::scenes::{Window, scene_at, with_future};
+use super::scenes::{Window, evaluate_in_scene, scene_at, with_future};
 use anyhow::{Context, Result};
 use std::collections::VecDeque;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Instant;
 use trafficloop_metrics::closed_loop::{ClosedLoopConfig, ClosedLoopRecorder, ClosedLoopStats};
-use trafficloop_metrics::{ForecastEvaluation, ScoreContext, evaluate_forecast};
+use trafficloop_metrics::{ForecastEvaluation, ScoreContext};
 use trafficloop_scenarios::Scenario;
 use trafficloop_sim::map::{SignalId, SignalState};
 use trafficloop_sim::{
@@ -264,30 +264,12 @@ fn score_due(
             }
         };
         for f in list {
-            let track = full.track(f.agent).with_context(|| {
-                format!(
-                    "predictor `{}` forecast unknown agent {}",
-                    predictors[i].name(),
-                    f.agent
-                )
-            })?;
-            let future = &track.states[window.obs..];
-            let gt: Vec<_> = future.iter().map(|s| s.position).collect();
-            let valid: Vec<bool> = future.iter().map(|s| s.valid).collect();
-            if !valid.contains(&true) {
-                // The agent left the map right after the present step:
-                // nothing to score it against.
+            let Some(evaluation) = evaluate_in_scene(&f, &full, ctx).with_context(|| {
+                format!("predictor `{}` at step {}", predictors[i].name(), due.step)
+            })?
+            else {
                 continue;
-            }
-            let present = &track.states[window.obs - 1];
-            let evaluation = evaluate_forecast(&f, &gt, &valid, track.kind, present.maneuver, ctx)
-                .with_context(|| {
-                    format!(
-                        "scoring predictor `{}` at step {}",
-                        predictors[i].name(),
-                        due.step
-                    )
-                })?;
+            };
             out.push(ScoredForecast {
                 predictor: i,
                 made_at_step: due.step,

@@ -1,8 +1,10 @@
 //! Builds forecasting scenes from the tracks recorded so far (scene-centric:
 //! all agents of the map at once, DESIGN §5).
 
+use anyhow::{Context, Result};
 use std::sync::Arc;
-use trafficloop_sim::{AgentId, Map, Scene, Track, TrackRecorder};
+use trafficloop_metrics::{ForecastEvaluation, ScoreContext, evaluate_forecast, ground_truth};
+use trafficloop_sim::{AgentId, Forecast, Map, Scene, Track, TrackRecorder};
 
 /// Window settings of the forecasts made during a run.
 #[derive(Debug, Clone, Copy)]
@@ -72,4 +74,31 @@ pub fn with_future(scene: &Scene, recorder: &TrackRecorder) -> Scene {
         }
     }
     s
+}
+
+/// Scores `forecast` against the future of its agent in `scene` (whose
+/// tracks carry the future, see [`with_future`]); `None` when the agent has
+/// no valid future step (it left the map right after the present step), so
+/// there is nothing to score it against. Shared by `trafficloop run` and
+/// `trafficloop eval`.
+pub fn evaluate_in_scene(
+    forecast: &Forecast,
+    scene: &Scene,
+    ctx: &ScoreContext<'_>,
+) -> Result<Option<ForecastEvaluation>> {
+    let track = scene.track(forecast.agent).with_context(|| {
+        format!(
+            "forecast for agent {}, which scene {} does not have",
+            forecast.agent, scene.id
+        )
+    })?;
+    let present = track.start_step + scene.obs_steps as u64 - 1;
+    let (gt, valid) = ground_truth(track, present, scene.fut_steps);
+    if !valid.contains(&true) {
+        return Ok(None);
+    }
+    let maneuver = track.states[scene.obs_steps - 1].maneuver;
+    let e = evaluate_forecast(forecast, &gt, &valid, track.kind, maneuver, ctx)
+        .with_context(|| format!("scoring agent {} of scene {}", forecast.agent, scene.id))?;
+    Ok(Some(e))
 }

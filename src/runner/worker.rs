@@ -65,8 +65,8 @@ pub fn run_in_worker(
         .with_context(|| format!("starting the worker process of run `{}`", job.name))?;
     if !out.status.success() {
         let stderr = String::from_utf8_lossy(&out.stderr);
-        let tail: Vec<&str> = stderr.lines().rev().take(8).collect();
-        let tail: Vec<&str> = tail.into_iter().rev().collect();
+        let lines: Vec<&str> = stderr.lines().collect();
+        let tail = &lines[lines.len().saturating_sub(8)..];
         bail!(
             "worker process of run `{}` failed ({}): {}",
             job.name,
