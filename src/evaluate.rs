@@ -12,7 +12,10 @@ use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
-use trafficloop_metrics::{MetricBlock, PredictionAccumulator, PredictionSummary, ScoreContext};
+use trafficloop_metrics::{
+    MISS_THRESHOLD_M, MetricBlock, ModeDiagnostics, ModeReport, PredictionAccumulator,
+    PredictionSummary, ScoreContext, ground_truth,
+};
 use trafficloop_sim::{ForecastRequest, Forecaster, Scene};
 
 /// Modes asked of every predictor (the Argoverse K).
@@ -29,6 +32,9 @@ pub struct PredictorScores {
     pub forecast_seconds: f64,
     /// The metrics, with the field names of summary.json.
     pub metrics: PredictionSummary,
+    /// Per-mode diagnostics over the complete futures (which mode wins, how
+    /// drivable each is, along- vs cross-track error of the winner).
+    pub modes: ModeReport,
 }
 
 /// Scores every predictor on every scene, in scene order.
@@ -38,6 +44,7 @@ pub fn evaluate_scenes(
     progress: Option<&ProgressBar>,
 ) -> Result<Vec<PredictorScores>> {
     let mut acc = vec![PredictionAccumulator::new(); predictors.len()];
+    let mut diag = vec![ModeDiagnostics::new(MISS_THRESHOLD_M); predictors.len()];
     let mut seconds = vec![0.0; predictors.len()];
     for scene in scenes {
         let hidden = scene.without_future();
@@ -59,6 +66,9 @@ pub fn evaluate_scenes(
                     .with_context(|| format!("predictor `{}`", p.name()))?;
                 if let Some(e) = scored {
                     acc[i].add(&e);
+                    if e.complete {
+                        add_mode_diagnostics(&mut diag[i], &f, scene, e.kind);
+                    }
                 }
             }
         }
@@ -68,14 +78,67 @@ pub fn evaluate_scenes(
     }
     Ok(predictors
         .iter()
-        .zip(acc.iter().zip(seconds))
-        .map(|(p, (a, s))| PredictorScores {
+        .zip(acc.iter().zip(seconds).zip(&diag))
+        .map(|(p, ((a, s), d))| PredictorScores {
             predictor: p.name().to_string(),
             scenes: scenes.len(),
             forecast_seconds: s,
             metrics: PredictionSummary::from_accumulator(a),
+            modes: d.report(),
         })
         .collect())
+}
+
+fn add_mode_diagnostics(
+    d: &mut ModeDiagnostics,
+    f: &trafficloop_sim::Forecast,
+    scene: &Scene,
+    kind: trafficloop_sim::AgentKind,
+) {
+    if let Some(track) = scene.track(f.agent) {
+        let present = track.start_step + scene.obs_steps as u64 - 1;
+        let (gt, _) = ground_truth(track, present, scene.fut_steps);
+        d.add(f, &gt, kind, Some(&scene.map));
+    }
+}
+
+/// A Markdown table of each predictor's per-mode diagnostics.
+pub fn modes_table(scores: &[PredictorScores]) -> String {
+    let mut s = String::from(
+        "| predictor | mode | forecasts | best share | mean p | mean FDE | drivable |\n\
+         |---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for p in scores {
+        for r in &p.modes.modes {
+            s.push_str(&format!(
+                "| {} | {} | {} | {:.3} | {:.3} | {:.2} | {} |\n",
+                p.predictor,
+                r.mode,
+                r.forecasts,
+                r.best_share,
+                r.mean_probability,
+                r.mean_fde,
+                cell(r.drivable_share, 3)
+            ));
+        }
+    }
+    s.push_str(
+        "\n| predictor | best-mode final error along (abs / signed) | across | misses | misses mostly along |\n\
+         |---|---:|---:|---:|---:|\n",
+    );
+    for p in scores {
+        let m = &p.modes;
+        s.push_str(&format!(
+            "| {} | {} / {} | {} | {} | {} |\n",
+            p.predictor,
+            cell(m.best_along_abs_m, 2),
+            cell(m.best_along_signed_m, 2),
+            cell(m.best_cross_abs_m, 2),
+            m.misses,
+            cell(m.misses_along_share, 3)
+        ));
+    }
+    s
 }
 
 fn cell(v: Option<f64>, digits: usize) -> String {

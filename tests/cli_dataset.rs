@@ -103,9 +103,14 @@ fn eval_scores_the_test_split_like_run_does() {
             "oracle,cv,lane-follow",
             "--out",
             json.to_str().unwrap(),
+            "--modes",
             "--quiet",
         ]),
         "eval",
+    );
+    assert!(
+        stdout.contains("| predictor | mode | forecasts | best share |"),
+        "{stdout}"
     );
     assert!(
         stdout.contains("| predictor | minADE6 | minFDE6 | MR6 | DAC6 |"),
@@ -124,6 +129,21 @@ fn eval_scores_the_test_split_like_run_does() {
     );
     assert_eq!(oracle["min_fde_k6"].as_f64(), Some(0.0));
     assert_eq!(oracle["miss_rate_k6"].as_f64(), Some(0.0));
+    // Per-mode diagnostics: the oracle's one mode always wins, exactly.
+    let modes = &doc["predictors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["predictor"] == "oracle")
+        .unwrap()["modes"];
+    assert_eq!(modes["forecasts"].as_u64(), Some(n), "{modes}");
+    assert_eq!(
+        modes["modes"][0]["best_share"].as_f64(),
+        Some(1.0),
+        "{modes}"
+    );
+    assert_eq!(modes["modes"][0]["mean_fde"].as_f64(), Some(0.0), "{modes}");
+    assert_eq!(modes["misses"].as_u64(), Some(0), "{modes}");
     assert!(
         cv["min_fde_k6"].as_f64().unwrap() > 0.1,
         "cv cannot be exact"

@@ -20,6 +20,7 @@ pub mod dac;
 pub mod displacement;
 pub mod error;
 pub mod exact;
+pub mod modes;
 pub mod prune;
 pub mod score;
 pub mod summary;
@@ -34,6 +35,7 @@ pub use dac::{DacRule, drivable_area_compliance};
 pub use displacement::{Displacement, displacement};
 pub use error::MetricsError;
 pub use exact::ExactSum;
+pub use modes::{ModeDiagnostics, ModeReport, ModeRow};
 pub use prune::{PrunedModes, prune_top_k};
 pub use score::{
     ForecastEvaluation, ForecastScore, HORIZONS_S, HorizonScore, K_VALUES, LOW_PROB_THRESHOLD,

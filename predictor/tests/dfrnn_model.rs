@@ -9,7 +9,9 @@ use burn::tensor::{Device, Tensor, TensorData};
 use dfrnn_support::{scene, tiny_config};
 use trafficloop_predictor::dfrnn::batch::{Batch, Targets};
 use trafficloop_predictor::dfrnn::features::scene_inputs;
-use trafficloop_predictor::dfrnn::loss::{SoftWta, mixture_loss, soft_wta_log_weights};
+use trafficloop_predictor::dfrnn::loss::{
+    SoftWta, mixture_loss, mode_regression, soft_wta_log_weights,
+};
 use trafficloop_predictor::dfrnn::train::init_model;
 use trafficloop_predictor::dfrnn::trc::{Trc, TrcConfig};
 use trafficloop_predictor::dfrnn::{Net, Prediction};
@@ -230,6 +232,49 @@ fn mixture_nll_and_soft_wta_match_hand_computed_values() {
     let off = to_vec(mixture_loss(&pred, &targets, Some(SoftWta { alpha: 1.0, ..wta })).objective)
         [0] as f64;
     assert!((off - nll).abs() < 1e-4);
+}
+
+#[test]
+fn mode_regression_is_a_per_mode_huber_and_trains_modes_soft_wta_leaves_alone() {
+    let device = Device::flex().autodiff();
+    let (mut pred, targets) = tiny_prediction(&device);
+    // Truth at (0.5, 0.2); mode 0 at the origin, mode 1 30 m away.
+    pred.pos_mean = tensor(vec![0.0, 0.0, 30.0, 1.0], [1, 1, 2, 2], &device).require_grad();
+    let huber = |d: f64| {
+        let a = d.abs();
+        if a < 1.0 { 0.5 * a * a } else { a - 0.5 }
+    };
+    let per_mode = [huber(0.5) + huber(0.2), huber(29.5) + huber(0.8)];
+    let reg = mode_regression(&pred, &targets);
+    let got = to_vec(reg.clone())[0] as f64;
+    let want = (per_mode[0] + per_mode[1]) / 2.0;
+    assert!((got - want).abs() < 1e-4, "regression {got} vs hand {want}");
+
+    // Soft WTA at alpha = 0 gives the far mode no gradient at all ...
+    let wta = SoftWta {
+        m: 20.0,
+        d_hat: 2.0,
+        alpha: 0.0,
+    };
+    let grads = mixture_loss(&pred, &targets, Some(wta))
+        .objective
+        .backward();
+    let g = to_vec(pred.pos_mean.grad(&grads).unwrap());
+    assert!(
+        g[0].abs() + g[1].abs() > 1e-3,
+        "the winner is trained: {g:?}"
+    );
+    assert!(g[2].abs() + g[3].abs() < 1e-12, "the far mode gets {g:?}");
+    // ... the regression does: d/dmu of the mean over two modes.
+    let grads = reg.backward();
+    let g = to_vec(pred.pos_mean.grad(&grads).unwrap());
+    let want = [-0.25, -0.1, 0.5, 0.4];
+    for k in 0..4 {
+        assert!(
+            (g[k] as f64 - want[k]).abs() < 1e-5,
+            "grad {g:?} vs {want:?}"
+        );
+    }
 }
 
 struct GradSum<'a> {

@@ -2,7 +2,7 @@
 //! `trafficloop generate` wrote, or Argoverse 1/2 files) and prints a
 //! Markdown table; `--out` also writes the full metrics as JSON.
 
-use crate::evaluate::{PredictorScores, evaluate_scenes, scores_table};
+use crate::evaluate::{PredictorScores, evaluate_scenes, modes_table, scores_table};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -34,6 +34,11 @@ pub struct EvalArgs {
     /// Also write the metrics (summary.json field names) to this JSON file.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also print per-mode diagnostics: which submitted mode wins, its
+    /// probability, FDE and drivability, and whether the winner's final
+    /// error is along the path (speed) or across it.
+    #[arg(long)]
+    pub modes: bool,
     /// Skip files that fail to load (listed on stderr) instead of stopping.
     #[arg(long)]
     pub skip_bad_files: bool,
@@ -107,6 +112,12 @@ pub fn run(args: EvalArgs) -> Result<()> {
         dir.display(),
         scores_table(&scores)
     );
+    if args.modes {
+        println!(
+            "Per submitted mode (complete futures):\n\n{}",
+            modes_table(&scores)
+        );
+    }
     if let Some(out) = &args.out {
         write_json(out, &dir, &scores)?;
     }

@@ -150,6 +150,11 @@ pub struct TrainConfig {
     pub augment_translation_m: f64,
     /// Fraction of the data held out for validation when no val split is given (ours: 0.1).
     pub val_fraction: f64,
+    /// Weight of the per-mode Huber regression added to each net's loss
+    /// (ours; relaxed WTA: trains the modes soft WTA leaves without
+    /// gradient). 0 = the paper's loss (the default); the shipped model
+    /// uses 0.05.
+    pub mode_regression: f64,
 }
 
 impl Default for TrainConfig {
@@ -167,6 +172,7 @@ impl Default for TrainConfig {
             augment: true,
             augment_translation_m: 5.0,
             val_fraction: 0.1,
+            mode_regression: 0.0,
         }
     }
 }
@@ -260,6 +266,15 @@ impl DfRnnConfig {
             return bad(
                 "train.val_fraction",
                 format!("must be in [0, 1), got {}", t.val_fraction),
+            );
+        }
+        if !(t.mode_regression >= 0.0 && t.mode_regression.is_finite()) {
+            return bad(
+                "train.mode_regression",
+                format!(
+                    "must be >= 0 (0 = the paper's loss, 0.05 = the shipped model), got {}",
+                    t.mode_regression
+                ),
             );
         }
         Ok(())

@@ -6,6 +6,13 @@
 //! `a_i = exp(m (1 - alpha) (d_hat - FDE_i))` (no gradient through a_i, no
 //! renormalisation, ours: applied in log space as `log w_i + log a_i`);
 //! alpha = 1 gives the plain mixture NLL, alpha is annealed 1 -> 0.
+//!
+//! Soft WTA (like the mixture NLL itself, whose responsibilities vanish for
+//! far modes) gives a mode that is far from every ground truth no gradient,
+//! so such modes are never trained and end up off the road. The optional
+//! per-mode regression (ours; the relaxed WTA of Rupprecht et al., ICCV
+//! 2017) adds a small Huber loss of every mode's mean path, which keeps
+//! each mode near plausible futures.
 
 use burn::prelude::*;
 use burn::tensor::activation::log_softmax;
@@ -105,4 +112,30 @@ pub fn mixture_loss(pred: &Prediction, targets: &Targets, wta: Option<SoftWta>) 
         None => nll.clone(),
     };
     Loss { objective, nll }
+}
+
+/// Huber transition (m) of [`mode_regression`].
+pub const MODE_REGRESSION_HUBER_M: f64 = 1.0;
+
+/// Mean over known agent-steps and over modes of the Huber loss (summed over
+/// x and y) of each mode's mean position against the ground truth: the
+/// relaxed-WTA term that reaches every mode, whatever the assignment.
+pub fn mode_regression(pred: &Prediction, targets: &Targets) -> Tensor<1> {
+    let [n, t, _, _] = pred.pos_mean.dims();
+    let gt = targets
+        .z
+        .clone()
+        .narrow(1, 0, t)
+        .narrow(2, 0, 2)
+        .reshape([n, t, 1, 2]);
+    let a = (pred.pos_mean.clone() - gt).abs();
+    let q = a.clone().clamp_max(MODE_REGRESSION_HUBER_M);
+    let huber = (q.clone() * (a - q.mul_scalar(0.5)))
+        .sum_dim(3)
+        .mean_dim(2)
+        .reshape([n, t]);
+    let mask =
+        targets.step_mask.clone().narrow(1, 0, t) * targets.agent_mask.clone().reshape([n, 1]);
+    let count = mask.clone().sum().clamp_min(1.0);
+    (huber * mask).sum() / count
 }

@@ -23,7 +23,7 @@ use super::batch::Batch;
 use super::checkpoint::{Checkpoint, CheckpointError};
 use super::config::{DfRnnConfig, ModelConfig};
 use super::features::{FeatureError, SceneInputs, scene_inputs, transform};
-use super::loss::{SoftWta, mixture_loss};
+use super::loss::{SoftWta, mixture_loss, mode_regression};
 use super::model::{DfRnnModel, Net};
 
 /// How to run a training.
@@ -216,17 +216,19 @@ pub fn training_loss(
     let mut objective: Option<Tensor<1>> = None;
     let mut nll = None;
     for &net in nets {
-        let loss = mixture_loss(
-            &model.forward(batch, net, cfg.model.fut_steps),
-            targets,
-            wta,
-        );
+        let pred = model.forward(batch, net, cfg.model.fut_steps);
+        let loss = mixture_loss(&pred, targets, wta);
         if net == Net::Full {
             nll = Some(loss.nll.detach());
         }
+        let net_objective = if t.mode_regression > 0.0 {
+            loss.objective + mode_regression(&pred, targets).mul_scalar(t.mode_regression)
+        } else {
+            loss.objective
+        };
         objective = Some(match objective {
-            Some(o) => o + loss.objective,
-            None => loss.objective,
+            Some(o) => o + net_objective,
+            None => net_objective,
         });
     }
     (
