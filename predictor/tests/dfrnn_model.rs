@@ -6,7 +6,7 @@ mod dfrnn_support;
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::nn::Linear;
 use burn::tensor::{Device, Tensor, TensorData};
-use dfrnn_support::{scene, tiny_config};
+use dfrnn_support::{rotate, scene, scene_rotated, tiny_config};
 use trafficloop_predictor::dfrnn::batch::{Batch, Targets};
 use trafficloop_predictor::dfrnn::features::scene_inputs;
 use trafficloop_predictor::dfrnn::loss::{
@@ -14,7 +14,7 @@ use trafficloop_predictor::dfrnn::loss::{
 };
 use trafficloop_predictor::dfrnn::train::init_model;
 use trafficloop_predictor::dfrnn::trc::{Trc, TrcConfig};
-use trafficloop_predictor::dfrnn::{Net, Prediction};
+use trafficloop_predictor::dfrnn::{DfRnn, Net, Prediction};
 
 fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data().try_to_vec::<f32>().unwrap()
@@ -275,6 +275,37 @@ fn mode_regression_is_a_per_mode_huber_and_trains_modes_soft_wta_leaves_alone() 
             "grad {g:?} vs {want:?}"
         );
     }
+}
+
+/// Largest distance between the forecasts of `scene_rotated(theta)` and the
+/// forecasts of the unturned scene turned by `theta`, over agents, modes and steps.
+fn rotation_gap(rotate_to_anchor: bool, theta: f64) -> f64 {
+    let mut cfg = tiny_config();
+    cfg.model.rotate_to_anchor = rotate_to_anchor;
+    let device = Device::flex();
+    let net = DfRnn::new(init_model(&cfg.model, &device, 11), &device);
+    let predict = |s: &trafficloop_sim::Scene| net.predict(s, &s.scored, 30, 3).unwrap();
+    let (plain, turned) = (predict(&scene(5, 4)), predict(&scene_rotated(5, 4, theta)));
+    let mut gap: f64 = 0.0;
+    for (a, b) in plain.iter().zip(&turned) {
+        assert_eq!(a.agent, b.agent);
+        for (ma, mb) in a.modes.iter().zip(&b.modes) {
+            for (pa, pb) in ma.iter().zip(mb) {
+                gap = gap.max((rotate(*pa, theta) - pb).norm());
+            }
+        }
+    }
+    gap
+}
+
+#[test]
+fn in_the_anchor_frame_forecasts_turn_with_the_world() {
+    for theta in [0.7, 2.5, -1.9] {
+        let gap = rotation_gap(true, theta);
+        assert!(gap < 1e-3, "theta {theta}: forecasts differ by {gap} m");
+    }
+    // Without it the (untrained) network sees another input and answers otherwise.
+    assert!(rotation_gap(false, 0.7) > 1e-2);
 }
 
 struct GradSum<'a> {

@@ -148,6 +148,10 @@ pub struct TrainConfig {
     pub augment: bool,
     /// Largest random translation per axis (m) of the augmentation (ours: 5 m).
     pub augment_translation_m: f64,
+    /// Largest random rotation (degrees, either way) of the augmentation
+    /// (ours: 180 = any angle; with `model.rotate_to_anchor` the frame is
+    /// already canonical and a small jitter keeps it so).
+    pub augment_rotation_deg: f64,
     /// Fraction of the data held out for validation when no val split is given (ours: 0.1).
     pub val_fraction: f64,
     /// Weight of the per-mode Huber regression added to each net's loss
@@ -171,6 +175,7 @@ impl Default for TrainConfig {
             explicit_training: true,
             augment: true,
             augment_translation_m: 5.0,
+            augment_rotation_deg: 180.0,
             val_fraction: 0.1,
             mode_regression: 0.0,
         }
@@ -266,6 +271,15 @@ impl DfRnnConfig {
             return bad(
                 "train.val_fraction",
                 format!("must be in [0, 1), got {}", t.val_fraction),
+            );
+        }
+        if !(0.0..=180.0).contains(&t.augment_rotation_deg) {
+            return bad(
+                "train.augment_rotation_deg",
+                format!(
+                    "must be in [0, 180] degrees (180 = any angle), got {}",
+                    t.augment_rotation_deg
+                ),
             );
         }
         if !(t.mode_regression >= 0.0 && t.mode_regression.is_finite()) {

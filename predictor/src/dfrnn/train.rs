@@ -240,7 +240,14 @@ pub fn training_loss(
 fn augmented(inputs: &SceneInputs, cfg: &DfRnnConfig, rng: &mut ChaCha8Rng) -> SceneInputs {
     let mut s = inputs.clone();
     if cfg.train.augment {
-        let angle = rng.random_range(0.0..std::f64::consts::TAU);
+        let max = cfg.train.augment_rotation_deg.to_radians();
+        let angle = if max >= std::f64::consts::PI {
+            rng.random_range(0.0..std::f64::consts::TAU)
+        } else if max > 0.0 {
+            rng.random_range(-max..=max)
+        } else {
+            0.0
+        };
         let t = cfg.train.augment_translation_m as f32;
         let shift = [rng.random_range(-t..=t), rng.random_range(-t..=t)];
         transform(&mut s, angle, shift);

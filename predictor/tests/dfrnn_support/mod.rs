@@ -12,6 +12,22 @@ use trafficloop_sim::{
 
 /// The test map: lanes 0 and 1 run along +x at y = 0 and y = 3.5; lane 2 curves left from (100, 0).
 pub fn map() -> Arc<Map> {
+    map_rotated(0.0)
+}
+
+/// `p` turned by `theta` about the world origin.
+pub fn rotate(p: P2, theta: f64) -> P2 {
+    let (s, c) = theta.sin_cos();
+    P2::new(c * p.x - s * p.y, s * p.x + c * p.y)
+}
+
+fn rotate_v(v: V2, theta: f64) -> V2 {
+    let (s, c) = theta.sin_cos();
+    V2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// [`map`] turned by `theta` about the world origin.
+pub fn map_rotated(theta: f64) -> Arc<Map> {
     let straight = |y: f64| {
         (0..=20)
             .map(|i| P2::new(-100.0 + 10.0 * i as f64, y))
@@ -25,7 +41,7 @@ pub fn map() -> Arc<Map> {
         .collect();
     let lane =
         |centerline: Vec<P2>, left, right, successors: Vec<u32>, predecessors: Vec<u32>| LaneSpec {
-            centerline,
+            centerline: centerline.into_iter().map(|p| rotate(p, theta)).collect(),
             width: 3.5,
             speed_limit: 14.0,
             kind: LaneKind::Vehicle,
@@ -111,8 +127,13 @@ fn state(id: u32, p0: P2, heading0: f64, speed: f64, yaw_rate: f64, t: f64) -> A
 /// A scene of `agents` vehicles (>= 1) on the test map, 20 observed + 30 future steps.
 /// Agent 1 joins late (first 5 observed steps missing) when there are at least 3 agents.
 pub fn scene(seed: u64, agents: usize) -> Scene {
+    scene_rotated(seed, agents, 0.0)
+}
+
+/// [`scene`] with the world (map and tracks) turned by `theta` about the origin.
+pub fn scene_rotated(seed: u64, agents: usize, theta: f64) -> Scene {
     let mut rng = seed.wrapping_add(17);
-    let map = map();
+    let map = map_rotated(theta);
     let dt = 0.1;
     let steps = 50;
     let tracks = (0..agents)
@@ -129,6 +150,10 @@ pub fn scene(seed: u64, agents: usize) -> Scene {
             let states = (0..steps)
                 .map(|i| {
                     let mut s = state(k as u32, p0, 0.0, speed, yaw, i as f64 * dt);
+                    s.position = rotate(s.position, theta);
+                    s.velocity = rotate_v(s.velocity, theta);
+                    s.acceleration = rotate_v(s.acceleration, theta);
+                    s.heading += theta;
                     if k == 1 && agents >= 3 && i < 5 {
                         s.valid = false;
                     }
