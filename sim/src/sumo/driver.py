@@ -5,11 +5,12 @@
 import libsumo as ls
 
 # Per step (traci.constants): POSITION 0x42, ANGLE 0x43, SPEED 0x40,
-# ACCELERATION 0x72, LANE_ID 0x51; persons also VEHICLE 0xc3 (set while
-# riding). Length, width and class do not change during a trip: they are
+# LANE_ID 0x51; persons also VEHICLE 0xc3 (set while riding). Acceleration
+# is derived from the speeds in Rust (each subscribed variable costs libsumo
+# ~0.8 us per vehicle-step, ~20% of SUMO's own step time). Length, width and class do not change during a trip: they are
 # read once at departure (each subscribed variable costs SUMO time every
 # step, and libsumo files a person's LENGTH/WIDTH under its type anyway).
-VEH_VARS = (0x42, 0x43, 0x40, 0x72, 0x51)
+VEH_VARS = (0x42, 0x43, 0x40, 0x51)
 PER_VARS = (0x42, 0x43, 0x40, 0x51, 0xc3)
 # DEPARTED_VEHICLES 0x74, ARRIVED_VEHICLES 0x7a, DEPARTED_PERSONS 0x25,
 # ARRIVED_PERSONS 0x27, TELEPORT_STARTING 0x76, TELEPORT_ENDING 0x78.
@@ -55,9 +56,9 @@ def step():
         new_per.append((h, p, ls.person.getLength(p), ls.person.getWidth(p)))
     veh = []
     for k, r in ls.vehicle.getAllSubscriptionResults().items():
-        if len(r) == 5 and k in vh:
+        if len(r) == 4 and k in vh:
             x, y = r[0x42]
-            veh.append((vh[k], x, y, r[0x43], r[0x40], r[0x72], li.get(r[0x51], -1)))
+            veh.append((vh[k], x, y, r[0x43], r[0x40], li.get(r[0x51], -1)))
     per = []
     for k, r in ls.person.getAllSubscriptionResults().items():
         if len(r) == 5 and k in ph and not r[0xc3]:

@@ -12,8 +12,11 @@
 //!   first appears. A vehicle that teleports leaves (a `Despawn`) and comes
 //!   back under a new id, so no track jumps across the map.
 //! - Velocity and acceleration point along the heading (SUMO's lane changes
-//!   are instantaneous, its speed and acceleration longitudinal); a person's
-//!   acceleration is the difference of its speeds over one step.
+//!   are instantaneous, its speed and acceleration longitudinal). The
+//!   acceleration is the difference of the speeds over one step (what SUMO
+//!   itself reports for a vehicle, `(v_t - v_{t-1}) / dt`; not subscribed,
+//!   since each subscribed variable costs ~0.8 us per vehicle-step), 0 at an
+//!   agent's first step.
 //! - Maneuver labels, first match wins: speed < 0.1 m/s `Stationary`; within
 //!   1 s after a change to the left/right neighbour lane `LaneChangeLeft`/
 //!   `Right`; on a junction lane that turns left (or U-turns) / right
@@ -31,9 +34,9 @@ use std::collections::{HashMap, HashSet};
 /// A vehicle seen for the first time: handle, SUMO id, length, width,
 /// vehicle class (these do not change during a trip).
 pub type NewVehicle = (u32, String, f64, f64, String);
-/// A vehicle at this step: handle, front x, front y, angle, speed,
-/// acceleration, our lane index (-1 = not a lane of our map).
-pub type VehicleRow = (u32, f64, f64, f64, f64, f64, i64);
+/// A vehicle at this step: handle, front x, front y, angle, speed, our
+/// lane index (-1 = not a lane of our map).
+pub type VehicleRow = (u32, f64, f64, f64, f64, i64);
 /// A person seen for the first time: handle, SUMO id, length, width.
 pub type NewPerson = (u32, String, f64, f64);
 /// A walking person at this step: handle, x, y, angle, speed, lane index.
@@ -211,7 +214,7 @@ impl Tracker {
             self.teleporting.remove(h);
         }
         let lane_of = |i: i64| (i >= 0).then(|| LaneId(i as u32));
-        for &(h, x, y, angle, speed, accel, lane) in &rows.vehicles {
+        for &(h, x, y, angle, speed, lane) in &rows.vehicles {
             let Some(st) = self.veh_static.get(&h) else {
                 continue;
             };
@@ -226,6 +229,7 @@ impl Tracker {
                 step,
                 &mut events,
             );
+            let accel = Self::acceleration(live, speed, dt);
             let (pos, heading) = centre_and_heading((x, y), angle, st.length);
             let mut s = Self::state(
                 live,
@@ -254,11 +258,7 @@ impl Tracker {
                 step,
                 &mut events,
             );
-            let accel = if live.speed.is_nan() {
-                0.0
-            } else {
-                (speed - live.speed) / dt
-            };
+            let accel = Self::acceleration(live, speed, dt);
             let (pos, heading) = centre_and_heading((x, y), angle, st.length);
             states.push(Self::state(
                 live,
@@ -300,6 +300,15 @@ impl Tracker {
         self.collisions_of(step, &rows.collisions, &states, &mut events);
         self.signals_of(step, &rows.signals, &mut events);
         StepOutput { states, events }
+    }
+
+    /// `(speed - previous speed) / dt`, 0 without a previous step.
+    fn acceleration(live: &Live, speed: f64, dt: f64) -> f64 {
+        if live.speed.is_nan() {
+            0.0
+        } else {
+            (speed - live.speed) / dt
+        }
     }
 
     fn live<'a>(
