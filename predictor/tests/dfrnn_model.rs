@@ -392,3 +392,54 @@ fn gradients_reach_exactly_the_modules_each_net_uses() {
         }
     }
 }
+
+#[test]
+fn targets_are_forecast_from_their_own_neighbourhood() {
+    use trafficloop_predictor::dfrnn::forecaster::target_groups;
+    let s = scene(5, 6);
+    let all = s.scored.clone();
+    assert_eq!(target_groups(&s, &all, 1e6), vec![all.clone()]);
+    let singletons = target_groups(&s, &all, 0.0);
+    assert_eq!(singletons.len(), all.len());
+    assert_eq!(
+        singletons[0],
+        vec![s.focal],
+        "the focal agent anchors first"
+    );
+    // With the default radius the 6 agents (8-16 m apart along the road) form
+    // several groups, and a group's forecasts do not depend on the targets
+    // of the other groups.
+    let groups = target_groups(
+        &s,
+        &all,
+        trafficloop_predictor::dfrnn::forecaster::GROUP_RADIUS_M,
+    );
+    assert!(groups.len() > 1, "{groups:?}");
+    let at = |id: trafficloop_sim::AgentId| s.track(id).unwrap().states[s.obs_steps - 1].position;
+    let r = trafficloop_predictor::dfrnn::forecaster::GROUP_RADIUS_M;
+    for (k, g) in groups.iter().enumerate() {
+        for m in g {
+            assert!(
+                (at(*m) - at(g[0])).norm() <= r,
+                "{m:?} is far from its anchor"
+            );
+        }
+        for earlier in &groups[..k] {
+            assert!(
+                (at(g[0]) - at(earlier[0])).norm() > r,
+                "{:?} could have joined {earlier:?}",
+                g[0]
+            );
+        }
+    }
+    let cfg = tiny_config();
+    let device = Device::flex();
+    let net = DfRnn::new(init_model(&cfg.model, &device, 3), &device);
+    let together = net.predict(&s, &all, 30, 3).unwrap();
+    let last = groups.last().unwrap();
+    let alone = net.predict(&s, last, 30, 3).unwrap();
+    for f in &alone {
+        let g = together.iter().find(|t| t.agent == f.agent).unwrap();
+        assert_eq!(g.modes, f.modes, "agent {:?}", f.agent);
+    }
+}

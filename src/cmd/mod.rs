@@ -12,7 +12,8 @@ use trafficloop_predictor::registry::PredictorOptions;
 
 /// The DF-RNN checkpoint shipped with the repository (models/README.md says
 /// how it was trained); used when `dfrnn` runs without `--checkpoint`.
-pub const DEFAULT_CHECKPOINT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/dfrnn-h64.dfrnn");
+pub const DEFAULT_CHECKPOINT: &str =
+    concat!(env!("CARGO_MANIFEST_DIR"), "/models/dfrnn-h64r.dfrnn");
 
 /// Predictor options with the checkpoint given, or the shipped one when
 /// `dfrnn` is among `predictors`.

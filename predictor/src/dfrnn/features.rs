@@ -99,6 +99,17 @@ pub fn scene_inputs(
     cfg: &ModelConfig,
     must_include: &[AgentId],
 ) -> Result<SceneInputs, FeatureError> {
+    scene_inputs_around(scene, scene.focal, cfg, must_include)
+}
+
+/// [`scene_inputs`] with `anchor_id` in place of the scene's focal agent:
+/// the frame, the agent order and the polylines are centred on it.
+pub fn scene_inputs_around(
+    scene: &Scene,
+    anchor_id: AgentId,
+    cfg: &ModelConfig,
+    must_include: &[AgentId],
+) -> Result<SceneInputs, FeatureError> {
     if scene.obs_steps < cfg.obs_steps {
         return Err(FeatureError::TooFewObserved {
             scene: scene.id.clone(),
@@ -114,9 +125,9 @@ pub fn scene_inputs(
             .and_then(|t| t.states.get(present))
             .filter(|s| s.valid)
     };
-    let anchor = present_state(scene.focal).ok_or_else(|| FeatureError::AnchorMissing {
+    let anchor = present_state(anchor_id).ok_or_else(|| FeatureError::AnchorMissing {
         scene: scene.id.clone(),
-        agent: scene.focal,
+        agent: anchor_id,
     })?;
     for &id in must_include {
         if present_state(id).is_none() {
@@ -132,7 +143,7 @@ pub fn scene_inputs(
     let mut others: Vec<(f64, AgentId)> = scene
         .tracks
         .iter()
-        .filter(|t| t.id != scene.focal && !must_include.contains(&t.id))
+        .filter(|t| t.id != anchor_id && !must_include.contains(&t.id))
         .filter_map(|t| {
             t.states
                 .get(present)
@@ -141,8 +152,8 @@ pub fn scene_inputs(
         })
         .collect();
     others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut agents = vec![scene.focal];
-    agents.extend(must_include.iter().copied().filter(|id| *id != scene.focal));
+    let mut agents = vec![anchor_id];
+    agents.extend(must_include.iter().copied().filter(|id| *id != anchor_id));
     let room = cfg.max_agents.saturating_sub(agents.len());
     agents.extend(others.into_iter().take(room).map(|(_, id)| id));
 

@@ -1,5 +1,6 @@
 //! `DfRnn`: the trained network as a `sim::Forecaster`. One forward pass per
-//! request, batched over every agent of the scene, on a device without
+//! request: the targets are grouped by proximity ([`target_groups`]), each
+//! group is one input scene centred on it, all groups one batch, on a device without
 //! autodiff (no graph is recorded). Mode probabilities are the softmax of the
 //! time-averaged mode logits; trajectories are the mode means.
 
@@ -11,8 +12,48 @@ use trafficloop_sim::{AgentId, Forecast, ForecastError, ForecastRequest, Forecas
 
 use super::batch::Batch;
 use super::checkpoint::{Checkpoint, CheckpointError};
-use super::features::{Frame, scene_inputs};
+use super::features::{Frame, scene_inputs_around};
 use super::model::{DfRnnModel, Net};
+
+/// Targets within this distance (m) of a group's anchor share its input
+/// scene (its frame, its nearest agents and lane segments); farther ones get
+/// their own. One input scene around the focal agent alone leaves targets
+/// far from it with no lanes (the map is the 48 segments nearest the anchor).
+pub const GROUP_RADIUS_M: f64 = 15.0;
+
+/// Groups `targets` greedily: the first ungrouped target (the scene's focal
+/// agent first when it is a target) anchors a group with every ungrouped
+/// target within `radius` of it at the present step. Targets without a
+/// present state form their own group (feature building then names them).
+pub fn target_groups(scene: &Scene, targets: &[AgentId], radius: f64) -> Vec<Vec<AgentId>> {
+    let present = scene.obs_steps.saturating_sub(1);
+    let position = |id: AgentId| {
+        scene
+            .track(id)
+            .and_then(|t| t.states.get(present))
+            .filter(|s| s.valid)
+            .map(|s| s.position)
+    };
+    let mut left: Vec<AgentId> = Vec::with_capacity(targets.len());
+    if targets.contains(&scene.focal) {
+        left.push(scene.focal);
+    }
+    left.extend(targets.iter().copied().filter(|id| *id != scene.focal));
+    let mut groups = Vec::new();
+    while !left.is_empty() {
+        let anchor = left[0];
+        let at = position(anchor);
+        let (members, rest): (Vec<AgentId>, Vec<AgentId>) =
+            left.iter().partition(|&&id| match (at, position(id)) {
+                _ if id == anchor => true,
+                (Some(a), Some(b)) => (b - a).norm() <= radius,
+                _ => false,
+            });
+        groups.push(members);
+        left = rest;
+    }
+    groups
+}
 
 /// DF-RNN forecaster.
 #[derive(Debug)]
@@ -58,22 +99,22 @@ impl DfRnn {
             )));
         }
         let cfg = &self.model.cfg;
-        let inputs = scene_inputs(scene, cfg, targets)
-            .map_err(|e| ForecastError::BadInput(e.to_string()))?;
-        let frame = Frame {
-            origin: inputs.origin,
-            rotation: inputs.rotation,
-        };
-        let batch = Batch::collate(std::slice::from_ref(&inputs), cfg, &self.device, false);
+        let bad = |e: super::features::FeatureError| ForecastError::BadInput(e.to_string());
+        // One input scene per group of nearby targets, centred on its first.
+        let groups = target_groups(scene, targets, GROUP_RADIUS_M);
+        let inputs = groups
+            .iter()
+            .map(|g| scene_inputs_around(scene, g[0], cfg, g))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(bad)?;
+        let batch = Batch::collate(&inputs, cfg, &self.device, false);
         let pred = self.model.forward(&batch, Net::Full, horizon);
         let i = cfg.modes;
-        let probs: Vec<f32> = softmax(
-            pred.logits.clone().mean_dim(1).reshape([batch.agents, i]),
-            1,
-        )
-        .into_data()
-        .try_to_vec::<f32>()
-        .map_err(|e| ForecastError::Failed(format!("{e:?}")))?;
+        let rows = batch.scenes * batch.agents;
+        let probs: Vec<f32> = softmax(pred.logits.clone().mean_dim(1).reshape([rows, i]), 1)
+            .into_data()
+            .try_to_vec::<f32>()
+            .map_err(|e| ForecastError::Failed(format!("{e:?}")))?;
         let pos: Vec<f32> = pred
             .pos_mean
             .into_data()
@@ -88,11 +129,21 @@ impl DfRnn {
         let keep = modes.min(i);
         let mut out = Vec::with_capacity(targets.len());
         for id in targets {
-            let row = inputs
+            let g = groups
+                .iter()
+                .position(|members| members.contains(id))
+                .expect("every target is in one group");
+            let inp = &inputs[g];
+            let agent = inp
                 .agents
                 .iter()
                 .position(|a| a == id)
-                .expect("targets are always included");
+                .expect("a group's targets are always in its inputs");
+            let frame = Frame {
+                origin: inp.origin,
+                rotation: inp.rotation,
+            };
+            let row = g * batch.agents + agent;
             let p = &probs[row * i..(row + 1) * i];
             let mut order: Vec<usize> = (0..i).collect();
             order.sort_by(|a, b| p[*b].total_cmp(&p[*a]));
