@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use trafficloop_metrics::{
     MISS_THRESHOLD_M, MetricBlock, ModeDiagnostics, ModeReport, PredictionAccumulator,
-    PredictionSummary, ScoreContext, ground_truth,
+    PredictionSummary, ScoreContext,
 };
 use trafficloop_sim::{ForecastRequest, Forecaster, Scene};
 
@@ -64,10 +64,10 @@ pub fn evaluate_scenes(
             for f in forecasts {
                 let scored = evaluate_in_scene(&f, scene, &ctx)
                     .with_context(|| format!("predictor `{}`", p.name()))?;
-                if let Some(e) = scored {
+                if let Some((e, truth)) = scored {
                     acc[i].add(&e);
                     if e.complete {
-                        add_mode_diagnostics(&mut diag[i], &f, scene, e.kind);
+                        diag[i].add(&f, &truth, e.kind, Some(&scene.map));
                     }
                 }
             }
@@ -87,19 +87,6 @@ pub fn evaluate_scenes(
             modes: d.report(),
         })
         .collect())
-}
-
-fn add_mode_diagnostics(
-    d: &mut ModeDiagnostics,
-    f: &trafficloop_sim::Forecast,
-    scene: &Scene,
-    kind: trafficloop_sim::AgentKind,
-) {
-    if let Some(track) = scene.track(f.agent) {
-        let present = track.start_step + scene.obs_steps as u64 - 1;
-        let (gt, _) = ground_truth(track, present, scene.fut_steps);
-        d.add(f, &gt, kind, Some(&scene.map));
-    }
 }
 
 /// A Markdown table of each predictor's per-mode diagnostics.

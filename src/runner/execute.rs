@@ -264,7 +264,7 @@ fn score_due(
             }
         };
         for f in list {
-            let Some(evaluation) = evaluate_in_scene(&f, &full, ctx).with_context(|| {
+            let Some((evaluation, _)) = evaluate_in_scene(&f, &full, ctx).with_context(|| {
                 format!("predictor `{}` at step {}", predictors[i].name(), due.step)
             })?
             else {

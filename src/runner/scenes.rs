@@ -4,7 +4,7 @@
 use anyhow::{Context, Result};
 use std::sync::Arc;
 use trafficloop_metrics::{ForecastEvaluation, ScoreContext, evaluate_forecast, ground_truth};
-use trafficloop_sim::{AgentId, Forecast, Map, Scene, Track, TrackRecorder};
+use trafficloop_sim::{AgentId, Forecast, Map, P2, Scene, Track, TrackRecorder};
 
 /// Window settings of the forecasts made during a run.
 #[derive(Debug, Clone, Copy)]
@@ -77,15 +77,16 @@ pub fn with_future(scene: &Scene, recorder: &TrackRecorder) -> Scene {
 }
 
 /// Scores `forecast` against the future of its agent in `scene` (whose
-/// tracks carry the future, see [`with_future`]); `None` when the agent has
-/// no valid future step (it left the map right after the present step), so
-/// there is nothing to score it against. Shared by `trafficloop run` and
-/// `trafficloop eval`.
+/// tracks carry the future, see [`with_future`]), and returns that future
+/// (one point per future step; unknown steps hold their placeholder) with
+/// the scores; `None` when the agent has no valid future step (it left the
+/// map right after the present step), so there is nothing to score it
+/// against. Shared by `trafficloop run` and `trafficloop eval`.
 pub fn evaluate_in_scene(
     forecast: &Forecast,
     scene: &Scene,
     ctx: &ScoreContext<'_>,
-) -> Result<Option<ForecastEvaluation>> {
+) -> Result<Option<(ForecastEvaluation, Vec<P2>)>> {
     let track = scene.track(forecast.agent).with_context(|| {
         format!(
             "forecast for agent {}, which scene {} does not have",
@@ -100,5 +101,5 @@ pub fn evaluate_in_scene(
     let maneuver = track.states[scene.obs_steps - 1].maneuver;
     let e = evaluate_forecast(forecast, &gt, &valid, track.kind, maneuver, ctx)
         .with_context(|| format!("scoring agent {} of scene {}", forecast.agent, scene.id))?;
-    Ok(Some(e))
+    Ok(Some((e, gt)))
 }

@@ -7,6 +7,7 @@
 use burn::module::Module;
 use burn::tensor::Device;
 use burn::tensor::activation::softmax;
+use std::collections::HashMap;
 use std::path::Path;
 use trafficloop_sim::{AgentId, Forecast, ForecastError, ForecastRequest, Forecaster, Scene};
 
@@ -127,18 +128,23 @@ impl DfRnn {
             .try_to_vec::<f32>()
             .map_err(|e| ForecastError::Failed(format!("{e:?}")))?;
         let keep = modes.min(i);
+        // (input scene, agent row) of each target: a group's targets follow
+        // its anchor in its input agent order.
+        let slot: HashMap<AgentId, (usize, usize)> = groups
+            .iter()
+            .enumerate()
+            .flat_map(|(g, members)| {
+                let agents = &inputs[g].agents;
+                members.iter().map(move |id| {
+                    let row = agents.iter().position(|a| a == id);
+                    (*id, (g, row.expect("a group's targets are in its inputs")))
+                })
+            })
+            .collect();
         let mut out = Vec::with_capacity(targets.len());
         for id in targets {
-            let g = groups
-                .iter()
-                .position(|members| members.contains(id))
-                .expect("every target is in one group");
+            let (g, agent) = slot[id];
             let inp = &inputs[g];
-            let agent = inp
-                .agents
-                .iter()
-                .position(|a| a == id)
-                .expect("a group's targets are always in its inputs");
             let frame = Frame {
                 origin: inp.origin,
                 rotation: inp.rotation,

@@ -7,9 +7,10 @@ import libsumo as ls
 # Per step (traci.constants): POSITION 0x42, ANGLE 0x43, SPEED 0x40,
 # LANE_ID 0x51; persons also VEHICLE 0xc3 (set while riding). Acceleration
 # is derived from the speeds in Rust (each subscribed variable costs libsumo
-# ~0.8 us per vehicle-step, ~20% of SUMO's own step time). Length, width and class do not change during a trip: they are
-# read once at departure (each subscribed variable costs SUMO time every
-# step, and libsumo files a person's LENGTH/WIDTH under its type anyway).
+# ~0.8 us per vehicle-step, ~20% of SUMO's own step time). Length, width and
+# class do not change during a trip: they are read once at departure (each
+# subscribed variable costs SUMO time every step, and libsumo files a
+# person's LENGTH/WIDTH under its type anyway).
 VEH_VARS = (0x42, 0x43, 0x40, 0x51)
 PER_VARS = (0x42, 0x43, 0x40, 0x51, 0xc3)
 # DEPARTED_VEHICLES 0x74, ARRIVED_VEHICLES 0x7a, DEPARTED_PERSONS 0x25,
