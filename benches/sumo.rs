@@ -1,7 +1,8 @@
 //! Overhead of our SUMO backend over plain SUMO: the same network, routes,
 //! seed and number of 0.1 s steps run (a) by the `sumo` binary with no
-//! output and (b) by `SumoSim` (libsumo in embedded CPython, one bulk
-//! subscription read per step, conversion to our agent states and events).
+//! output and (b) by `SumoSim` (libsumo started from embedded CPython,
+//! each step advanced and read back through libsumo's C++ API by our
+//! reader, conversion to our agent states and events).
 //! Prints both and their ratio; target: ours <= 1.15 x plain. Run with
 //! `cargo bench --features sumo --bench sumo` (needs `scripts/bootstrap`).
 //!
@@ -17,8 +18,11 @@ use std::time::Instant;
 use trafficloop_sim::Simulator;
 use trafficloop_sim::sumo::{NetGenerate, NetKind, RandomTrips, SumoConfig, SumoSim};
 
-/// Repetitions per measurement (the median is reported).
-const REPEATS: usize = 3;
+/// Repetitions per measurement. The fastest of them is reported: on a
+/// shared machine the disturbances only ever add time, and plain SUMO's
+/// loop time is the difference of two whole runs, so medians of a few
+/// runs still swing by +-30% here.
+const REPEATS: usize = 5;
 
 struct Case {
     name: &'static str,
@@ -49,10 +53,8 @@ const CASES: [Case; 2] = [
 #[derive(Clone, Copy)]
 struct Time(f64, f64);
 
-fn median(v: &[Time], f: impl Fn(&Time) -> f64) -> f64 {
-    let mut x: Vec<f64> = v.iter().map(f).collect();
-    x.sort_by(f64::total_cmp);
-    x[x.len() / 2]
+fn fastest(v: &[Time], f: impl Fn(&Time) -> f64) -> f64 {
+    v.iter().map(f).fold(f64::INFINITY, f64::min)
 }
 
 /// CPU seconds of this process (`self_ = true`) or of its waited-for children.
@@ -124,7 +126,9 @@ fn main() {
                 sim.env().sumo_home.clone(),
             )
         };
-        let mut ours = Vec::new();
+        // The three measurements take turns, so a slow spell of the machine
+        // hits all of them rather than one.
+        let (mut ours, mut load, mut full) = (Vec::new(), Vec::new(), Vec::new());
         let mut agent_steps = 0u64;
         for _ in 0..REPEATS {
             let mut sim = SumoSim::new(files.clone(), 1).unwrap_or_else(|e| panic!("{e}"));
@@ -135,20 +139,17 @@ fn main() {
                 agent_steps += sim.agents().len() as u64;
             }
             ours.push(Time(t.elapsed().as_secs_f64(), cpu(true) - c));
+            drop(sim);
+            load.push(plain(&sumo, &home, &args, 0.0));
+            full.push(plain(&sumo, &home, &args, end_s));
         }
-        let load: Vec<Time> = (0..REPEATS)
-            .map(|_| plain(&sumo, &home, &args, 0.0))
-            .collect();
-        let full: Vec<Time> = (0..REPEATS)
-            .map(|_| plain(&sumo, &home, &args, end_s))
-            .collect();
         let wall = (
-            median(&ours, |t| t.0),
-            median(&full, |t| t.0) - median(&load, |t| t.0),
+            fastest(&ours, |t| t.0),
+            fastest(&full, |t| t.0) - fastest(&load, |t| t.0),
         );
         let cpu = (
-            median(&ours, |t| t.1),
-            median(&full, |t| t.1) - median(&load, |t| t.1),
+            fastest(&ours, |t| t.1),
+            fastest(&full, |t| t.1) - fastest(&load, |t| t.1),
         );
         println!(
             "sumo {:<28} {} steps, {agent_steps} agent-steps: step loop ours {:.3} s vs plain sumo {:.3} s wall \

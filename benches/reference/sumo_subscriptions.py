@@ -8,17 +8,24 @@ each step loop and its ratio to plain SUMO:
 - `step only`: `simulationStep` and nothing else (libsumo's own overhead);
 - `N vars`: every vehicle subscribed to N variables, results fetched with one
   `getAllSubscriptionResults` per step (what `sim/src/sumo/driver.py` does);
-- `N vars + rows`: the same plus building the numeric rows the Rust side reads.
+- `N vars + rows`: the same plus building the numeric rows the Rust side reads
+  (what the backend did before its C++ reader);
+- `C++ reader`: every step advanced and read back by our C++ reader
+  (`sim/src/sumo/bulk.cpp`, loaded here with ctypes), which is what the
+  backend does now; only the Rust bookkeeping is missing from it.
 
-It shows that the cost of our backend is libsumo's subscription results
-(about 0.8 us per variable per vehicle-step), not our Python or Rust, and
-therefore what the 15% overhead budget of issue 9 allows. Run with the
-project venv (`scripts/bootstrap`):
+It shows that reading state through libsumo's Python API costs about 0.8 us
+per variable per vehicle-step (SUMO's own step costs ~4 us per vehicle), and
+what the C++ reader leaves of that. Run with the project venv
+(`scripts/bootstrap`) after any SUMO run of trafficloop has compiled the
+reader (it is cached in the venv):
 
     .venv/bin/python benches/reference/sumo_subscriptions.py [--grid 6 --lanes 2 --period 0.25 --steps 3000]
 """
 
 import argparse
+import ctypes
+import glob
 import os
 import resource
 import subprocess
@@ -103,6 +110,25 @@ def main():
         cpu, n = through_libsumo(variables, rows)
         per = f"  {(cpu - base) * 1e6 / n:.2f} us extra per vehicle-step" if n else ""
         print(f"{name:<28} {cpu:7.3f} s CPU  {cpu / base:.2f}x{per}")
+    readers = sorted(glob.glob(os.path.join(sys.prefix, "trafficloop", "sumo-bulk-*.so")), key=os.path.getmtime)
+    if not readers:
+        print("C++ reader: not compiled yet (run any SUMO scenario of trafficloop once)")
+        return
+    reader = ctypes.CDLL(readers[-1])
+    # TlStep: 10 (pointer, length) pairs; only the vehicle count is read here.
+    step_out = (ctypes.c_size_t * 20)()
+    ls.start(args)
+    reader.tl_bulk_reset(None, ctypes.c_size_t(0))
+    t = time.process_time()
+    n = 0
+    for _ in range(a.steps):
+        if reader.tl_bulk_step(step_out) != 0:
+            raise RuntimeError(ctypes.c_char_p(reader.tl_bulk_error()).value)
+        n += step_out[1]
+    cpu = time.process_time() - t
+    ls.close()
+    print(f"{'C++ reader (what we run)':<28} {cpu:7.3f} s CPU  {cpu / base:.2f}x  "
+          f"{(cpu - base) * 1e6 / n:.2f} us extra per vehicle-step")
 
 
 if __name__ == "__main__":

@@ -448,6 +448,68 @@ fn missing_venv_gives_one_clear_message() {
 }
 
 #[test]
+fn cxx_reader_compiles_and_its_failures_are_clear() {
+    let _g = serial();
+    use trafficloop_sim::sumo::bulk::{BulkReader, compile, library_path};
+    let env = trafficloop_sim::sumo::env::prepare().unwrap_or_else(|e| panic!("{e}"));
+    // The cache name follows the source and the venv.
+    let p = library_path(&env);
+    assert!(
+        p.starts_with(env.venv.join("trafficloop")),
+        "{}",
+        p.display()
+    );
+    let other = trafficloop_sim::sumo::SumoEnv {
+        site_packages: env.site_packages.join("elsewhere"),
+        ..env.clone()
+    };
+    assert_ne!(library_path(&other), p);
+    let dir = tempfile::tempdir().unwrap();
+    // A fresh compile loads, and the reader it gives reports a clear error
+    // when asked to step with no simulation running.
+    let out = dir.path().join("reader.so");
+    compile(&env, "c++", &out).unwrap_or_else(|e| panic!("{e}"));
+    let reader = BulkReader::load_from(&out).unwrap_or_else(|e| panic!("{e}"));
+    let err = reader.step().err().expect("no simulation is running");
+    assert!(!err.is_empty(), "an empty error message");
+    // No compiler.
+    let msg = compile(&env, "/nonexistent/c++", &dir.path().join("x.so"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("/nonexistent/c++")
+            && msg.contains("install a C++ compiler")
+            && msg.contains("CXX"),
+        "{msg}"
+    );
+    // Headers missing: the compiler's own message comes through.
+    let broken = trafficloop_sim::sumo::SumoEnv {
+        sumo_home: dir.path().to_path_buf(),
+        ..env.clone()
+    };
+    let msg = compile(&broken, "c++", &dir.path().join("y.so"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("compiling the libsumo C++ reader")
+            && msg.contains("libsumo.h")
+            && msg.contains("scripts/bootstrap"),
+        "{msg}"
+    );
+    assert!(
+        !dir.path().join("y.so").exists(),
+        "a failed compile leaves no library"
+    );
+    // Not a library.
+    std::fs::write(dir.path().join("z.so"), "not an ELF file").unwrap();
+    let msg = BulkReader::load_from(&dir.path().join("z.so"))
+        .err()
+        .expect("not a library")
+        .to_string();
+    assert!(msg.contains("z.so") && msg.contains("delete it"), "{msg}");
+}
+
+#[test]
 fn bad_network_file_names_file_and_line() {
     let _g = serial();
     let dir = tempfile::tempdir().unwrap();

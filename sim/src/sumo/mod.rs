@@ -5,10 +5,11 @@
 //!   the network and demand if the config asks for generated ones
 //!   ([`generate`]), parses the `.net.xml` into our [`Map`] ([`net`]) and
 //!   starts libsumo with step length 0.1 s.
-//! - Each step is one Python call ([`DRIVER`]): `simulationStep`, subscribe
-//!   what departed, and one `getAllSubscriptionResults` per domain; [`state`]
-//!   converts the rows (front bumper -> centre, compass -> math heading,
-//!   stable ids, events, maneuver labels).
+//! - Python ([`DRIVER`]) starts libsumo, adds and commands the ego and
+//!   closes it. Each step is one C call into the [`bulk`] reader, which
+//!   advances that same simulation through libsumo's C++ API and reads every
+//!   agent back as plain arrays; [`state`] converts the rows (front bumper ->
+//!   centre, compass -> math heading, stable ids, events, maneuver labels).
 //! - Step `k` of ours is SUMO's time `k * 0.1` s: `reset` runs SUMO's first
 //!   step, so step 0 holds what SUMO's `--fcd-output` writes at time 0.
 //!
@@ -17,6 +18,7 @@
 //! at a time: a second `SumoSim::new` while one is alive is an error (not a
 //! silent restart). Run parallel SUMO scenarios in separate processes.
 
+pub mod bulk;
 pub mod config;
 pub mod env;
 pub mod generate;
@@ -32,13 +34,13 @@ use crate::map::{Map, SignalId, SignalState};
 use crate::simulator::{EgoCommand, SimError, SimEvent, Simulator};
 use pyo3::prelude::*;
 use pyo3::types::PyModule;
-use state::{StepRows, Tracker};
+use state::Tracker;
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The Python side of the backend: start, one bulk call per step, ego commands.
+/// The Python side of the backend: start, ego commands, close.
 pub const DRIVER: &str = include_str!("driver.py");
 
 /// SUMO id of the ego vehicle.
@@ -103,6 +105,7 @@ pub struct SumoSim {
     map: Arc<Map>,
     index: NetIndex,
     driver: Py<PyModule>,
+    reader: bulk::BulkReader,
     tracker: Tracker,
     step: u64,
     states: Vec<AgentState>,
@@ -118,6 +121,7 @@ impl SumoSim {
     pub fn new(config: SumoConfig, seed: u64) -> Result<Self, SimError> {
         let slot = ProcessSlot::acquire()?;
         let env = env::prepare()?;
+        let reader = bulk::BulkReader::load(&env)?;
         let work = match &config.work_dir {
             Some(p) => {
                 std::fs::create_dir_all(p).map_err(|e| {
@@ -160,6 +164,7 @@ impl SumoSim {
             map: placeholder_map,
             index: NetIndex::default(),
             driver,
+            reader,
             tracker: Tracker::default(),
             step: 0,
             states: Vec::new(),
@@ -286,10 +291,13 @@ impl SumoSim {
         Python::attach(|py| {
             self.driver
                 .bind(py)
-                .call_method1("start", (args, self.index.lane_ids.clone()))
+                .call_method1("start", (args,))
                 .map(|_| ())
         })
         .map_err(|e| py_err(None, "libsumo.start", e))?;
+        self.reader
+            .reset(&self.index.lane_ids)
+            .map_err(|e| SimError::Setup(format!("SUMO reader: {e}")))?;
         if let Some(ego) = self.config.ego.clone() {
             self.add_ego(&ego)?;
         }
@@ -337,35 +345,10 @@ impl SumoSim {
 
     /// One SUMO step, read back into states and events as our step `step`.
     fn advance(&mut self, step: u64) -> Result<(), SimError> {
-        let rows = Python::attach(|py| -> PyResult<StepRows> {
-            let r = self.driver.bind(py).call_method0("step")?;
-            #[allow(clippy::type_complexity)]
-            let (
-                new_vehicles,
-                vehicles,
-                new_persons,
-                persons,
-                arrived_vehicles,
-                arrived_persons,
-                teleport_start,
-                teleport_end,
-                signals,
-                collisions,
-            ) = r.extract()?;
-            Ok(StepRows {
-                new_vehicles,
-                vehicles,
-                new_persons,
-                persons,
-                arrived_vehicles,
-                arrived_persons,
-                teleport_start,
-                teleport_end,
-                signals,
-                collisions,
-            })
-        })
-        .map_err(|e| py_err(Some(step), "libsumo step", e))?;
+        let rows = self.reader.step().map_err(|reason| SimError::Step {
+            step,
+            reason: format!("libsumo step: {reason}"),
+        })?;
         let out = self.tracker.update(step, DT, rows, &self.map, EGO_ID);
         self.states = out.states;
         self.events = out.events;

@@ -213,7 +213,7 @@ impl Tracker {
         for h in &rows.teleport_end {
             self.teleporting.remove(h);
         }
-        let lane_of = |i: i64| (i >= 0).then(|| LaneId(i as u32));
+        let lane_of = |i: i64| (i >= 0).then_some(LaneId(i as u32));
         for &(h, x, y, angle, speed, lane) in &rows.vehicles {
             let Some(st) = self.veh_static.get(&h) else {
                 continue;
