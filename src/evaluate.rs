@@ -11,11 +11,13 @@ use crate::runner::scenes::evaluate_in_scene;
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::time::Instant;
 use trafficloop_metrics::{
-    MISS_THRESHOLD_M, MetricBlock, ModeDiagnostics, ModeReport, PredictionAccumulator,
-    PredictionSummary, ScoreContext,
+    GroupStats, GroupSummary, MISS_THRESHOLD_M, MetricBlock, ModeDiagnostics, ModeReport,
+    PredictionAccumulator, PredictionSummary, ScoreContext,
 };
+use trafficloop_scenarios::suite::scenario_of;
 use trafficloop_sim::{ForecastRequest, Forecaster, Scene};
 
 /// Modes asked of every predictor (the Argoverse K).
@@ -35,6 +37,10 @@ pub struct PredictorScores {
     /// Per-mode diagnostics over the complete futures (which mode wins, how
     /// drivable each is, along- vs cross-track error of the winner).
     pub modes: ModeReport,
+    /// The same metrics per scenario, for scenes whose ids name one (those
+    /// `trafficloop generate` writes; not Argoverse logs).
+    #[serde(default)]
+    pub by_scenario: BTreeMap<String, GroupSummary>,
 }
 
 /// Scores every predictor on every scene, in scene order.
@@ -46,7 +52,10 @@ pub fn evaluate_scenes(
     let mut acc = vec![PredictionAccumulator::new(); predictors.len()];
     let mut diag = vec![ModeDiagnostics::new(MISS_THRESHOLD_M); predictors.len()];
     let mut seconds = vec![0.0; predictors.len()];
+    let mut by_scenario: Vec<BTreeMap<String, GroupStats>> =
+        vec![BTreeMap::new(); predictors.len()];
     for scene in scenes {
+        let scenario = scenario_of(&scene.id);
         let hidden = scene.without_future();
         let ctx = ScoreContext::new(scene.dt).with_map(&scene.map);
         for (i, p) in predictors.iter_mut().enumerate() {
@@ -66,6 +75,9 @@ pub fn evaluate_scenes(
                     .with_context(|| format!("predictor `{}`", p.name()))?;
                 if let Some((e, truth)) = scored {
                     acc[i].add(&e);
+                    if let Some(name) = scenario {
+                        by_scenario[i].entry(name.to_string()).or_default().add(&e);
+                    }
                     if e.complete {
                         diag[i].add(&f, &truth, e.kind, Some(&scene.map));
                     }
@@ -78,13 +90,14 @@ pub fn evaluate_scenes(
     }
     Ok(predictors
         .iter()
-        .zip(acc.iter().zip(seconds).zip(&diag))
-        .map(|(p, ((a, s), d))| PredictorScores {
+        .zip(acc.iter().zip(seconds).zip(&diag).zip(&by_scenario))
+        .map(|(p, (((a, s), d), b))| PredictorScores {
             predictor: p.name().to_string(),
             scenes: scenes.len(),
             forecast_seconds: s,
             metrics: PredictionSummary::from_accumulator(a),
             modes: d.report(),
+            by_scenario: b.iter().map(|(k, g)| (k.clone(), g.summary())).collect(),
         })
         .collect())
 }
@@ -156,6 +169,29 @@ pub fn table_row(b: &MetricBlock) -> String {
         cell(b.dac_k1, 4),
         b.forecasts
     )
+}
+
+/// A Markdown table of the complete-future numbers per scenario, one row
+/// per (scenario, predictor); `None` when no scene named its scenario.
+pub fn scenarios_table(scores: &[PredictorScores]) -> Option<String> {
+    let names: std::collections::BTreeSet<&String> =
+        scores.iter().flat_map(|p| p.by_scenario.keys()).collect();
+    if names.is_empty() {
+        return None;
+    }
+    let mut s = table_header("scenario | predictor").replacen("|---|", "|---|---|", 1);
+    for name in names {
+        for p in scores {
+            if let Some(g) = p.by_scenario.get(name) {
+                s.push_str(&format!(
+                    "| {name} | {} {}\n",
+                    p.predictor,
+                    table_row(&g.complete)
+                ));
+            }
+        }
+    }
+    Some(s)
 }
 
 /// A Markdown table of predictors' complete-future numbers.

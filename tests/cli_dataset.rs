@@ -104,9 +104,15 @@ fn eval_scores_the_test_split_like_run_does() {
             "--out",
             json.to_str().unwrap(),
             "--modes",
+            "--by-scenario",
             "--quiet",
         ]),
         "eval",
+    );
+    assert!(
+        stdout.contains("| scenario | predictor | minADE6 |")
+            && stdout.contains("| smoke_road | cv |"),
+        "{stdout}"
     );
     assert!(
         stdout.contains("| predictor | mode | forecasts | best share |"),
@@ -128,6 +134,17 @@ fn eval_scores_the_test_split_like_run_does() {
         "same agents for every predictor"
     );
     assert_eq!(oracle["min_fde_k6"].as_f64(), Some(0.0));
+    // One scenario in this dataset: its block is the overall one.
+    let cv_all = doc["predictors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["predictor"] == "cv")
+        .unwrap();
+    let by = &cv_all["by_scenario"];
+    assert_eq!(by.as_object().map(|o| o.len()), Some(1), "{by}");
+    assert_eq!(by["smoke_road"]["forecasts"].as_u64(), Some(n), "{by}");
+    assert_eq!(by["smoke_road"]["min_fde_k6"], cv["min_fde_k6"], "{by}");
     assert_eq!(oracle["miss_rate_k6"].as_f64(), Some(0.0));
     // Per-mode diagnostics: the oracle's one mode always wins, exactly.
     let modes = &doc["predictors"]

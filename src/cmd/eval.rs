@@ -2,7 +2,9 @@
 //! `trafficloop generate` wrote, or Argoverse 1/2 files) and prints a
 //! Markdown table; `--out` also writes the full metrics as JSON.
 
-use crate::evaluate::{PredictorScores, evaluate_scenes, modes_table, scores_table};
+use crate::evaluate::{
+    PredictorScores, evaluate_scenes, modes_table, scenarios_table, scores_table,
+};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -39,6 +41,10 @@ pub struct EvalArgs {
     /// error is along the path (speed) or across it.
     #[arg(long)]
     pub modes: bool,
+    /// Also print the metrics per scenario (scenes `trafficloop generate`
+    /// wrote name theirs; `--out` always has them).
+    #[arg(long)]
+    pub by_scenario: bool,
     /// Skip files that fail to load (listed on stderr) instead of stopping.
     #[arg(long)]
     pub skip_bad_files: bool,
@@ -117,6 +123,14 @@ pub fn run(args: EvalArgs) -> Result<()> {
             "Per submitted mode (complete futures):\n\n{}",
             modes_table(&scores)
         );
+    }
+    if args.by_scenario {
+        match scenarios_table(&scores) {
+            Some(t) => println!("Per scenario (complete futures):\n\n{t}"),
+            None => println!(
+                "Per scenario: no scene id names a scenario (not scenes of `trafficloop generate`)"
+            ),
+        }
     }
     if let Some(out) = &args.out {
         write_json(out, &dir, &scores)?;
