@@ -3,7 +3,10 @@
 //! output and (b) by `SumoSim` (libsumo started from embedded CPython,
 //! each step advanced and read back through libsumo's C++ API by our
 //! reader, conversion to our agent states and events).
-//! Prints both and their ratio; target: ours <= 1.15 x plain. Run with
+//! Also (c): the same steps through libsumo with nothing read back
+//! (`SumoSim::advance_unread`), which separates what libsumo costs over the
+//! `sumo` binary from what our reading and bookkeeping cost over libsumo.
+//! Prints all three and their ratios; target: our overhead <= 15%. Run with
 //! `cargo bench --features sumo --bench sumo` (needs `scripts/bootstrap`).
 //!
 //! Loading differs (we also parse the `.net.xml` in Rust), so the step
@@ -126,9 +129,10 @@ fn main() {
                 sim.env().sumo_home.clone(),
             )
         };
-        // The three measurements take turns, so a slow spell of the machine
-        // hits all of them rather than one.
-        let (mut ours, mut load, mut full) = (Vec::new(), Vec::new(), Vec::new());
+        // The measurements take turns, so a slow spell of the machine hits
+        // all of them rather than one.
+        let (mut ours, mut unread, mut load, mut full) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut agent_steps = 0u64;
         for _ in 0..REPEATS {
             let mut sim = SumoSim::new(files.clone(), 1).unwrap_or_else(|e| panic!("{e}"));
@@ -140,27 +144,37 @@ fn main() {
             }
             ours.push(Time(t.elapsed().as_secs_f64(), cpu(true) - c));
             drop(sim);
+            // libsumo alone: the same steps with nothing read back.
+            let mut sim = SumoSim::new(files.clone(), 1).unwrap_or_else(|e| panic!("{e}"));
+            let (t, c) = (Instant::now(), cpu(true));
+            for _ in 1..case.steps {
+                sim.advance_unread().expect("step");
+            }
+            unread.push(Time(t.elapsed().as_secs_f64(), cpu(true) - c));
+            drop(sim);
             load.push(plain(&sumo, &home, &args, 0.0));
             full.push(plain(&sumo, &home, &args, end_s));
         }
-        let wall = (
-            fastest(&ours, |t| t.0),
-            fastest(&full, |t| t.0) - fastest(&load, |t| t.0),
-        );
-        let cpu = (
-            fastest(&ours, |t| t.1),
-            fastest(&full, |t| t.1) - fastest(&load, |t| t.1),
-        );
+        let loop_time = |f: fn(&Time) -> f64| {
+            (
+                fastest(&ours, f),
+                fastest(&unread, f),
+                fastest(&full, f) - fastest(&load, f),
+            )
+        };
+        let (wall, cpu) = (loop_time(|t| t.0), loop_time(|t| t.1));
         println!(
-            "sumo {:<28} {} steps, {agent_steps} agent-steps: step loop ours {:.3} s vs plain sumo {:.3} s wall \
-             (ratio {:.2}), {:.3} s vs {:.3} s CPU (ratio {:.2}); ours {:.1} us CPU per agent-step",
+            "sumo {:<28} {} steps, {agent_steps} agent-steps, CPU s: ours {:.3}, libsumo stepping alone {:.3}, \
+             plain sumo {:.3}. Ours / plain {:.2} (wall {:.2}); libsumo alone / plain {:.2}; ours / libsumo alone \
+             {:.2} (our reading and bookkeeping, target <= 1.15); ours {:.1} us CPU per agent-step",
             case.name,
             case.steps,
-            wall.0,
-            wall.1,
-            wall.0 / wall.1,
             cpu.0,
             cpu.1,
+            cpu.2,
+            cpu.0 / cpu.2,
+            wall.0 / wall.2,
+            cpu.1 / cpu.2,
             cpu.0 / cpu.1,
             cpu.0 * 1e6 / agent_steps as f64,
         );

@@ -245,9 +245,26 @@ impl Map {
 
     /// Exact test: is `p` inside any drivable polygon?
     pub fn in_drivable_area(&self, p: &P2) -> bool {
+        self.drivable_polygon_at(p, None).is_some()
+    }
+
+    /// A drivable polygon (index into [`Map::drivable_areas`]) that contains
+    /// `p`, or `None` off the drivable area: the same answer as
+    /// [`Map::in_drivable_area`]. `hint` is tried first, so a caller that
+    /// passes the answer for a nearby point (the same agent one step
+    /// earlier) usually skips the spatial query.
+    pub fn drivable_polygon_at(&self, p: &P2, hint: Option<usize>) -> Option<usize> {
+        if let Some(h) = hint
+            && self
+                .drivable
+                .get(h)
+                .is_some_and(|poly| point_in_polygon(p, poly))
+        {
+            return Some(h);
+        }
         self.drivable_index
             .candidates_at(p, 0.0)
-            .any(|i| point_in_polygon(p, &self.drivable[i]))
+            .find(|&i| point_in_polygon(p, &self.drivable[i]))
     }
 
     /// Lanes whose centerline comes within `radius` of `p`, nearest first.

@@ -167,10 +167,12 @@ void step() {
     }
     handles_of(Simulation::getStartingTeleportIDList(), s.vehicles, s.teleport_start);
     handles_of(Simulation::getEndingTeleportIDList(), s.vehicles, s.teleport_end);
-    handles_of(Simulation::getArrivedIDList(), s.vehicles, s.arrived_vehicles);
-    for (const auto& id : Simulation::getArrivedIDList()) s.vehicles.erase(id);
-    handles_of(Simulation::getArrivedPersonIDList(), s.persons, s.arrived_persons);
-    for (const auto& id : Simulation::getArrivedPersonIDList()) s.persons.erase(id);
+    const std::vector<std::string> arrived = Simulation::getArrivedIDList();
+    handles_of(arrived, s.vehicles, s.arrived_vehicles);
+    for (const auto& id : arrived) s.vehicles.erase(id);
+    const std::vector<std::string> arrived_persons = Simulation::getArrivedPersonIDList();
+    handles_of(arrived_persons, s.persons, s.arrived_persons);
+    for (const auto& id : arrived_persons) s.persons.erase(id);
 }
 
 }  // namespace
@@ -202,7 +204,7 @@ struct TlStep {
 };
 
 /// Layout version of this interface; the Rust side checks it.
-uint32_t tl_bulk_abi() { return 1; }
+uint32_t tl_bulk_abi() { return 2; }
 
 /// The message of the last failed call.
 const char* tl_bulk_error() { return state.error.c_str(); }
@@ -214,6 +216,21 @@ int tl_bulk_reset(const char* const* lanes, size_t n_lanes) {
         state = State();
         for (size_t i = 0; i < n_lanes; i++) state.lanes.emplace(lanes[i], static_cast<int64_t>(i));
         state.lights = libsumo::TrafficLight::getIDList();
+        return 0;
+    } catch (const std::exception& e) {
+        state.error = e.what();
+    } catch (...) {
+        state.error = "unknown C++ exception";
+    }
+    return 1;
+}
+
+/// Advances SUMO by one step and reads nothing: libsumo's own cost, for
+/// the overhead benchmark. The bookkeeping misses what happened in such a
+/// step, so a run advanced this way is not read again until a reset.
+int tl_bulk_advance() {
+    try {
+        libsumo::Simulation::step();
         return 0;
     } catch (const std::exception& e) {
         state.error = e.what();

@@ -27,7 +27,7 @@ use std::process::Command;
 pub const SOURCE: &str = include_str!("bulk.cpp");
 
 /// Layout version of the C interface (`tl_bulk_abi` in the source).
-const ABI: u32 = 1;
+const ABI: u32 = 2;
 
 #[repr(C)]
 struct Row {
@@ -88,6 +88,7 @@ struct RawStep {
 }
 
 type StepFn = unsafe extern "C" fn(*mut RawStep) -> c_int;
+type AdvanceFn = unsafe extern "C" fn() -> c_int;
 type ResetFn = unsafe extern "C" fn(*const *const c_char, usize) -> c_int;
 type ErrorFn = unsafe extern "C" fn() -> *const c_char;
 type AbiFn = unsafe extern "C" fn() -> u32;
@@ -96,6 +97,7 @@ type AbiFn = unsafe extern "C" fn() -> u32;
 /// does the reader: it reads whatever simulation Python last started.
 pub struct BulkReader {
     step: StepFn,
+    advance: AdvanceFn,
     reset: ResetFn,
     error: ErrorFn,
     /// Keeps the functions above loaded.
@@ -213,6 +215,7 @@ impl BulkReader {
             }
             Ok(Self {
                 step: *lib.get::<StepFn>(b"tl_bulk_step\0").map_err(bad)?,
+                advance: *lib.get::<AdvanceFn>(b"tl_bulk_advance\0").map_err(bad)?,
                 reset: *lib.get::<ResetFn>(b"tl_bulk_reset\0").map_err(bad)?,
                 error: *lib.get::<ErrorFn>(b"tl_bulk_error\0").map_err(bad)?,
                 _lib: lib,
@@ -238,6 +241,17 @@ impl BulkReader {
         let ptrs: Vec<*const c_char> = owned.iter().map(|s| s.as_ptr()).collect();
         // SAFETY: `ptrs` holds `ptrs.len()` valid C strings for the call.
         match unsafe { (self.reset)(ptrs.as_ptr(), ptrs.len()) } {
+            0 => Ok(()),
+            _ => Err(self.last_error()),
+        }
+    }
+
+    /// Advances SUMO by one step without reading anything back (libsumo's
+    /// own cost, for the overhead benchmark). What happens in such steps is
+    /// missed, so the run must be reset before it is read again.
+    pub fn advance_unread(&self) -> Result<(), String> {
+        // SAFETY: `tl_bulk_advance` takes no arguments.
+        match unsafe { (self.advance)() } {
             0 => Ok(()),
             _ => Err(self.last_error()),
         }

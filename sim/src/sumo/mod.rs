@@ -241,6 +241,23 @@ impl SumoSim {
         a
     }
 
+    /// Advances SUMO one step without reading its state back: what libsumo
+    /// costs on its own, which `benches/sumo.rs` sets beside a normal run
+    /// to measure our overhead. [`Simulator::agents`] and the events stay
+    /// at the last read step, and since departures and arrivals of such
+    /// steps are missed, call [`Simulator::reset`] before stepping this run
+    /// normally again.
+    pub fn advance_unread(&mut self) -> Result<(), SimError> {
+        self.reader
+            .advance_unread()
+            .map_err(|reason| SimError::Step {
+                step: self.step + 1,
+                reason: format!("libsumo step: {reason}"),
+            })?;
+        self.step += 1;
+        Ok(())
+    }
+
     fn close(&mut self) {
         if self.running {
             Python::attach(|py| {

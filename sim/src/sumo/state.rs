@@ -102,6 +102,9 @@ struct Live {
     speed: f64,
     lane_change: Option<(Maneuver, u32)>,
     offroad: bool,
+    /// The drivable polygon that held the agent at its last step (a hint
+    /// for the next drivable-area test).
+    drivable: Option<usize>,
 }
 
 /// What never changes about a vehicle or person during its trip.
@@ -335,6 +338,7 @@ impl Tracker {
                 speed: f64::NAN,
                 lane_change: None,
                 offroad: false,
+                drivable: None,
             }
         })
     }
@@ -382,7 +386,8 @@ impl Tracker {
         live.lane = lane;
         live.speed = speed;
         if kind.is_on_road() {
-            let off = !map.in_drivable_area(&position);
+            live.drivable = map.drivable_polygon_at(&position, live.drivable);
+            let off = live.drivable.is_none();
             if off && !live.offroad {
                 events.push(SimEvent::OffRoad {
                     step,
