@@ -50,8 +50,29 @@ struct Collision {
     uint32_t victim;
 };
 
-struct NewStrings {
-    std::string id, vclass;
+// Agents that departed this step: the rows Rust reads and the strings
+// their pointers refer to.
+struct Departures {
+    std::vector<std::string> ids, vclasses;
+    std::vector<NewAgent> agents;
+
+    void clear() {
+        ids.clear();
+        vclasses.clear();
+        agents.clear();
+    }
+    void add(uint32_t handle, const std::string& id, std::string vclass, double length, double width) {
+        ids.push_back(id);
+        vclasses.push_back(std::move(vclass));
+        agents.push_back({handle, length, width, nullptr, nullptr});
+    }
+    // Pointers are taken once the string vectors have stopped growing.
+    void finish() {
+        for (size_t i = 0; i < agents.size(); i++) {
+            agents[i].id = ids[i].c_str();
+            agents[i].vclass = vclasses[i].c_str();
+        }
+    }
 };
 
 struct State {
@@ -61,8 +82,7 @@ struct State {
     uint32_t next_vehicle = 0, next_person = 0;
     // Outputs of the last step.
     std::vector<Row> vehicle_rows, person_rows;
-    std::vector<NewStrings> new_vehicle_strings, new_person_strings;
-    std::vector<NewAgent> new_vehicles, new_persons;
+    Departures new_vehicles, new_persons;
     std::vector<uint32_t> arrived_vehicles, arrived_persons, teleport_start, teleport_end;
     std::vector<std::string> light_states;
     std::vector<Signal> signals;
@@ -108,31 +128,20 @@ void step() {
     Simulation::step();
     State& s = state;
 
-    s.new_vehicle_strings.clear();
     s.new_vehicles.clear();
     for (const auto& id : Simulation::getDepartedIDList()) {
         uint32_t h = s.next_vehicle++;
         s.vehicles[id] = h;
-        s.new_vehicle_strings.push_back({id, Vehicle::getVehicleClass(id)});
-        s.new_vehicles.push_back({h, Vehicle::getLength(id), Vehicle::getWidth(id), nullptr, nullptr});
+        s.new_vehicles.add(h, id, Vehicle::getVehicleClass(id), Vehicle::getLength(id), Vehicle::getWidth(id));
     }
-    s.new_person_strings.clear();
+    s.new_vehicles.finish();
     s.new_persons.clear();
     for (const auto& id : Simulation::getDepartedPersonIDList()) {
         uint32_t h = s.next_person++;
         s.persons[id] = h;
-        s.new_person_strings.push_back({id, std::string()});
-        s.new_persons.push_back({h, Person::getLength(id), Person::getWidth(id), nullptr, nullptr});
+        s.new_persons.add(h, id, std::string(), Person::getLength(id), Person::getWidth(id));
     }
-    // Pointers are taken once the string vectors have stopped growing.
-    for (size_t i = 0; i < s.new_vehicles.size(); i++) {
-        s.new_vehicles[i].id = s.new_vehicle_strings[i].id.c_str();
-        s.new_vehicles[i].vclass = s.new_vehicle_strings[i].vclass.c_str();
-    }
-    for (size_t i = 0; i < s.new_persons.size(); i++) {
-        s.new_persons[i].id = s.new_person_strings[i].id.c_str();
-        s.new_persons[i].vclass = s.new_person_strings[i].vclass.c_str();
-    }
+    s.new_persons.finish();
 
     // Vehicle::getIDList lists what is on the network (not teleporting).
     s.vehicle_rows.clear();
@@ -175,6 +184,21 @@ void step() {
     for (const auto& id : arrived_persons) s.persons.erase(id);
 }
 
+// Runs `f`, turning a C++ exception into 1 and its message into the
+// reader's error; 0 on success.
+template <typename F>
+int guarded(F f) {
+    try {
+        f();
+        return 0;
+    } catch (const std::exception& e) {
+        state.error = e.what();
+    } catch (...) {
+        state.error = "unknown C++ exception";
+    }
+    return 1;
+}
+
 }  // namespace
 
 extern "C" {
@@ -212,52 +236,32 @@ const char* tl_bulk_error() { return state.error.c_str(); }
 /// Forgets the previous run and takes our lane order (lane id -> index)
 /// and the traffic lights of the simulation Python has just started.
 int tl_bulk_reset(const char* const* lanes, size_t n_lanes) {
-    try {
+    return guarded([&] {
         state = State();
         for (size_t i = 0; i < n_lanes; i++) state.lanes.emplace(lanes[i], static_cast<int64_t>(i));
         state.lights = libsumo::TrafficLight::getIDList();
-        return 0;
-    } catch (const std::exception& e) {
-        state.error = e.what();
-    } catch (...) {
-        state.error = "unknown C++ exception";
-    }
-    return 1;
+    });
 }
 
 /// Advances SUMO by one step and reads nothing: libsumo's own cost, for
 /// the overhead benchmark. The bookkeeping misses what happened in such a
 /// step, so a run advanced this way is not read again until a reset.
 int tl_bulk_advance() {
-    try {
-        libsumo::Simulation::step();
-        return 0;
-    } catch (const std::exception& e) {
-        state.error = e.what();
-    } catch (...) {
-        state.error = "unknown C++ exception";
-    }
-    return 1;
+    return guarded([] { libsumo::Simulation::step(); });
 }
 
 /// Advances SUMO by one step and fills `out`; 0 on success.
 int tl_bulk_step(TlStep* out) {
-    try {
+    return guarded([out] {
         step();
         const State& s = state;
-        *out = TlStep{s.vehicle_rows.data(),     s.vehicle_rows.size(),     s.person_rows.data(),
-                      s.person_rows.size(),      s.new_vehicles.data(),     s.new_vehicles.size(),
-                      s.new_persons.data(),      s.new_persons.size(),      s.arrived_vehicles.data(),
-                      s.arrived_vehicles.size(), s.arrived_persons.data(),  s.arrived_persons.size(),
-                      s.teleport_start.data(),   s.teleport_start.size(),   s.teleport_end.data(),
-                      s.teleport_end.size(),     s.signals.data(),          s.signals.size(),
-                      s.collisions.data(),       s.collisions.size()};
-        return 0;
-    } catch (const std::exception& e) {
-        state.error = e.what();
-    } catch (...) {
-        state.error = "unknown C++ exception";
-    }
-    return 1;
+        *out = TlStep{s.vehicle_rows.data(),          s.vehicle_rows.size(),         s.person_rows.data(),
+                      s.person_rows.size(),           s.new_vehicles.agents.data(),  s.new_vehicles.agents.size(),
+                      s.new_persons.agents.data(),    s.new_persons.agents.size(),   s.arrived_vehicles.data(),
+                      s.arrived_vehicles.size(),      s.arrived_persons.data(),      s.arrived_persons.size(),
+                      s.teleport_start.data(),        s.teleport_start.size(),       s.teleport_end.data(),
+                      s.teleport_end.size(),          s.signals.data(),              s.signals.size(),
+                      s.collisions.data(),            s.collisions.size()};
+    });
 }
 }

@@ -94,6 +94,14 @@ fn py_err(step: Option<u64>, what: &str, e: PyErr) -> SimError {
     }
 }
 
+/// A failed step of the C++ reader, as our step `step`.
+fn reader_err(step: u64, reason: String) -> SimError {
+    SimError::Step {
+        step,
+        reason: format!("libsumo step: {reason}"),
+    }
+}
+
 /// SUMO through libsumo (see the module docs).
 pub struct SumoSim {
     config: SumoConfig,
@@ -250,10 +258,7 @@ impl SumoSim {
     pub fn advance_unread(&mut self) -> Result<(), SimError> {
         self.reader
             .advance_unread()
-            .map_err(|reason| SimError::Step {
-                step: self.step + 1,
-                reason: format!("libsumo step: {reason}"),
-            })?;
+            .map_err(|reason| reader_err(self.step + 1, reason))?;
         self.step += 1;
         Ok(())
     }
@@ -362,10 +367,10 @@ impl SumoSim {
 
     /// One SUMO step, read back into states and events as our step `step`.
     fn advance(&mut self, step: u64) -> Result<(), SimError> {
-        let rows = self.reader.step().map_err(|reason| SimError::Step {
-            step,
-            reason: format!("libsumo step: {reason}"),
-        })?;
+        let rows = self
+            .reader
+            .step()
+            .map_err(|reason| reader_err(step, reason))?;
         let out = self.tracker.update(step, DT, rows, &self.map, EGO_ID);
         self.states = out.states;
         self.events = out.events;
