@@ -9,7 +9,7 @@ use dfrnn_support::{scene, tiny_config};
 use trafficloop_predictor::dfrnn::DfRnn;
 use trafficloop_predictor::dfrnn::checkpoint::{Checkpoint, CheckpointError};
 use trafficloop_predictor::dfrnn::train::{
-    LAST_CHECKPOINT, Silent, TrainOptions, init_model, train,
+    LAST_CHECKPOINT, Silent, TrainOptions, init_model, prepare, train,
 };
 use trafficloop_sim::{AgentId, ForecastRequest, Forecaster};
 
@@ -212,4 +212,34 @@ fn the_shipped_config_file_equals_the_defaults_and_typos_are_errors() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("model.hidden"), "{err}");
+}
+
+#[test]
+fn loss_radius_keeps_the_supervision_of_agents_near_the_anchor_only() {
+    let s = scene(1, 5);
+    let mut cfg = tiny_config();
+    let all = prepare(std::slice::from_ref(&s), &cfg).unwrap().remove(0);
+    cfg.train.loss_radius_m = 30.0;
+    let near = prepare(std::slice::from_ref(&s), &cfg).unwrap().remove(0);
+    let present = s.obs_steps - 1;
+    let at = |id: AgentId| s.track(id).unwrap().states[present].position;
+    let anchor = at(s.focal);
+    let (mut kept, mut dropped) = (0, 0);
+    for (k, id) in near.agents.iter().enumerate() {
+        let supervised = near.future[k].iter().any(Option::is_some);
+        assert!(all.future[k].iter().all(Option::is_some), "agent {id:?}");
+        if (at(*id) - anchor).norm() <= 30.0 {
+            assert!(supervised, "agent {id:?} is within 30 m");
+            assert_eq!(near.future[k], all.future[k]);
+            kept += 1;
+        } else {
+            assert!(!supervised, "agent {id:?} is beyond 30 m");
+            dropped += 1;
+        }
+    }
+    assert!(kept >= 2 && dropped >= 1, "kept {kept}, dropped {dropped}");
+    assert_eq!(near.history, all.history, "inputs do not change");
+    cfg.train.loss_radius_m = -1.0;
+    let err = cfg.validate().unwrap_err().to_string();
+    assert!(err.contains("train.loss_radius_m"), "{err}");
 }

@@ -159,6 +159,14 @@ pub struct TrainConfig {
     /// gradient). 0 = the paper's loss (the default); the shipped model
     /// uses 0.05.
     pub mode_regression: f64,
+    /// Agents whose future is supervised (and scored by validation): those
+    /// within this distance (m) of the anchor at the present step (ours).
+    /// Inference centres an input scene on every group of targets within
+    /// `forecaster::GROUP_RADIUS_M` (15 m), so its lanes are the ones around
+    /// them; in training the lanes are the ones around the anchor, and the
+    /// map does not reach the futures of ~40% of the other agents
+    /// (models/README.md). 0 = every agent with a future (the default).
+    pub loss_radius_m: f64,
 }
 
 impl Default for TrainConfig {
@@ -178,6 +186,7 @@ impl Default for TrainConfig {
             augment_rotation_deg: 180.0,
             val_fraction: 0.1,
             mode_regression: 0.0,
+            loss_radius_m: 0.0,
         }
     }
 }
@@ -288,6 +297,15 @@ impl DfRnnConfig {
                 format!(
                     "must be >= 0 (0 = the paper's loss, 0.05 = the shipped model), got {}",
                     t.mode_regression
+                ),
+            );
+        }
+        if !(t.loss_radius_m >= 0.0 && t.loss_radius_m.is_finite()) {
+            return bad(
+                "train.loss_radius_m",
+                format!(
+                    "must be >= 0 m (0 = every agent, 15 = the inference grouping radius), got {}",
+                    t.loss_radius_m
                 ),
             );
         }

@@ -247,6 +247,25 @@ pub fn scene_inputs_around(
     })
 }
 
+/// Drops the future (the supervision) of every agent farther than `radius`
+/// from the anchor (agent 0) at the present step; their histories stay as
+/// social context. The anchor keeps its future.
+pub fn supervise_within(inputs: &mut SceneInputs, radius: f64) {
+    let present = |agent: &[[f32; AGENT_FEATURES]]| {
+        let f = agent.last().copied().unwrap_or([0.0; AGENT_FEATURES]);
+        [f[0] as f64, f[1] as f64]
+    };
+    let Some(anchor) = inputs.history.first().map(|h| present(h)) else {
+        return;
+    };
+    for (hist, fut) in inputs.history.iter().zip(&mut inputs.future).skip(1) {
+        let p = present(hist);
+        if (p[0] - anchor[0]).hypot(p[1] - anchor[1]) > radius {
+            fut.iter_mut().for_each(|z| *z = None);
+        }
+    }
+}
+
 /// The scene frame: world = R(rotation) * local + origin.
 #[derive(Debug, Clone, Copy)]
 pub struct Frame {

@@ -21,8 +21,8 @@ use trafficloop_sim::{AgentId, Forecast, P2, Scene};
 
 use super::batch::Batch;
 use super::checkpoint::{Checkpoint, CheckpointError};
-use super::config::{DfRnnConfig, ModelConfig};
-use super::features::{FeatureError, SceneInputs, scene_inputs, transform};
+use super::config::DfRnnConfig;
+use super::features::{FeatureError, SceneInputs, scene_inputs, supervise_within, transform};
 use super::loss::{SoftWta, mixture_loss, mode_regression};
 use super::model::{DfRnnModel, Net};
 
@@ -119,9 +119,19 @@ pub enum TrainError {
 /// Name of the checkpoint `--resume` continues from.
 pub const LAST_CHECKPOINT: &str = "last.dfrnn";
 
-/// Features of every scene (no future needed for inputs; targets come along).
-pub fn prepare(scenes: &[Scene], cfg: &ModelConfig) -> Result<Vec<SceneInputs>, FeatureError> {
-    scenes.iter().map(|s| scene_inputs(s, cfg, &[])).collect()
+/// Features of every scene (no future needed for inputs; targets come
+/// along), supervised within `train.loss_radius_m` of the anchor when set.
+pub fn prepare(scenes: &[Scene], cfg: &DfRnnConfig) -> Result<Vec<SceneInputs>, FeatureError> {
+    scenes
+        .iter()
+        .map(|s| {
+            let mut inputs = scene_inputs(s, &cfg.model, &[])?;
+            if cfg.train.loss_radius_m > 0.0 {
+                supervise_within(&mut inputs, cfg.train.loss_radius_m);
+            }
+            Ok(inputs)
+        })
+        .collect()
 }
 
 /// Learning rate at `step` of `total`: cosine from `lr` to `lr_min`.
@@ -363,8 +373,8 @@ pub fn train(
     std::fs::create_dir_all(&opts.out_dir)
         .map_err(|e| other(format!("cannot create {}: {e}", opts.out_dir.display())))?;
     let device = opts.device.clone().autodiff();
-    let train_inputs = prepare(train, &cfg.model)?;
-    let val_inputs = prepare(val, &cfg.model)?;
+    let train_inputs = prepare(train, cfg)?;
+    let val_inputs = prepare(val, cfg)?;
     if train_inputs.is_empty() {
         return Err(other("no training scenes; point --data at a folder with scenes (trafficloop generate writes them)".into()));
     }
