@@ -19,6 +19,7 @@ fn options(dir: &std::path::Path, epochs: usize, seed: u64) -> TrainOptions {
         epochs: Some(epochs),
         out_dir: dir.to_path_buf(),
         resume: false,
+        init: None,
         device: Device::flex(),
     }
 }
@@ -212,6 +213,11 @@ fn the_shipped_config_file_equals_the_defaults_and_typos_are_errors() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("model.hidden"), "{err}");
+    std::fs::write(&bad, "[train]\nwta_alpha_start = 1.5\n").unwrap();
+    let err = trafficloop_predictor::dfrnn::DfRnnConfig::load(&bad)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("train.wta_alpha_start"), "{err}");
 }
 
 #[test]
@@ -242,4 +248,57 @@ fn loss_radius_keeps_the_supervision_of_agents_near_the_anchor_only() {
     cfg.train.loss_radius_m = -1.0;
     let err = cfg.validate().unwrap_err().to_string();
     assert!(err.contains("train.loss_radius_m"), "{err}");
+}
+
+#[test]
+fn init_fine_tunes_from_a_checkpoints_weights_with_a_new_schedule() {
+    let mut cfg = tiny_config();
+    cfg.train.augment = false;
+    cfg.train.lr = 5e-3;
+    cfg.train.lr_min = 5e-4;
+    let scenes: Vec<_> = (0..4).map(|k| scene(600 + k, 3)).collect();
+    let base = tempfile::tempdir().unwrap();
+    let trained = train(
+        &cfg,
+        &scenes,
+        &scenes,
+        &options(base.path(), 30, 1),
+        &mut Silent,
+    )
+    .unwrap();
+    let trained_nll = trained.last().unwrap().val.unwrap().nll;
+
+    // With a vanishing learning rate one epoch leaves the weights where
+    // the checkpoint had them; a fresh start is far worse.
+    let mut tune = cfg.clone();
+    tune.train.lr = 1e-9;
+    tune.train.lr_min = 1e-9;
+    let fresh_dir = tempfile::tempdir().unwrap();
+    let fresh = train(
+        &tune,
+        &scenes,
+        &scenes,
+        &options(fresh_dir.path(), 1, 1),
+        &mut Silent,
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut opts = options(dir.path(), 1, 1);
+    opts.init = Some(base.path().join(LAST_CHECKPOINT));
+    let tuned = train(&tune, &scenes, &scenes, &opts, &mut Silent).unwrap();
+    assert_eq!((tuned[0].epoch, tuned[0].steps), (1, 1), "a new schedule");
+    let (tuned_nll, fresh_nll) = (tuned[0].val.unwrap().nll, fresh[0].val.unwrap().nll);
+    assert!(
+        (tuned_nll - trained_nll).abs() < 1e-3 && fresh_nll > trained_nll + 5.0,
+        "trained {trained_nll}, fine-tuned {tuned_nll}, fresh {fresh_nll}"
+    );
+
+    // Another architecture, or --init with --resume, is an error.
+    let mut other = tune.clone();
+    other.model.hidden = 32;
+    let err = train(&other, &scenes, &[], &opts, &mut Silent).unwrap_err();
+    assert!(err.to_string().contains("model.hidden"), "{err}");
+    opts.resume = true;
+    let err = train(&tune, &scenes, &[], &opts, &mut Silent).unwrap_err();
+    assert!(err.to_string().contains("--resume"), "{err}");
 }

@@ -169,6 +169,7 @@ pub fn run(args: AblateArgs) -> Result<()> {
             epochs: Some(epochs),
             out_dir: dir.clone(),
             resume: dir.join(LAST_CHECKPOINT).is_file(),
+            init: None,
             device: trafficloop_predictor::dfrnn::Device::flex(),
         };
         train(&cfg, &train_scenes, &val, &opts, &mut Bar::new(&dir))?;

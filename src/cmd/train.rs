@@ -31,6 +31,11 @@ pub struct TrainArgs {
     /// Continue from `<out>/last.dfrnn` (same config required).
     #[arg(long)]
     pub resume: bool,
+    /// Fine-tune: start from this checkpoint's weights with a fresh
+    /// optimizer and a new learning-rate / soft-WTA schedule (the model
+    /// config must match it; not with --resume).
+    #[arg(long, conflicts_with = "resume")]
+    pub init: Option<PathBuf>,
     /// Override `train.epochs`.
     #[arg(long)]
     pub epochs: Option<usize>,
@@ -210,6 +215,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         epochs: args.epochs,
         out_dir: args.out.clone(),
         resume: args.resume,
+        init: args.init.clone(),
         device: trafficloop_predictor::dfrnn::Device::flex(),
     };
     train(

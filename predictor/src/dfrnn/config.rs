@@ -140,6 +140,10 @@ pub struct TrainConfig {
     pub wta_m: f64,
     /// Soft WTA distance threshold `d_hat` in metres (paper: 2).
     pub wta_d_hat: f64,
+    /// Soft WTA alpha at the first step, annealed linearly to 0 over the
+    /// schedule (paper: 1). Below 1 when fine-tuning a model whose modes
+    /// have already specialised (`trafficloop train --init`).
+    pub wta_alpha_start: f64,
     /// Soft winner-takes-all on (Table II row).
     pub soft_wta: bool,
     /// Explicit training: full + social-only + map-only nets, weights shared (Table II row).
@@ -179,6 +183,7 @@ impl Default for TrainConfig {
             grad_clip_norm: 5.0,
             wta_m: 20.0,
             wta_d_hat: 2.0,
+            wta_alpha_start: 1.0,
             soft_wta: true,
             explicit_training: true,
             augment: true,
@@ -297,6 +302,15 @@ impl DfRnnConfig {
                 format!(
                     "must be >= 0 (0 = the paper's loss, 0.05 = the shipped model), got {}",
                     t.mode_regression
+                ),
+            );
+        }
+        if !(0.0..=1.0).contains(&t.wta_alpha_start) {
+            return bad(
+                "train.wta_alpha_start",
+                format!(
+                    "must be in [0, 1] (1 = the paper), got {}",
+                    t.wta_alpha_start
                 ),
             );
         }

@@ -37,6 +37,9 @@ pub struct TrainOptions {
     pub out_dir: PathBuf,
     /// Continue from `out_dir/last.dfrnn`.
     pub resume: bool,
+    /// Start from the weights of this checkpoint with a fresh optimizer and
+    /// schedule (fine-tuning; its model config must match). Not with `resume`.
+    pub init: Option<PathBuf>,
     /// Device to train on (autodiff is enabled on it).
     pub device: Device,
 }
@@ -387,6 +390,18 @@ pub fn train(
     let mut optim = AdamConfig::new().init();
     let (mut first_epoch, mut step) = (1usize, 0u64);
     let last_path = opts.out_dir.join(LAST_CHECKPOINT);
+    if let Some(init) = &opts.init {
+        if opts.resume {
+            return Err(other(format!(
+                "--init {} starts a new schedule and --resume continues the one in {}; pass one of them",
+                init.display(),
+                opts.out_dir.display()
+            )));
+        }
+        let ckpt = Checkpoint::load(init)?;
+        ckpt.check_matches(&cfg.model, init)?;
+        model = ckpt.model(&device, init)?.fork(&device).train();
+    }
     if opts.resume {
         let ckpt = Checkpoint::load(&last_path)?;
         ckpt.check_matches(&cfg.model, &last_path)?;
@@ -409,14 +424,16 @@ pub fn train(
         let mut order: Vec<usize> = (0..train_inputs.len()).collect();
         order.shuffle(&mut rng);
         obs.epoch_start(epoch, epochs, batches);
-        let (mut obj_sum, mut nll_sum, mut lr, mut alpha) = (0.0, 0.0, cfg.train.lr, 1.0);
+        let (mut obj_sum, mut nll_sum, mut lr, mut alpha) =
+            (0.0, 0.0, cfg.train.lr, cfg.train.wta_alpha_start);
         for idx in order.chunks(bs) {
             let scenes: Vec<SceneInputs> = idx
                 .iter()
                 .map(|&k| augmented(&train_inputs[k], cfg, &mut rng))
                 .collect();
             let batch = Batch::collate(&scenes, &cfg.model, &device, true);
-            alpha = (1.0 - step as f64 / total_steps.max(1) as f64).max(0.0);
+            alpha = cfg.train.wta_alpha_start
+                * (1.0 - step as f64 / total_steps.max(1) as f64).max(0.0);
             lr = cosine_lr(cfg.train.lr, cfg.train.lr_min, step, total_steps);
             let (objective, nll) = training_loss(&model, &batch, cfg, alpha);
             let mut grads = GradientsParams::from_grads(objective.backward(), &model);
