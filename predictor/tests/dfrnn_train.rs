@@ -293,6 +293,17 @@ fn init_fine_tunes_from_a_checkpoints_weights_with_a_new_schedule() {
         "trained {trained_nll}, fine-tuned {tuned_nll}, fresh {fresh_nll}"
     );
 
+    // Input settings may change: the fine-tuned checkpoint carries the new ones.
+    let mut wider = tune.clone();
+    wider.model.discount_lambda_m = 20.0;
+    wider.model.max_polylines = 32;
+    let wide_dir = tempfile::tempdir().unwrap();
+    let mut wide_opts = options(wide_dir.path(), 1, 1);
+    wide_opts.init = opts.init.clone();
+    train(&wider, &scenes, &[], &wide_opts, &mut Silent).unwrap();
+    let written = Checkpoint::load(&wide_dir.path().join(LAST_CHECKPOINT)).unwrap();
+    assert_eq!(written.header.config.model, wider.model);
+
     // Another architecture, or --init with --resume, is an error.
     let mut other = tune.clone();
     other.model.hidden = 32;

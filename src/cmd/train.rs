@@ -32,8 +32,9 @@ pub struct TrainArgs {
     #[arg(long)]
     pub resume: bool,
     /// Fine-tune: start from this checkpoint's weights with a fresh
-    /// optimizer and a new learning-rate / soft-WTA schedule (the model
-    /// config must match it; not with --resume).
+    /// optimizer and a new learning-rate / soft-WTA schedule (the
+    /// architecture must match it; the map, agent and discount settings may
+    /// differ; not with --resume).
     #[arg(long, conflicts_with = "resume")]
     pub init: Option<PathBuf>,
     /// Override `train.epochs`.

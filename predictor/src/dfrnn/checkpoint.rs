@@ -51,6 +51,18 @@ pub struct Checkpoint {
     pub optimizer: Vec<u8>,
 }
 
+/// `[model]` fields that shape the inputs but no weight: a checkpoint
+/// fine-tunes (`trafficloop train --init`) under other values of these.
+pub const INPUT_SETTINGS: &[&str] = &[
+    "discount_lambda_m",
+    "discount_beta",
+    "discount_min_speed",
+    "map_radius_m",
+    "polyline_spacing_m",
+    "max_polylines",
+    "max_agents",
+];
+
 /// A checkpoint that cannot be written, read or used.
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
@@ -86,7 +98,7 @@ pub enum CheckpointError {
         /// Value in the config.
         config: String,
     },
-    /// The weights do not fit the model the header describes.
+    /// The weights do not fit the model the header (or config) describes.
     #[error("checkpoint {path}: weights do not fit the model: {reason}")]
     Weights {
         /// File.
@@ -238,12 +250,45 @@ impl Checkpoint {
             .map_err(|e| weights(e.to_string()))
     }
 
+    /// The checkpoint's weights in a model built from `config`, whose
+    /// architecture must match and whose input settings
+    /// ([`INPUT_SETTINGS`]) may differ: fine-tuning with, say, a wider map.
+    pub fn model_for(
+        &self,
+        config: &ModelConfig,
+        device: &Device,
+        path: &Path,
+    ) -> Result<DfRnnModel, CheckpointError> {
+        self.check_fields(config, path, INPUT_SETTINGS)?;
+        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(self.weights.clone()))
+            .map_err(|e| CheckpointError::Weights {
+                path: path.to_path_buf(),
+                reason: e.to_string(),
+            })?;
+        config
+            .init(device)
+            .try_load_record(record)
+            .map_err(|e| CheckpointError::Weights {
+                path: path.to_path_buf(),
+                reason: e.to_string(),
+            })
+    }
+
     /// Errors unless the checkpoint's architecture equals `config`'s.
     pub fn check_matches(&self, config: &ModelConfig, path: &Path) -> Result<(), CheckpointError> {
+        self.check_fields(config, path, &[])
+    }
+
+    fn check_fields(
+        &self,
+        config: &ModelConfig,
+        path: &Path,
+        may_differ: &[&str],
+    ) -> Result<(), CheckpointError> {
         let ours = serde_json::to_value(&self.header.config.model).expect("serialisable");
         let theirs = serde_json::to_value(config).expect("serialisable");
         if let (Some(a), Some(b)) = (ours.as_object(), theirs.as_object()) {
-            for (k, v) in a {
+            for (k, v) in a.iter().filter(|(k, _)| !may_differ.contains(&k.as_str())) {
                 let w = b.get(k).cloned().unwrap_or(serde_json::Value::Null);
                 if *v != w {
                     return Err(CheckpointError::Mismatch {

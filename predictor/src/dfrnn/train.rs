@@ -398,9 +398,10 @@ pub fn train(
                 opts.out_dir.display()
             )));
         }
-        let ckpt = Checkpoint::load(init)?;
-        ckpt.check_matches(&cfg.model, init)?;
-        model = ckpt.model(&device, init)?.fork(&device).train();
+        model = Checkpoint::load(init)?
+            .model_for(&cfg.model, &device, init)?
+            .fork(&device)
+            .train();
     }
     if opts.resume {
         let ckpt = Checkpoint::load(&last_path)?;
