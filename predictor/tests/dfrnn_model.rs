@@ -8,13 +8,15 @@ use burn::nn::Linear;
 use burn::tensor::{Device, Tensor, TensorData};
 use dfrnn_support::{rotate, scene, scene_rotated, tiny_config};
 use trafficloop_predictor::dfrnn::batch::{Batch, Targets};
-use trafficloop_predictor::dfrnn::features::scene_inputs;
+use trafficloop_predictor::dfrnn::checkpoint::Checkpoint;
+use trafficloop_predictor::dfrnn::features::{RELATION_FEATURES, lane_relation, scene_inputs};
 use trafficloop_predictor::dfrnn::loss::{
     SoftWta, mixture_loss, mode_regression, soft_wta_log_weights,
 };
 use trafficloop_predictor::dfrnn::train::init_model;
 use trafficloop_predictor::dfrnn::trc::{Trc, TrcConfig};
 use trafficloop_predictor::dfrnn::{DfRnn, Net, Prediction};
+use trafficloop_sim::AgentId;
 
 fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data().try_to_vec::<f32>().unwrap()
@@ -66,9 +68,28 @@ fn output_shapes_follow_the_batch_and_horizon() {
 
 #[test]
 fn padding_agents_and_polylines_changes_nothing() {
-    let cfg = tiny_config();
+    padding_changes_nothing(false);
+}
+
+#[test]
+fn padding_changes_nothing_with_the_lane_relation_either() {
+    padding_changes_nothing(true);
+}
+
+fn padding_changes_nothing(lane_relation: bool) {
+    let mut cfg = tiny_config();
+    cfg.model.lane_relation = lane_relation;
     let device = Device::flex();
-    let model = init_model(&cfg.model, &device, 3);
+    let mut model = init_model(&cfg.model, &device, 3);
+    if lane_relation {
+        // Zero at initialisation; give it weights so the test can fail.
+        let layer = model.decoder.agent_lane.as_mut().unwrap();
+        layer.relation = Some(
+            burn::nn::LinearConfig::new(RELATION_FEATURES, cfg.model.hidden)
+                .with_bias(false)
+                .init(&device),
+        );
+    }
     let small = scene_inputs(&scene(4, 3), &cfg.model, &[]).unwrap();
     let mut big_scene = scene(5, 7);
     for t in &mut big_scene.tracks {
@@ -441,5 +462,95 @@ fn targets_are_forecast_from_their_own_neighbourhood() {
     for f in &alone {
         let g = together.iter().find(|t| t.agent == f.agent).unwrap();
         assert_eq!(g.modes, f.modes, "agent {:?}", f.agent);
+    }
+}
+
+#[test]
+fn lane_relation_features_match_a_hand_example() {
+    let cfg = tiny_config().model;
+    let bend = [[0.0, 3.0], [10.0, 3.0], [20.0, 13.0]];
+    let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5);
+    // Heading +x: the lane is 3 m to the left, parallel here, 45 degrees left at its end.
+    let r = lane_relation([0.0, 0.0], [10.0, 0.0], &bend, &cfg);
+    let h = std::f32::consts::FRAC_1_SQRT_2;
+    assert!((r.discount + 0.3).abs() < 1e-6, "{r:?}");
+    assert!(close(&r.features, &[0.0, 0.15, 1.0, 0.0, h, h]), "{r:?}");
+    // Heading +y: the same lane is 3 m ahead, crossing from left to right.
+    let r = lane_relation([0.0, 0.0], [0.0, 5.0], &bend, &cfg);
+    assert!((r.discount + 2.3).abs() < 1e-5, "{r:?}");
+    assert!(close(&r.features, &[0.15, 0.0, 0.0, -1.0, h, -h]), "{r:?}");
+    // Standing still: the scene frame, no heading term.
+    let r = lane_relation([5.0, 0.0], [0.0, 0.0], &bend, &cfg);
+    assert!((r.discount + 0.3).abs() < 1e-6, "{r:?}");
+    assert!(close(&r.features, &[0.0, 0.15, 1.0, 0.0, h, h]), "{r:?}");
+}
+
+#[test]
+fn an_added_lane_relation_starts_at_zero_and_gets_gradients_where_the_map_is_used() {
+    let cfg = tiny_config();
+    let device = Device::flex();
+    let plain = init_model(&cfg.model, &device, 5);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plain.dfrnn");
+    Checkpoint::new(&plain, Checkpoint::header(&cfg, 1, 1, 5, vec![]), vec![])
+        .unwrap()
+        .save(&path)
+        .unwrap();
+    let mut with = cfg.model.clone();
+    with.lane_relation = true;
+    let grown = Checkpoint::load(&path)
+        .unwrap()
+        .model_for(&with, &device, &path)
+        .unwrap();
+    assert!(
+        grown
+            .decoder
+            .agent_lane
+            .as_ref()
+            .unwrap()
+            .relation
+            .is_some()
+    );
+    let s = scene(12, 4).without_future();
+    let targets = [AgentId(0), AgentId(3)];
+    let before = DfRnn::new(plain, &device)
+        .predict(&s, &targets, 30, 3)
+        .unwrap();
+    let after = DfRnn::new(grown.clone(), &device)
+        .predict(&s, &targets, 30, 3)
+        .unwrap();
+    assert_eq!(before, after, "a zero projection changes nothing");
+
+    let ad = Device::flex().autodiff();
+    let grown = grown.fork(&ad).train();
+    let inputs: Vec<_> = [scene(8, 4), scene(9, 3)]
+        .iter()
+        .map(|s| scene_inputs(s, &with, &[]).unwrap())
+        .collect();
+    let batch = Batch::collate(&inputs, &with, &ad, true);
+    for net in Net::ALL {
+        let loss = mixture_loss(
+            &grown.forward(&batch, net, 30),
+            batch.targets.as_ref().unwrap(),
+            None,
+        );
+        let grads = loss.objective.backward();
+        let relation = grown
+            .decoder
+            .agent_lane
+            .as_ref()
+            .unwrap()
+            .relation
+            .as_ref()
+            .unwrap();
+        let g = grad_of(relation, &grads);
+        if net == Net::SocialOnly {
+            assert_eq!(g, 0.0, "{net:?} has no map");
+        } else {
+            assert!(
+                g > 0.0 && g.is_finite(),
+                "{net:?}: no gradient reached the relation"
+            );
+        }
     }
 }

@@ -2,10 +2,15 @@
 //! state queries the scene's polylines; the logits carry the
 //! direction-aware distance discount `-d/lambda - beta (1 - cos dpsi)`,
 //! computed outside the graph (no gradient) from the current positions.
+//! With `model.lane_relation` the attention-weighted relation of the agent
+//! to the lanes ([`super::features::lane_relation`]) is projected and
+//! added to the context.
 
-use burn::nn::{Linear, LinearConfig};
+use burn::nn::{Initializer, Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::softmax;
+
+use super::features::RELATION_FEATURES;
 
 /// Configuration of an [`AgentLaneAttention`].
 #[derive(Config, Debug)]
@@ -14,6 +19,9 @@ pub struct AgentLaneAttentionConfig {
     pub hidden: usize,
     /// Polyline embedding size (projected to `hidden` here).
     pub map_hidden: usize,
+    /// Add the projected agent-to-lane relation (`model.lane_relation`).
+    #[config(default = false)]
+    pub relation: bool,
 }
 
 /// Agent -> lane attention.
@@ -25,6 +33,9 @@ pub struct AgentLaneAttention {
     pub key_value: Linear,
     /// Output projection added to the agent state.
     pub out: Linear,
+    /// Projection of the attention-weighted relation features (zero at
+    /// initialisation, so a model it is added to starts unchanged).
+    pub relation: Option<Linear>,
 }
 
 /// Keys and values of a scene's polylines, computed once per forward pass.
@@ -45,8 +56,17 @@ impl AgentLaneAttentionConfig {
             query: LinearConfig::new(self.hidden, self.hidden).init(device),
             key_value: LinearConfig::new(self.map_hidden, 2 * self.hidden).init(device),
             out: LinearConfig::new(self.hidden, self.hidden).init(device),
+            relation: self.relation.then(|| zero_relation(self.hidden, device)),
         }
     }
+}
+
+/// The relation projection, zero-initialised.
+pub fn zero_relation(hidden: usize, device: &Device) -> Linear {
+    LinearConfig::new(RELATION_FEATURES, hidden)
+        .with_bias(false)
+        .with_initializer(Initializer::Zeros)
+        .init(device)
 }
 
 impl AgentLaneAttention {
@@ -64,15 +84,32 @@ impl AgentLaneAttention {
         }
     }
 
-    /// `h`: `[B, A, H]`; `bias`: `[B, A, P]` (discount, -1e9 on padding) -> `h + out(attn)`.
-    pub fn forward(&self, h: Tensor<3>, lanes: &LaneKeys, bias: Tensor<3>) -> Tensor<3> {
-        let d = h.dims()[2];
+    /// `h`: `[B, A, H]`; `bias`: `[B, A, P]` (discount, -1e9 on padding);
+    /// `relation`: `[B, A, P, RELATION_FEATURES]` when the layer has a
+    /// relation projection -> `h + out(attn)`.
+    pub fn forward(
+        &self,
+        h: Tensor<3>,
+        lanes: &LaneKeys,
+        bias: Tensor<3>,
+        relation: Option<Tensor<4>>,
+    ) -> Tensor<3> {
+        let [b, a, d] = h.dims();
         let q = self.query.forward(h.clone());
         let logits = q
             .matmul(lanes.keys.clone().swap_dims(1, 2))
             .mul_scalar(1.0 / (d as f64).sqrt())
             + bias;
-        let ctx = softmax(logits, 2).matmul(lanes.values.clone());
+        let weights = softmax(logits, 2);
+        let mut ctx = weights.clone().matmul(lanes.values.clone());
+        if let (Some(proj), Some(rel)) = (&self.relation, relation) {
+            let p = rel.dims()[2];
+            let weighted =
+                (rel * weights.reshape([b, a, p, 1]))
+                    .sum_dim(2)
+                    .reshape([b, a, RELATION_FEATURES]);
+            ctx = ctx + proj.forward(weighted);
+        }
         h + self.out.forward(ctx) * lanes.has_lane.clone()
     }
 }

@@ -14,6 +14,7 @@ use burn::tensor::{Bytes, Device};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+use super::agent_lane::zero_relation;
 use super::config::{DfRnnConfig, ModelConfig};
 use super::model::DfRnnModel;
 
@@ -253,25 +254,39 @@ impl Checkpoint {
     /// The checkpoint's weights in a model built from `config`, whose
     /// architecture must match and whose input settings
     /// ([`INPUT_SETTINGS`]) may differ: fine-tuning with, say, a wider map.
+    /// A checkpoint without `lane_relation` gains a zero-initialised
+    /// relation projection when `config` asks for one (the same forecasts
+    /// until fine-tuning trains it).
     pub fn model_for(
         &self,
         config: &ModelConfig,
         device: &Device,
         path: &Path,
     ) -> Result<DfRnnModel, CheckpointError> {
-        self.check_fields(config, path, INPUT_SETTINGS)?;
+        let saved = &self.header.config.model;
+        let add_relation = config.lane_relation && !saved.lane_relation;
+        let mut may_differ = INPUT_SETTINGS.to_vec();
+        if add_relation {
+            may_differ.push("lane_relation");
+        }
+        self.check_fields(config, path, &may_differ)?;
+        let weights = |e: String| CheckpointError::Weights {
+            path: path.to_path_buf(),
+            reason: e,
+        };
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(self.weights.clone()))
-            .map_err(|e| CheckpointError::Weights {
-                path: path.to_path_buf(),
-                reason: e.to_string(),
-            })?;
-        config
+            .map_err(|e| weights(e.to_string()))?;
+        let mut base = config.clone();
+        base.lane_relation = saved.lane_relation;
+        let mut model = base
             .init(device)
             .try_load_record(record)
-            .map_err(|e| CheckpointError::Weights {
-                path: path.to_path_buf(),
-                reason: e.to_string(),
-            })
+            .map_err(|e| weights(e.to_string()))?;
+        if add_relation && let Some(layer) = model.decoder.agent_lane.as_mut() {
+            layer.relation = Some(zero_relation(config.hidden, device));
+        }
+        model.cfg = config.clone();
+        Ok(model)
     }
 
     /// Errors unless the checkpoint's architecture equals `config`'s.

@@ -60,6 +60,15 @@ pub struct ModelConfig {
     pub log_std_limit: f64,
     /// Rotate the frame to the anchor's heading (ours: off; the paper learns invariance).
     pub rotate_to_anchor: bool,
+    /// The agent-to-lane attention also passes on where the attended lanes
+    /// lie relative to the agent: the attention-weighted offset to each
+    /// lane's closest point (in the agent's heading frame) and the lane's
+    /// heading there and at its end, relative to the agent's, through a
+    /// zero-initialised linear layer (ours: off; the paper's values are the
+    /// lanes' embeddings alone, so the decoder must work out the relative
+    /// geometry itself, and a model without it follows curves poorly:
+    /// models/README.md).
+    pub lane_relation: bool,
     /// Kalman smoother of the observed tracks (constant acceleration + RTS, ours; see `crate::kalman`).
     pub smoother: crate::kalman::KalmanConfig,
     /// Table II ablations that change the network.
@@ -93,6 +102,7 @@ impl Default for ModelConfig {
             velocity_scale: 10.0,
             log_std_limit: 6.0,
             rotate_to_anchor: false,
+            lane_relation: false,
             smoother: crate::kalman::KalmanConfig::default(),
             ablation: Ablation::default(),
         }

@@ -12,7 +12,7 @@ use super::agent_lane::{AgentLaneAttention, LaneKeys};
 use super::attention::MASKED;
 use super::batch::BatchGeometry;
 use super::config::ModelConfig;
-use super::features::discount;
+use super::features::{RELATION_FEATURES, lane_relation};
 use super::mixture::MixtureHead;
 use super::social::InteractionBlock;
 use super::trc::Trc;
@@ -69,7 +69,9 @@ pub struct Prediction {
 }
 
 /// The discount bias `[B, A, P]` for agents at `pos` moving with `vel`
-/// (row-major `[B*A]` CPU vectors), -1e9 on padding polylines.
+/// (row-major `[B*A]` CPU vectors), -1e9 on padding polylines, and with
+/// `relations` the relation features `[B, A, P, RELATION_FEATURES]` (zero
+/// on padding).
 pub fn discount_bias(
     pos: &[[f32; 2]],
     vel: &[[f32; 2]],
@@ -77,15 +79,22 @@ pub fn discount_bias(
     agents: usize,
     polys: usize,
     cfg: &ModelConfig,
-) -> Vec<f32> {
+    relations: bool,
+) -> (Vec<f32>, Option<Vec<f32>>) {
     let mut out = vec![MASKED; pos.len() * polys];
+    let mut rel = relations.then(|| vec![0.0; pos.len() * polys * RELATION_FEATURES]);
     for (row, (p, v)) in pos.iter().zip(vel).enumerate() {
         let scene = &geo.polylines[row / agents];
         for (k, pl) in scene.iter().enumerate() {
-            out[row * polys + k] = discount(*p, *v, pl, cfg);
+            let r = lane_relation(*p, *v, pl, cfg);
+            out[row * polys + k] = r.discount;
+            if let Some(rel) = &mut rel {
+                let o = (row * polys + k) * RELATION_FEATURES;
+                rel[o..o + RELATION_FEATURES].copy_from_slice(&r.features);
+            }
         }
     }
-    out
+    (out, rel)
 }
 
 fn pairs(t: Tensor<2>) -> Vec<[f32; 2]> {
@@ -112,9 +121,21 @@ impl Decoder {
         let (b, a) = shape;
         let [n, d] = h.dims();
         let p = lanes.keys.dims()[1];
-        let bias = discount_bias(&pairs(pos.detach()), &pairs(vel.detach()), geo, a, p, cfg);
-        let bias = Tensor::<3>::from_data(TensorData::new(bias, [b, a, p]), &h.device());
-        attn.forward(h.reshape([b, a, d]), lanes, bias)
+        let (bias, rel) = discount_bias(
+            &pairs(pos.detach()),
+            &pairs(vel.detach()),
+            geo,
+            a,
+            p,
+            cfg,
+            attn.relation.is_some(),
+        );
+        let device = h.device();
+        let bias = Tensor::<3>::from_data(TensorData::new(bias, [b, a, p]), &device);
+        let rel = rel.map(|r| {
+            Tensor::<4>::from_data(TensorData::new(r, [b, a, p, RELATION_FEATURES]), &device)
+        });
+        attn.forward(h.reshape([b, a, d]), lanes, bias, rel)
             .reshape([n, d])
     }
 

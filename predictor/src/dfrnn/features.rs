@@ -366,13 +366,33 @@ pub fn point_features(poly: &PolylineInput, pos_scale: f32) -> Vec<[f32; POINT_F
         .collect()
 }
 
-/// The direction-aware agent-to-lane discount `-d/lambda - beta (1 - cos dpsi)`
-/// for an agent at `pos` moving with `vel` and one polyline (d: distance to
-/// the polyline, dpsi: heading difference to the closest segment). Below
-/// `min_speed` the heading is unknown and only the distance term counts.
-pub fn discount(pos: [f32; 2], vel: [f32; 2], points: &[[f32; 2]], cfg: &ModelConfig) -> f32 {
+/// Features of [`LaneRelation::features`].
+pub const RELATION_FEATURES: usize = 6;
+
+/// How one polyline lies relative to one agent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneRelation {
+    /// The direction-aware discount `-d/lambda - beta (1 - cos dpsi)`
+    /// (d: distance to the polyline, dpsi: heading difference to its
+    /// closest segment; without the heading term below `min_speed`).
+    pub discount: f32,
+    /// In the agent's heading frame (the scene frame when it is slower than
+    /// `discount_min_speed`): the offset to the closest point along and
+    /// across (divided by `position_scale_m`), cos and sin of the closest
+    /// segment's heading and of the last segment's heading.
+    pub features: [f32; RELATION_FEATURES],
+}
+
+/// The relation of the agent at `pos` moving with `vel` to the polyline `points`.
+pub fn lane_relation(
+    pos: [f32; 2],
+    vel: [f32; 2],
+    points: &[[f32; 2]],
+    cfg: &ModelConfig,
+) -> LaneRelation {
     let (px, py) = (pos[0] as f64, pos[1] as f64);
-    let mut best = (f64::INFINITY, 0.0f64);
+    let mut best = (f64::INFINITY, 0.0f64, [px, py]);
+    let mut last_heading = 0.0f64;
     for w in points.windows(2) {
         let (ax, ay) = (w[0][0] as f64, w[0][1] as f64);
         let (dx, dy) = (w[1][0] as f64 - ax, w[1][1] as f64 - ay);
@@ -382,19 +402,41 @@ pub fn discount(pos: [f32; 2], vel: [f32; 2], points: &[[f32; 2]], cfg: &ModelCo
         } else {
             0.0
         };
-        let (cx, cy) = (ax + t * dx - px, ay + t * dy - py);
-        let d = (cx * cx + cy * cy).sqrt();
+        let (cx, cy) = (ax + t * dx, ay + t * dy);
+        let d = (cx - px).hypot(cy - py);
+        last_heading = dy.atan2(dx);
         if d < best.0 {
-            best = (d, dy.atan2(dx));
+            best = (d, last_heading, [cx, cy]);
         }
     }
     let (vx, vy) = (vel[0] as f64, vel[1] as f64);
-    let heading_term = if (vx * vx + vy * vy).sqrt() > cfg.discount_min_speed {
-        cfg.discount_beta * (1.0 - wrap_angle(best.1 - vy.atan2(vx)).cos())
+    let moving = vx.hypot(vy) > cfg.discount_min_speed;
+    let heading = if moving { vy.atan2(vx) } else { 0.0 };
+    let heading_term = if moving {
+        cfg.discount_beta * (1.0 - wrap_angle(best.1 - heading).cos())
     } else {
         0.0
     };
-    (-best.0 / cfg.discount_lambda_m - heading_term) as f32
+    let (s, c) = heading.sin_cos();
+    let (ox, oy) = (best.2[0] - px, best.2[1] - py);
+    let scale = cfg.position_scale_m;
+    let (near, end) = (best.1 - heading, last_heading - heading);
+    LaneRelation {
+        discount: (-best.0 / cfg.discount_lambda_m - heading_term) as f32,
+        features: [
+            ((c * ox + s * oy) / scale) as f32,
+            ((-s * ox + c * oy) / scale) as f32,
+            near.cos() as f32,
+            near.sin() as f32,
+            end.cos() as f32,
+            end.sin() as f32,
+        ],
+    }
+}
+
+/// The discount of [`lane_relation`] alone.
+pub fn discount(pos: [f32; 2], vel: [f32; 2], points: &[[f32; 2]], cfg: &ModelConfig) -> f32 {
+    lane_relation(pos, vel, points, cfg).discount
 }
 
 /// Rotates every input by `angle` and then shifts positions by `shift`

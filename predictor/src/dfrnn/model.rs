@@ -85,9 +85,11 @@ impl ModelConfig {
                 social: ab
                     .social
                     .then(|| InteractionBlockConfig::new(h, self.social_heads).init(device)),
-                agent_lane: ab
-                    .map
-                    .then(|| AgentLaneAttentionConfig::new(h, self.map_hidden).init(device)),
+                agent_lane: ab.map.then(|| {
+                    AgentLaneAttentionConfig::new(h, self.map_hidden)
+                        .with_relation(self.lane_relation)
+                        .init(device)
+                }),
                 head: MixtureHeadConfig::new(h, self.head_hidden, self.modes).init(device),
             },
             cfg: self.clone(),
