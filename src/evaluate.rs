@@ -7,9 +7,12 @@
 //! scene with its future hidden (only the oracle sees it), and every
 //! forecast is scored against the scene's own future with its map for DAC.
 
+pub mod map_reliance;
+
 use crate::runner::scenes::evaluate_in_scene;
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
+use map_reliance::{MapReliance, RelianceAccumulator, empty_map, without_map};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -41,14 +44,27 @@ pub struct PredictorScores {
     /// `trafficloop generate` writes; not Argoverse logs).
     #[serde(default)]
     pub by_scenario: BTreeMap<String, GroupSummary>,
+    /// How much the forecasts depend on the map, when asked for
+    /// (`--map-reliance`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map_reliance: Option<MapReliance>,
 }
 
-/// Scores every predictor on every scene, in scene order.
+/// Scores every predictor on every scene, in scene order; with
+/// `map_reliance` every scene is also forecast without its map
+/// ([`map_reliance`]).
 pub fn evaluate_scenes(
     scenes: &[Scene],
     predictors: &mut [Box<dyn Forecaster>],
     progress: Option<&ProgressBar>,
+    map_reliance: bool,
 ) -> Result<Vec<PredictorScores>> {
+    let empty = if map_reliance {
+        Some(empty_map()?)
+    } else {
+        None
+    };
+    let mut reliance = vec![RelianceAccumulator::default(); predictors.len()];
     let mut acc = vec![PredictionAccumulator::new(); predictors.len()];
     let mut diag = vec![ModeDiagnostics::new(MISS_THRESHOLD_M); predictors.len()];
     let mut seconds = vec![0.0; predictors.len()];
@@ -70,6 +86,24 @@ pub fn evaluate_scenes(
                 .forecast(&request)
                 .with_context(|| format!("predictor `{}` on scene {}", p.name(), scene.id))?;
             seconds[i] += t0.elapsed().as_secs_f64();
+            if let Some(empty) = &empty {
+                let bare = without_map(request.scene, empty);
+                let without = p
+                    .forecast(&ForecastRequest {
+                        scene: &bare,
+                        ..request
+                    })
+                    .with_context(|| {
+                        format!(
+                            "predictor `{}` on scene {} without its map (--map-reliance)",
+                            p.name(),
+                            scene.id
+                        )
+                    })?;
+                reliance[i]
+                    .add(scene, &ctx, &forecasts, &without)
+                    .with_context(|| format!("predictor `{}`", p.name()))?;
+            }
             for f in forecasts {
                 let scored = evaluate_in_scene(&f, scene, &ctx)
                     .with_context(|| format!("predictor `{}`", p.name()))?;
@@ -91,13 +125,15 @@ pub fn evaluate_scenes(
     Ok(predictors
         .iter()
         .zip(acc.iter().zip(seconds).zip(&diag).zip(&by_scenario))
-        .map(|(p, (((a, s), d), b))| PredictorScores {
+        .zip(&reliance)
+        .map(|((p, (((a, s), d), b)), r)| PredictorScores {
             predictor: p.name().to_string(),
             scenes: scenes.len(),
             forecast_seconds: s,
             metrics: PredictionSummary::from_accumulator(a),
             modes: d.report(),
             by_scenario: b.iter().map(|(k, g)| (k.clone(), g.summary())).collect(),
+            map_reliance: map_reliance.then(|| r.finish()),
         })
         .collect())
 }
@@ -192,6 +228,33 @@ pub fn scenarios_table(scores: &[PredictorScores]) -> Option<String> {
         }
     }
     Some(s)
+}
+
+/// A Markdown table of each predictor's map reliance (complete futures):
+/// the top mode's final shift and the K = 6 / K = 1 numbers with and
+/// without the map; `None` when no predictor measured it.
+pub fn reliance_table(scores: &[PredictorScores]) -> Option<String> {
+    let mut s = String::from(
+        "| predictor | top-mode final shift (m) | minFDE6 with / without | MR6 with / without | DAC6 with / without | minFDE1 with / without |\n\
+         |---|---:|---:|---:|---:|---:|\n",
+    );
+    let mut any = false;
+    for p in scores {
+        let Some(r) = &p.map_reliance else { continue };
+        any = true;
+        let (w, wo) = (&p.metrics.overall.complete, &r.without_map.complete);
+        let pair = |a: Option<f64>, b: Option<f64>, d| format!("{} / {}", cell(a, d), cell(b, d));
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} |\n",
+            p.predictor,
+            cell(r.top_mode_final_shift_m, 2),
+            pair(w.min_fde_k6, wo.min_fde_k6, 3),
+            pair(w.miss_rate_k6, wo.miss_rate_k6, 3),
+            pair(w.dac_k6, wo.dac_k6, 3),
+            pair(w.min_fde_k1, wo.min_fde_k1, 3),
+        ));
+    }
+    any.then_some(s)
 }
 
 /// A Markdown table of predictors' complete-future numbers.

@@ -330,3 +330,55 @@ fn ablate_trains_scores_and_resumes_rows() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown row `no-such-row`"));
 }
+
+#[test]
+fn eval_map_reliance_tells_map_users_from_extrapolators() {
+    let (dir, data) = native_dataset();
+    let json = dir.path().join("reliance.json");
+    let stdout = ok(
+        &trafficloop(&[
+            "eval",
+            "--data",
+            data.to_str().unwrap(),
+            "-p",
+            "cv,lane-follow",
+            "--map-reliance",
+            "--out",
+            json.to_str().unwrap(),
+            "--quiet",
+        ]),
+        "eval --map-reliance",
+    );
+    assert!(
+        stdout.contains("| predictor | top-mode final shift (m) |"),
+        "{stdout}"
+    );
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let of = |name: &str| {
+        doc["predictors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["predictor"] == name)
+            .unwrap()
+            .clone()
+    };
+    // Constant velocity never looks at the map: nothing moves.
+    let cv = of("cv");
+    let r = &cv["map_reliance"];
+    assert!(r["forecasts"].as_u64().unwrap() > 0, "{r}");
+    assert_eq!(r["top_mode_final_shift_m"].as_f64(), Some(0.0), "{r}");
+    assert_eq!(
+        r["without_map"]["min_fde_k6"], cv["metrics"]["min_fde_k6"],
+        "{r}"
+    );
+    // Lane following is built on the lanes: without them it forecasts otherwise.
+    let lf = of("lane-follow");
+    let shift = lf["map_reliance"]["top_mode_final_shift_m"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        shift > 0.1,
+        "lane-follow moved only {shift} m without the map"
+    );
+}

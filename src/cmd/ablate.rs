@@ -176,7 +176,7 @@ pub fn run(args: AblateArgs) -> Result<()> {
         let model = DfRnn::from_checkpoint(&dir.join(LAST_CHECKPOINT))?;
         let mut predictors: Vec<Box<dyn Forecaster>> = vec![Box::new(model)];
         let bar = scene_bar(test.len(), args.quiet, row.name);
-        let mut scores = evaluate_scenes(&test, &mut predictors, Some(&bar))?.remove(0);
+        let mut scores = evaluate_scenes(&test, &mut predictors, Some(&bar), false)?.remove(0);
         bar.finish_and_clear();
         scores.predictor = row.name.to_string();
         write_bytes_atomic(&result, &serde_json::to_vec_pretty(&scores)?)?;

@@ -3,7 +3,7 @@
 //! Markdown table; `--out` also writes the full metrics as JSON.
 
 use crate::evaluate::{
-    PredictorScores, evaluate_scenes, modes_table, scenarios_table, scores_table,
+    PredictorScores, evaluate_scenes, modes_table, reliance_table, scenarios_table, scores_table,
 };
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -45,6 +45,12 @@ pub struct EvalArgs {
     /// wrote name theirs; `--out` always has them).
     #[arg(long)]
     pub by_scenario: bool,
+    /// Also forecast every scene without its map and print how much that
+    /// changes (the top mode's final point, and the metrics without the
+    /// map): how much each predictor relies on the lanes. Doubles the
+    /// forecasting time.
+    #[arg(long)]
+    pub map_reliance: bool,
     /// Skip files that fail to load (listed on stderr) instead of stopping.
     #[arg(long)]
     pub skip_bad_files: bool,
@@ -110,7 +116,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         .map(|n| registry::by_name(n, &opts))
         .collect::<Result<Vec<_>, _>>()?;
     let bar = scene_bar(scenes.len(), args.quiet, "eval");
-    let scores = evaluate_scenes(&scenes, &mut predictors, Some(&bar))?;
+    let scores = evaluate_scenes(&scenes, &mut predictors, Some(&bar), args.map_reliance)?;
     bar.finish_and_clear();
     println!(
         "{} scenes from {} (complete futures; K = 6 and K = 1)\n\n{}",
@@ -131,6 +137,11 @@ pub fn run(args: EvalArgs) -> Result<()> {
                 "Per scenario: no scene id names a scenario (not scenes of `trafficloop generate`)"
             ),
         }
+    }
+    if let Some(t) = reliance_table(&scores) {
+        println!(
+            "Map reliance (each scene forecast again without its map; complete futures):\n\n{t}"
+        );
     }
     if let Some(out) = &args.out {
         write_json(out, &dir, &scores)?;
