@@ -237,18 +237,7 @@ impl Checkpoint {
 
     /// Builds the model its header describes, with its weights, on `device`.
     pub fn model(&self, device: &Device, path: &Path) -> Result<DfRnnModel, CheckpointError> {
-        let weights = |reason: String| CheckpointError::Weights {
-            path: path.to_path_buf(),
-            reason,
-        };
-        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(self.weights.clone()))
-            .map_err(|e| weights(e.to_string()))?;
-        self.header
-            .config
-            .model
-            .init(device)
-            .try_load_record(record)
-            .map_err(|e| weights(e.to_string()))
+        self.model_for(&self.header.config.model, device, path)
     }
 
     /// The checkpoint's weights in a model built from `config`, whose
