@@ -23,6 +23,7 @@ pub mod polyline;
 pub mod social;
 pub mod train;
 pub mod trc;
+pub mod validation;
 
 /// The burn device type (Flex CPU by default; CUDA/wgpu behind burn features).
 pub use burn::tensor::Device;

@@ -16,8 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use trafficloop_metrics::{ScoreContext, score_forecast};
-use trafficloop_sim::{AgentId, Forecast, P2, Scene};
+use trafficloop_sim::Scene;
 
 use super::batch::Batch;
 use super::checkpoint::{Checkpoint, CheckpointError};
@@ -42,27 +41,6 @@ pub struct TrainOptions {
     pub init: Option<PathBuf>,
     /// Device to train on (autodiff is enabled on it).
     pub device: Device,
-}
-
-/// Validation metrics of one epoch (K = 1 and K = 6, DESIGN §7, via `trafficloop-metrics`).
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
-pub struct ValMetrics {
-    /// Forecasts scored.
-    pub forecasts: usize,
-    /// Plain mixture NLL per known agent-step.
-    pub nll: f64,
-    /// minADE, K = 1.
-    pub min_ade_k1: f64,
-    /// minFDE, K = 1.
-    pub min_fde_k1: f64,
-    /// Miss rate, K = 1.
-    pub miss_rate_k1: f64,
-    /// minADE, K = 6.
-    pub min_ade_k6: f64,
-    /// minFDE, K = 6.
-    pub min_fde_k6: f64,
-    /// Miss rate, K = 6.
-    pub miss_rate_k6: f64,
 }
 
 /// What one epoch did.
@@ -144,6 +122,7 @@ pub fn cosine_lr(lr: f64, lr_min: f64, step: u64, total: u64) -> f64 {
 }
 
 pub use super::init::init_model;
+pub use super::validation::{ValMetrics, validate};
 
 struct SquaredNorm<'a> {
     grads: &'a GradientsParams,
@@ -266,100 +245,6 @@ fn augmented(inputs: &SceneInputs, cfg: &DfRnnConfig, rng: &mut ChaCha8Rng) -> S
         transform(&mut s, angle, shift);
     }
     s
-}
-
-/// Validation: the full net on `val` (no autodiff), scored with the metrics crate.
-pub fn validate(
-    model: &DfRnnModel,
-    val: &[SceneInputs],
-    cfg: &DfRnnConfig,
-    device: &Device,
-) -> ValMetrics {
-    let device = device.clone().without_autodiff();
-    let model = model.valid().fork(&device);
-    let mc = &cfg.model;
-    let ctx = ScoreContext::new(mc.dt);
-    let mut m = ValMetrics::default();
-    let (mut nll_sum, mut nll_batches) = (0.0, 0usize);
-    for chunk in val.chunks(cfg.train.batch_size.max(1)) {
-        let batch = Batch::collate(chunk, mc, &device, true);
-        let targets = batch.targets.as_ref().expect("with targets");
-        let pred = model.forward(&batch, Net::Full, mc.fut_steps);
-        nll_sum += scalar(mixture_loss(&pred, targets, None).nll);
-        nll_batches += 1;
-        let i = mc.modes;
-        let t = mc.fut_steps;
-        let probs: Vec<f32> = burn::tensor::activation::softmax(
-            pred.logits
-                .mean_dim(1)
-                .reshape([batch.scenes * batch.agents, i]),
-            1,
-        )
-        .into_data()
-        .try_to_vec::<f32>()
-        .unwrap_or_default();
-        let pos: Vec<f32> = pred
-            .pos_mean
-            .into_data()
-            .try_to_vec::<f32>()
-            .unwrap_or_default();
-        for (row, gt) in targets.positions.iter().enumerate() {
-            if !batch.geometry.agent_mask[row] || gt.iter().all(Option::is_none) {
-                continue;
-            }
-            let at = |s: usize, k: usize| ((row * t + s) * i + k) * 2;
-            let forecast = Forecast {
-                agent: AgentId(row as u32),
-                modes: (0..i)
-                    .map(|k| {
-                        (0..t)
-                            .map(|s| P2::new(pos[at(s, k)] as f64, pos[at(s, k) + 1] as f64))
-                            .collect()
-                    })
-                    .collect(),
-                probabilities: {
-                    let p = &probs[row * i..(row + 1) * i];
-                    let sum: f64 = p.iter().map(|x| *x as f64).sum();
-                    p.iter().map(|x| *x as f64 / sum).collect()
-                },
-                std_devs: None,
-            };
-            let gt_pts: Vec<P2> = gt
-                .iter()
-                .map(|g| {
-                    g.map(|g| P2::new(g[0] as f64, g[1] as f64))
-                        .unwrap_or(P2::origin())
-                })
-                .collect();
-            let valid: Vec<bool> = gt.iter().map(Option::is_some).collect();
-            let (Ok(k1), Ok(k6)) = (
-                score_forecast(&forecast, &gt_pts, &valid, 1, &ctx),
-                score_forecast(&forecast, &gt_pts, &valid, 6, &ctx),
-            ) else {
-                continue;
-            };
-            m.forecasts += 1;
-            m.min_ade_k1 += k1.min_ade;
-            m.min_fde_k1 += k1.min_fde;
-            m.miss_rate_k1 += k1.miss as u8 as f64;
-            m.min_ade_k6 += k6.min_ade;
-            m.min_fde_k6 += k6.min_fde;
-            m.miss_rate_k6 += k6.miss as u8 as f64;
-        }
-    }
-    let n = m.forecasts.max(1) as f64;
-    for v in [
-        &mut m.min_ade_k1,
-        &mut m.min_fde_k1,
-        &mut m.miss_rate_k1,
-        &mut m.min_ade_k6,
-        &mut m.min_fde_k6,
-        &mut m.miss_rate_k6,
-    ] {
-        *v /= n;
-    }
-    m.nll = nll_sum / nll_batches.max(1) as f64;
-    m
 }
 
 /// Trains on `train`, validates on `val` after every epoch, writes
