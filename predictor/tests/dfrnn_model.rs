@@ -9,7 +9,9 @@ use burn::tensor::{Device, Tensor, TensorData};
 use dfrnn_support::{rotate, scene, scene_rotated, tiny_config};
 use trafficloop_predictor::dfrnn::batch::{Batch, Targets};
 use trafficloop_predictor::dfrnn::checkpoint::Checkpoint;
-use trafficloop_predictor::dfrnn::features::{RELATION_FEATURES, lane_relation, scene_inputs};
+use trafficloop_predictor::dfrnn::features::{
+    RELATION_FEATURES, discount, lane_relation, scene_inputs,
+};
 use trafficloop_predictor::dfrnn::loss::{
     SoftWta, mixture_loss, mode_regression, soft_wta_log_weights,
 };
@@ -483,6 +485,19 @@ fn lane_relation_features_match_a_hand_example() {
     let r = lane_relation([5.0, 0.0], [0.0, 0.0], &bend, &cfg);
     assert!((r.discount + 0.3).abs() < 1e-6, "{r:?}");
     assert!(close(&r.features, &[0.0, 0.15, 1.0, 0.0, h, h]), "{r:?}");
+    // The discount alone (the path without the relation) is the same number.
+    for (pos, vel) in [
+        ([0.0, 0.0], [10.0, 0.0]),
+        ([0.0, 0.0], [0.0, 5.0]),
+        ([5.0, 0.0], [0.0, 0.0]),
+    ] {
+        let r = lane_relation(pos, vel, &bend, &cfg);
+        assert_eq!(
+            discount(pos, vel, &bend, &cfg),
+            r.discount,
+            "{pos:?} {vel:?}"
+        );
+    }
 }
 
 #[test]

@@ -11,7 +11,7 @@ use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::Arc;
-use trafficloop_metrics::{GroupStats, GroupSummary, ScoreContext};
+use trafficloop_metrics::{GroupStats, GroupSummary, ScoreContext, prune_top_k};
 use trafficloop_sim::{AgentId, Forecast, Map, MapSpec, P2, Scene};
 
 /// One predictor's map reliance over a set of scenes.
@@ -53,12 +53,10 @@ pub fn without_map(scene: &Scene, empty: &Arc<Map>) -> Scene {
     }
 }
 
+/// The final point of the most probable mode (the one K = 1 scores).
 fn top_final(f: &Forecast) -> Option<P2> {
-    let best = (0..f.modes.len()).max_by(|&a, &b| {
-        let p = |k: usize| f.probabilities.get(k).copied().unwrap_or(0.0);
-        p(a).total_cmp(&p(b)).then(b.cmp(&a))
-    })?;
-    f.modes[best].last().copied()
+    let best = *prune_top_k(&f.probabilities, 1).indices.first()?;
+    f.modes.get(best)?.last().copied()
 }
 
 impl RelianceAccumulator {

@@ -12,7 +12,7 @@ use super::agent_lane::{AgentLaneAttention, LaneKeys};
 use super::attention::MASKED;
 use super::batch::BatchGeometry;
 use super::config::ModelConfig;
-use super::features::{RELATION_FEATURES, lane_relation};
+use super::features::{RELATION_FEATURES, discount, lane_relation};
 use super::mixture::MixtureHead;
 use super::social::InteractionBlock;
 use super::trc::Trc;
@@ -86,12 +86,15 @@ pub fn discount_bias(
     for (row, (p, v)) in pos.iter().zip(vel).enumerate() {
         let scene = &geo.polylines[row / agents];
         for (k, pl) in scene.iter().enumerate() {
-            let r = lane_relation(*p, *v, pl, cfg);
-            out[row * polys + k] = r.discount;
-            if let Some(rel) = &mut rel {
-                let o = (row * polys + k) * RELATION_FEATURES;
-                rel[o..o + RELATION_FEATURES].copy_from_slice(&r.features);
-            }
+            out[row * polys + k] = match &mut rel {
+                Some(rel) => {
+                    let r = lane_relation(*p, *v, pl, cfg);
+                    let o = (row * polys + k) * RELATION_FEATURES;
+                    rel[o..o + RELATION_FEATURES].copy_from_slice(&r.features);
+                    r.discount
+                }
+                None => discount(*p, *v, pl, cfg),
+            };
         }
     }
     (out, rel)

@@ -383,6 +383,64 @@ pub struct LaneRelation {
     pub features: [f32; RELATION_FEATURES],
 }
 
+/// The point of a polyline closest to an agent.
+struct Closest {
+    /// Distance (m).
+    distance: f64,
+    /// Heading of the segment it lies on (rad).
+    heading: f64,
+    /// The point.
+    point: [f64; 2],
+}
+
+fn closest(p: [f64; 2], points: &[[f32; 2]]) -> Closest {
+    let mut best = Closest {
+        distance: f64::INFINITY,
+        heading: 0.0,
+        point: p,
+    };
+    for w in points.windows(2) {
+        let (ax, ay) = (w[0][0] as f64, w[0][1] as f64);
+        let (dx, dy) = (w[1][0] as f64 - ax, w[1][1] as f64 - ay);
+        let len2 = dx * dx + dy * dy;
+        let t = if len2 > 0.0 {
+            (((p[0] - ax) * dx + (p[1] - ay) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (cx, cy) = (ax + t * dx, ay + t * dy);
+        let distance = (cx - p[0]).hypot(cy - p[1]);
+        if distance < best.distance {
+            best = Closest {
+                distance,
+                heading: dy.atan2(dx),
+                point: [cx, cy],
+            };
+        }
+    }
+    best
+}
+
+/// The agent's heading from `vel`, `None` below `discount_min_speed`.
+fn moving_heading(vel: [f32; 2], cfg: &ModelConfig) -> Option<f64> {
+    let (vx, vy) = (vel[0] as f64, vel[1] as f64);
+    (vx.hypot(vy) > cfg.discount_min_speed).then(|| vy.atan2(vx))
+}
+
+fn discount_of(near: &Closest, heading: Option<f64>, cfg: &ModelConfig) -> f32 {
+    let heading_term = heading.map_or(0.0, |h| {
+        cfg.discount_beta * (1.0 - wrap_angle(near.heading - h).cos())
+    });
+    (-near.distance / cfg.discount_lambda_m - heading_term) as f32
+}
+
+/// The discount of [`LaneRelation::discount`] alone (what the attention
+/// needs without `model.lane_relation`).
+pub fn discount(pos: [f32; 2], vel: [f32; 2], points: &[[f32; 2]], cfg: &ModelConfig) -> f32 {
+    let near = closest([pos[0] as f64, pos[1] as f64], points);
+    discount_of(&near, moving_heading(vel, cfg), cfg)
+}
+
 /// The relation of the agent at `pos` moving with `vel` to the polyline `points`.
 pub fn lane_relation(
     pos: [f32; 2],
@@ -390,53 +448,29 @@ pub fn lane_relation(
     points: &[[f32; 2]],
     cfg: &ModelConfig,
 ) -> LaneRelation {
-    let (px, py) = (pos[0] as f64, pos[1] as f64);
-    let mut best = (f64::INFINITY, 0.0f64, [px, py]);
-    let mut last_heading = 0.0f64;
-    for w in points.windows(2) {
-        let (ax, ay) = (w[0][0] as f64, w[0][1] as f64);
-        let (dx, dy) = (w[1][0] as f64 - ax, w[1][1] as f64 - ay);
-        let len2 = dx * dx + dy * dy;
-        let t = if len2 > 0.0 {
-            (((px - ax) * dx + (py - ay) * dy) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let (cx, cy) = (ax + t * dx, ay + t * dy);
-        let d = (cx - px).hypot(cy - py);
-        last_heading = dy.atan2(dx);
-        if d < best.0 {
-            best = (d, last_heading, [cx, cy]);
-        }
-    }
-    let (vx, vy) = (vel[0] as f64, vel[1] as f64);
-    let moving = vx.hypot(vy) > cfg.discount_min_speed;
-    let heading = if moving { vy.atan2(vx) } else { 0.0 };
-    let heading_term = if moving {
-        cfg.discount_beta * (1.0 - wrap_angle(best.1 - heading).cos())
-    } else {
-        0.0
+    let p = [pos[0] as f64, pos[1] as f64];
+    let near = closest(p, points);
+    let moving = moving_heading(vel, cfg);
+    let heading = moving.unwrap_or(0.0);
+    let last_heading = match points {
+        [.., a, b] => (b[1] as f64 - a[1] as f64).atan2(b[0] as f64 - a[0] as f64),
+        _ => 0.0,
     };
     let (s, c) = heading.sin_cos();
-    let (ox, oy) = (best.2[0] - px, best.2[1] - py);
+    let (ox, oy) = (near.point[0] - p[0], near.point[1] - p[1]);
     let scale = cfg.position_scale_m;
-    let (near, end) = (best.1 - heading, last_heading - heading);
+    let (along, end) = (near.heading - heading, last_heading - heading);
     LaneRelation {
-        discount: (-best.0 / cfg.discount_lambda_m - heading_term) as f32,
+        discount: discount_of(&near, moving, cfg),
         features: [
             ((c * ox + s * oy) / scale) as f32,
             ((-s * ox + c * oy) / scale) as f32,
-            near.cos() as f32,
-            near.sin() as f32,
+            along.cos() as f32,
+            along.sin() as f32,
             end.cos() as f32,
             end.sin() as f32,
         ],
     }
-}
-
-/// The discount of [`lane_relation`] alone.
-pub fn discount(pos: [f32; 2], vel: [f32; 2], points: &[[f32; 2]], cfg: &ModelConfig) -> f32 {
-    lane_relation(pos, vel, points, cfg).discount
 }
 
 /// Rotates every input by `angle` and then shifts positions by `shift`
