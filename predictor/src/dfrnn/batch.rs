@@ -4,7 +4,7 @@
 use burn::tensor::{Device, Tensor, TensorData};
 
 use super::config::ModelConfig;
-use super::features::{AGENT_FEATURES, POINT_FEATURES, SceneInputs, point_features};
+use super::features::{AGENT_FEATURES, LaneCoverage, POINT_FEATURES, SceneInputs, point_features};
 
 /// CPU copies of what the decoder needs between steps (no gradient flows
 /// through them): polyline geometry for the discount and present kinematics.
@@ -12,6 +12,11 @@ use super::features::{AGENT_FEATURES, POINT_FEATURES, SceneInputs, point_feature
 pub struct BatchGeometry {
     /// `[scene][polyline]` points in metres (padding polylines are absent).
     pub polylines: Vec<Vec<Vec<[f32; 2]>>>,
+    /// `[scene][polyline]` half the lane width (m) of drivable lanes, `None`
+    /// for the others (sidewalks).
+    pub half_widths: Vec<Vec<Option<f32>>>,
+    /// `[scene]` where the polylines hold every lane of the map.
+    pub coverage: Vec<LaneCoverage>,
     /// `[scene * agents + agent]`: the agent is real.
     pub agent_mask: Vec<bool>,
     /// `[scene * agents + agent]`: position at the present step (m).
@@ -102,6 +107,7 @@ impl Batch {
         let mut target_mask = vec![0.0f32; b * a];
         let mut positions = vec![vec![None; t_fut]; b * a];
         let mut geo_polys = Vec::with_capacity(b);
+        let mut half_widths = Vec::with_capacity(b);
 
         for (si, s) in scenes.iter().enumerate() {
             for (ai, hist) in s.history.iter().enumerate() {
@@ -150,6 +156,12 @@ impl Batch {
                 }
             }
             geo_polys.push(s.polylines.iter().map(|pl| pl.points.clone()).collect());
+            half_widths.push(
+                s.polylines
+                    .iter()
+                    .map(|pl| pl.kind.is_drivable().then_some(0.5 * pl.width))
+                    .collect(),
+            );
         }
 
         let t3 = |v: Vec<f32>, s: [usize; 3]| Tensor::<3>::from_data(TensorData::new(v, s), device);
@@ -175,6 +187,8 @@ impl Batch {
             poly_mask: t2(poly_mask, [b, p]),
             geometry: BatchGeometry {
                 polylines: geo_polys,
+                half_widths,
+                coverage: scenes.iter().map(|s| s.coverage).collect(),
                 agent_mask: agent_mask.iter().map(|m| *m > 0.0).collect(),
                 last_pos,
                 last_vel,

@@ -181,6 +181,11 @@ pub struct TrainConfig {
     /// map does not reach the futures of ~40% of the other agents
     /// (models/README.md). 0 = every agent with a future (the default).
     pub loss_radius_m: f64,
+    /// Weight of the off-road loss added to the loss of each net that sees
+    /// the map (ours; `dfrnn::offroad`): the mean distance (m) by which
+    /// the modes' mean paths leave the input's drivable lanes beyond the
+    /// ground truth. 0 = the paper's loss (the default).
+    pub offroad_weight: f64,
 }
 
 impl Default for TrainConfig {
@@ -202,6 +207,7 @@ impl Default for TrainConfig {
             val_fraction: 0.1,
             mode_regression: 0.0,
             loss_radius_m: 0.0,
+            offroad_weight: 0.0,
         }
     }
 }
@@ -330,6 +336,15 @@ impl DfRnnConfig {
                 format!(
                     "must be >= 0 m (0 = every agent, 15 = the inference grouping radius), got {}",
                     t.loss_radius_m
+                ),
+            );
+        }
+        if !(t.offroad_weight >= 0.0 && t.offroad_weight.is_finite()) {
+            return bad(
+                "train.offroad_weight",
+                format!(
+                    "must be >= 0 (0 = the paper's loss, no off-road term), got {}",
+                    t.offroad_weight
                 ),
             );
         }

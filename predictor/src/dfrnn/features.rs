@@ -25,6 +25,9 @@ pub struct PolylineInput {
     pub is_intersection: bool,
     /// Lane kind.
     pub kind: LaneKind,
+    /// Lane width (m); not a network input: the off-road loss measures
+    /// the lane strip with it.
+    pub width: f32,
 }
 
 /// One scene's network inputs in its frame (metres, m/s, unscaled).
@@ -46,6 +49,20 @@ pub struct SceneInputs {
     pub future: Vec<Vec<Option<[f32; 4]>>>,
     /// Lane segments, nearest to the anchor first.
     pub polylines: Vec<PolylineInput>,
+    /// Where `polylines` hold every lane of the map.
+    pub coverage: LaneCoverage,
+}
+
+/// The disc (scene frame) inside which the input holds every lane segment of
+/// the map: `model.map_radius_m` around the anchor, or less where
+/// `model.max_polylines` cut the nearest-first list. Off it, a point's
+/// distance to the input's lanes says nothing about the road.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneCoverage {
+    /// Centre (m): the anchor's present position.
+    pub center: [f32; 2],
+    /// Radius (m).
+    pub radius_m: f32,
 }
 
 /// Why a scene cannot be turned into inputs.
@@ -213,6 +230,7 @@ pub fn scene_inputs_around(
         history.push(steps);
     }
 
+    let (polylines, coverage) = polylines(scene, cfg, &frame);
     let future = agents
         .iter()
         .map(|&id| {
@@ -243,7 +261,8 @@ pub fn scene_inputs_around(
         first_observed,
         history,
         future,
-        polylines: polylines(scene, cfg, &frame),
+        polylines,
+        coverage,
     })
 }
 
@@ -296,8 +315,13 @@ impl Frame {
 }
 
 /// Lane centerlines near the anchor, resampled and split into segments of at
-/// most `polyline_points` points (consecutive segments share an end point).
-fn polylines(scene: &Scene, cfg: &ModelConfig, frame: &Frame) -> Vec<PolylineInput> {
+/// most `polyline_points` points (consecutive segments share an end point),
+/// and the disc they cover completely.
+fn polylines(
+    scene: &Scene,
+    cfg: &ModelConfig,
+    frame: &Frame,
+) -> (Vec<PolylineInput>, LaneCoverage) {
     let mut found: Vec<(f64, u32, usize, PolylineInput)> = Vec::new();
     let radius = cfg.map_radius_m;
     for (lane_id, _) in scene.map.lanes_within(&frame.origin, radius) {
@@ -322,6 +346,7 @@ fn polylines(scene: &Scene, cfg: &ModelConfig, frame: &Frame) -> Vec<PolylineInp
                         points: seg.iter().map(|p| frame.point(p)).collect(),
                         is_intersection: lane.is_intersection,
                         kind: lane.kind,
+                        width: lane.width as f32,
                     },
                 ));
             }
@@ -330,8 +355,14 @@ fn polylines(scene: &Scene, cfg: &ModelConfig, frame: &Frame) -> Vec<PolylineInp
         }
     }
     found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    // Every segment that comes nearer than the first one left out is in.
+    let radius = found.get(cfg.max_polylines).map_or(radius, |f| f.0);
     found.truncate(cfg.max_polylines);
-    found.into_iter().map(|f| f.3).collect()
+    let coverage = LaneCoverage {
+        center: [0.0, 0.0],
+        radius_m: radius as f32,
+    };
+    (found.into_iter().map(|f| f.3).collect(), coverage)
 }
 
 /// Point features of a polyline, `POINT_FEATURES` per point, positions divided by `pos_scale`.
@@ -499,4 +530,6 @@ pub fn transform(inputs: &mut SceneInputs, angle: f64, shift: [f32; 2]) {
             *p = [q[0] + shift[0], q[1] + shift[1]];
         }
     }
+    let c = rot(inputs.coverage.center[0], inputs.coverage.center[1]);
+    inputs.coverage.center = [c[0] + shift[0], c[1] + shift[1]];
 }

@@ -19,6 +19,7 @@ pub mod lane_attn;
 pub mod loss;
 pub mod mixture;
 pub mod model;
+pub mod offroad;
 pub mod polyline;
 pub mod social;
 pub mod train;

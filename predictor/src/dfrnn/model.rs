@@ -34,6 +34,11 @@ pub enum Net {
 impl Net {
     /// The three nets of explicit training.
     pub const ALL: [Net; 3] = [Net::Full, Net::SocialOnly, Net::MapOnly];
+
+    /// The net reads the lanes under `cfg` (the full and map-only nets, unless the map is ablated).
+    pub fn sees_map(self, cfg: &ModelConfig) -> bool {
+        self != Net::SocialOnly && cfg.ablation.map
+    }
 }
 
 /// The DF-RNN weights and their configuration.

@@ -24,6 +24,7 @@ use super::config::DfRnnConfig;
 use super::features::{FeatureError, SceneInputs, scene_inputs, supervise_within, transform};
 use super::loss::{SoftWta, mixture_loss, mode_regression};
 use super::model::{DfRnnModel, Net};
+use super::offroad::{OffroadTargets, offroad_loss};
 
 /// How to run a training.
 #[derive(Debug, Clone)]
@@ -205,6 +206,9 @@ pub fn training_loss(
     } else {
         &[Net::Full]
     };
+    let offroad = (t.offroad_weight > 0.0)
+        .then(|| OffroadTargets::of(batch, cfg.model.fut_steps))
+        .flatten();
     let mut objective: Option<Tensor<1>> = None;
     let mut nll = None;
     for &net in nets {
@@ -213,11 +217,14 @@ pub fn training_loss(
         if net == Net::Full {
             nll = Some(loss.nll.detach());
         }
-        let net_objective = if t.mode_regression > 0.0 {
+        let mut net_objective = if t.mode_regression > 0.0 {
             loss.objective + mode_regression(&pred, targets).mul_scalar(t.mode_regression)
         } else {
             loss.objective
         };
+        if let Some(o) = offroad.as_ref().filter(|_| net.sees_map(&cfg.model)) {
+            net_objective = net_objective + offroad_loss(&pred, o).mul_scalar(t.offroad_weight);
+        }
         objective = Some(match objective {
             Some(o) => o + net_objective,
             None => net_objective,
