@@ -11,7 +11,7 @@ use trafficloop_predictor::dfrnn::Prediction;
 use trafficloop_predictor::dfrnn::batch::Batch;
 use trafficloop_predictor::dfrnn::features::{SceneInputs, scene_inputs};
 use trafficloop_predictor::dfrnn::offroad::{
-    OffroadTargets, STEP_STRIDE, Segment, offroad_distance, offroad_loss, segments,
+    OffroadRate, OffroadTargets, STEP_STRIDE, Segment, offroad_distance, offroad_loss, segments,
 };
 use trafficloop_predictor::dfrnn::train::training_loss;
 use trafficloop_predictor::dfrnn::train::{init_model, scalar};
@@ -284,4 +284,42 @@ fn coverage_is_where_the_input_holds_every_lane() {
     assert!((moved.coverage.center[0] - 1.0).abs() < 1e-6);
     assert!((moved.coverage.center[1] - 2.0).abs() < 1e-6);
     assert_eq!(moved.coverage.radius_m, r);
+}
+
+#[test]
+fn the_rate_counts_the_modes_that_leave_the_road() {
+    let (inputs, cfg) = inputs();
+    let device = Device::flex().autodiff();
+    let batch = Batch::collate(std::slice::from_ref(&inputs), &cfg.model, &device, true);
+    let targets = OffroadTargets::of(&batch, cfg.model.fut_steps).unwrap();
+    let (modes, steps) = (cfg.model.modes, cfg.model.fut_steps);
+    // Modes 6 m above and below the truth leave the road wherever they are
+    // covered; a row counts them if any of its sampled points is.
+    let rows = inputs
+        .future
+        .iter()
+        .filter(|f| f.iter().any(Option::is_some));
+    let (mut want_off, mut want_modes) = (0, 0);
+    for fut in rows {
+        want_modes += modes;
+        for dy in [6.0f32, -6.0] {
+            let covered = fut.iter().enumerate().any(|(k, z)| {
+                (steps - 1 - k) % STEP_STRIDE == 0
+                    && z.is_some_and(|z| z[0].hypot(z[1] + dy) <= 50.0 - 1.75)
+            });
+            want_off += covered as usize;
+        }
+    }
+    let mut rate = OffroadRate::default();
+    rate.add(&prediction(&batch, modes, 6.0, &device), &targets);
+    assert_eq!((rate.off, rate.modes), (want_off, want_modes));
+    assert!(want_off > 0);
+    let mean = scalar(offroad_loss(
+        &prediction(&batch, modes, 6.0, &device),
+        &targets,
+    ));
+    assert!((rate.mean_excess() - mean).abs() < 1e-4);
+    let mut on_road = OffroadRate::default();
+    on_road.add(&prediction(&batch, modes, 0.0, &device), &targets);
+    assert_eq!(on_road.rate(), 0.0);
 }

@@ -171,8 +171,8 @@ impl TrainObserver for Bar {
         }
         let val = r.val.map_or("no validation scenes".to_string(), |v| {
             format!(
-                "val nll {:.3} | K=6 minADE {:.3} minFDE {:.3} MR {:.3} | K=1 minADE {:.3} minFDE {:.3} MR {:.3} ({} forecasts)",
-                v.nll, v.min_ade_k6, v.min_fde_k6, v.miss_rate_k6, v.min_ade_k1, v.min_fde_k1, v.miss_rate_k1, v.forecasts
+                "val nll {:.3} | K=6 minADE {:.3} minFDE {:.3} MR {:.3} off-road {:.3} | K=1 minADE {:.3} minFDE {:.3} MR {:.3} ({} forecasts)",
+                v.nll, v.min_ade_k6, v.min_fde_k6, v.miss_rate_k6, v.offroad_modes, v.min_ade_k1, v.min_fde_k1, v.miss_rate_k1, v.forecasts
             )
         });
         eprintln!(

@@ -202,6 +202,74 @@ impl OffroadTargets {
 /// Mean over supervised agents, sampled known steps and modes of how far
 /// (m) each mode's mean position is off the road beyond the ground truth.
 pub fn offroad_loss(pred: &Prediction, targets: &OffroadTargets) -> Tensor<1> {
+    let excess = excess(pred, targets);
+    let [_, _, i] = excess.dims();
+    let count = targets
+        .mask
+        .clone()
+        .sum()
+        .mul_scalar(i as f64)
+        .clamp_min(1.0);
+    excess.sum() / count
+}
+
+/// Off-road distance beyond which [`OffroadRate`] counts a mode as off the road (m).
+pub const OFF_ROAD_M: f64 = 0.1;
+
+/// How many modes leave the road (by more than [`OFF_ROAD_M`] beyond the
+/// truth at some sampled step): the validation's stand-in for DAC, which
+/// needs the whole map.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct OffroadRate {
+    /// Modes (rows x modes) looked at.
+    pub modes: usize,
+    /// Of them, off the road.
+    pub off: usize,
+    /// Sum of the excess (m) over all mode-steps.
+    pub excess_sum: f64,
+    /// Mode-steps behind `excess_sum`.
+    pub mode_steps: f64,
+}
+
+impl OffroadRate {
+    /// Adds one batch (no gradient needed).
+    pub fn add(&mut self, pred: &Prediction, targets: &OffroadTargets) {
+        let excess = excess(pred, targets).detach();
+        let [m, _, i] = excess.dims();
+        let mode_steps = scalar_of(targets.mask.clone().sum()) * i as f64;
+        self.excess_sum += scalar_of(excess.clone().sum());
+        self.mode_steps += mode_steps;
+        let worst: Vec<f32> = excess
+            .max_dim(1)
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap_or_default();
+        self.modes += m * i;
+        self.off += worst.iter().filter(|e| **e as f64 > OFF_ROAD_M).count();
+    }
+
+    /// Fraction of modes off the road.
+    pub fn rate(&self) -> f64 {
+        self.off as f64 / self.modes.max(1) as f64
+    }
+
+    /// Mean excess (m) per mode-step, as [`offroad_loss`].
+    pub fn mean_excess(&self) -> f64 {
+        self.excess_sum / self.mode_steps.max(1.0)
+    }
+}
+
+fn scalar_of(t: Tensor<1>) -> f64 {
+    t.into_data()
+        .try_to_vec::<f32>()
+        .map(|v| v[0] as f64)
+        .unwrap_or(f64::NAN)
+}
+
+/// `[M, T', I]`: how far (m) each mode's mean is off the road beyond the
+/// truth at each sampled step; 0 where the truth is unknown or the point
+/// lies outside the covered disc.
+fn excess(pred: &Prediction, targets: &OffroadTargets) -> Tensor<3> {
     let [_, _, i, _] = pred.pos_mean.dims();
     let pos = pred
         .pos_mean
@@ -229,12 +297,5 @@ pub fn offroad_loss(pred: &Prediction, targets: &OffroadTargets) -> Tensor<1> {
         .sqrt()
         - hw;
     let nearest = distance.min_dim(2).reshape([m, t, i]);
-    let excess = relu(nearest - targets.tolerance.clone()) * targets.mask.clone() * covered;
-    let count = targets
-        .mask
-        .clone()
-        .sum()
-        .mul_scalar(i as f64)
-        .clamp_min(1.0);
-    excess.sum() / count
+    relu(nearest - targets.tolerance.clone()) * targets.mask.clone() * covered
 }

@@ -11,6 +11,7 @@ use super::config::DfRnnConfig;
 use super::features::SceneInputs;
 use super::loss::mixture_loss;
 use super::model::{DfRnnModel, Net};
+use super::offroad::{OffroadRate, OffroadTargets};
 use super::train::scalar;
 
 /// Validation metrics of one epoch (K = 1 and K = 6, DESIGN §7, via `trafficloop-metrics`).
@@ -32,6 +33,13 @@ pub struct ValMetrics {
     pub min_fde_k6: f64,
     /// Miss rate, K = 6.
     pub miss_rate_k6: f64,
+    /// Fraction of the modes that leave the input's drivable lanes
+    /// (`dfrnn::offroad`; by more than the truth does): the stand-in for
+    /// 1 - DAC (K = 6) that needs no map beyond the input.
+    pub offroad_modes: f64,
+    /// Mean distance (m) by which the modes leave them, per mode and
+    /// sampled step (the off-road loss).
+    pub offroad_m: f64,
 }
 
 /// Validation: the full net on `val` (no autodiff), scored with the metrics crate.
@@ -47,12 +55,16 @@ pub fn validate(
     let ctx = ScoreContext::new(mc.dt);
     let mut m = ValMetrics::default();
     let (mut nll_sum, mut nll_batches) = (0.0, 0usize);
+    let mut offroad = OffroadRate::default();
     for chunk in val.chunks(cfg.train.batch_size.max(1)) {
         let batch = Batch::collate(chunk, mc, &device, true);
         let targets = batch.targets.as_ref().expect("with targets");
         let pred = model.forward(&batch, Net::Full, mc.fut_steps);
         nll_sum += scalar(mixture_loss(&pred, targets, None).nll);
         nll_batches += 1;
+        if let Some(o) = OffroadTargets::of(&batch, mc.fut_steps) {
+            offroad.add(&pred, &o);
+        }
         let i = mc.modes;
         let t = mc.fut_steps;
         let probs: Vec<f32> = burn::tensor::activation::softmax(
@@ -125,5 +137,7 @@ pub fn validate(
         *v /= n;
     }
     m.nll = nll_sum / nll_batches.max(1) as f64;
+    m.offroad_modes = offroad.rate();
+    m.offroad_m = offroad.mean_excess();
     m
 }
