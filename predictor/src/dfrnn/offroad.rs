@@ -23,6 +23,7 @@ use burn::tensor::activation::relu;
 
 use super::batch::Batch;
 use super::decoder::Prediction;
+use super::train::scalar;
 
 /// Every how many future steps the loss looks at (ours: 3, the last step
 /// always included); the paths are smooth at 10 Hz, and the pairwise
@@ -118,11 +119,7 @@ impl OffroadTargets {
             .map(|(p, w)| segments(p, w))
             .collect();
         let steps: Vec<usize> = (0..fut_steps)
-            .rev()
-            .step_by(STEP_STRIDE)
-            .collect::<Vec<_>>()
-            .into_iter()
-            .rev()
+            .filter(|k| (fut_steps - 1 - k) % STEP_STRIDE == 0)
             .collect();
         let rows: Vec<usize> = (0..targets.positions.len())
             .filter(|&r| {
@@ -236,8 +233,8 @@ impl OffroadRate {
     pub fn add(&mut self, pred: &Prediction, targets: &OffroadTargets) {
         let excess = excess(pred, targets).detach();
         let [m, _, i] = excess.dims();
-        let mode_steps = scalar_of(targets.mask.clone().sum()) * i as f64;
-        self.excess_sum += scalar_of(excess.clone().sum());
+        let mode_steps = scalar(targets.mask.clone().sum()) * i as f64;
+        self.excess_sum += scalar(excess.clone().sum());
         self.mode_steps += mode_steps;
         let worst: Vec<f32> = excess
             .max_dim(1)
@@ -257,13 +254,6 @@ impl OffroadRate {
     pub fn mean_excess(&self) -> f64 {
         self.excess_sum / self.mode_steps.max(1.0)
     }
-}
-
-fn scalar_of(t: Tensor<1>) -> f64 {
-    t.into_data()
-        .try_to_vec::<f32>()
-        .map(|v| v[0] as f64)
-        .unwrap_or(f64::NAN)
 }
 
 /// `[M, T', I]`: how far (m) each mode's mean is off the road beyond the
