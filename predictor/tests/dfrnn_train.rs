@@ -221,6 +221,28 @@ fn the_shipped_config_file_equals_the_defaults_and_typos_are_errors() {
 }
 
 #[test]
+fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() {
+    let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
+    let mut loaded = 0;
+    for entry in std::fs::read_dir(&models).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let cfg = trafficloop_predictor::dfrnn::DfRnnConfig::load(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            cfg.validate().unwrap();
+            loaded += 1;
+        }
+    }
+    assert!(loaded >= 5, "{loaded} configs");
+    // models/README.md's recipe ends with dfrnn-h64r-offroad.toml.
+    let last =
+        trafficloop_predictor::dfrnn::DfRnnConfig::load(&models.join("dfrnn-h64r-offroad.toml"))
+            .unwrap();
+    let ckpt = Checkpoint::load(&models.join("dfrnn-h64r.dfrnn")).unwrap();
+    assert_eq!(ckpt.header.config, last);
+}
+
+#[test]
 fn loss_radius_keeps_the_supervision_of_agents_near_the_anchor_only() {
     let s = scene(1, 5);
     let mut cfg = tiny_config();
