@@ -382,3 +382,29 @@ fn eval_map_reliance_tells_map_users_from_extrapolators() {
         "lane-follow moved only {shift} m without the map"
     );
 }
+
+#[test]
+fn train_names_the_config_and_the_scenarios_when_oversample_matches_none() {
+    let (dir, data) = native_dataset();
+    let config = dir.path().join("oversample-typo.toml");
+    std::fs::write(&config, "[train.oversample]\nsmoke-road = 3\n").unwrap();
+    let out = dir.path().join("train-typo");
+    let o = trafficloop(&[
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("oversample-typo.toml")
+            && err.contains("\"smoke-road\"")
+            && err.contains("smoke_road"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written before the error");
+}

@@ -13,6 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use trafficloop_dataset::{LoadOptions, load};
 use trafficloop_predictor::dfrnn::DfRnnConfig;
+use trafficloop_predictor::dfrnn::oversample::epoch_pool;
 use trafficloop_predictor::dfrnn::train::{EpochReport, TrainObserver, TrainOptions, train};
 use trafficloop_sim::Scene;
 
@@ -206,8 +207,20 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             args.data.display()
         );
     }
+    let visits = epoch_pool(&train_scenes, &cfg.train.oversample).map_err(|e| {
+        let file = args.config.as_deref().unwrap_or(Path::new("the config"));
+        anyhow::anyhow!("{}: {e}", file.display())
+    })?;
+    let oversampled = if visits.len() > train_scenes.len() {
+        format!(
+            " ({} scene visits per epoch with train.oversample)",
+            visits.len()
+        )
+    } else {
+        String::new()
+    };
     eprintln!(
-        "training on {} scenes, validating on {}",
+        "training on {} scenes{oversampled}, validating on {}",
         train_scenes.len(),
         val_scenes.len()
     );

@@ -6,6 +6,7 @@
 //! are "(ours)", see DESIGN §6.
 
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// Model architecture and input settings. Changing any of these changes the
 /// weights' shapes or meaning, so a checkpoint stores them and loading checks them.
@@ -186,6 +187,11 @@ pub struct TrainConfig {
     /// the modes' mean paths leave the input's drivable lanes beyond the
     /// ground truth. 0 = the paper's loss (the default).
     pub offroad_weight: f64,
+    /// Scenario name -> how many times each of its training scenes enters
+    /// every epoch (ours; `dfrnn::oversample`): more steps on geometry the
+    /// corpus holds little of, such as `s_curve = 3`. Absent names count
+    /// once; empty (the default) = every scene once, the plain epoch.
+    pub oversample: BTreeMap<String, usize>,
 }
 
 impl Default for TrainConfig {
@@ -208,6 +214,7 @@ impl Default for TrainConfig {
             mode_regression: 0.0,
             loss_radius_m: 0.0,
             offroad_weight: 0.0,
+            oversample: BTreeMap::new(),
         }
     }
 }
@@ -249,6 +256,16 @@ pub enum ConfigError {
         /// What is wrong and what would work.
         message: String,
     },
+    /// A value read from a file is out of range.
+    #[error("config {path}: field `{field}`: {message}")]
+    InvalidIn {
+        /// File.
+        path: String,
+        /// Dotted field name.
+        field: &'static str,
+        /// What is wrong and what would work.
+        message: String,
+    },
 }
 
 impl DfRnnConfig {
@@ -270,7 +287,14 @@ impl DfRnnConfig {
                 message: e.to_string(),
             })?
         };
-        cfg.validate()?;
+        cfg.validate().map_err(|e| match e {
+            ConfigError::Invalid { field, message } => ConfigError::InvalidIn {
+                path: p,
+                field,
+                message,
+            },
+            e => e,
+        })?;
         Ok(cfg)
     }
 
@@ -345,6 +369,14 @@ impl DfRnnConfig {
                 format!(
                     "must be >= 0 (0 = the paper's loss, no off-road term), got {}",
                     t.offroad_weight
+                ),
+            );
+        }
+        if let Some((name, _)) = t.oversample.iter().find(|(_, n)| **n == 0) {
+            return bad(
+                "train.oversample",
+                format!(
+                    "scenario {name:?} has factor 0; factors are how many times each scene enters an epoch (>= 1), remove the entry to count it once"
                 ),
             );
         }

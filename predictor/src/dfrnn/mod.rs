@@ -20,6 +20,7 @@ pub mod loss;
 pub mod mixture;
 pub mod model;
 pub mod offroad;
+pub mod oversample;
 pub mod polyline;
 pub mod social;
 pub mod train;

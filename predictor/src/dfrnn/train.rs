@@ -25,6 +25,7 @@ use super::features::{FeatureError, SceneInputs, scene_inputs, supervise_within,
 use super::loss::{SoftWta, mixture_loss, mode_regression};
 use super::model::{DfRnnModel, Net};
 use super::offroad::{OffroadTargets, offroad_loss};
+use super::oversample::epoch_pool;
 
 /// How to run a training.
 #[derive(Debug, Clone)]
@@ -273,9 +274,10 @@ pub fn train(
     if train_inputs.is_empty() {
         return Err(other("no training scenes; point --data at a folder with scenes (trafficloop generate writes them)".into()));
     }
+    let pool = epoch_pool(train, &cfg.train.oversample).map_err(other)?;
     let epochs = opts.epochs.unwrap_or(cfg.train.epochs);
     let bs = cfg.train.batch_size;
-    let batches = train_inputs.len().div_ceil(bs);
+    let batches = pool.len().div_ceil(bs);
     let total_steps = (epochs * batches) as u64;
 
     let mut model = init_model(&cfg.model, &device, opts.seed);
@@ -314,7 +316,7 @@ pub fn train(
         let mut rng = ChaCha8Rng::seed_from_u64(
             opts.seed ^ (epoch as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
         );
-        let mut order: Vec<usize> = (0..train_inputs.len()).collect();
+        let mut order = pool.clone();
         order.shuffle(&mut rng);
         obs.epoch_start(epoch, epochs, batches);
         let (mut obj_sum, mut nll_sum, mut lr, mut alpha) =

@@ -1,0 +1,40 @@
+//! Scenario oversampling (`train.oversample`, ours): which training scenes
+//! an epoch visits, and how often. The corpus holds every scenario in equal
+//! measure of scenes, but a rare geometry (the S-curve, roundabouts) gives
+//! few of the steps the network learns curvature from; repeating its scenes
+//! spends more steps there without changing the data on disk.
+
+use std::collections::BTreeMap;
+use trafficloop_scenarios::suite::scenario_of;
+use trafficloop_sim::Scene;
+
+/// The indices into `train` one epoch visits before shuffling: every scene
+/// once, and the scenes of each scenario named in `factors` that many times
+/// in all, in scene order. Errors name a factor whose scenario has no
+/// training scene (a typo would otherwise silently oversample nothing).
+pub fn epoch_pool(
+    train: &[Scene],
+    factors: &BTreeMap<String, usize>,
+) -> Result<Vec<usize>, String> {
+    let scenario = |s: &Scene| scenario_of(&s.id).unwrap_or(&s.id).to_owned();
+    if let Some(missing) = factors
+        .keys()
+        .find(|name| !train.iter().any(|s| &scenario(s) == *name))
+    {
+        let mut present: Vec<String> = train.iter().map(scenario).collect();
+        present.sort();
+        present.dedup();
+        return Err(format!(
+            "train.oversample names scenario {missing:?}, which no training scene comes from; the training scenes come from: {}",
+            present.join(", ")
+        ));
+    }
+    Ok(train
+        .iter()
+        .enumerate()
+        .flat_map(|(k, s)| {
+            let n = factors.get(&scenario(s)).copied().unwrap_or(1);
+            std::iter::repeat_n(k, n)
+        })
+        .collect())
+}
