@@ -26,6 +26,12 @@ fn ok(o: &Output, what: &str) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// Asserts that the command failed and returns its stderr.
+fn fails(o: &Output, what: &str) -> String {
+    assert!(!o.status.success(), "{what} succeeded");
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 fn scenario(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenarios/scenarios")
@@ -187,17 +193,18 @@ fn eval_of_a_missing_folder_is_a_clear_error_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("eval.json");
     let missing = dir.path().join("nothing-here");
-    let o = trafficloop(&[
-        "eval",
-        "--data",
-        missing.to_str().unwrap(),
-        "-p",
-        "cv",
-        "--out",
-        json.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = fails(
+        &trafficloop(&[
+            "eval",
+            "--data",
+            missing.to_str().unwrap(),
+            "-p",
+            "cv",
+            "--out",
+            json.to_str().unwrap(),
+        ]),
+        "eval of a missing folder",
+    );
     assert!(err.contains("nothing-here"), "{err}");
     assert!(!json.exists());
 }
@@ -318,17 +325,19 @@ fn ablate_trains_scores_and_resumes_rows() {
         table
     );
 
-    let bad = trafficloop(&[
-        "ablate",
-        "--data",
-        data.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--rows",
-        "no-such-row",
-    ]);
-    assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown row `no-such-row`"));
+    let err = fails(
+        &trafficloop(&[
+            "ablate",
+            "--data",
+            data.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--rows",
+            "no-such-row",
+        ]),
+        "ablate with an unknown row",
+    );
+    assert!(err.contains("unknown row `no-such-row`"), "{err}");
 }
 
 #[test]
@@ -389,17 +398,18 @@ fn train_names_the_config_and_the_scenarios_when_oversample_matches_none() {
     let config = dir.path().join("oversample-typo.toml");
     std::fs::write(&config, "[train.oversample]\nsmoke-road = 3\n").unwrap();
     let out = dir.path().join("train-typo");
-    let o = trafficloop(&[
-        "train",
-        "--data",
-        data.to_str().unwrap(),
-        "--config",
-        config.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = fails(
+        &trafficloop(&[
+            "train",
+            "--data",
+            data.to_str().unwrap(),
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]),
+        "train with an oversample typo",
+    );
     assert!(
         err.contains("oversample-typo.toml")
             && err.contains("\"smoke-road\"")

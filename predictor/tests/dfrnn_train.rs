@@ -227,9 +227,9 @@ fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() 
     for entry in std::fs::read_dir(&models).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
-            let cfg = trafficloop_predictor::dfrnn::DfRnnConfig::load(&path)
+            // load() validates, so a shipped config out of range fails here too.
+            trafficloop_predictor::dfrnn::DfRnnConfig::load(&path)
                 .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            cfg.validate().unwrap();
             loaded += 1;
         }
     }

@@ -16,25 +16,22 @@ pub fn epoch_pool(
     train: &[Scene],
     factors: &BTreeMap<String, usize>,
 ) -> Result<Vec<usize>, String> {
-    let scenario = |s: &Scene| scenario_of(&s.id).unwrap_or(&s.id).to_owned();
-    if let Some(missing) = factors
-        .keys()
-        .find(|name| !train.iter().any(|s| &scenario(s) == *name))
-    {
-        let mut present: Vec<String> = train.iter().map(scenario).collect();
-        present.sort();
+    let names: Vec<&str> = train
+        .iter()
+        .map(|s| scenario_of(&s.id).unwrap_or(&s.id))
+        .collect();
+    if let Some(missing) = factors.keys().find(|f| !names.contains(&f.as_str())) {
+        let mut present = names.clone();
+        present.sort_unstable();
         present.dedup();
         return Err(format!(
             "train.oversample names scenario {missing:?}, which no training scene comes from; the training scenes come from: {}",
             present.join(", ")
         ));
     }
-    Ok(train
+    Ok(names
         .iter()
         .enumerate()
-        .flat_map(|(k, s)| {
-            let n = factors.get(&scenario(s)).copied().unwrap_or(1);
-            std::iter::repeat_n(k, n)
-        })
+        .flat_map(|(k, name)| std::iter::repeat_n(k, factors.get(*name).copied().unwrap_or(1)))
         .collect())
 }
