@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
 use trafficloop_metrics::{
-    GroupStats, GroupSummary, MISS_THRESHOLD_M, MetricBlock, ModeDiagnostics, ModeReport,
-    PredictionAccumulator, PredictionSummary, ScoreContext,
+    EXCURSION_DEPTH_BINS_M, GroupStats, GroupSummary, MISS_THRESHOLD_M, MetricBlock,
+    ModeDiagnostics, ModeReport, PredictionAccumulator, PredictionSummary, ScoreContext,
 };
 use trafficloop_scenarios::suite::scenario_of;
 use trafficloop_sim::{ForecastRequest, Forecaster, Scene};
@@ -172,6 +172,43 @@ pub fn modes_table(scores: &[PredictorScores]) -> String {
             cell(m.best_cross_abs_m, 2),
             m.misses,
             cell(m.misses_along_share, 3)
+        ));
+    }
+    s.push_str(&excursions_table(scores));
+    s
+}
+
+/// A Markdown table of how deep and how early each predictor's on-road
+/// modes leave the drivable area (the modes DAC counts against it).
+fn excursions_table(scores: &[PredictorScores]) -> String {
+    let bins: Vec<String> = EXCURSION_DEPTH_BINS_M
+        .iter()
+        .map(|e| format!("<= {e} m"))
+        .chain([format!(
+            "> {} m",
+            EXCURSION_DEPTH_BINS_M[EXCURSION_DEPTH_BINS_M.len() - 1]
+        )])
+        .collect();
+    let mut s = format!(
+        "\n| predictor | modes tested | off-road | mean depth (m) | {} | first exit (future step) |\n|---|---:|---:|---:|{}---:|\n",
+        bins.join(" | "),
+        "---:|".repeat(bins.len())
+    );
+    for p in scores {
+        let x = &p.modes.excursions;
+        let shares: Vec<String> = x
+            .depth_shares
+            .iter()
+            .map(|d| format!("{:.3}", d.share))
+            .collect();
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} |\n",
+            p.predictor,
+            x.modes,
+            x.offroad_modes,
+            cell(x.mean_depth_m, 2),
+            shares.join(" | "),
+            cell(x.mean_first_exit_step, 1)
         ));
     }
     s

@@ -125,6 +125,11 @@ fn eval_scores_the_test_split_like_run_does() {
         "{stdout}"
     );
     assert!(
+        stdout.contains("| predictor | modes tested | off-road | mean depth (m) |")
+            && stdout.contains("| oracle | "),
+        "{stdout}"
+    );
+    assert!(
         stdout.contains("| predictor | minADE6 | minFDE6 | MR6 | DAC6 |"),
         "{stdout}"
     );
@@ -167,6 +172,16 @@ fn eval_scores_the_test_split_like_run_does() {
     );
     assert_eq!(modes["modes"][0]["mean_fde"].as_f64(), Some(0.0), "{modes}");
     assert_eq!(modes["misses"].as_u64(), Some(0), "{modes}");
+    // The truth never leaves the road.
+    assert_eq!(
+        modes["excursions"]["offroad_modes"].as_u64(),
+        Some(0),
+        "{modes}"
+    );
+    assert!(
+        modes["excursions"]["modes"].as_u64().unwrap() > 0,
+        "{modes}"
+    );
     assert!(
         cv["min_fde_k6"].as_f64().unwrap() > 0.1,
         "cv cannot be exact"

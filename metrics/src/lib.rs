@@ -20,6 +20,7 @@ pub mod dac;
 pub mod displacement;
 pub mod error;
 pub mod exact;
+pub mod excursion;
 pub mod modes;
 pub mod prune;
 pub mod score;
@@ -35,6 +36,9 @@ pub use dac::{DacRule, drivable_area_compliance};
 pub use displacement::{Displacement, displacement};
 pub use error::MetricsError;
 pub use exact::ExactSum;
+pub use excursion::{
+    DepthShare, EXCURSION_DEPTH_BINS_M, EXCURSION_SEARCH_RADIUS_M, ExcursionReport, ExcursionStats,
+};
 pub use modes::{ModeDiagnostics, ModeReport, ModeRow};
 pub use prune::{PrunedModes, prune_top_k};
 pub use score::{

@@ -8,7 +8,7 @@
 //! Only forecasts with a complete future count (the AV1 convention of the
 //! main table).
 
-use crate::dac::DacRule;
+use crate::excursion::{ExcursionReport, ExcursionStats};
 use serde::{Deserialize, Serialize};
 use trafficloop_sim::{AgentKind, Forecast, Map, P2};
 
@@ -27,6 +27,7 @@ pub struct ModeDiagnostics {
     fde: Vec<f64>,
     dac_present: Vec<u64>,
     drivable: Vec<u64>,
+    excursions: ExcursionStats,
     headed: u64,
     along_abs: f64,
     along_signed: f64,
@@ -73,6 +74,9 @@ pub struct ModeReport {
     /// Share of those misses whose error is mostly along-track (timing/speed
     /// rather than path).
     pub misses_along_share: Option<f64>,
+    /// How deep and how early the on-road modes that leave the drivable
+    /// area leave it (all submitted modes together).
+    pub excursions: ExcursionReport,
 }
 
 impl ModeDiagnostics {
@@ -123,7 +127,7 @@ impl ModeDiagnostics {
         if let Some(map) = map.filter(|_| kind.is_on_road()) {
             for (j, m) in forecast.modes.iter().enumerate() {
                 self.dac_present[j] += 1;
-                if m.iter().all(|p| DacRule::Exact.in_drivable_area(map, p)) {
+                if self.excursions.add_mode(map, m) {
                     self.drivable[j] += 1;
                 }
             }
@@ -177,6 +181,7 @@ impl ModeDiagnostics {
             best_cross_abs_m: mean(self.cross_abs, self.headed),
             misses: self.misses,
             misses_along_share: share(self.misses_along, self.misses),
+            excursions: self.excursions.report(),
         }
     }
 }

@@ -265,3 +265,45 @@ fn dac_counts_the_first_k_submitted_trajectories_with_exact_or_raster_rule() {
     .unwrap();
     assert_eq!((e.k1.dac, e.k6.dac), (None, None));
 }
+
+#[test]
+fn excursions_say_how_deep_and_how_early_modes_leave_the_road() {
+    let map = strip_map();
+    let t = 10;
+    let inside = shifted(t, |_| (10.0, 1.0));
+    // Leaves at future step 6 by 0.1 m (y = 2.3 against the 2.2 m edge).
+    let grazing = shifted(t, |i| (10.0, if i == 5 { 2.3 } else { 0.0 }));
+    // Leaves at step 8 and is 4 m out at step 10.
+    let deep = shifted(t, |i| (10.0, [0.0, 3.0, 4.2, 6.2][i.saturating_sub(6)]));
+    let f = forecast(vec![inside, grazing, deep], vec![0.5, 0.3, 0.2]);
+    let truth = shifted(t, |_| (10.0, 0.0));
+    let mut d = trafficloop_metrics::ModeDiagnostics::new(2.0);
+    d.add(&f, &truth, AgentKind::Vehicle, Some(&map));
+    // Pedestrians are not held to the drivable area.
+    d.add(&f, &truth, AgentKind::Pedestrian, Some(&map));
+    let r = d.report();
+    let drivable: Vec<_> = r.modes.iter().map(|m| m.drivable_share).collect();
+    assert_eq!(drivable, vec![Some(1.0), Some(0.0), Some(0.0)]);
+    let x = &r.excursions;
+    assert_eq!((x.modes, x.offroad_modes), (3, 2));
+    assert!(
+        (x.mean_depth_m.unwrap() - (0.1 + 4.0) / 2.0).abs() < 1e-9,
+        "{x:?}"
+    );
+    assert!((x.mean_first_exit_step.unwrap() - (6.0 + 8.0) / 2.0).abs() < 1e-12);
+    let shares: Vec<_> = x
+        .depth_shares
+        .iter()
+        .map(|b| (b.up_to_m, b.share))
+        .collect();
+    assert_eq!(
+        shares,
+        vec![
+            (Some(0.25), 0.5),
+            (Some(0.5), 0.0),
+            (Some(1.0), 0.0),
+            (Some(2.0), 0.0),
+            (None, 0.5)
+        ]
+    );
+}

@@ -256,6 +256,18 @@ pub fn point_in_polygon(p: &P2, polygon: &[P2]) -> bool {
     parry2d::utils::point_in_poly2d(to_parry(p), &poly)
 }
 
+/// Distance from `p` to the segment `a-b` (m).
+pub fn segment_distance(p: &P2, a: &P2, b: &P2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * t)).norm()
+}
+
 /// Intersection point of segments `a0-a1` and `b0-b1` with the parameters
 /// along each, or `None` when they do not cross.
 pub fn segment_intersection(a0: &P2, a1: &P2, b0: &P2, b1: &P2) -> Option<(P2, f64, f64)> {

@@ -16,7 +16,7 @@ pub use graph::{LaneSequence, RouteError};
 pub use lane::{Lane, LaneConflict, LaneId, LaneKind, LanePosition, TurnKind};
 pub use signal::{SignalController, SignalHead, SignalId, SignalPhase, SignalState};
 
-use crate::geom::{P2, Polyline, point_in_polygon, strip_polygon};
+use crate::geom::{P2, Polyline, point_in_polygon, segment_distance, strip_polygon};
 use index::SpatialIndex;
 use serde::{Deserialize, Serialize};
 
@@ -265,6 +265,39 @@ impl Map {
         self.drivable_index
             .candidates_at(p, 0.0)
             .find(|&i| point_in_polygon(p, &self.drivable[i]))
+    }
+
+    /// How far `p` lies outside the drivable area (m): 0 inside it, else
+    /// the distance to the nearest drivable polygon's boundary, or `None`
+    /// when no drivable polygon comes within `max_radius`. Says how deep an
+    /// off-road excursion is, where [`Map::in_drivable_area`] says only
+    /// whether it happened.
+    pub fn distance_outside_drivable(&self, p: &P2, max_radius: f64) -> Option<f64> {
+        if self.in_drivable_area(p) {
+            return Some(0.0);
+        }
+        let boundary_distance = |poly: &[P2]| {
+            (0..poly.len())
+                .map(|i| segment_distance(p, &poly[i], &poly[(i + 1) % poly.len()]))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut r = 2.0f64.min(max_radius);
+        loop {
+            let d = self
+                .drivable_index
+                .candidates_at(p, r)
+                .map(|i| boundary_distance(&self.drivable[i]))
+                .fold(f64::INFINITY, f64::min);
+            // Candidates come from bounding boxes grown by `r`, so only a
+            // distance within `r` is sure to be the nearest.
+            if d <= r {
+                return Some(d);
+            }
+            if r >= max_radius {
+                return None;
+            }
+            r = (r * 4.0).min(max_radius);
+        }
     }
 
     /// Lanes whose centerline comes within `radius` of `p`, nearest first.
