@@ -132,48 +132,124 @@ fn linear(w: Vec<f32>, b: Option<Vec<f32>>, d_in: usize, d_out: usize, device: &
 
 #[test]
 fn trc_matches_the_paper_equations_by_hand() {
-    let device = Device::flex();
-    // hidden 2, s and p of size 1. h_proj columns: H1 | H2 | H3 | H4 | H5 (2 each).
-    let hw: Vec<f32> = (0..20).map(|k| ((k as f32) * 0.37).sin() * 0.8).collect();
-    let hb: Vec<f32> = (0..10).map(|k| 0.1 * k as f32 - 0.4).collect();
-    let sw: Vec<f32> = vec![0.5, -0.3, 0.2, 0.7, -0.6, 0.1];
-    let pw: Vec<f32> = vec![-0.2, 0.4, 0.9, -0.8];
-    let mut trc: Trc = TrcConfig::new(2, 1, 1).init(&device);
-    trc.h_proj = linear(hw.clone(), Some(hb.clone()), 2, 10, &device);
-    trc.s_proj = linear(sw.clone(), None, 1, 6, &device);
-    trc.p_proj = linear(pw.clone(), None, 1, 4, &device);
-    let (h, s, p, c) = ([0.3f32, -0.7], 0.9f32, -0.4f32, [0.25f32, -1.1]);
-    let (h_new, c_new) = trc.forward(
-        tensor(h.to_vec(), [1, 2], &device),
-        Some(tensor(vec![s], [1, 1], &device)),
-        tensor(vec![p], [1, 1], &device),
-        tensor(c.to_vec(), [1, 2], &device),
-    );
-    let sig = |x: f64| 1.0 / (1.0 + (-x).exp());
-    // (H h)_j for output column j, (S s)_j, (P p)_j.
-    let hh = |j: usize| {
-        (0..2)
-            .map(|r| hw[r * 10 + j] as f64 * h[r] as f64)
-            .sum::<f64>()
-            + hb[j] as f64
-    };
-    let ss = |j: usize| sw[j] as f64 * s as f64;
-    let pp = |j: usize| pw[j] as f64 * p as f64;
-    for unit in 0..2 {
-        let i = sig(hh(unit) + ss(unit));
-        let cand = (hh(2 + unit) + ss(2 + unit)).tanh();
-        let f = sig(hh(4 + unit) + ss(4 + unit));
-        let cc = c[unit] as f64 * f + i * cand;
-        let o = sig(hh(6 + unit) + pp(unit));
-        let u = (hh(8 + unit) + pp(2 + unit)).tanh();
-        let expect_h = cc.tanh() * o + u;
-        let got_h = to_vec(h_new.clone())[unit] as f64;
-        let got_c = to_vec(c_new.clone())[unit] as f64;
-        assert!((got_c - cc).abs() < 1e-5, "c[{unit}]: {got_c} vs {cc}");
-        assert!(
-            (got_h - expect_h).abs() < 1e-5,
-            "h[{unit}]: {got_h} vs {expect_h}"
+    // On the Flex device the gates run fused; with autodiff, as burn ops.
+    for device in [Device::flex(), Device::flex().autodiff()] {
+        let device = &device;
+        // hidden 2, s and p of size 1. h_proj columns: H1 | H2 | H3 | H4 | H5 (2 each).
+        let hw: Vec<f32> = (0..20).map(|k| ((k as f32) * 0.37).sin() * 0.8).collect();
+        let hb: Vec<f32> = (0..10).map(|k| 0.1 * k as f32 - 0.4).collect();
+        let sw: Vec<f32> = vec![0.5, -0.3, 0.2, 0.7, -0.6, 0.1];
+        let pw: Vec<f32> = vec![-0.2, 0.4, 0.9, -0.8];
+        let mut trc: Trc = TrcConfig::new(2, 1, 1).init(device);
+        trc.h_proj = linear(hw.clone(), Some(hb.clone()), 2, 10, device);
+        trc.s_proj = linear(sw.clone(), None, 1, 6, device);
+        trc.p_proj = linear(pw.clone(), None, 1, 4, device);
+        let (h, s, p, c) = ([0.3f32, -0.7], 0.9f32, -0.4f32, [0.25f32, -1.1]);
+        let (h_new, c_new) = trc.forward(
+            tensor(h.to_vec(), [1, 2], device),
+            Some(tensor(vec![s], [1, 1], device)),
+            tensor(vec![p], [1, 1], device),
+            tensor(c.to_vec(), [1, 2], device),
         );
+        let sig = |x: f64| 1.0 / (1.0 + (-x).exp());
+        // (H h)_j for output column j, (S s)_j, (P p)_j.
+        let hh = |j: usize| {
+            (0..2)
+                .map(|r| hw[r * 10 + j] as f64 * h[r] as f64)
+                .sum::<f64>()
+                + hb[j] as f64
+        };
+        let ss = |j: usize| sw[j] as f64 * s as f64;
+        let pp = |j: usize| pw[j] as f64 * p as f64;
+        for unit in 0..2 {
+            let i = sig(hh(unit) + ss(unit));
+            let cand = (hh(2 + unit) + ss(2 + unit)).tanh();
+            let f = sig(hh(4 + unit) + ss(4 + unit));
+            let cc = c[unit] as f64 * f + i * cand;
+            let o = sig(hh(6 + unit) + pp(unit));
+            let u = (hh(8 + unit) + pp(2 + unit)).tanh();
+            let expect_h = cc.tanh() * o + u;
+            let got_h = to_vec(h_new.clone())[unit] as f64;
+            let got_c = to_vec(c_new.clone())[unit] as f64;
+            assert!((got_c - cc).abs() < 1e-5, "c[{unit}]: {got_c} vs {cc}");
+            assert!(
+                (got_h - expect_h).abs() < 1e-5,
+                "h[{unit}]: {got_h} vs {expect_h}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_trc_without_a_social_input_matches_on_both_paths() {
+    // The fused path (Flex, no autodiff) against burn's ops (autodiff).
+    let run = |device: &Device| {
+        let mut trc: Trc = TrcConfig::new(11, 3, 4).init(device);
+        let w = |n: usize, k: f32| {
+            (0..n)
+                .map(|i| (i as f32 * k).sin() * 0.6)
+                .collect::<Vec<_>>()
+        };
+        trc.h_proj = linear(w(11 * 55, 0.31), Some(w(55, 0.7)), 11, 55, device);
+        trc.p_proj = linear(w(4 * 22, 0.53), None, 4, 22, device);
+        let (h, c) = trc.forward(
+            tensor(w(2 * 11, 0.17), [2, 11], device),
+            None,
+            tensor(w(2 * 4, 0.91), [2, 4], device),
+            tensor(w(2 * 11, 0.23), [2, 11], device),
+        );
+        (to_vec(h), to_vec(c))
+    };
+    let (fused, ops) = (run(&Device::flex()), run(&Device::flex().autodiff()));
+    for (a, b) in fused
+        .0
+        .iter()
+        .chain(&fused.1)
+        .zip(ops.0.iter().chain(&ops.1))
+    {
+        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+    }
+    assert!(
+        fused.0.iter().any(|x| x.abs() > 0.1),
+        "a test that can fail"
+    );
+}
+
+#[test]
+fn fused_inference_cells_give_the_forecasts_of_burns_ops() {
+    // Every net on the Flex device (fused LSTM and TRC steps) against the
+    // same weights on the autodiff device (burn's element-wise ops).
+    let cfg = tiny_config();
+    let plain = Device::flex();
+    let autodiff = plain.clone().autodiff();
+    let model = init_model(&cfg.model, &plain, 7);
+    let tracked = model.clone().to_device(&autodiff);
+    let inputs = [scene_inputs(&scene(5, 4), &cfg.model, &[]).unwrap()];
+    let on_plain = Batch::collate(&inputs, &cfg.model, &plain, false);
+    let on_autodiff = Batch::collate(&inputs, &cfg.model, &autodiff, false);
+    for net in Net::ALL {
+        let a = model.forward(&on_plain, net, 30);
+        let b = tracked.forward(&on_autodiff, net, 30);
+        for (x, y) in [
+            (a.pos_mean, b.pos_mean),
+            (a.pos_log_std, b.pos_log_std),
+            (a.vel_log_std, b.vel_log_std),
+        ] {
+            let (x, y) = (to_vec(x), to_vec(y));
+            let worst = x
+                .iter()
+                .zip(&y)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst < 1e-4, "{net:?}: the two paths differ by {worst}");
+        }
+        let (x, y) = (to_vec(a.logits), to_vec(b.logits));
+        let worst = x
+            .iter()
+            .zip(&y)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-4, "{net:?}: logits differ by {worst}");
     }
 }
 

@@ -2,6 +2,7 @@
 //! (hand-written cell: the input projection of all steps in one matmul, one
 //! `H -> 4H` matmul per step), whose last hidden state is the embedding.
 
+use super::fused;
 use burn::nn::conv::{Conv1d, Conv1dConfig};
 use burn::nn::{Linear, LinearConfig, PaddingConfig1d};
 use burn::prelude::*;
@@ -71,6 +72,10 @@ impl Encoder {
                 .narrow(1, k, 1)
                 .reshape([n, 4 * self.hidden])
                 + self.lstm_h.forward(h);
+            if fused::applies(&g) {
+                (h, c) = fused::lstm_step(g, c);
+                continue;
+            }
             let mut g = g.chunk(4, 1);
             let o = sigmoid(g.pop().expect("4 gates"));
             let cand = tanh(g.pop().expect("4 gates"));

@@ -14,6 +14,7 @@ pub mod decoder;
 pub mod encoder;
 pub mod features;
 pub mod forecaster;
+pub mod fused;
 pub mod init;
 pub mod lane_attn;
 pub mod loss;

@@ -10,8 +10,10 @@
 //! `h` is the agent's hidden state, `s` the social input (the previous
 //! step's decoder social attention), `p` the previous step's mixture
 //! parameters. H1..H5 (with the biases k) are one `H -> 5H` matmul, S1..S3
-//! one `S -> 3H`, P1..P2 one `P -> 2H`.
+//! one `S -> 3H`, P1..P2 one `P -> 2H`. Without autodiff on the Flex
+//! device the gate arithmetic runs fused (`fused::trc_step`).
 
+use super::fused;
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::{sigmoid, tanh};
@@ -67,6 +69,10 @@ impl Trc {
     ) -> (Tensor<2>, Tensor<2>) {
         let n = self.hidden;
         let hh = self.h_proj.forward(h);
+        if fused::applies(&hh) {
+            let ss = s.map(|s| self.s_proj.forward(s));
+            return fused::trc_step(hh, ss, self.p_proj.forward(p), c_prev);
+        }
         let mut cell_gates = hh.clone().narrow(1, 0, 3 * n);
         if let Some(s) = s {
             cell_gates = cell_gates + self.s_proj.forward(s);
