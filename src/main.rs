@@ -26,6 +26,8 @@ enum Command {
     Generate(cmd::generate::GenerateArgs),
     /// Train DF-RNN on a dataset.
     Train(cmd::train::TrainArgs),
+    /// Draw one training curve from the metrics logs of a model's training stages.
+    Curve(cmd::curve::CurveArgs),
     /// Score predictors on dataset scenes (a generated split or Argoverse files).
     Eval(cmd::eval::EvalArgs),
     /// Train and score the rows of the DF-RNN paper's ablation study (Table II).
@@ -51,6 +53,7 @@ fn main() -> std::process::ExitCode {
         Command::Run(a) => cmd::run::run(a),
         Command::Generate(a) => cmd::generate::run(a),
         Command::Train(a) => cmd::train::run(a),
+        Command::Curve(a) => cmd::curve::run(a),
         Command::Eval(a) => cmd::eval::run(a),
         Command::Ablate(a) => cmd::ablate::run(a),
         Command::Viz(a) => cmd::viz::run(a),

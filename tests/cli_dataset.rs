@@ -433,3 +433,49 @@ fn train_names_the_config_and_the_scenarios_when_oversample_matches_none() {
     );
     assert!(!out.exists(), "nothing written before the error");
 }
+
+#[test]
+fn curve_draws_training_stages_end_to_end_and_rejects_a_bad_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let record = |epoch: u32, fde: f64| {
+        format!(
+            "{{\"epoch\":{epoch},\"train_nll\":{},\"val\":{{\"nll\":0.5,\"min_fde_k6\":{fde},\"min_ade_k6\":0.4,\"min_fde_k1\":2.0}}}}\n",
+            3.0 - epoch as f64 * 0.1
+        )
+    };
+    let base = dir.path().join("base.jsonl");
+    let stage = dir.path().join("stage.jsonl");
+    std::fs::write(&base, record(1, 1.2) + &record(2, 1.1) + &record(3, 1.0)).unwrap();
+    // Two stages of two epochs in one log, as `cat` of two runs gives.
+    std::fs::write(
+        &stage,
+        record(1, 0.95) + &record(2, 0.9) + &record(1, 0.92) + &record(2, 0.88),
+    )
+    .unwrap();
+    let png = dir.path().join("curve.png");
+    let args = |logs: &[&Path], out: &Path| {
+        let mut a: Vec<String> = vec!["curve".into()];
+        a.extend(logs.iter().map(|p| p.to_str().unwrap().to_string()));
+        a.extend(["--out".into(), out.to_str().unwrap().to_string()]);
+        a
+    };
+    let run = |a: Vec<String>| trafficloop(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let stdout = ok(&run(args(&[&base, &stage], &png)), "curve");
+    assert!(
+        stdout.contains("7 epochs from 2 logs, to epoch 7"),
+        "{stdout}"
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "a PNG");
+    // A line that is not an epoch record: the error names the file and the
+    // line, and nothing is written.
+    let bad = dir.path().join("bad.jsonl");
+    std::fs::write(&bad, record(1, 1.0) + "{\"loss\": 1}\n").unwrap();
+    let none = dir.path().join("none.png");
+    let stderr = fails(&run(args(&[&base, &bad], &none)), "curve with a bad log");
+    assert!(
+        stderr.contains("bad.jsonl line 2") && stderr.contains("epoch"),
+        "{stderr}"
+    );
+    assert!(!none.exists(), "no output on error");
+}

@@ -1,6 +1,7 @@
 //! Subcommands, one module each.
 
 pub mod ablate;
+pub mod curve;
 pub mod eval;
 pub mod generate;
 pub mod run;

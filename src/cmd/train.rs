@@ -105,16 +105,40 @@ pub const CURVE: &str = "training_curve.png";
 /// Draws the curve of every epoch in `<dir>/metrics.jsonl` (all epochs,
 /// also those before a `--resume`) into `<dir>/training_curve.png`.
 pub fn write_curve(dir: &Path) -> anyhow::Result<()> {
-    use trafficloop_dataset::plot::{LineChart, Series, line_chart_png};
-    let path = dir.join("metrics.jsonl");
+    let rows = read_metrics(&dir.join("metrics.jsonl"))?;
+    let title = format!("DF-RNN training ({})", dir.display());
+    trafficloop_dataset::plot::line_chart_png(&dir.join(CURVE), &curve_chart(&rows, title))?;
+    Ok(())
+}
+
+/// The epoch records of a `metrics.jsonl` training log, in order.
+pub(crate) fn read_metrics(path: &Path) -> anyhow::Result<Vec<serde_json::Value>> {
     let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let rows: Vec<serde_json::Value> = text
-        .lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(serde_json::from_str)
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("{} has a line that is not JSON", path.display()))?;
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| {
+            let row: serde_json::Value = serde_json::from_str(l).with_context(|| {
+                format!("{} line {}: not a JSON epoch record", path.display(), i + 1)
+            })?;
+            anyhow::ensure!(
+                row["epoch"].as_f64().is_some(),
+                "{} line {}: no `epoch` number; is this a `trafficloop train` metrics.jsonl?",
+                path.display(),
+                i + 1
+            );
+            Ok(row)
+        })
+        .collect()
+}
+
+/// The NLL and validation-metric chart of epoch records (x = their `epoch`).
+pub(crate) fn curve_chart(
+    rows: &[serde_json::Value],
+    title: String,
+) -> trafficloop_dataset::plot::LineChart {
+    use trafficloop_dataset::plot::{LineChart, Series};
     let series = |label: &str, get: &dyn Fn(&serde_json::Value) -> Option<f64>| Series {
         label: label.to_string(),
         points: rows
@@ -122,8 +146,8 @@ pub fn write_curve(dir: &Path) -> anyhow::Result<()> {
             .filter_map(|r| Some((r["epoch"].as_f64()?, get(r)?)))
             .collect(),
     };
-    let chart = LineChart {
-        title: format!("DF-RNN training ({})", dir.display()),
+    LineChart {
+        title,
         x_label: "epoch".into(),
         top: (
             "mixture NLL".into(),
@@ -140,9 +164,7 @@ pub fn write_curve(dir: &Path) -> anyhow::Result<()> {
                 series("val minFDE1", &|r| r["val"]["min_fde_k1"].as_f64()),
             ],
         ),
-    };
-    line_chart_png(&dir.join(CURVE), &chart)?;
-    Ok(())
+    }
 }
 
 impl TrainObserver for Bar {
