@@ -320,6 +320,10 @@ fn ablate_trains_scores_and_resumes_rows() {
             out.join(row).join("last.dfrnn").is_file(),
             "{row} checkpoint"
         );
+        assert!(
+            out.join(row).join("training_curve.png").is_file(),
+            "{row} training curve"
+        );
         let r: Value = serde_json::from_str(
             &std::fs::read_to_string(out.join(row).join("result.json")).unwrap(),
         )
