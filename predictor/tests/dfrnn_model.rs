@@ -24,6 +24,14 @@ fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data().try_to_vec::<f32>().unwrap()
 }
 
+/// Largest element-wise difference of two equally long slices.
+fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max)
+}
+
 fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D], device: &Device) -> Tensor<D> {
     Tensor::from_data(TensorData::new(v, shape), device)
 }
@@ -111,11 +119,7 @@ fn padding_changes_nothing(lane_relation: bool) {
         let a = to_vec(model.forward(&alone, net, 30).pos_mean);
         let b = to_vec(model.forward(&padded, net, 30).pos_mean);
         let rows = 3 * 30 * 3 * 2;
-        let worst = a
-            .iter()
-            .zip(&b[..rows])
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0f32, f32::max);
+        let worst = max_abs_diff(&a, &b[..rows]);
         assert!(
             worst < 1e-4,
             "{net:?}: padding changed the forecast by {worst}"
@@ -235,20 +239,10 @@ fn fused_inference_cells_give_the_forecasts_of_burns_ops() {
             (a.pos_log_std, b.pos_log_std),
             (a.vel_log_std, b.vel_log_std),
         ] {
-            let (x, y) = (to_vec(x), to_vec(y));
-            let worst = x
-                .iter()
-                .zip(&y)
-                .map(|(p, q)| (p - q).abs())
-                .fold(0.0f32, f32::max);
+            let worst = max_abs_diff(&to_vec(x), &to_vec(y));
             assert!(worst < 1e-4, "{net:?}: the two paths differ by {worst}");
         }
-        let (x, y) = (to_vec(a.logits), to_vec(b.logits));
-        let worst = x
-            .iter()
-            .zip(&y)
-            .map(|(p, q)| (p - q).abs())
-            .fold(0.0f32, f32::max);
+        let worst = max_abs_diff(&to_vec(a.logits), &to_vec(b.logits));
         assert!(worst < 1e-4, "{net:?}: logits differ by {worst}");
     }
 }
