@@ -96,11 +96,18 @@ fn prediction(batch: &Batch, modes: usize, lift: f32, device: &Device) -> Predic
     }
 }
 
+/// Off-road distance (m) of world height `y` on the test map: beyond the
+/// nearer lane strip (3.5 m lanes centred on y = 0 and y = 3.5).
+fn strip_distance(y: f32) -> f32 {
+    y.abs().min((y - 3.5).abs()) - 1.75
+}
+
 /// The hand value: the mean over rows with a future, sampled steps and
-/// modes of how far each mode is beyond the road's edge (world y; the
+/// modes of how far each mode is beyond the road's edge, or within
+/// `margin` of its lane strip's edge where the truth is not (world y; the
 /// frame is the world shifted to the anchor), counting only points within
 /// the map radius (50 m) less half a lane of the anchor.
-fn hand_loss(inputs: &SceneInputs, lift: f32, modes: usize, steps: usize) -> f64 {
+fn hand_loss(inputs: &SceneInputs, lift: f32, margin: f32, modes: usize, steps: usize) -> f64 {
     let oy = inputs.origin.y as f32;
     let within = 50.0 - 1.75;
     let sampled: Vec<usize> = (0..steps)
@@ -110,11 +117,17 @@ fn hand_loss(inputs: &SceneInputs, lift: f32, modes: usize, steps: usize) -> f64
     for fut in &inputs.future {
         for &k in &sampled {
             let Some(z) = fut[k] else { continue };
+            let tolerance = strip_distance(z[1] + oy).max(-margin);
             for m in 0..modes {
                 let dy = [0.0, lift, -lift][m % 3];
                 let y = z[1] + oy + dy;
                 if z[0].hypot(z[1] + dy) <= within {
-                    sum += ((y - ROAD_TOP).max(ROAD_BOTTOM - y).max(0.0)) as f64;
+                    if margin == 0.0 {
+                        // The plain hinge is the distance beyond the road's edge.
+                        let beyond = (y - ROAD_TOP).max(ROAD_BOTTOM - y).max(0.0);
+                        assert!((beyond - (strip_distance(y) - tolerance).max(0.0)).abs() < 1e-5);
+                    }
+                    sum += (strip_distance(y) - tolerance).max(0.0) as f64;
                 }
                 count += 1;
             }
@@ -130,17 +143,37 @@ fn the_loss_is_how_far_the_modes_leave_the_road_and_pushes_them_back() {
     let batch = Batch::collate(std::slice::from_ref(&inputs), &cfg.model, &device, true);
     let targets = OffroadTargets::of(&batch, cfg.model.fut_steps).unwrap();
     let modes = cfg.model.modes;
-    for lift in [0.0f32, 1.0, 6.0, 12.0] {
+    for (lift, margin) in [
+        (0.0f32, 0.0f32),
+        (1.0, 0.0),
+        (6.0, 0.0),
+        (12.0, 0.0),
+        (0.0, 0.5),
+        (1.5, 0.5),
+        (12.0, 0.5),
+    ] {
         let pred = prediction(&batch, modes, lift, &device);
-        let got = scalar(offroad_loss(&pred, &targets));
-        let want = hand_loss(&inputs, lift, modes, cfg.model.fut_steps);
+        let got = scalar(offroad_loss(&pred, &targets, margin as f64));
+        let want = hand_loss(&inputs, lift, margin, modes, cfg.model.fut_steps);
         assert!(
             (got - want).abs() < 1e-3,
-            "lift {lift}: loss {got}, by hand {want}"
+            "lift {lift}, margin {margin}: loss {got}, by hand {want}"
         );
-        if lift == 12.0 {
+        if lift == 1.5 {
+            // 1.5 m off the truth stays on the road, but within the margin
+            // of its lane's edge or across the lane line.
+            assert_eq!(
+                hand_loss(&inputs, lift, 0.0, modes, cfg.model.fut_steps),
+                0.0
+            );
+            assert!(
+                want > 0.05,
+                "the margin costs the modes near the edge: {want}"
+            );
+        }
+        if lift == 12.0 && margin == 0.0 {
             assert!(want > 5.0, "the lifted modes are well off the road");
-            let grads = offroad_loss(&pred, &targets).backward();
+            let grads = offroad_loss(&pred, &targets, margin as f64).backward();
             let g: Vec<f32> = pred
                 .pos_mean
                 .grad(&grads)
@@ -185,11 +218,13 @@ fn truth_off_the_input_lanes_sets_the_tolerance() {
     let at_truth = scalar(offroad_loss(
         &prediction(&batch, modes, 0.0, &device),
         &targets,
+        0.5,
     ));
     assert!(at_truth.abs() < 1e-4, "at the truth: {at_truth}");
     let lifted = scalar(offroad_loss(
         &prediction(&batch, modes, 1.0, &device),
         &targets,
+        0.0,
     ));
     // One mode of three is 1 m above the truth (where it lies within the
     // covered disc); the one below is on the road side of it.
@@ -227,6 +262,7 @@ fn the_weight_adds_the_term_to_the_nets_that_see_the_map() {
         scalar(offroad_loss(
             &model.forward(&batch, net, cfg.model.fut_steps),
             &targets,
+            0.0,
         ))
     };
     use trafficloop_predictor::dfrnn::Net;
@@ -242,6 +278,10 @@ fn the_weight_adds_the_term_to_the_nets_that_see_the_map() {
     cfg.train.offroad_weight = -1.0;
     let err = cfg.validate().unwrap_err().to_string();
     assert!(err.contains("train.offroad_weight"), "{err}");
+    cfg.train.offroad_weight = 2.0;
+    cfg.train.offroad_margin_m = -0.5;
+    let err = cfg.validate().unwrap_err().to_string();
+    assert!(err.contains("train.offroad_margin_m"), "{err}");
 }
 
 #[test]
@@ -317,6 +357,7 @@ fn the_rate_counts_the_modes_that_leave_the_road() {
     let mean = scalar(offroad_loss(
         &prediction(&batch, modes, 6.0, &device),
         &targets,
+        0.0,
     ));
     assert!((rate.mean_excess() - mean).abs() < 1e-4);
     let mut on_road = OffroadRate::default();

@@ -187,6 +187,12 @@ pub struct TrainConfig {
     /// the modes' mean paths leave the input's drivable lanes beyond the
     /// ground truth. 0 = the paper's loss (the default).
     pub offroad_weight: f64,
+    /// How far (m) inside its lane strip the off-road loss asks each mode
+    /// to stay, where the truth does (ours; `dfrnn::offroad`). 0 = a hinge
+    /// at the strip's edge (the default). Between two lanes of one road
+    /// the strips' edges count too, so a mode on a lane line pays up to
+    /// the margin: keep it below half a lane width.
+    pub offroad_margin_m: f64,
     /// Scenario name -> how many times each of its training scenes enters
     /// every epoch (ours; `dfrnn::oversample`): more steps on geometry the
     /// corpus holds little of, such as `s_curve = 3`. Absent names count
@@ -214,6 +220,7 @@ impl Default for TrainConfig {
             mode_regression: 0.0,
             loss_radius_m: 0.0,
             offroad_weight: 0.0,
+            offroad_margin_m: 0.0,
             oversample: BTreeMap::new(),
         }
     }
@@ -369,6 +376,15 @@ impl DfRnnConfig {
                 format!(
                     "must be >= 0 (0 = the paper's loss, no off-road term), got {}",
                     t.offroad_weight
+                ),
+            );
+        }
+        if !(t.offroad_margin_m >= 0.0 && t.offroad_margin_m.is_finite()) {
+            return bad(
+                "train.offroad_margin_m",
+                format!(
+                    "must be >= 0 m (0 = the hinge at the lane strip's edge), got {}",
+                    t.offroad_margin_m
                 ),
             );
         }

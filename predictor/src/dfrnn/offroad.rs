@@ -16,6 +16,13 @@
 //! for more than the truth does; and a mode's point counts only inside the
 //! disc where the input holds every lane (`features::LaneCoverage`, less
 //! the widest half lane), where a positive distance means off the road.
+//!
+//! A margin asks the modes to stay that far inside the lane strips as well
+//! (`relu(d(mode) - max(-margin, d(truth)))`): modes that the plain hinge
+//! has pushed back to the edge leave it again by centimetres between the
+//! sampled steps and with small errors (models/README.md, "Where the
+//! off-road modes leave the road"). The truth is still never asked for
+//! more than it does.
 
 use burn::prelude::*;
 use burn::tensor::TensorData;
@@ -93,7 +100,8 @@ pub struct OffroadTargets {
     steps: Tensor<1, Int>,
     /// `[M, 1, S]` per segment: start x, start y, unit direction x, y, length, half width.
     segment: [Tensor<3>; 6],
-    /// `[M, T', 1]`: max(0, the ground truth's off-road distance), where known.
+    /// `[M, T', 1]`: the ground truth's off-road distance (negative inside
+    /// its lane strip), where known.
     tolerance: Tensor<3>,
     /// `[M, T', 1]`: 1 where the ground truth is known.
     mask: Tensor<3>,
@@ -169,7 +177,7 @@ impl OffroadTargets {
             }
             for (j, &step) in steps.iter().enumerate() {
                 if let Some(p) = targets.positions[r].get(step).copied().flatten() {
-                    tolerance[i * t + j] = offroad_distance(p, segs).max(0.0);
+                    tolerance[i * t + j] = offroad_distance(p, segs);
                     mask[i * t + j] = 1.0;
                 }
             }
@@ -197,9 +205,11 @@ impl OffroadTargets {
 }
 
 /// Mean over supervised agents, sampled known steps and modes of how far
-/// (m) each mode's mean position is off the road beyond the ground truth.
-pub fn offroad_loss(pred: &Prediction, targets: &OffroadTargets) -> Tensor<1> {
-    let excess = excess(pred, targets);
+/// (m) each mode's mean position is off the road beyond the ground truth,
+/// or nearer than `margin_m` to the edge of its lane strip where the truth
+/// is not (`train.offroad_margin_m`; 0 = the plain hinge at the edge).
+pub fn offroad_loss(pred: &Prediction, targets: &OffroadTargets, margin_m: f64) -> Tensor<1> {
+    let excess = excess(pred, targets, margin_m);
     let [_, _, i] = excess.dims();
     let count = targets
         .mask
@@ -231,7 +241,7 @@ pub struct OffroadRate {
 impl OffroadRate {
     /// Adds one batch (no gradient needed).
     pub fn add(&mut self, pred: &Prediction, targets: &OffroadTargets) {
-        let excess = excess(pred, targets).detach();
+        let excess = excess(pred, targets, 0.0).detach();
         let [m, _, i] = excess.dims();
         let mode_steps = scalar(targets.mask.clone().sum()) * i as f64;
         self.excess_sum += scalar(excess.clone().sum());
@@ -256,10 +266,10 @@ impl OffroadRate {
     }
 }
 
-/// `[M, T', I]`: how far (m) each mode's mean is off the road beyond the
-/// truth at each sampled step; 0 where the truth is unknown or the point
-/// lies outside the covered disc.
-fn excess(pred: &Prediction, targets: &OffroadTargets) -> Tensor<3> {
+/// `[M, T', I]`: how far (m) each mode's mean is off the road (or inside
+/// `margin_m` of its edge) beyond the truth at each sampled step; 0 where
+/// the truth is unknown or the point lies outside the covered disc.
+fn excess(pred: &Prediction, targets: &OffroadTargets, margin_m: f64) -> Tensor<3> {
     let [_, _, i, _] = pred.pos_mean.dims();
     let pos = pred
         .pos_mean
@@ -287,5 +297,6 @@ fn excess(pred: &Prediction, targets: &OffroadTargets) -> Tensor<3> {
         .sqrt()
         - hw;
     let nearest = distance.min_dim(2).reshape([m, t, i]);
-    relu(nearest - targets.tolerance.clone()) * targets.mask.clone() * covered
+    let tolerance = targets.tolerance.clone().clamp_min(-margin_m);
+    relu(nearest - tolerance) * targets.mask.clone() * covered
 }

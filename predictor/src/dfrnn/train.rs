@@ -224,7 +224,8 @@ pub fn training_loss(
             loss.objective
         };
         if let Some(o) = offroad.as_ref().filter(|_| net.sees_map(&cfg.model)) {
-            net_objective = net_objective + offroad_loss(&pred, o).mul_scalar(t.offroad_weight);
+            net_objective = net_objective
+                + offroad_loss(&pred, o, t.offroad_margin_m).mul_scalar(t.offroad_weight);
         }
         objective = Some(match objective {
             Some(o) => o + net_objective,
