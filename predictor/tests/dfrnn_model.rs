@@ -228,6 +228,10 @@ fn fused_inference_cells_give_the_forecasts_of_burns_ops() {
     let autodiff = plain.clone().autodiff();
     let model = init_model(&cfg.model, &plain, 7);
     let tracked = model.clone().to_device(&autodiff);
+    // The two devices take the two paths.
+    use trafficloop_predictor::dfrnn::fused::applies;
+    assert!(applies(&Tensor::<2>::zeros([1, 1], &plain)));
+    assert!(!applies(&Tensor::<2>::zeros([1, 1], &autodiff)));
     let inputs = [scene_inputs(&scene(5, 4), &cfg.model, &[]).unwrap()];
     let on_plain = Batch::collate(&inputs, &cfg.model, &plain, false);
     let on_autodiff = Batch::collate(&inputs, &cfg.model, &autodiff, false);

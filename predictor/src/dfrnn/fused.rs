@@ -12,10 +12,14 @@
 //! two paths agree to ~1e-6 (`tests/dfrnn_model.rs`).
 
 use burn::prelude::*;
+use std::sync::LazyLock;
 use std::sync::atomic::{AtomicBool, Ordering};
 use wide::f32x8;
 
 static ENABLED: AtomicBool = AtomicBool::new(true);
+
+/// The device the fused path runs on, built once rather than per cell step.
+static FLEX: LazyLock<Device> = LazyLock::new(Device::flex);
 
 /// Turns the fused path on (the default) or off for the whole process, so
 /// that a benchmark can time both paths side by side in one run.
@@ -30,7 +34,7 @@ pub fn applies(t: &Tensor<2>) -> bool {
         return false;
     }
     let device = t.device();
-    !device.is_autodiff() && device == Device::flex()
+    !device.is_autodiff() && device == *FLEX
 }
 
 fn host(t: Tensor<2>) -> Vec<f32> {
