@@ -234,9 +234,11 @@ fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() 
         }
     }
     assert!(loaded >= 5, "{loaded} configs");
-    // models/README.md's recipe ends with dfrnn-h64r-w160.toml.
-    let last = trafficloop_predictor::dfrnn::DfRnnConfig::load(&models.join("dfrnn-h64r-w160.toml"))
-        .unwrap();
+    // models/README.md's recipe ends with dfrnn-h64r-w160-margin.toml.
+    let last = trafficloop_predictor::dfrnn::DfRnnConfig::load(
+        &models.join("dfrnn-h64r-w160-margin.toml"),
+    )
+    .unwrap();
     let ckpt = Checkpoint::load(&models.join("dfrnn-h64r.dfrnn")).unwrap();
     assert_eq!(ckpt.header.config, last);
 }
