@@ -19,10 +19,9 @@
 //!
 //! A margin asks the modes to stay that far inside the lane strips as well
 //! (`relu(d(mode) - max(-margin, d(truth)))`): modes that the plain hinge
-//! has pushed back to the edge leave it again by centimetres between the
-//! sampled steps and with small errors (models/README.md, "Where the
-//! off-road modes leave the road"). The truth is still never asked for
-//! more than it does.
+//! has pushed back to the edge leave it again by centimetres late in the
+//! horizon (models/README.md, "Off-road weights 80 and 160, and a
+//! margin"). The truth is still never asked for more than it does.
 
 use burn::prelude::*;
 use burn::tensor::TensorData;
