@@ -190,7 +190,7 @@ fn excursions_table(scores: &[PredictorScores]) -> String {
         )])
         .collect();
     let mut s = format!(
-        "\n| predictor | modes tested | off-road | mean depth (m) | {} | first exit (future step) |\n|---|---:|---:|---:|{}---:|\n",
+        "\n| predictor | modes tested | off-road | mean depth (m) | {} | first exit (future step) | depth at first exit (m) |\n|---|---:|---:|---:|{}---:|---:|\n",
         bins.join(" | "),
         "---:|".repeat(bins.len())
     );
@@ -202,13 +202,14 @@ fn excursions_table(scores: &[PredictorScores]) -> String {
             .map(|d| format!("{:.3}", d.share))
             .collect();
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
             p.predictor,
             x.modes,
             x.offroad_modes,
             cell(x.mean_depth_m, 2),
             shares.join(" | "),
-            cell(x.mean_first_exit_step, 1)
+            cell(x.mean_first_exit_step, 1),
+            cell(x.mean_first_exit_depth_m, 2)
         ));
     }
     s

@@ -182,6 +182,13 @@ fn eval_scores_the_test_split_like_run_does() {
         modes["excursions"]["modes"].as_u64().unwrap() > 0,
         "{modes}"
     );
+    // No off-road mode, so no depth at a first exit (the field is there, null).
+    assert!(
+        modes["excursions"]
+            .get("mean_first_exit_depth_m")
+            .is_some_and(|v| v.is_null()),
+        "{modes}"
+    );
     assert!(
         cv["min_fde_k6"].as_f64().unwrap() > 0.1,
         "cv cannot be exact"

@@ -23,6 +23,7 @@ pub struct ExcursionStats {
     offroad: u64,
     depth_sum: f64,
     first_exit_sum: u64,
+    first_exit_depth_sum: f64,
     bins: [u64; EXCURSION_DEPTH_BINS_M.len() + 1],
 }
 
@@ -52,6 +53,12 @@ pub struct ExcursionReport {
     /// Mean over off-road modes of the first future step (1-based) that is
     /// off the drivable area.
     pub mean_first_exit_step: Option<f64>,
+    /// Mean over off-road modes of how far (m) their first off-road point
+    /// lies outside the drivable area: small when modes leave by grazing
+    /// the edge and only then run deeper, which a hinge loss at the edge
+    /// leaves alone.
+    #[serde(default)]
+    pub mean_first_exit_depth_m: Option<f64>,
 }
 
 impl ExcursionStats {
@@ -60,24 +67,26 @@ impl ExcursionStats {
     /// of [`crate::DacRule::Exact`].
     pub fn add_mode(&mut self, map: &Map, mode: &[P2]) -> bool {
         self.modes += 1;
+        // (future step, depth there) of the first off-road point.
         let mut first_exit = None;
         let mut depth = 0.0f64;
         for (t, p) in mode.iter().enumerate() {
             if map.in_drivable_area(p) {
                 continue;
             }
-            first_exit.get_or_insert(t as u64 + 1);
             let d = map
                 .distance_outside_drivable(p, EXCURSION_SEARCH_RADIUS_M)
                 .unwrap_or(EXCURSION_SEARCH_RADIUS_M);
+            first_exit.get_or_insert((t as u64 + 1, d));
             depth = depth.max(d);
         }
-        let Some(first_exit) = first_exit else {
+        let Some((first_exit, first_exit_depth)) = first_exit else {
             return true;
         };
         self.offroad += 1;
         self.depth_sum += depth;
         self.first_exit_sum += first_exit;
+        self.first_exit_depth_sum += first_exit_depth;
         let bin = EXCURSION_DEPTH_BINS_M
             .iter()
             .position(|&edge| depth <= edge)
@@ -103,6 +112,7 @@ impl ExcursionStats {
                 })
                 .collect(),
             mean_first_exit_step: per_offroad(self.first_exit_sum as f64),
+            mean_first_exit_depth_m: per_offroad(self.first_exit_depth_sum),
         }
     }
 }

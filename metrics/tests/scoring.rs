@@ -291,6 +291,11 @@ fn excursions_say_how_deep_and_how_early_modes_leave_the_road() {
         "{x:?}"
     );
     assert!((x.mean_first_exit_step.unwrap() - (6.0 + 8.0) / 2.0).abs() < 1e-12);
+    // At its first exit the deep mode is 0.8 m out (y = 3.0), the grazing one 0.1 m.
+    assert!(
+        (x.mean_first_exit_depth_m.unwrap() - (0.1 + 0.8) / 2.0).abs() < 1e-9,
+        "{x:?}"
+    );
     let shares: Vec<_> = x
         .depth_shares
         .iter()
