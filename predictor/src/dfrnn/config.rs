@@ -343,15 +343,6 @@ impl DfRnnConfig {
                 ),
             );
         }
-        if !(t.mode_regression >= 0.0 && t.mode_regression.is_finite()) {
-            return bad(
-                "train.mode_regression",
-                format!(
-                    "must be >= 0 (0 = the paper's loss, 0.05 = the shipped model), got {}",
-                    t.mode_regression
-                ),
-            );
-        }
         if !(0.0..=1.0).contains(&t.wta_alpha_start) {
             return bad(
                 "train.wta_alpha_start",
@@ -361,32 +352,33 @@ impl DfRnnConfig {
                 ),
             );
         }
-        if !(t.loss_radius_m >= 0.0 && t.loss_radius_m.is_finite()) {
-            return bad(
+        // Weights and distances that are >= 0 and finite: (field, value, what the bounds mean).
+        let non_negative = [
+            (
+                "train.mode_regression",
+                t.mode_regression,
+                "must be >= 0 (0 = the paper's loss, 0.05 = the shipped model)",
+            ),
+            (
                 "train.loss_radius_m",
-                format!(
-                    "must be >= 0 m (0 = every agent, 15 = the inference grouping radius), got {}",
-                    t.loss_radius_m
-                ),
-            );
-        }
-        if !(t.offroad_weight >= 0.0 && t.offroad_weight.is_finite()) {
-            return bad(
+                t.loss_radius_m,
+                "must be >= 0 m (0 = every agent, 15 = the inference grouping radius)",
+            ),
+            (
                 "train.offroad_weight",
-                format!(
-                    "must be >= 0 (0 = the paper's loss, no off-road term), got {}",
-                    t.offroad_weight
-                ),
-            );
-        }
-        if !(t.offroad_margin_m >= 0.0 && t.offroad_margin_m.is_finite()) {
-            return bad(
+                t.offroad_weight,
+                "must be >= 0 (0 = the paper's loss, no off-road term)",
+            ),
+            (
                 "train.offroad_margin_m",
-                format!(
-                    "must be >= 0 m (0 = the hinge at the lane strip's edge), got {}",
-                    t.offroad_margin_m
-                ),
-            );
+                t.offroad_margin_m,
+                "must be >= 0 m (0 = the hinge at the lane strip's edge)",
+            ),
+        ];
+        for (field, value, rule) in non_negative {
+            if !(value >= 0.0 && value.is_finite()) {
+                return bad(field, format!("{rule}, got {value}"));
+            }
         }
         if let Some((name, _)) = t.oversample.iter().find(|(_, n)| **n == 0) {
             return bad(
