@@ -1,9 +1,10 @@
 //! DF-RNN benchmarks (harness = false): inference latency per scene (32
 //! agents, up to 128 polylines, K = 6, 30 steps) and training throughput
 //! (scenes/s, batch 32, the three explicit-training nets + backward + Adam),
-//! with one rayon thread and with all threads. Inference is timed with the
-//! fused recurrent cells (`dfrnn::fused`) and, in turns, with burn's ops
-//! in their place; the ratio is printed. Prints a table and one
+//! with one rayon thread and with all threads. Inference is timed on the
+//! host inference path (`dfrnn::host`: the recurrent loops on host buffers
+//! with fused cells) and, in turns, with burn's ops in its place; the
+//! ratio is printed. Prints a table and one
 //! `RESULT {json}` line per measurement for `benches/reference/bench.sh`.
 //!
 //! `cargo bench -p trafficloop-predictor --bench dfrnn`; environment:
@@ -129,12 +130,12 @@ fn run(threads: usize, label: &str) {
     let polylines = inputs.polylines.len();
     let infer_iters = env("DFRNN_BENCH_INFER_ITERS", 30);
 
-    // Model only: a prepared one-scene batch, forward of the full net, with
-    // the fused recurrent cells (the default) and, in turns, without them.
+    // Model only: a prepared one-scene batch, forward of the full net, on
+    // the host inference path (the default) and, in turns, as burn ops.
     let batch = Batch::collate(std::slice::from_ref(&inputs), &cfg.model, &device, false);
-    let (mut forward_ms, mut unfused_ms) = (Vec::new(), Vec::new());
+    let (mut forward_ms, mut burn_ops_ms) = (Vec::new(), Vec::new());
     for i in 0..infer_iters + 3 {
-        for (fused, times) in [(true, &mut forward_ms), (false, &mut unfused_ms)] {
+        for (fused, times) in [(true, &mut forward_ms), (false, &mut burn_ops_ms)] {
             dfrnn::fused::set_enabled(fused);
             let t0 = Instant::now();
             let p = model.model().forward(&batch, Net::Full, 30);
@@ -181,17 +182,17 @@ fn run(threads: usize, label: &str) {
         }
     }
     let fwd = median(forward_ms);
-    let unfused = median(unfused_ms);
+    let burn_ops = median(burn_ops_ms);
     let pred = median(predict_ms);
     let step = median(step_s);
     println!(
-        "burn-flex {label:>11} ({threads} thr): forward {fwd:8.2} ms/scene (burn ops in the cells: {unfused:.2} ms, {:.2}x) | predict (features+forward) {pred:8.2} ms/scene | train step {:8.1} ms/batch32 = {:7.1} scenes/s  [A={AGENTS}, P={polylines}, K=6, T=30]",
-        unfused / fwd,
+        "burn-flex {label:>11} ({threads} thr): forward {fwd:8.2} ms/scene (all burn ops: {burn_ops:.2} ms, {:.2}x) | predict (features+forward) {pred:8.2} ms/scene | train step {:8.1} ms/batch32 = {:7.1} scenes/s  [A={AGENTS}, P={polylines}, K=6, T=30]",
+        burn_ops / fwd,
         step * 1e3,
         32.0 / step
     );
     println!(
-        "RESULT {{\"impl\":\"burn-flex\",\"threads\":{threads},\"forward_ms\":{fwd:.4},\"forward_unfused_ms\":{unfused:.4},\"predict_ms\":{pred:.4},\"train_step_ms\":{:.4},\"train_scenes_per_s\":{:.4},\"agents\":{AGENTS},\"polylines\":{polylines}}}",
+        "RESULT {{\"impl\":\"burn-flex\",\"threads\":{threads},\"forward_ms\":{fwd:.4},\"forward_burn_ops_ms\":{burn_ops:.4},\"predict_ms\":{pred:.4},\"train_step_ms\":{:.4},\"train_scenes_per_s\":{:.4},\"agents\":{AGENTS},\"polylines\":{polylines}}}",
         step * 1e3,
         32.0 / step
     );

@@ -3,6 +3,8 @@
 //! Recurrent Cell, decoder social attention (its output is the next step's
 //! social input `s` and feeds the output head), velocity integration
 //! `p_t = p_{t-1} + T v_t` per mode, and all mixture parameters fed back as `p`.
+//! Inference on the Flex CPU device runs the same loop on host buffers
+//! ([`super::host::decoder`]).
 
 use burn::prelude::*;
 use burn::tensor::TensorData;
@@ -16,6 +18,7 @@ use super::features::{RELATION_FEATURES, discount, lane_relation};
 use super::mixture::MixtureHead;
 use super::social::InteractionBlock;
 use super::trc::Trc;
+use super::{fused, host};
 
 /// Decoder layers.
 #[derive(Module, Debug)]
@@ -117,6 +120,23 @@ impl Decoder {
         shape: (usize, usize),
         cfg: &ModelConfig,
     ) -> Tensor<2> {
+        let (pos, vel) = (pairs(pos.detach()), pairs(vel.detach()));
+        self.fuse_map_at(h, &pos, &vel, lanes, geo, shape, cfg)
+    }
+
+    /// [`Self::fuse_map`] for agents at host positions and velocities
+    /// (`[B*A]`, row-major).
+    #[allow(clippy::too_many_arguments)]
+    pub fn fuse_map_at(
+        &self,
+        h: Tensor<2>,
+        pos: &[[f32; 2]],
+        vel: &[[f32; 2]],
+        lanes: &LaneKeys,
+        geo: &BatchGeometry,
+        shape: (usize, usize),
+        cfg: &ModelConfig,
+    ) -> Tensor<2> {
         let attn = self
             .agent_lane
             .as_ref()
@@ -124,15 +144,7 @@ impl Decoder {
         let (b, a) = shape;
         let [n, d] = h.dims();
         let p = lanes.keys.dims()[1];
-        let (bias, rel) = discount_bias(
-            &pairs(pos.detach()),
-            &pairs(vel.detach()),
-            geo,
-            a,
-            p,
-            cfg,
-            attn.relation.is_some(),
-        );
+        let (bias, rel) = discount_bias(pos, vel, geo, a, p, cfg, attn.relation.is_some());
         let device = h.device();
         let bias = Tensor::<3>::from_data(TensorData::new(bias, [b, a, p]), &device);
         let rel = rel.map(|r| {
@@ -150,6 +162,9 @@ impl Decoder {
         horizon: usize,
         cfg: &ModelConfig,
     ) -> Prediction {
+        if fused::applies(&start.h) {
+            return host::decoder::run(self, start, geo, horizon, cfg);
+        }
         let (b, a) = start.shape;
         let modes = cfg.modes;
         let (ps, vs) = (cfg.position_scale_m, cfg.velocity_scale);

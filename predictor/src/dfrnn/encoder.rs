@@ -1,8 +1,10 @@
 //! Agent history encoder: two temporal 1-D convolutions, then an LSTM
 //! (hand-written cell: the input projection of all steps in one matmul, one
 //! `H -> 4H` matmul per step), whose last hidden state is the embedding.
+//! Inference on the Flex CPU device runs the recurrence on host buffers
+//! ([`super::host::lstm`]).
 
-use super::fused;
+use super::{fused, host};
 use burn::nn::conv::{Conv1d, Conv1dConfig};
 use burn::nn::{Linear, LinearConfig, PaddingConfig1d};
 use burn::prelude::*;
@@ -63,6 +65,9 @@ impl Encoder {
         let x = relu(self.conv1.forward(history.swap_dims(1, 2)));
         let x = relu(self.conv2.forward(x)).swap_dims(1, 2);
         let gates_x = self.lstm_x.forward(x);
+        if fused::applies(&gates_x) {
+            return host::lstm::last_hidden(gates_x, &self.lstm_h, self.hidden);
+        }
         let device = gates_x.device();
         let mut h = Tensor::<2>::zeros([n, self.hidden], &device);
         let mut c = Tensor::<2>::zeros([n, self.hidden], &device);
@@ -72,10 +77,6 @@ impl Encoder {
                 .narrow(1, k, 1)
                 .reshape([n, 4 * self.hidden])
                 + self.lstm_h.forward(h);
-            if fused::applies(&g) {
-                (h, c) = fused::lstm_step(g, c);
-                continue;
-            }
             let mut g = g.chunk(4, 1);
             let o = sigmoid(g.pop().expect("4 gates"));
             let cand = tanh(g.pop().expect("4 gates"));

@@ -425,11 +425,10 @@ struct Closest {
 }
 
 fn closest(p: [f64; 2], points: &[[f32; 2]]) -> Closest {
-    let mut best = Closest {
-        distance: f64::INFINITY,
-        heading: 0.0,
-        point: p,
-    };
+    // Squared distances while searching; the root and the heading of the
+    // winner only (this runs for every agent, polyline and segment at each
+    // map fusion).
+    let (mut best_d2, mut point, mut dir) = (f64::INFINITY, p, None);
     for w in points.windows(2) {
         let (ax, ay) = (w[0][0] as f64, w[0][1] as f64);
         let (dx, dy) = (w[1][0] as f64 - ax, w[1][1] as f64 - ay);
@@ -440,16 +439,16 @@ fn closest(p: [f64; 2], points: &[[f32; 2]]) -> Closest {
             0.0
         };
         let (cx, cy) = (ax + t * dx, ay + t * dy);
-        let distance = (cx - p[0]).hypot(cy - p[1]);
-        if distance < best.distance {
-            best = Closest {
-                distance,
-                heading: dy.atan2(dx),
-                point: [cx, cy],
-            };
+        let d2 = (cx - p[0]) * (cx - p[0]) + (cy - p[1]) * (cy - p[1]);
+        if d2 < best_d2 {
+            (best_d2, point, dir) = (d2, [cx, cy], Some((dx, dy)));
         }
     }
-    best
+    Closest {
+        distance: best_d2.sqrt(),
+        heading: dir.map_or(0.0, |(dx, dy)| dy.atan2(dx)),
+        point,
+    }
 }
 
 /// The agent's heading from `vel`, `None` below `discount_min_speed`.

@@ -15,6 +15,7 @@ pub mod encoder;
 pub mod features;
 pub mod forecaster;
 pub mod fused;
+pub mod host;
 pub mod init;
 pub mod lane_attn;
 pub mod loss;

@@ -1,0 +1,112 @@
+//! The social interaction block ([`InteractionBlock`]: multi-head
+//! self-attention among a scene's agents, linear fusion, skip) on host
+//! buffers.
+
+use super::dense::{Dense, Layout, matmul};
+use crate::dfrnn::attention::MASKED;
+use crate::dfrnn::social::InteractionBlock;
+use wide::f32x8;
+
+/// Host weights of an [`InteractionBlock`].
+#[derive(Debug, Clone)]
+pub struct HostBlock {
+    qkv: Dense,
+    fuse: Dense,
+    heads: usize,
+}
+
+/// Reused buffers of [`HostBlock::forward`].
+#[derive(Debug, Default)]
+pub struct AttentionScratch {
+    qkv: Vec<f32>,
+    scores: Vec<f32>,
+    context: Vec<f32>,
+}
+
+impl HostBlock {
+    /// Copies the block's weights to the host.
+    pub fn new(block: &InteractionBlock) -> Self {
+        Self {
+            qkv: Dense::from_linear(&block.qkv),
+            fuse: Dense::from_linear(&block.fuse),
+            heads: block.heads,
+        }
+    }
+
+    /// `x` `[B*A, D]` (`A` elements per scene, `mask[B*A]` true for real
+    /// ones, the keys) -> `out` `[B*A, D]` `= x + fuse(MHA(x))`, the
+    /// arithmetic of [`InteractionBlock::forward`] with its `-1e9` key bias.
+    pub fn forward(
+        &self,
+        x: &[f32],
+        per_scene: usize,
+        mask: &[bool],
+        out: &mut [f32],
+        scratch: &mut AttentionScratch,
+    ) {
+        let d = self.fuse.d_out;
+        let rows = mask.len();
+        let (a, heads) = (per_scene, self.heads);
+        let dh = d / heads;
+        let scale = 1.0 / (dh as f32).sqrt();
+        scratch.qkv.resize(rows * 3 * d, 0.0);
+        self.qkv
+            .apply(x, &mut scratch.qkv, Layout::dense(rows, 3 * d), false);
+        scratch.scores.resize(a * a, 0.0);
+        scratch.context.resize(rows * d, 0.0);
+        let (qkv, scores, context) = (&scratch.qkv, &mut scratch.scores, &mut scratch.context);
+        // One head of one scene: [A, dh] columns of the q / k / v blocks.
+        let head_view = Layout::block(a, dh, 3 * d);
+        for scene in 0..rows / a.max(1) {
+            let base = scene * a;
+            for head in 0..heads {
+                let at = base * 3 * d + head * dh;
+                // scores = q k^T, then scaled, biased and normalised per row.
+                matmul(
+                    (&qkv[at..], head_view),
+                    (&qkv[at + d..], head_view.t()),
+                    (scores, Layout::dense(a, a)),
+                    false,
+                );
+                for row in scores.chunks_exact_mut(a) {
+                    for (j, s) in row.iter_mut().enumerate() {
+                        *s = *s * scale + if mask[base + j] { 0.0 } else { MASKED };
+                    }
+                    let sum = exp_shifted(row);
+                    row.iter_mut().for_each(|s| *s /= sum);
+                }
+                matmul(
+                    (scores, Layout::dense(a, a)),
+                    (&qkv[at + 2 * d..], head_view),
+                    (
+                        &mut context[base * d + head * dh..],
+                        Layout::block(a, dh, d),
+                    ),
+                    false,
+                );
+            }
+        }
+        out[..rows * d].copy_from_slice(&x[..rows * d]);
+        self.fuse
+            .apply(&scratch.context, out, Layout::dense(rows, d), true);
+    }
+}
+
+/// Replaces `x` by `exp(x - max x)` (eight lanes at a time) and returns
+/// the sum: the unnormalised softmax.
+fn exp_shifted(x: &mut [f32]) -> f32 {
+    let max = x.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let mut chunks = x.chunks_exact_mut(8);
+    let mut sum = f32x8::ZERO;
+    for c in &mut chunks {
+        let e = (f32x8::from(&*c) - f32x8::splat(max)).exp();
+        c.copy_from_slice(&e.to_array());
+        sum += e;
+    }
+    let mut total = sum.reduce_add();
+    for v in chunks.into_remainder() {
+        *v = (*v - max).exp();
+        total += *v;
+    }
+    total
+}

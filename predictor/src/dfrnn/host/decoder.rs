@@ -1,0 +1,220 @@
+//! The interactive decoder's loop on host buffers: the arithmetic of
+//! [`Decoder::run`], step for step, with map fusion through the decoder's
+//! burn layers.
+
+use super::attention::{AttentionScratch, HostBlock};
+use super::dense::{Dense, Layout};
+use super::{to_host, to_tensor};
+use crate::dfrnn::batch::BatchGeometry;
+use crate::dfrnn::config::ModelConfig;
+use crate::dfrnn::decoder::{Decoder, DecoderStart, Prediction};
+use crate::dfrnn::fused::trc_cell;
+
+/// Host weights of the decoder layers a run uses.
+struct Weights {
+    h_proj: Dense,
+    s_proj: Dense,
+    p_proj: Dense,
+    social: Option<HostBlock>,
+    fc: [Dense; 3],
+}
+
+impl Weights {
+    fn new(decoder: &Decoder, social: bool) -> Self {
+        Self {
+            h_proj: Dense::from_linear(&decoder.trc.h_proj),
+            s_proj: Dense::from_linear(&decoder.trc.s_proj),
+            p_proj: Dense::from_linear(&decoder.trc.p_proj),
+            social: decoder
+                .social
+                .as_ref()
+                .filter(|_| social)
+                .map(HostBlock::new),
+            fc: [
+                Dense::from_linear(&decoder.head.fc1),
+                Dense::from_linear(&decoder.head.fc2),
+                Dense::from_linear(&decoder.head.fc3),
+            ],
+        }
+    }
+}
+
+/// Row-major `[N, T, I, C]` outputs, filled step by step.
+struct Outputs {
+    horizon: usize,
+    modes: usize,
+    pos: Vec<f32>,
+    vel: Vec<f32>,
+    pos_log_std: Vec<f32>,
+    vel_log_std: Vec<f32>,
+    logits: Vec<f32>,
+}
+
+impl Outputs {
+    fn new(n: usize, horizon: usize, modes: usize) -> Self {
+        let pairs = vec![0.0; n * horizon * modes * 2];
+        Self {
+            horizon,
+            modes,
+            pos: pairs.clone(),
+            vel: pairs.clone(),
+            pos_log_std: pairs.clone(),
+            vel_log_std: pairs,
+            logits: vec![0.0; n * horizon * modes],
+        }
+    }
+
+    /// Index of (row, step, mode) in the `[N, T, I]` layout.
+    fn at(&self, row: usize, t: usize, k: usize) -> usize {
+        (row * self.horizon + t) * self.modes + k
+    }
+
+    fn into_prediction(self, n: usize, device: &burn::tensor::Device) -> Prediction {
+        let (t, i) = (self.horizon, self.modes);
+        Prediction {
+            pos_mean: to_tensor(self.pos, [n, t, i, 2], device),
+            vel_mean: to_tensor(self.vel, [n, t, i, 2], device),
+            pos_log_std: to_tensor(self.pos_log_std, [n, t, i, 2], device),
+            vel_log_std: to_tensor(self.vel_log_std, [n, t, i, 2], device),
+            logits: to_tensor(self.logits, [n, t, i], device),
+        }
+    }
+}
+
+fn pairs(v: &[f32]) -> Vec<[f32; 2]> {
+    v.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+}
+
+/// Runs `decoder` from `start` for `horizon` steps, as [`Decoder::run`] does.
+pub fn run(
+    decoder: &Decoder,
+    start: DecoderStart,
+    geo: &BatchGeometry,
+    horizon: usize,
+    cfg: &ModelConfig,
+) -> Prediction {
+    let (b, a) = start.shape;
+    let (n, d, modes) = (b * a, start.h.dims()[1], cfg.modes);
+    let device = start.h.device();
+    let (ps, vs) = (cfg.position_scale_m as f32, cfg.velocity_scale as f32);
+    let (dt, limit) = (cfg.dt as f32, cfg.log_std_limit as f32);
+    let squash = |x: f32| (x / limit).tanh() * limit;
+    let w = Weights::new(decoder, start.social);
+    let head_hidden = w.fc[0].d_out;
+    let p_dim = w.p_proj.d_in;
+
+    let mut h = to_host(start.h);
+    let mut c = to_host(start.c);
+    let mut s = start.s.map(to_host);
+    let last_pos = to_host(start.last_pos);
+    let last_vel = to_host(start.last_vel);
+    // Per row: modes x (x, y) positions, and the mixture parameters p.
+    let mut pos: Vec<f32> = (0..n * modes * 2)
+        .map(|e| last_pos[(e / (2 * modes)) * 2 + e % 2])
+        .collect();
+    let mut p = vec![0.0f32; n * p_dim];
+    for r in 0..n {
+        let row = &mut p[r * p_dim..(r + 1) * p_dim];
+        for k in 0..modes {
+            for x in 0..2 {
+                row[2 * k + x] = last_pos[2 * r + x] / ps;
+                row[2 * modes + 2 * k + x] = last_vel[2 * r + x] / vs;
+            }
+        }
+        row[8 * modes..9 * modes].fill(1.0 / modes as f32);
+    }
+    let (mut mean_pos, mut mean_vel) = (pairs(&last_pos), pairs(&last_vel));
+
+    let mut out = Outputs::new(n, horizon, modes);
+    let mut gates = vec![0.0f32; n * 5 * d];
+    let mut h_new = vec![0.0f32; n * d];
+    let mut q = vec![0.0f32; n * d];
+    let mut act = [vec![0.0f32; n * head_hidden], vec![0.0f32; n * head_hidden]];
+    let mut head = vec![0.0f32; n * 7 * modes];
+    let mut scratch = AttentionScratch::default();
+    let mut weights = vec![0.0f32; modes];
+    for t in 0..horizon {
+        if let Some(lanes) = &start.lanes
+            && t % cfg.map_every == 0
+        {
+            let fused = decoder.fuse_map_at(
+                to_tensor(h, [n, d], &device),
+                &mean_pos,
+                &mean_vel,
+                lanes,
+                geo,
+                (b, a),
+                cfg,
+            );
+            h = to_host(fused);
+        }
+        // TRC: [H1..H5] h + biases, S1..S3 s into the first 3H columns,
+        // P1 P2 p into the last 2H.
+        w.h_proj
+            .apply(&h, &mut gates, Layout::dense(n, 5 * d), false);
+        let block = |cols| Layout::block(n, cols, 5 * d);
+        if let Some(s) = &s {
+            w.s_proj.apply(s, &mut gates, block(3 * d), true);
+        }
+        w.p_proj.apply(&p, &mut gates[3 * d..], block(2 * d), true);
+        trc_cell(d, &gates, &mut c, &mut h_new);
+        std::mem::swap(&mut h, &mut h_new);
+        // Decoder social attention: the head's input and the next `s`.
+        let head_in: &[f32] = match &w.social {
+            Some(blk) => {
+                blk.forward(&h, a, &geo.agent_mask, &mut q, &mut scratch);
+                let next = s.get_or_insert_with(|| vec![0.0; n * d]);
+                next.copy_from_slice(&q);
+                &q
+            }
+            None => &h,
+        };
+        let [a1, a2] = &mut act;
+        w.fc[0].apply(head_in, a1, Layout::dense(n, head_hidden), false);
+        a1.iter_mut().for_each(|x| *x = x.max(0.0));
+        w.fc[1].apply(a1, a2, Layout::dense(n, head_hidden), false);
+        a2.iter_mut().for_each(|x| *x = x.max(0.0));
+        w.fc[2].apply(a2, &mut head, Layout::dense(n, 7 * modes), false);
+
+        let fuse_next = start.lanes.is_some() && (t + 1) % cfg.map_every == 0 && t + 1 < horizon;
+        for r in 0..n {
+            let raw = &head[r * 7 * modes..(r + 1) * 7 * modes];
+            let logits = |k: usize| raw[7 * k + 6];
+            let max = (0..modes).map(logits).fold(f32::NEG_INFINITY, f32::max);
+            let mut sum = 0.0;
+            for (k, wk) in weights.iter_mut().enumerate() {
+                *wk = (logits(k) - max).exp();
+                sum += *wk;
+            }
+            weights.iter_mut().for_each(|wk| *wk /= sum);
+            let (mut mp, mut mv) = ([0.0f32; 2], [0.0f32; 2]);
+            let row = &mut p[r * p_dim..(r + 1) * p_dim];
+            for k in 0..modes {
+                let o = &raw[7 * k..7 * k + 7];
+                let at = out.at(r, t, k);
+                for x in 0..2 {
+                    let vel = o[x] * vs;
+                    let (vls, pls) = (squash(o[2 + x]), squash(o[4 + x]));
+                    let pk = &mut pos[(r * modes + k) * 2 + x];
+                    *pk += vel * dt;
+                    mp[x] += *pk * weights[k];
+                    mv[x] += vel * weights[k];
+                    row[2 * k + x] = *pk / ps;
+                    row[2 * modes + 2 * k + x] = vel / vs;
+                    row[4 * modes + 2 * k + x] = vls;
+                    row[6 * modes + 2 * k + x] = pls;
+                    out.pos[2 * at + x] = *pk;
+                    out.vel[2 * at + x] = vel;
+                    out.vel_log_std[2 * at + x] = vls;
+                    out.pos_log_std[2 * at + x] = pls;
+                }
+                row[8 * modes + k] = weights[k];
+                out.logits[at] = logits(k);
+            }
+            if fuse_next {
+                (mean_pos[r], mean_vel[r]) = (mp, mv);
+            }
+        }
+    }
+    out.into_prediction(n, &device)
+}
