@@ -43,8 +43,8 @@ fn sigmoid(x: f32x8) -> f32x8 {
 }
 
 /// `tanh x = sign(x) (1 - e^{-2|x|}) / (1 + e^{-2|x|})`: one vector `exp`
-/// (`wide`'s own `tanh` took a quarter of the fused cells' time), exact
-/// to ~1e-7 absolute.
+/// (`wide`'s own `tanh` took more time in a profile than the rest of the
+/// cells' arithmetic), exact to ~1e-7 absolute.
 fn tanh(x: f32x8) -> f32x8 {
     let t = (x.abs() * f32x8::splat(-2.0)).exp();
     let y = (f32x8::ONE - t) / (f32x8::ONE + t);
