@@ -188,11 +188,4 @@ impl Dense {
             accumulate,
         );
     }
-
-    /// `x W + b` for `x` `[rows, d_in]`, as a new `[rows, d_out]` buffer.
-    pub fn forward(&self, x: &[f32], rows: usize) -> Vec<f32> {
-        let mut out = vec![0.0; rows * self.d_out];
-        self.apply(x, &mut out, Layout::dense(rows, self.d_out), false);
-        out
-    }
 }
