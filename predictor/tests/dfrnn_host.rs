@@ -81,14 +81,13 @@ fn the_host_social_block_matches_burns_with_padding_keys() {
         .into_data()
         .try_to_vec::<f32>()
         .unwrap();
-    let mut got = vec![0.0; x.len()];
-    HostBlock::new(&block).forward(
-        &x,
-        agents,
-        &mask,
-        &mut got,
-        &mut AttentionScratch::default(),
-    );
+    let host = HostBlock::new(&block);
+    let run = |x: &[f32]| {
+        let mut out = vec![0.0; x.len()];
+        host.forward(x, agents, &mask, &mut out, &mut AttentionScratch::default());
+        out
+    };
+    let got = run(&x);
     let worst = want
         .iter()
         .zip(&got)
@@ -99,14 +98,7 @@ fn the_host_social_block_matches_burns_with_padding_keys() {
     // real agent's output.
     let mut moved = x.clone();
     moved[9 * d..10 * d].iter_mut().for_each(|v| *v += 5.0);
-    let mut again = vec![0.0; x.len()];
-    HostBlock::new(&block).forward(
-        &moved,
-        agents,
-        &mask,
-        &mut again,
-        &mut AttentionScratch::default(),
-    );
+    let again = run(&moved);
     assert_eq!(got[..8 * d], again[..8 * d]);
     assert_ne!(got[9 * d..], again[9 * d..]);
 }

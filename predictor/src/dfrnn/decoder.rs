@@ -104,8 +104,7 @@ pub fn discount_bias(
 }
 
 fn pairs(t: Tensor<2>) -> Vec<[f32; 2]> {
-    let v: Vec<f32> = t.into_data().try_to_vec::<f32>().expect("f32 tensor");
-    v.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+    host::pairs(&host::to_host(t))
 }
 
 impl Decoder {

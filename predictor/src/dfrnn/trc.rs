@@ -11,9 +11,10 @@
 //! step's decoder social attention), `p` the previous step's mixture
 //! parameters. H1..H5 (with the biases k) are one `H -> 5H` matmul, S1..S3
 //! one `S -> 3H`, P1..P2 one `P -> 2H`. Without autodiff on the Flex
-//! device the gate arithmetic runs fused (`fused::trc_cell`).
+//! device the step runs on host buffers (`host::trc`, fused gates).
 
 use super::fused;
+use super::host::trc::HostTrc;
 use super::host::{to_host, to_tensor};
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
@@ -69,33 +70,25 @@ impl Trc {
         c_prev: Tensor<2>,
     ) -> (Tensor<2>, Tensor<2>) {
         let n = self.hidden;
-        let hh = self.h_proj.forward(h);
-        if fused::applies(&hh) {
-            let device = hh.device();
+        if fused::applies(&h) {
+            let device = h.device();
             let [rows, _] = c_prev.dims();
-            let mut gates = to_host(hh);
-            let mut add = |block: Tensor<2>, from: usize| {
-                let width = block.dims()[1];
-                for (r, row) in to_host(block).chunks_exact(width).enumerate() {
-                    let at = r * 5 * n + from;
-                    gates[at..at + width]
-                        .iter_mut()
-                        .zip(row)
-                        .for_each(|(g, x)| *g += x);
-                }
-            };
-            if let Some(s) = s {
-                add(self.s_proj.forward(s), 0);
-            }
-            add(self.p_proj.forward(p), 3 * n);
             let mut c = to_host(c_prev);
-            let mut h = vec![0.0; rows * n];
-            fused::trc_cell(n, &gates, &mut c, &mut h);
+            let mut h_new = vec![0.0; rows * n];
+            HostTrc::new(self).step(
+                &to_host(h),
+                s.map(to_host).as_deref(),
+                &to_host(p),
+                &mut c,
+                &mut Vec::new(),
+                &mut h_new,
+            );
             return (
-                to_tensor(h, [rows, n], &device),
+                to_tensor(h_new, [rows, n], &device),
                 to_tensor(c, [rows, n], &device),
             );
         }
+        let hh = self.h_proj.forward(h);
         let mut cell_gates = hh.clone().narrow(1, 0, 3 * n);
         if let Some(s) = s {
             cell_gates = cell_gates + self.s_proj.forward(s);

@@ -4,17 +4,15 @@
 
 use super::attention::{AttentionScratch, HostBlock};
 use super::dense::{Dense, Layout};
-use super::{to_host, to_tensor};
+use super::trc::HostTrc;
+use super::{pairs, to_host, to_tensor};
 use crate::dfrnn::batch::BatchGeometry;
 use crate::dfrnn::config::ModelConfig;
 use crate::dfrnn::decoder::{Decoder, DecoderStart, Prediction};
-use crate::dfrnn::fused::trc_cell;
 
 /// Host weights of the decoder layers a run uses.
 struct Weights {
-    h_proj: Dense,
-    s_proj: Dense,
-    p_proj: Dense,
+    trc: HostTrc,
     social: Option<HostBlock>,
     fc: [Dense; 3],
 }
@@ -22,9 +20,7 @@ struct Weights {
 impl Weights {
     fn new(decoder: &Decoder, social: bool) -> Self {
         Self {
-            h_proj: Dense::from_linear(&decoder.trc.h_proj),
-            s_proj: Dense::from_linear(&decoder.trc.s_proj),
-            p_proj: Dense::from_linear(&decoder.trc.p_proj),
+            trc: HostTrc::new(&decoder.trc),
             social: decoder
                 .social
                 .as_ref()
@@ -81,10 +77,6 @@ impl Outputs {
     }
 }
 
-fn pairs(v: &[f32]) -> Vec<[f32; 2]> {
-    v.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
-}
-
 /// Runs `decoder` from `start` for `horizon` steps, as [`Decoder::run`] does.
 pub fn run(
     decoder: &Decoder,
@@ -101,7 +93,7 @@ pub fn run(
     let squash = |x: f32| (x / limit).tanh() * limit;
     let w = Weights::new(decoder, start.social);
     let head_hidden = w.fc[0].d_out;
-    let p_dim = w.p_proj.d_in;
+    let p_dim = w.trc.params();
 
     let mut h = to_host(start.h);
     let mut c = to_host(start.c);
@@ -126,7 +118,7 @@ pub fn run(
     let (mut mean_pos, mut mean_vel) = (pairs(&last_pos), pairs(&last_vel));
 
     let mut out = Outputs::new(n, horizon, modes);
-    let mut gates = vec![0.0f32; n * 5 * d];
+    let mut gates = Vec::new();
     let mut h_new = vec![0.0f32; n * d];
     let mut q = vec![0.0f32; n * d];
     let mut act = [vec![0.0f32; n * head_hidden], vec![0.0f32; n * head_hidden]];
@@ -148,16 +140,8 @@ pub fn run(
             );
             h = to_host(fused);
         }
-        // TRC: [H1..H5] h + biases, S1..S3 s into the first 3H columns,
-        // P1 P2 p into the last 2H.
-        w.h_proj
-            .apply(&h, &mut gates, Layout::dense(n, 5 * d), false);
-        let block = |cols| Layout::block(n, cols, 5 * d);
-        if let Some(s) = &s {
-            w.s_proj.apply(s, &mut gates, block(3 * d), true);
-        }
-        w.p_proj.apply(&p, &mut gates[3 * d..], block(2 * d), true);
-        trc_cell(d, &gates, &mut c, &mut h_new);
+        w.trc
+            .step(&h, s.as_deref(), &p, &mut c, &mut gates, &mut h_new);
         std::mem::swap(&mut h, &mut h_new);
         // Decoder social attention: the head's input and the next `s`.
         let head_in: &[f32] = match &w.social {

@@ -1,8 +1,8 @@
 //! A linear layer's weights on the host and the matrix product behind it
 //! (`gemm`, the crate burn's Flex backend multiplies with).
 
+use super::to_host;
 use burn::nn::Linear;
-use burn::prelude::*;
 
 /// A `[rows, cols]` matrix view of a host buffer: element `(r, c)` is at
 /// `r * stride + c * col_stride`. Row-major views (`col_stride` 1,
@@ -142,12 +142,6 @@ pub struct Dense {
     b: Option<Vec<f32>>,
 }
 
-fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data()
-        .try_into_vec::<f32>()
-        .expect("DF-RNN weights are f32")
-}
-
 impl Dense {
     /// Copies the weights of `layer` to the host.
     pub fn from_linear(layer: &Linear) -> Self {
@@ -155,8 +149,8 @@ impl Dense {
         Self {
             d_in,
             d_out,
-            w: host(layer.weight.val()),
-            b: layer.bias.as_ref().map(|b| host(b.val())),
+            w: to_host(layer.weight.val()),
+            b: layer.bias.as_ref().map(|b| to_host(b.val())),
         }
     }
 

@@ -21,6 +21,7 @@ pub mod attention;
 pub mod decoder;
 pub mod dense;
 pub mod lstm;
+pub mod trc;
 
 use burn::prelude::*;
 use burn::tensor::TensorData;
@@ -30,6 +31,11 @@ pub fn to_host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data()
         .try_into_vec::<f32>()
         .expect("DF-RNN runs in f32")
+}
+
+/// Row-major `[N, 2]` values as `N` pairs.
+pub fn pairs(v: &[f32]) -> Vec<[f32; 2]> {
+    v.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
 }
 
 /// A tensor of `shape` on `device` from row-major `v`.
