@@ -3,8 +3,9 @@
 //! (scenes/s, batch 32, the three explicit-training nets + backward + Adam),
 //! with one rayon thread and with all threads. Inference is timed on the
 //! host inference path (`dfrnn::host`: the recurrent loops on host buffers
-//! with fused cells) and, in turns, with burn's ops in its place; the
-//! ratio is printed. Prints a table and one
+//! with fused cells) and, in turns, with burn's ops in its place; training
+//! with the fused differentiable cells (`dfrnn::fused::op`) and, in turns,
+//! with the cells as burn ops; the ratios are printed. Prints a table and one
 //! `RESULT {json}` line per measurement for `benches/reference/bench.sh`.
 //!
 //! `cargo bench -p trafficloop-predictor --bench dfrnn`; environment:
@@ -159,7 +160,9 @@ fn run(threads: usize, label: &str) {
         }
     }
 
-    // Training: batch of 32 scenes, the three nets, backward, clip, Adam step.
+    // Training: batch of 32 scenes, the three nets, backward, clip, Adam
+    // step; with the fused training cells (the default) and, in turns,
+    // with the cells as burn ops.
     let train_iters = env("DFRNN_BENCH_TRAIN_ITERS", 5);
     let ad = device.clone().autodiff();
     let scenes: Vec<_> = (0..32)
@@ -167,34 +170,42 @@ fn run(threads: usize, label: &str) {
         .collect();
     let mut tmodel = init_model(&cfg.model, &ad, 0);
     let mut optim = AdamConfig::new().init();
-    let mut step_s = Vec::new();
+    let (mut step_s, mut step_ops_s) = (Vec::new(), Vec::new());
     for i in 0..train_iters + 1 {
-        let t0 = Instant::now();
-        let batch = Batch::collate(&scenes, &cfg.model, &ad, true);
-        let (loss, _) = training_loss(&tmodel, &batch, &cfg, 0.5);
-        let mut grads = GradientsParams::from_grads(loss.backward(), &tmodel);
-        let (m, _) = clip_global_norm(tmodel, &mut grads, cfg.train.grad_clip_norm);
-        tmodel = optim.step(1e-3, m, grads);
-        let l = scalar(loss);
-        assert!(l.is_finite());
-        if i >= 1 {
-            step_s.push(t0.elapsed().as_secs_f64());
+        for (fused, times) in [(true, &mut step_s), (false, &mut step_ops_s)] {
+            dfrnn::fused::set_training_enabled(fused);
+            let t0 = Instant::now();
+            let batch = Batch::collate(&scenes, &cfg.model, &ad, true);
+            let (loss, _) = training_loss(&tmodel, &batch, &cfg, 0.5);
+            let mut grads = GradientsParams::from_grads(loss.backward(), &tmodel);
+            let (m, _) = clip_global_norm(tmodel, &mut grads, cfg.train.grad_clip_norm);
+            tmodel = optim.step(1e-3, m, grads);
+            let l = scalar(loss);
+            assert!(l.is_finite());
+            if i >= 1 {
+                times.push(t0.elapsed().as_secs_f64());
+            }
         }
     }
+    dfrnn::fused::set_training_enabled(true);
     let fwd = median(forward_ms);
     let burn_ops = median(burn_ops_ms);
     let pred = median(predict_ms);
     let step = median(step_s);
+    let step_ops = median(step_ops_s);
     println!(
-        "burn-flex {label:>11} ({threads} thr): forward {fwd:8.2} ms/scene (all burn ops: {burn_ops:.2} ms, {:.2}x) | predict (features+forward) {pred:8.2} ms/scene | train step {:8.1} ms/batch32 = {:7.1} scenes/s  [A={AGENTS}, P={polylines}, K=6, T=30]",
+        "burn-flex {label:>11} ({threads} thr): forward {fwd:8.2} ms/scene (all burn ops: {burn_ops:.2} ms, {:.2}x) | predict (features+forward) {pred:8.2} ms/scene | train step {:8.1} ms/batch32 = {:7.1} scenes/s (cells as burn ops: {:.1} scenes/s, {:.2}x)  [A={AGENTS}, P={polylines}, K=6, T=30]",
         burn_ops / fwd,
         step * 1e3,
-        32.0 / step
+        32.0 / step,
+        32.0 / step_ops,
+        step_ops / step
     );
     println!(
-        "RESULT {{\"impl\":\"burn-flex\",\"threads\":{threads},\"forward_ms\":{fwd:.4},\"forward_burn_ops_ms\":{burn_ops:.4},\"predict_ms\":{pred:.4},\"train_step_ms\":{:.4},\"train_scenes_per_s\":{:.4},\"agents\":{AGENTS},\"polylines\":{polylines}}}",
+        "RESULT {{\"impl\":\"burn-flex\",\"threads\":{threads},\"forward_ms\":{fwd:.4},\"forward_burn_ops_ms\":{burn_ops:.4},\"predict_ms\":{pred:.4},\"train_step_ms\":{:.4},\"train_scenes_per_s\":{:.4},\"train_burn_ops_scenes_per_s\":{:.4},\"agents\":{AGENTS},\"polylines\":{polylines}}}",
         step * 1e3,
-        32.0 / step
+        32.0 / step,
+        32.0 / step_ops
     );
 }
 

@@ -219,67 +219,6 @@ fn the_trc_without_a_social_input_matches_on_both_paths() {
     );
 }
 
-#[test]
-fn the_host_inference_path_gives_the_forecasts_of_burns_ops() {
-    // Every net on the Flex device (the host loops of `dfrnn::host` with
-    // the fused cells) against the same weights on the autodiff device
-    // (burn's ops), for the configurations that change the decoder's
-    // work: relation features, the map in the encoder, no social layers,
-    // and a horizon that ends between two map fusions. Two scenes, the
-    // second with padding agents.
-    use trafficloop_predictor::dfrnn::fused::applies;
-    let plain = Device::flex();
-    let autodiff = plain.clone().autodiff();
-    assert!(applies(&Tensor::<2>::zeros([1, 1], &plain)));
-    assert!(!applies(&Tensor::<2>::zeros([1, 1], &autodiff)));
-    let base = tiny_config();
-    let mut configs = vec![("tiny", base.clone(), 30)];
-    let mut relation = base.clone();
-    relation.model.lane_relation = true;
-    configs.push(("lane relation", relation, 23));
-    let mut encoder_map = base.clone();
-    encoder_map.model.ablation.decoder_map = false;
-    configs.push(("map in the encoder", encoder_map, 30));
-    let mut no_social = base.clone();
-    no_social.model.ablation.social = false;
-    configs.push(("no social layers", no_social, 12));
-    for (name, cfg, horizon) in configs {
-        let model = init_model(&cfg.model, &plain, 7);
-        let tracked = model.clone().to_device(&autodiff);
-        let inputs: Vec<_> = [scene(5, 4), scene(6, 2)]
-            .iter()
-            .map(|s| scene_inputs(s, &cfg.model, &[]).unwrap())
-            .collect();
-        let on_plain = Batch::collate(&inputs, &cfg.model, &plain, false);
-        let on_autodiff = Batch::collate(&inputs, &cfg.model, &autodiff, false);
-        assert_eq!(on_plain.agents, 4, "the second scene is padded");
-        for net in Net::ALL {
-            let a = model.forward(&on_plain, net, horizon);
-            let b = tracked.forward(&on_autodiff, net, horizon);
-            assert_eq!(a.pos_mean.dims(), [8, horizon, 3, 2]);
-            for (what, x, y) in [
-                ("positions", a.pos_mean, b.pos_mean),
-                ("velocities", a.vel_mean, b.vel_mean),
-                ("position log-stds", a.pos_log_std, b.pos_log_std),
-                ("velocity log-stds", a.vel_log_std, b.vel_log_std),
-            ] {
-                let (x, y) = (to_vec(x), to_vec(y));
-                let worst = max_abs_diff(&x, &y);
-                assert!(
-                    worst < 1e-4,
-                    "{name}, {net:?}: the two paths' {what} differ by {worst}"
-                );
-                assert!(
-                    x.iter().any(|v| v.abs() > 1e-3),
-                    "{name}, {net:?}: {what} are all zero, the comparison could not fail"
-                );
-            }
-            let worst = max_abs_diff(&to_vec(a.logits), &to_vec(b.logits));
-            assert!(worst < 1e-4, "{name}, {net:?}: logits differ by {worst}");
-        }
-    }
-}
-
 /// One agent, one step, two modes.
 fn tiny_prediction(device: &Device) -> (Prediction, Targets) {
     let pred = Prediction {

@@ -11,7 +11,8 @@
 //! step's decoder social attention), `p` the previous step's mixture
 //! parameters. H1..H5 (with the biases k) are one `H -> 5H` matmul, S1..S3
 //! one `S -> 3H`, P1..P2 one `P -> 2H`. Without autodiff on the Flex
-//! device the step runs on host buffers (`host::trc`, fused gates).
+//! device the step runs on host buffers (`host::trc`, fused gates); with
+//! autodiff there, as one fused differentiable op (`fused::op`).
 
 use super::fused;
 use super::host::trc::HostTrc;
@@ -89,6 +90,10 @@ impl Trc {
             );
         }
         let hh = self.h_proj.forward(h);
+        if fused::trains(&hh) {
+            let s = s.map(|s| self.s_proj.forward(s));
+            return fused::op::trc_step(hh, s, self.p_proj.forward(p), c_prev);
+        }
         let mut cell_gates = hh.clone().narrow(1, 0, 3 * n);
         if let Some(s) = s {
             cell_gates = cell_gates + self.s_proj.forward(s);

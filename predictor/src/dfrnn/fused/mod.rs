@@ -7,9 +7,15 @@
 //! of an inference put ~20% of its time in `tanhf`/`expm1f`/`expf`. Here
 //! a step reads the summed gate pre-activations once, evaluates them eight
 //! lanes at a time (`wide::f32x8`, the same formulas to within a few ulp)
-//! and writes `h` and `c`. With autodiff, or on another device, the cells
-//! keep their burn ops, so training and GPU backends are unchanged; the
-//! two paths agree to ~1e-6 (`tests/dfrnn_model.rs`).
+//! and writes `h` and `c`; the two paths agree to ~1e-6
+//! (`tests/dfrnn_model.rs`).
+//!
+//! Training on the Flex device (autodiff) runs the same step as one
+//! differentiable burn op with a handwritten backward ([`op`], [`train`]).
+//! On other devices the cells keep their burn ops.
+
+pub mod op;
+pub mod train;
 
 use burn::prelude::*;
 use std::sync::LazyLock;
@@ -21,11 +27,21 @@ static ENABLED: AtomicBool = AtomicBool::new(true);
 /// The device the fused path runs on, built once rather than per call.
 static FLEX: LazyLock<Device> = LazyLock::new(Device::flex);
 
+/// Whether training takes the fused cells of [`op`].
+static TRAINING: AtomicBool = AtomicBool::new(true);
+
 /// Turns the host inference path (fused cells and the host loops of
 /// [`super::host`]) on (the default) or off for the whole process, so that
 /// a benchmark can time it against burn's ops side by side in one run.
 pub fn set_enabled(on: bool) {
     ENABLED.store(on, Ordering::Relaxed);
+}
+
+/// Turns the fused training cells ([`op`]) on (the default) or off for the
+/// whole process, for the same side-by-side timing and for tests that
+/// check them against burn's autodiff of the burn-op cells.
+pub fn set_training_enabled(on: bool) {
+    TRAINING.store(on, Ordering::Relaxed);
 }
 
 /// Whether a forward pass on these tensors takes the host path: enabled,
@@ -36,6 +52,16 @@ pub fn applies<const D: usize>(t: &Tensor<D>) -> bool {
     }
     let device = t.device();
     !device.is_autodiff() && device == *FLEX
+}
+
+/// Whether a training step (autodiff) on these tensors takes the fused
+/// differentiable cells of [`op`]: enabled, the Flex device.
+pub fn trains<const D: usize>(t: &Tensor<D>) -> bool {
+    if !TRAINING.load(Ordering::Relaxed) {
+        return false;
+    }
+    let device = t.device();
+    device.is_autodiff() && device.inner() == *FLEX
 }
 
 fn sigmoid(x: f32x8) -> f32x8 {

@@ -1,0 +1,154 @@
+//! The fused cell step for training, on host buffers: a forward pass that
+//! keeps what the backward pass needs (the gate activations and `tanh c`),
+//! and that backward pass, by hand.
+//!
+//! Through burn's autodiff one cell step is a dozen recorded ops, and in
+//! backward each `tanh` and `sigmoid` is recomputed from its input with
+//! scalar libm calls before its derivative is formed: the training profile
+//! had ~20% of its time in `tanhf`/`expm1f`/`expf` and ~10% in element-wise
+//! passes. Here a step is one pass forward and one pass backward
+//! ([`super::op`] wraps them as one differentiable burn op).
+
+use super::{for_lanes, load, sigmoid, store, tanh};
+use wide::f32x8;
+
+/// Which recurrent cell a step computes, and so the order of its gates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellKind {
+    /// The encoder LSTM: gates `i | f | c~ | o`, `h = o tanh(c)`.
+    Lstm,
+    /// The TRC (`trc.rs`): gates `i | c~ | f | o | u`, `h = tanh(c) o + u`.
+    Trc,
+}
+
+impl CellKind {
+    /// Gate groups of width `H` in the pre-activations.
+    pub fn groups(self) -> usize {
+        match self {
+            CellKind::Lstm => 4,
+            CellKind::Trc => 5,
+        }
+    }
+
+    /// Column groups of `i, f, c~, o` and of `u` (the TRC's only).
+    fn layout(self) -> ([usize; 4], Option<usize>) {
+        match self {
+            CellKind::Lstm => ([0, 1, 2, 3], None),
+            CellKind::Trc => ([0, 2, 1, 3], Some(4)),
+        }
+    }
+
+    /// The code passed through the burn op (an extension takes plain integers).
+    pub fn code(self) -> u32 {
+        match self {
+            CellKind::Lstm => 0,
+            CellKind::Trc => 1,
+        }
+    }
+
+    /// The inverse of [`Self::code`].
+    pub fn from_code(code: u32) -> Self {
+        match code {
+            0 => CellKind::Lstm,
+            1 => CellKind::Trc,
+            _ => panic!("recurrent cell code {code} is neither LSTM (0) nor TRC (1)"),
+        }
+    }
+}
+
+fn one_minus_square(x: f32x8) -> f32x8 {
+    f32x8::ONE - x * x
+}
+
+/// One step forward from the summed pre-activations `gates` `[N, G*H]` and
+/// `c_prev` `[N, H]`: writes `out` `[N, 2H]` (`h | c`), the activated gates
+/// `acts` `[N, G*H]` and `tanh_c` `[N, H]` (kept for [`backward`]).
+pub fn forward(
+    kind: CellKind,
+    hidden: usize,
+    gates: &[f32],
+    c_prev: &[f32],
+    out: &mut [f32],
+    acts: &mut [f32],
+    tanh_c: &mut [f32],
+) {
+    let g = kind.groups();
+    let rows = c_prev.len() / hidden.max(1);
+    assert!(
+        c_prev.len() == rows * hidden
+            && gates.len() == g * c_prev.len()
+            && acts.len() == gates.len()
+            && out.len() == 2 * c_prev.len()
+            && tanh_c.len() == c_prev.len(),
+        "fused {kind:?} step: buffers are not [N, {g}x{hidden}] / [N, {hidden}]"
+    );
+    let ([qi, qf, qg, qo], qu) = kind.layout();
+    for_lanes(rows, hidden, |r, j, k| {
+        let at_gate = |q: usize| r * g * hidden + q * hidden + j;
+        let i = sigmoid(load(gates, at_gate(qi), k));
+        let f = sigmoid(load(gates, at_gate(qf), k));
+        let cand = tanh(load(gates, at_gate(qg), k));
+        let o = sigmoid(load(gates, at_gate(qo), k));
+        let at = r * hidden + j;
+        let c = load(c_prev, at, k) * f + i * cand;
+        let tc = tanh(c);
+        let mut h = tc * o;
+        for (q, v) in [(qi, i), (qf, f), (qg, cand), (qo, o)] {
+            store(acts, at_gate(q), k, v);
+        }
+        if let Some(qu) = qu {
+            let u = tanh(load(gates, at_gate(qu), k));
+            store(acts, at_gate(qu), k, u);
+            h += u;
+        }
+        store(out, r * 2 * hidden + j, k, h);
+        store(out, r * 2 * hidden + hidden + j, k, c);
+        store(tanh_c, at, k, tc);
+    });
+}
+
+/// One step backward: from the gradient `grad` `[N, 2H]` of [`forward`]'s
+/// `out` and what it kept, writes the gradients of the pre-activations
+/// `d_gates` `[N, G*H]` and of `c_prev` `d_c_prev` `[N, H]`.
+#[allow(clippy::too_many_arguments)]
+pub fn backward(
+    kind: CellKind,
+    hidden: usize,
+    grad: &[f32],
+    acts: &[f32],
+    c_prev: &[f32],
+    tanh_c: &[f32],
+    d_gates: &mut [f32],
+    d_c_prev: &mut [f32],
+) {
+    let g = kind.groups();
+    let rows = c_prev.len() / hidden.max(1);
+    assert!(
+        c_prev.len() == rows * hidden
+            && acts.len() == g * c_prev.len()
+            && d_gates.len() == acts.len()
+            && grad.len() == 2 * c_prev.len()
+            && tanh_c.len() == c_prev.len()
+            && d_c_prev.len() == c_prev.len(),
+        "fused {kind:?} backward: buffers are not [N, {g}x{hidden}] / [N, {hidden}]"
+    );
+    let ([qi, qf, qg, qo], qu) = kind.layout();
+    for_lanes(rows, hidden, |r, j, k| {
+        let at_gate = |q: usize| r * g * hidden + q * hidden + j;
+        let act = |q: usize| load(acts, at_gate(q), k);
+        let (i, f, cand, o) = (act(qi), act(qf), act(qg), act(qo));
+        let at = r * hidden + j;
+        let dh = load(grad, r * 2 * hidden + j, k);
+        let tc = load(tanh_c, at, k);
+        let dc = load(grad, r * 2 * hidden + hidden + j, k) + dh * o * one_minus_square(tc);
+        let sig = |a: f32x8| a * (f32x8::ONE - a);
+        store(d_gates, at_gate(qo), k, dh * tc * sig(o));
+        store(d_gates, at_gate(qi), k, dc * cand * sig(i));
+        store(d_gates, at_gate(qf), k, dc * load(c_prev, at, k) * sig(f));
+        store(d_gates, at_gate(qg), k, dc * i * one_minus_square(cand));
+        if let Some(qu) = qu {
+            store(d_gates, at_gate(qu), k, dh * one_minus_square(act(qu)));
+        }
+        store(d_c_prev, at, k, dc * f);
+    });
+}
