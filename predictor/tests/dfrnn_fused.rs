@@ -103,7 +103,7 @@ fn the_fused_training_cells_give_the_loss_and_gradients_of_burns_autodiff() {
                     let scale = o.iter().fold(0.0f32, |m, v| m.max(v.abs())).max(1e-3);
                     let worst = max_abs_diff(f, o);
                     assert!(
-                        worst <= 2e-3 * scale,
+                        worst <= 3e-5 * scale,
                         "{name}: parameter {k}'s gradient differs by {worst} (largest {scale})"
                     );
                     compared += usize::from(o.iter().any(|v| v.abs() > 1e-6));

@@ -2,8 +2,8 @@
 //! (hand-written cell: the input projection of all steps in one matmul, one
 //! `H -> 4H` matmul per step), whose last hidden state is the embedding.
 //! Inference on the Flex CPU device runs the recurrence on host buffers
-//! ([`super::host::lstm`]); training there runs each step as one fused,
-//! differentiable op ([`super::fused::op`]).
+//! ([`super::host::lstm`]); training there runs the whole recurrence as
+//! one fused, differentiable op ([`super::fused::op::lstm_sequence`]).
 
 use super::{fused, host};
 use burn::nn::conv::{Conv1d, Conv1dConfig};
@@ -69,20 +69,18 @@ impl Encoder {
         if fused::applies(&gates_x) {
             return host::lstm::last_hidden(gates_x, &self.lstm_h, self.hidden);
         }
+        if fused::trains(&gates_x) {
+            return fused::op::lstm_sequence(gates_x, self.lstm_h.weight.val());
+        }
         let device = gates_x.device();
-        let fused_steps = fused::trains(&gates_x);
         let mut h = Tensor::<2>::zeros([n, self.hidden], &device);
         let mut c = Tensor::<2>::zeros([n, self.hidden], &device);
         for k in 0..t {
-            let x_gates = gates_x
+            let g = gates_x
                 .clone()
                 .narrow(1, k, 1)
-                .reshape([n, 4 * self.hidden]);
-            if fused_steps {
-                (h, c) = fused::op::lstm_step(x_gates, self.lstm_h.forward(h), c);
-                continue;
-            }
-            let g = x_gates + self.lstm_h.forward(h);
+                .reshape([n, 4 * self.hidden])
+                + self.lstm_h.forward(h);
             let mut g = g.chunk(4, 1);
             let o = sigmoid(g.pop().expect("4 gates"));
             let cand = tanh(g.pop().expect("4 gates"));

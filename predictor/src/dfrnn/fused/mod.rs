@@ -15,6 +15,7 @@
 //! On other devices the cells keep their burn ops.
 
 pub mod op;
+pub mod sequence;
 pub mod train;
 
 use burn::prelude::*;

@@ -1,16 +1,17 @@
-//! The fused cell step as one differentiable burn op, for training on the
-//! Flex CPU device: a burn backend extension (`#[backend_extension]`) with
-//! a Flex forward ([`super::train::forward`]) and, for `Autodiff<Flex>`, a
-//! handwritten backward ([`super::train::backward`]) in place of the
-//! dozen ops (and their recomputing backward steps) the cell takes as
-//! burn tensor ops.
+//! The fused recurrent cells as differentiable burn ops, for training on
+//! the Flex CPU device: a burn backend extension (`#[backend_extension]`)
+//! with Flex forwards and, for `Autodiff<Flex>`, handwritten backwards in
+//! place of the dozen ops per step (and their recomputing backward steps)
+//! the cells take as burn tensor ops.
 //!
-//! The op sums its gate pre-activations itself: `base` `[N, G*H]` plus
-//! optional parts added into its first columns (`lead`) and its last ones
-//! (`tail`). The LSTM step is `base = W_h h`, `lead = W_x x_t + b`; the
-//! TRC step is `base = H h + k`, `lead = S s`, `tail = P p`. Its output is
-//! `[N, 2H]`, `h | c`, split by [`lstm_step`] and [`trc_step`].
+//! - [`trc_step`]: one TRC step ([`super::train`]). The op sums the gate
+//!   pre-activations itself: `H h + k` `[N, 5H]` plus `S s` into its first
+//!   3H columns and `P p` into its last 2H.
+//! - [`lstm_sequence`]: the encoder LSTM over all observed steps
+//!   ([`super::sequence`]), backpropagating through time in one backward
+//!   step.
 
+use super::sequence::{self, Tape};
 use super::train::{self, CellKind};
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
 use burn::backend::autodiff::checkpoint::strategy::CheckpointStrategy;
@@ -20,28 +21,31 @@ use burn::backend::flex::FlexTensor;
 use burn::backend::{Autodiff, Backend, Dispatch, Flex, backend_extension, tensor::FloatTensor};
 use burn::prelude::*;
 use burn::tensor::{DType, TensorData};
+use std::sync::Arc;
 
 /// Bit of `parts` that says `lead` is a real input.
 const LEAD: u32 = 1;
 /// Bit of `parts` that says `tail` is a real input.
 const TAIL: u32 = 2;
 
-/// The fused recurrent cell step as a backend operation.
+/// The fused recurrent cells as backend operations.
 #[backend_extension(Flex, Autodiff)]
 pub trait RecurrentCellOps: Backend {
-    /// `h | c` `[N, 2H]` of one step of the cell `kind` ([`CellKind::code`])
-    /// from `c_prev` `[N, H]` and the pre-activations `base` `[N, G*H]`,
-    /// plus `lead` in its first and `tail` in its last columns where
-    /// `parts` has the [`LEAD`] / [`TAIL`] bit (otherwise they are ignored
-    /// placeholders).
-    fn recurrent_cell(
+    /// `h ; c` `[2, N, H]` of one TRC step from `c_prev` `[N, H]` and the
+    /// pre-activations `base` `[N, 5H]`, plus `lead` in its first and
+    /// `tail` in its last columns where `parts` has the [`LEAD`] / [`TAIL`]
+    /// bit (otherwise they are ignored placeholders).
+    fn trc_cell(
         base: FloatTensor<Self>,
         lead: FloatTensor<Self>,
         tail: FloatTensor<Self>,
         c_prev: FloatTensor<Self>,
-        kind: u32,
         parts: u32,
     ) -> FloatTensor<Self>;
+
+    /// The last hidden state `[N, H]` of the LSTM from zero states over
+    /// `gates_x` `[N, T, 4H]` with the recurrent weight `weight` `[H, 4H]`.
+    fn lstm_sequence(gates_x: FloatTensor<Self>, weight: FloatTensor<Self>) -> FloatTensor<Self>;
 }
 
 /// Row-major `f32` elements of a Flex tensor, copied only when it is a view.
@@ -54,20 +58,23 @@ fn slice(t: &FlexTensor) -> &[f32] {
     t.as_slice::<f32>().expect("contiguous f32 tensor")
 }
 
-fn dims2(t: &FlexTensor) -> [usize; 2] {
+fn dims<const D: usize>(t: &FlexTensor) -> [usize; D] {
     let s = t.layout().shape();
-    assert_eq!(s.num_dims(), 2, "the fused cells take [N, width] tensors");
-    [s[0], s[1]]
+    assert_eq!(s.num_dims(), D, "a fused cell input has the wrong rank");
+    std::array::from_fn(|k| s[k])
 }
 
-fn flex(v: Vec<f32>, shape: [usize; 2]) -> FlexTensor {
+fn dims2(t: &FlexTensor) -> [usize; 2] {
+    dims(t)
+}
+
+fn flex<const D: usize>(v: Vec<f32>, shape: [usize; D]) -> FlexTensor {
     FlexTensor::from_data(TensorData::new(v, shape))
 }
 
 /// What the backward pass keeps of a step.
 #[derive(Debug, Clone)]
 struct Saved {
-    kind: CellKind,
     acts: FlexTensor,
     c_prev: FlexTensor,
     tanh_c: FlexTensor,
@@ -100,39 +107,51 @@ fn gates(base: &FlexTensor, lead: Option<&FlexTensor>, tail: Option<&FlexTensor>
     g
 }
 
-/// The forward step on Flex tensors: the output and what backward keeps.
+/// The forward TRC step on Flex tensors: `h ; c` and what backward keeps.
 fn step(
     base: FlexTensor,
     lead: Option<FlexTensor>,
     tail: Option<FlexTensor>,
     c_prev: FlexTensor,
-    kind: CellKind,
 ) -> (FlexTensor, Saved) {
+    let kind = CellKind::Trc;
     let [rows, hidden] = dims2(&c_prev);
     let c_prev = elements(&c_prev);
     let gates = gates(&base, lead.as_ref(), tail.as_ref());
     let mut out = vec![0.0; rows * 2 * hidden];
     let mut acts = vec![0.0; gates.len()];
     let mut tanh_c = vec![0.0; rows * hidden];
+    let (h, c) = out.split_at_mut(rows * hidden);
     train::forward(
         kind,
         hidden,
         &gates,
         slice(&c_prev),
-        &mut out,
+        h,
+        c,
         &mut acts,
         &mut tanh_c,
     );
     let width = |p: &Option<FlexTensor>| p.as_ref().map_or(0, |p| dims2(p)[1]);
     let saved = Saved {
-        kind,
         acts: flex(acts, [rows, kind.groups() * hidden]),
         c_prev,
         tanh_c: flex(tanh_c, [rows, hidden]),
         lead_width: width(&lead),
         tail_width: width(&tail),
     };
-    (flex(out, [rows, 2 * hidden]), saved)
+    (flex(out, [2, rows, hidden]), saved)
+}
+
+/// The LSTM sequence forward on Flex tensors.
+fn run_sequence(gates_x: &FlexTensor, weight: &FlexTensor) -> Tape {
+    let (gx, w) = (elements(gates_x), elements(weight));
+    sequence::forward(slice(&gx), dims(&gx), slice(&w))
+}
+
+fn last_hidden(tape: &Tape, rows: usize) -> FlexTensor {
+    let h = tape.last_hidden();
+    flex(h.to_vec(), [rows, h.len() / rows.max(1)])
 }
 
 fn present(t: FlexTensor, parts: u32, bit: u32) -> Option<FlexTensor> {
@@ -140,23 +159,26 @@ fn present(t: FlexTensor, parts: u32, bit: u32) -> Option<FlexTensor> {
 }
 
 impl RecurrentCellOps for Flex {
-    fn recurrent_cell(
+    fn trc_cell(
         base: FlexTensor,
         lead: FlexTensor,
         tail: FlexTensor,
         c_prev: FlexTensor,
-        kind: u32,
         parts: u32,
     ) -> FlexTensor {
         let lead = present(lead, parts, LEAD);
         let tail = present(tail, parts, TAIL);
-        step(base, lead, tail, c_prev, CellKind::from_code(kind)).0
+        step(base, lead, tail, c_prev).0
+    }
+
+    fn lstm_sequence(gates_x: FlexTensor, weight: FlexTensor) -> FlexTensor {
+        last_hidden(&run_sequence(&gates_x, &weight), dims::<3>(&gates_x)[0])
     }
 }
 
-/// The handwritten backward step.
+/// The handwritten backward of a TRC step.
 #[derive(Debug)]
-struct CellBackward;
+struct TrcBackward;
 
 /// Columns `[from, from + width)` of row-major `[rows, cols]` `v`.
 fn columns(v: &[f32], cols: usize, from: usize, width: usize) -> Vec<f32> {
@@ -166,20 +188,20 @@ fn columns(v: &[f32], cols: usize, from: usize, width: usize) -> Vec<f32> {
         .collect()
 }
 
-impl Backward<Flex, 4> for CellBackward {
+impl Backward<Flex, 4> for TrcBackward {
     type State = Saved;
 
     fn backward(self, ops: Ops<Saved, 4>, grads: &mut Gradients, _: &mut Checkpointer) {
         let s = ops.state;
         let grad = elements(&grads.consume::<Flex>(&ops.node));
         let [rows, hidden] = dims2(&s.c_prev);
-        let cols = s.kind.groups() * hidden;
+        let cols = CellKind::Trc.groups() * hidden;
         let mut d_gates = vec![0.0; rows * cols];
         let mut d_c_prev = vec![0.0; rows * hidden];
         train::backward(
-            s.kind,
+            CellKind::Trc,
             hidden,
-            slice(&grad),
+            slice(&grad).split_at(rows * hidden),
             slice(&s.acts),
             slice(&s.c_prev),
             slice(&s.tanh_c),
@@ -204,13 +226,35 @@ impl Backward<Flex, 4> for CellBackward {
     }
 }
 
+/// The handwritten backward of the LSTM sequence: through time.
+#[derive(Debug)]
+struct SequenceBackward;
+
+impl Backward<Flex, 2> for SequenceBackward {
+    /// The tape, the weight and the `[N, T, 4H]` shape of the gates.
+    type State = (Arc<Tape>, FlexTensor, [usize; 3]);
+
+    fn backward(self, ops: Ops<Self::State, 2>, grads: &mut Gradients, _: &mut Checkpointer) {
+        let (tape, weight, shape) = ops.state;
+        let grad = elements(&grads.consume::<Flex>(&ops.node));
+        let w = elements(&weight);
+        let (d_gates_x, d_w) = sequence::backward(&tape, slice(&w), slice(&grad));
+        let [gates_x, weight_node] = &ops.parents;
+        if let Some(p) = gates_x {
+            grads.register::<Flex>(p.id, flex(d_gates_x, shape));
+        }
+        if let Some(p) = weight_node {
+            grads.register::<Flex>(p.id, flex(d_w, dims::<2>(&w)));
+        }
+    }
+}
+
 impl<C: CheckpointStrategy> RecurrentCellOps for Autodiff<Flex, C> {
-    fn recurrent_cell(
+    fn trc_cell(
         base: FloatTensor<Self>,
         lead: FloatTensor<Self>,
         tail: FloatTensor<Self>,
         c_prev: FloatTensor<Self>,
-        kind: u32,
         parts: u32,
     ) -> FloatTensor<Self> {
         let (base, base_node) = base.into_parts();
@@ -222,52 +266,29 @@ impl<C: CheckpointStrategy> RecurrentCellOps for Autodiff<Flex, C> {
         // A placeholder is a parent of the node too, but backward registers
         // no gradient for it (its saved width is 0).
         let nodes = [base_node, lead_node, tail_node, c_node];
-        let prep = CellBackward.prepare::<C>(nodes).compute_bound().stateful();
-        let (out, saved) = step(base, lead, tail, c_prev, CellKind::from_code(kind));
+        let prep = TrcBackward.prepare::<C>(nodes).compute_bound().stateful();
+        let (out, saved) = step(base, lead, tail, c_prev);
         match prep {
             OpsKind::Tracked(prep) => prep.finish(saved, out),
             OpsKind::UnTracked(prep) => prep.finish(out),
         }
     }
-}
 
-/// One fused step of `kind` through the op: `(h, c)`, each `[N, H]`.
-fn cell(
-    kind: CellKind,
-    base: Tensor<2>,
-    lead: Option<Tensor<2>>,
-    tail: Option<Tensor<2>>,
-    c_prev: Tensor<2>,
-) -> (Tensor<2>, Tensor<2>) {
-    let hidden = c_prev.dims()[1];
-    let parts = lead.as_ref().map_or(0, |_| LEAD) | tail.as_ref().map_or(0, |_| TAIL);
-    // Absent parts are placeholders the op ignores.
-    let placeholder = || c_prev.clone().into_dispatch();
-    let lead = lead.map_or_else(placeholder, Tensor::into_dispatch);
-    let tail = tail.map_or_else(placeholder, Tensor::into_dispatch);
-    let out = Tensor::<2>::from_dispatch(Dispatch::recurrent_cell(
-        base.into_dispatch(),
-        lead,
-        tail,
-        c_prev.into_dispatch(),
-        kind.code(),
-        parts,
-    ));
-    (
-        out.clone().narrow(1, 0, hidden),
-        out.narrow(1, hidden, hidden),
-    )
-}
-
-/// One LSTM step (gates `i | f | c~ | o`) from the recurrent projection
-/// `h_gates` `[N, 4H]`, the input projection `x_gates` `[N, 4H]` (with the
-/// biases) and `c_prev` `[N, H]`: `(h, c)`.
-pub fn lstm_step(
-    x_gates: Tensor<2>,
-    h_gates: Tensor<2>,
-    c_prev: Tensor<2>,
-) -> (Tensor<2>, Tensor<2>) {
-    cell(CellKind::Lstm, h_gates, Some(x_gates), None, c_prev)
+    fn lstm_sequence(gates_x: FloatTensor<Self>, weight: FloatTensor<Self>) -> FloatTensor<Self> {
+        let (gates_x, gx_node) = gates_x.into_parts();
+        let (weight, w_node) = weight.into_parts();
+        let prep = SequenceBackward
+            .prepare::<C>([gx_node, w_node])
+            .compute_bound()
+            .stateful();
+        let shape = dims::<3>(&gates_x);
+        let tape = run_sequence(&gates_x, &weight);
+        let out = last_hidden(&tape, shape[0]);
+        match prep {
+            OpsKind::Tracked(prep) => prep.finish((Arc::new(tape), weight, shape), out),
+            OpsKind::UnTracked(prep) => prep.finish(out),
+        }
+    }
 }
 
 /// One TRC step from `H h + k` `[N, 5H]`, the social projection `S s`
@@ -279,5 +300,28 @@ pub fn trc_step(
     p_gates: Tensor<2>,
     c_prev: Tensor<2>,
 ) -> (Tensor<2>, Tensor<2>) {
-    cell(CellKind::Trc, h_gates, s_gates, Some(p_gates), c_prev)
+    let [rows, hidden] = c_prev.dims();
+    let parts = s_gates.as_ref().map_or(0, |_| LEAD) | TAIL;
+    // An absent social part is a placeholder the op ignores.
+    let lead = s_gates.unwrap_or_else(|| c_prev.clone());
+    let out = Tensor::<3>::from_dispatch(Dispatch::trc_cell(
+        h_gates.into_dispatch(),
+        lead.into_dispatch(),
+        p_gates.into_dispatch(),
+        c_prev.into_dispatch(),
+        parts,
+    ));
+    let half = |k| out.clone().narrow(0, k, 1).reshape([rows, hidden]);
+    (half(0), half(1))
+}
+
+/// The last hidden state `[N, H]` of the LSTM from zero states over the
+/// input projections of every step `gates_x` `[N, T, 4H]` (gates
+/// `i | f | c~ | o`, with the biases) and the recurrent weight `weight`
+/// `[H, 4H]` (a bias-free `Linear`'s).
+pub fn lstm_sequence(gates_x: Tensor<3>, weight: Tensor<2>) -> Tensor<2> {
+    Tensor::from_dispatch(Dispatch::lstm_sequence(
+        gates_x.into_dispatch(),
+        weight.into_dispatch(),
+    ))
 }

@@ -7,7 +7,8 @@
 //! scalar libm calls before its derivative is formed: the training profile
 //! had ~20% of its time in `tanhf`/`expm1f`/`expf` and ~10% in element-wise
 //! passes. Here a step is one pass forward and one pass backward
-//! ([`super::op`] wraps them as one differentiable burn op).
+//! ([`super::op`] wraps them as differentiable burn ops: one TRC step, the
+//! whole encoder LSTM).
 
 use super::{for_lanes, load, sigmoid, store, tanh};
 use wide::f32x8;
@@ -37,23 +38,6 @@ impl CellKind {
             CellKind::Trc => ([0, 2, 1, 3], Some(4)),
         }
     }
-
-    /// The code passed through the burn op (an extension takes plain integers).
-    pub fn code(self) -> u32 {
-        match self {
-            CellKind::Lstm => 0,
-            CellKind::Trc => 1,
-        }
-    }
-
-    /// The inverse of [`Self::code`].
-    pub fn from_code(code: u32) -> Self {
-        match code {
-            0 => CellKind::Lstm,
-            1 => CellKind::Trc,
-            _ => panic!("recurrent cell code {code} is neither LSTM (0) nor TRC (1)"),
-        }
-    }
 }
 
 fn one_minus_square(x: f32x8) -> f32x8 {
@@ -61,14 +45,16 @@ fn one_minus_square(x: f32x8) -> f32x8 {
 }
 
 /// One step forward from the summed pre-activations `gates` `[N, G*H]` and
-/// `c_prev` `[N, H]`: writes `out` `[N, 2H]` (`h | c`), the activated gates
+/// `c_prev` `[N, H]`: writes `h` and `c` `[N, H]`, the activated gates
 /// `acts` `[N, G*H]` and `tanh_c` `[N, H]` (kept for [`backward`]).
+#[allow(clippy::too_many_arguments)]
 pub fn forward(
     kind: CellKind,
     hidden: usize,
     gates: &[f32],
     c_prev: &[f32],
-    out: &mut [f32],
+    h: &mut [f32],
+    c: &mut [f32],
     acts: &mut [f32],
     tanh_c: &mut [f32],
 ) {
@@ -78,8 +64,7 @@ pub fn forward(
         c_prev.len() == rows * hidden
             && gates.len() == g * c_prev.len()
             && acts.len() == gates.len()
-            && out.len() == 2 * c_prev.len()
-            && tanh_c.len() == c_prev.len(),
+            && [h.len(), c.len(), tanh_c.len()] == [c_prev.len(); 3],
         "fused {kind:?} step: buffers are not [N, {g}x{hidden}] / [N, {hidden}]"
     );
     let ([qi, qf, qg, qo], qu) = kind.layout();
@@ -90,31 +75,31 @@ pub fn forward(
         let cand = tanh(load(gates, at_gate(qg), k));
         let o = sigmoid(load(gates, at_gate(qo), k));
         let at = r * hidden + j;
-        let c = load(c_prev, at, k) * f + i * cand;
-        let tc = tanh(c);
-        let mut h = tc * o;
+        let c_new = load(c_prev, at, k) * f + i * cand;
+        let tc = tanh(c_new);
+        let mut h_new = tc * o;
         for (q, v) in [(qi, i), (qf, f), (qg, cand), (qo, o)] {
             store(acts, at_gate(q), k, v);
         }
         if let Some(qu) = qu {
             let u = tanh(load(gates, at_gate(qu), k));
             store(acts, at_gate(qu), k, u);
-            h += u;
+            h_new += u;
         }
-        store(out, r * 2 * hidden + j, k, h);
-        store(out, r * 2 * hidden + hidden + j, k, c);
+        store(h, at, k, h_new);
+        store(c, at, k, c_new);
         store(tanh_c, at, k, tc);
     });
 }
 
-/// One step backward: from the gradient `grad` `[N, 2H]` of [`forward`]'s
-/// `out` and what it kept, writes the gradients of the pre-activations
-/// `d_gates` `[N, G*H]` and of `c_prev` `d_c_prev` `[N, H]`.
+/// One step backward: from the gradients `dh`, `dc` `[N, H]` of
+/// [`forward`]'s `h` and `c` and what it kept, writes the gradients of the
+/// pre-activations `d_gates` `[N, G*H]` and of `c_prev` `d_c_prev` `[N, H]`.
 #[allow(clippy::too_many_arguments)]
 pub fn backward(
     kind: CellKind,
     hidden: usize,
-    grad: &[f32],
+    (dh, dc): (&[f32], &[f32]),
     acts: &[f32],
     c_prev: &[f32],
     tanh_c: &[f32],
@@ -127,9 +112,7 @@ pub fn backward(
         c_prev.len() == rows * hidden
             && acts.len() == g * c_prev.len()
             && d_gates.len() == acts.len()
-            && grad.len() == 2 * c_prev.len()
-            && tanh_c.len() == c_prev.len()
-            && d_c_prev.len() == c_prev.len(),
+            && [dh.len(), dc.len(), tanh_c.len(), d_c_prev.len()] == [c_prev.len(); 4],
         "fused {kind:?} backward: buffers are not [N, {g}x{hidden}] / [N, {hidden}]"
     );
     let ([qi, qf, qg, qo], qu) = kind.layout();
@@ -138,9 +121,9 @@ pub fn backward(
         let act = |q: usize| load(acts, at_gate(q), k);
         let (i, f, cand, o) = (act(qi), act(qf), act(qg), act(qo));
         let at = r * hidden + j;
-        let dh = load(grad, r * 2 * hidden + j, k);
+        let dh = load(dh, at, k);
         let tc = load(tanh_c, at, k);
-        let dc = load(grad, r * 2 * hidden + hidden + j, k) + dh * o * one_minus_square(tc);
+        let dc = load(dc, at, k) + dh * o * one_minus_square(tc);
         let sig = |a: f32x8| a * (f32x8::ONE - a);
         store(d_gates, at_gate(qo), k, dh * tc * sig(o));
         store(d_gates, at_gate(qi), k, dc * cand * sig(i));
