@@ -1,7 +1,8 @@
 //! The fused paths of DF-RNN against burn's ops: the host inference loops
-//! (`dfrnn::host`) against the burn-op forward, and the fused training
-//! cells (`dfrnn::fused::op`, handwritten backward) against burn's autodiff
-//! of the burn-op cells, loss and every parameter's gradient.
+//! (`dfrnn::host`) against the burn-op forward, and the fused training ops
+//! (`dfrnn::fused::{op, linear}`: the recurrent cells and the linear
+//! layers with handwritten backwards) against burn's autodiff of burn's
+//! ops, loss and every parameter's gradient.
 //!
 //! The fused paths are switched per process, so each test holds one lock
 //! while it sets the switches it needs.
@@ -21,7 +22,7 @@ use trafficloop_predictor::dfrnn::{DfRnnConfig, Net};
 static SWITCHES: Mutex<()> = Mutex::new(());
 
 /// Holds the switch lock with the host inference path and the fused
-/// training cells set as asked.
+/// training ops set as asked.
 fn switches(inference: bool, training: bool) -> MutexGuard<'static, ()> {
     let guard = SWITCHES.lock().unwrap_or_else(|e| e.into_inner());
     set_enabled(inference);
@@ -56,7 +57,7 @@ impl ModuleVisitor for AllGrads<'_> {
 
 /// The training loss of `cfg`'s three explicit-training nets on two scenes
 /// (the second padded) and every parameter's gradient, with the fused
-/// training cells on or off.
+/// training ops on or off.
 fn loss_and_grads(cfg: &DfRnnConfig, fused: bool) -> (f32, Vec<Option<Vec<f32>>>) {
     let _switches = switches(true, fused);
     let device = Device::flex().autodiff();
@@ -79,9 +80,12 @@ fn loss_and_grads(cfg: &DfRnnConfig, fused: bool) -> (f32, Vec<Option<Vec<f32>>>
 }
 
 #[test]
-fn the_fused_training_cells_give_the_loss_and_gradients_of_burns_autodiff() {
+fn the_fused_training_ops_give_the_loss_and_gradients_of_burns_autodiff() {
     let base = tiny_config();
     let mut configs = vec![("tiny", base.clone())];
+    let mut relation = base.clone();
+    relation.model.lane_relation = true;
+    configs.push(("lane relation", relation));
     let mut no_social = base.clone();
     no_social.model.ablation.social = false;
     configs.push(("no social layers", no_social));
@@ -112,8 +116,8 @@ fn the_fused_training_cells_give_the_loss_and_gradients_of_burns_autodiff() {
                 _ => panic!("{name}: parameter {k} has a gradient on one path only"),
             }
         }
-        // The encoder LSTM and the TRC weights are among them, so a wrong
-        // backward step could not go unseen.
+        // The encoder LSTM, TRC and linear layers' weights are among them,
+        // so a wrong backward step could not go unseen.
         assert!(
             compared > 20,
             "{name}: only {compared} nonzero gradients compared"
@@ -125,7 +129,7 @@ fn the_fused_training_cells_give_the_loss_and_gradients_of_burns_autodiff() {
 fn the_host_inference_path_gives_the_forecasts_of_burns_ops() {
     // Every net on the Flex device (the host loops of `dfrnn::host` with
     // the fused cells) against the same weights on the autodiff device
-    // with the fused training cells off (burn's ops), for the configurations that change the decoder's
+    // with the fused training ops off (burn's ops), for the configurations that change the decoder's
     // work: relation features, the map in the encoder, no social layers,
     // and a horizon that ends between two map fusions. Two scenes, the
     // second with padding agents.

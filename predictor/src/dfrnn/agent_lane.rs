@@ -6,6 +6,7 @@
 //! to the lanes ([`super::features::lane_relation`]) is projected and
 //! added to the context.
 
+use super::fused::linear;
 use burn::nn::{Initializer, Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::softmax;
@@ -72,7 +73,7 @@ pub fn zero_relation(hidden: usize, device: &Device) -> Linear {
 impl AgentLaneAttention {
     /// Projects the polylines `[B, P, M]` (mask `[B, P]`) to keys and values.
     pub fn keys(&self, lanes: Tensor<3>, poly_mask: Tensor<2>) -> LaneKeys {
-        let mut kv = self.key_value.forward(lanes).chunk(2, 2);
+        let mut kv = linear::forward(&self.key_value, lanes).chunk(2, 2);
         let values = kv.pop().expect("2 chunks");
         let keys = kv.pop().expect("2 chunks");
         let b = poly_mask.dims()[0];
@@ -95,7 +96,7 @@ impl AgentLaneAttention {
         relation: Option<Tensor<4>>,
     ) -> Tensor<3> {
         let [b, a, d] = h.dims();
-        let q = self.query.forward(h.clone());
+        let q = linear::forward(&self.query, h.clone());
         let logits = q
             .matmul(lanes.keys.clone().swap_dims(1, 2))
             .mul_scalar(1.0 / (d as f64).sqrt())
@@ -108,8 +109,8 @@ impl AgentLaneAttention {
                 (rel * weights.reshape([b, a, p, 1]))
                     .sum_dim(2)
                     .reshape([b, a, RELATION_FEATURES]);
-            ctx = ctx + proj.forward(weighted);
+            ctx = ctx + linear::forward(proj, weighted);
         }
-        h + self.out.forward(ctx) * lanes.has_lane.clone()
+        h + linear::forward(&self.out, ctx) * lanes.has_lane.clone()
     }
 }

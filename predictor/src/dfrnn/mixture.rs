@@ -3,6 +3,7 @@
 //! (I modes): velocity means and log-stds, position log-stds, mode logits.
 //! Position means come from integrating the velocities (see `decoder`).
 
+use super::fused::linear;
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::relu;
@@ -61,9 +62,13 @@ impl MixtureHead {
     /// squashed smoothly into `(-limit, limit)` by `limit * tanh(x / limit)`.
     pub fn forward(&self, x: Tensor<2>, velocity_scale: f64, limit: f64) -> StepMixture {
         let n = x.dims()[0];
-        let out = self
-            .fc3
-            .forward(relu(self.fc2.forward(relu(self.fc1.forward(x)))));
+        let out = linear::forward(
+            &self.fc3,
+            relu(linear::forward(
+                &self.fc2,
+                relu(linear::forward(&self.fc1, x)),
+            )),
+        );
         let out = out.reshape([n, self.modes, 7]);
         let squash = |t: Tensor<3>| t.div_scalar(limit).tanh().mul_scalar(limit);
         StepMixture {

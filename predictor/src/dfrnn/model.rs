@@ -2,6 +2,7 @@
 //! map encoder (polylines, lane-to-lane attention) and the interactive
 //! decoder, and the three nets of explicit training that share its weights.
 
+use super::fused::linear;
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 
@@ -114,8 +115,10 @@ impl DfRnnModel {
 
         let (mut h0, s0) = if net == Net::MapOnly {
             (
-                self.init_fc
-                    .forward(batch.last_pos.clone().div_scalar(cfg.position_scale_m)),
+                linear::forward(
+                    &self.init_fc,
+                    batch.last_pos.clone().div_scalar(cfg.position_scale_m),
+                ),
                 None,
             )
         } else {

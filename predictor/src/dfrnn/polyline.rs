@@ -1,6 +1,7 @@
 //! Polyline encoder: two 1-D convolutions along the points of a lane
 //! segment, then a learned weighted average of the points -> one 64-d vector.
 
+use super::fused::linear;
 use burn::nn::conv::{Conv1d, Conv1dConfig};
 use burn::nn::{Linear, LinearConfig, PaddingConfig1d};
 use burn::prelude::*;
@@ -52,7 +53,7 @@ impl PolylineEncoder {
         let [n, l, _] = points.dims();
         let x = relu(self.conv1.forward(points.swap_dims(1, 2)));
         let x = relu(self.conv2.forward(x)).swap_dims(1, 2);
-        let score = self.score.forward(x.clone()).reshape([n, l])
+        let score = linear::forward(&self.score, x.clone()).reshape([n, l])
             + mask.sub_scalar(1.0).mul_scalar(-MASKED);
         let w = softmax(score, 1).unsqueeze_dim::<3>(2);
         let d = x.dims()[2];

@@ -2,6 +2,7 @@
 //! H = 8), its output linearly fused and added to the input with a skip.
 //! The same block type serves lane-to-lane attention.
 
+use super::fused::linear;
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 
@@ -41,10 +42,10 @@ impl InteractionBlockConfig {
 impl InteractionBlock {
     /// `x`: `[B, N, D]`; `bias`: `[B, 1, 1, N]` key mask from [`super::attention::key_bias`].
     pub fn forward(&self, x: Tensor<3>, bias: Tensor<4>) -> Tensor<3> {
-        let mut qkv = self.qkv.forward(x.clone()).chunk(3, 2);
+        let mut qkv = linear::forward(&self.qkv, x.clone()).chunk(3, 2);
         let v = split_heads(qkv.pop().expect("3 chunks"), self.heads);
         let k = split_heads(qkv.pop().expect("3 chunks"), self.heads);
         let q = split_heads(qkv.pop().expect("3 chunks"), self.heads);
-        x + self.fuse.forward(merge_heads(attend(q, k, v, bias)))
+        x + linear::forward(&self.fuse, merge_heads(attend(q, k, v, bias)))
     }
 }

@@ -15,6 +15,7 @@
 //! autodiff there, as one fused differentiable op (`fused::op`).
 
 use super::fused;
+use super::fused::linear;
 use super::host::trc::HostTrc;
 use super::host::{to_host, to_tensor};
 use burn::nn::{Linear, LinearConfig};
@@ -89,16 +90,16 @@ impl Trc {
                 to_tensor(c, [rows, n], &device),
             );
         }
-        let hh = self.h_proj.forward(h);
+        let hh = linear::forward(&self.h_proj, h);
         if fused::trains(&hh) {
-            let s = s.map(|s| self.s_proj.forward(s));
-            return fused::op::trc_step(hh, s, self.p_proj.forward(p), c_prev);
+            let s = s.map(|s| linear::forward(&self.s_proj, s));
+            return fused::op::trc_step(hh, s, linear::forward(&self.p_proj, p), c_prev);
         }
         let mut cell_gates = hh.clone().narrow(1, 0, 3 * n);
         if let Some(s) = s {
-            cell_gates = cell_gates + self.s_proj.forward(s);
+            cell_gates = cell_gates + linear::forward(&self.s_proj, s);
         }
-        let out_gates = hh.narrow(1, 3 * n, 2 * n) + self.p_proj.forward(p);
+        let out_gates = hh.narrow(1, 3 * n, 2 * n) + linear::forward(&self.p_proj, p);
         let mut g = cell_gates.chunk(3, 1);
         let f = sigmoid(g.pop().expect("3 chunks"));
         let cand = tanh(g.pop().expect("3 chunks"));

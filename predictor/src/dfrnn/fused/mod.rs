@@ -11,9 +11,12 @@
 //! (`tests/dfrnn_model.rs`).
 //!
 //! Training on the Flex device (autodiff) runs the same step as one
-//! differentiable burn op with a handwritten backward ([`op`], [`train`]).
+//! differentiable burn op with a handwritten backward ([`op`], [`train`],
+//! the whole encoder LSTM in [`sequence`]), and the linear layers as fused
+//! ops too ([`linear`]).
 //! On other devices the cells keep their burn ops.
 
+pub mod linear;
 pub mod op;
 pub mod sequence;
 pub mod train;
@@ -38,9 +41,10 @@ pub fn set_enabled(on: bool) {
     ENABLED.store(on, Ordering::Relaxed);
 }
 
-/// Turns the fused training cells ([`op`]) on (the default) or off for the
-/// whole process, for the same side-by-side timing and for tests that
-/// check them against burn's autodiff of the burn-op cells.
+/// Turns the fused training ops (the cells of [`op`], the layers of
+/// [`linear`]) on (the default) or off for the whole process, for the same
+/// side-by-side timing and for tests that check them against burn's
+/// autodiff of burn's ops.
 pub fn set_training_enabled(on: bool) {
     TRAINING.store(on, Ordering::Relaxed);
 }
@@ -56,7 +60,7 @@ pub fn applies<const D: usize>(t: &Tensor<D>) -> bool {
 }
 
 /// Whether a training step (autodiff) on these tensors takes the fused
-/// differentiable cells of [`op`]: enabled, the Flex device.
+/// differentiable ops of [`op`] and [`linear`]: enabled, the Flex device.
 pub fn trains<const D: usize>(t: &Tensor<D>) -> bool {
     if !TRAINING.load(Ordering::Relaxed) {
         return false;
