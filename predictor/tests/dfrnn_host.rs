@@ -1,12 +1,13 @@
 //! The building blocks of DF-RNN's host inference path against plain
 //! references: the matrix product on row-major views (column blocks of a
-//! wider buffer, accumulation) against a triple loop, and the host social
-//! block against burn's `InteractionBlock` with padding keys.
+//! wider buffer, accumulation) against a triple loop, the blocked product
+//! of training the same on one thread and two, and the host social block
+//! against burn's `InteractionBlock` with padding keys.
 
 use burn::tensor::{Device, Tensor, TensorData};
 use trafficloop_predictor::dfrnn::attention::key_bias;
 use trafficloop_predictor::dfrnn::host::attention::{AttentionScratch, HostBlock};
-use trafficloop_predictor::dfrnn::host::dense::{Layout, matmul};
+use trafficloop_predictor::dfrnn::host::dense::{Layout, matmul, matmul_rows};
 use trafficloop_predictor::dfrnn::social::InteractionBlockConfig;
 
 fn wave(n: usize, k: f32) -> Vec<f32> {
@@ -44,6 +45,44 @@ fn matmul_writes_and_accumulates_into_a_column_block() {
                 );
             }
         }
+    }
+}
+
+#[test]
+fn matmul_rows_gives_the_same_bits_on_one_thread_and_two() {
+    // Large enough to be spread over the threads, with a last block of
+    // fewer rows, and a transposed left operand (as in a weight gradient).
+    let (m, k, n) = (300, 128, 130);
+    let x = wave(k * m, 0.29);
+    let b = wave(k * n, 0.53);
+    let start = wave(m * n, 0.11);
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut dst = start.clone();
+            matmul_rows(
+                (&x, Layout::dense(k, m).t()),
+                (&b, Layout::dense(k, n)),
+                &mut dst,
+                true,
+            );
+            dst
+        })
+    };
+    let (one, two) = (on(1), on(2));
+    assert!(
+        one.iter()
+            .zip(&two)
+            .all(|(p, q)| p.to_bits() == q.to_bits()),
+        "the product depends on the number of threads"
+    );
+    for (r, c) in [(0, 0), (63, 129), (64, 5), (299, 77)] {
+        let want = start[r * n + c] + (0..k).map(|j| x[j * m + r] * b[j * n + c]).sum::<f32>();
+        let got = one[r * n + c];
+        assert!((got - want).abs() < 1e-3, "[{r}, {c}]: {got} vs {want}");
     }
 }
 

@@ -11,7 +11,7 @@
 //! is the starting value of the product.
 
 use super::trains;
-use crate::dfrnn::host::dense::{Layout, matmul};
+use crate::dfrnn::host::dense::{Layout, matmul_rows};
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
 use burn::backend::autodiff::checkpoint::strategy::CheckpointStrategy;
 use burn::backend::autodiff::grads::Gradients;
@@ -75,10 +75,10 @@ fn forward_flex(x: &FlexTensor, weight: &FlexTensor, bias: Option<&FlexTensor>) 
             row.copy_from_slice(b);
         }
     }
-    matmul(
+    matmul_rows(
         (slice(x), Layout::dense(m, k)),
         (slice(weight), Layout::dense(k, n)),
-        (&mut out, Layout::dense(m, n)),
+        &mut out,
         bias.is_some(),
     );
     flex(out, [m, n])
@@ -111,20 +111,20 @@ impl Backward<Flex, 3> for LinearBackward {
         let [x_node, w_node, b_node] = &ops.parents;
         if let Some(p) = x_node {
             let mut dx = vec![0.0; m * k];
-            matmul(
+            matmul_rows(
                 (slice(&dy), Layout::dense(m, n)),
                 (slice(&weight), Layout::dense(k, n).t()),
-                (&mut dx, Layout::dense(m, k)),
+                &mut dx,
                 false,
             );
             grads.register::<Flex>(p.id, flex(dx, [m, k]));
         }
         if let Some(p) = w_node {
             let mut dw = vec![0.0; k * n];
-            matmul(
+            matmul_rows(
                 (slice(&x), Layout::dense(m, k).t()),
                 (slice(&dy), Layout::dense(m, n)),
-                (&mut dw, Layout::dense(k, n)),
+                &mut dw,
                 false,
             );
             grads.register::<Flex>(p.id, flex(dw, [k, n]));

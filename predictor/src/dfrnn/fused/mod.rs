@@ -8,7 +8,7 @@
 //! a step reads the summed gate pre-activations once, evaluates them eight
 //! lanes at a time (`wide::f32x8`, the same formulas to within a few ulp)
 //! and writes `h` and `c`; the two paths agree to ~1e-6
-//! (`tests/dfrnn_model.rs`).
+//! (`tests/dfrnn_fused.rs`).
 //!
 //! Training on the Flex device (autodiff) runs the same step as one
 //! differentiable burn op with a handwritten backward ([`op`], [`train`],

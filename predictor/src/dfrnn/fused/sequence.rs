@@ -10,7 +10,7 @@
 //! weight's gradient accumulates in one `gemm` per step.
 
 use super::train::{self, CellKind};
-use crate::dfrnn::host::dense::{Layout, matmul};
+use crate::dfrnn::host::dense::{Layout, matmul_rows};
 
 /// What the backward pass needs of a forward pass: `[T+1, N, H]` hidden and
 /// cell states (the zero start first), `[T, N, 4H]` gate activations and
@@ -61,10 +61,10 @@ pub fn forward(gates_x: &[f32], [rows, steps, width]: [usize; 3], w: &[f32]) -> 
         }
         let (h_done, h_next) = tape.hs.split_at_mut((k + 1) * size);
         let h = &h_done[k * size..];
-        matmul(
+        matmul_rows(
             (h, Layout::dense(rows, hidden)),
             (w, Layout::dense(hidden, width)),
-            (&mut gates, Layout::dense(rows, width)),
+            &mut gates,
             true,
         );
         let (c_done, c_next) = tape.cs.split_at_mut((k + 1) * size);
@@ -114,16 +114,16 @@ pub fn backward(tape: &Tape, w: &[f32], d_last: &[f32]) -> (Vec<f32>, Vec<f32>) 
         // h_0 is zero: the first step adds nothing to d_w and has no dh before it.
         if k > 0 {
             let h = &tape.hs[k * size..][..size];
-            matmul(
+            matmul_rows(
                 (h, Layout::dense(rows, hidden).t()),
                 (&d_gates, Layout::dense(rows, width)),
-                (&mut d_w, Layout::dense(hidden, width)),
+                &mut d_w,
                 true,
             );
-            matmul(
+            matmul_rows(
                 (&d_gates, Layout::dense(rows, width)),
                 (w, Layout::dense(hidden, width).t()),
-                (&mut dh, Layout::dense(rows, hidden)),
+                &mut dh,
                 false,
             );
         }

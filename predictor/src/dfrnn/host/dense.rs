@@ -3,6 +3,7 @@
 
 use super::to_host;
 use burn::nn::Linear;
+use rayon::prelude::*;
 
 /// A `[rows, cols]` matrix view of a host buffer: element `(r, c)` is at
 /// `r * stride + c * col_stride`. Row-major views (`col_stride` 1,
@@ -127,6 +128,50 @@ pub fn matmul(
             // feature is off); the products are small.
             gemm::Parallelism::None,
         );
+    }
+}
+
+/// Rows of `dst` per block of [`matmul_rows`]: fixed, so that how a
+/// product is cut into blocks never depends on the number of threads.
+const ROW_BLOCK: usize = 64;
+
+/// Multiply-adds from which [`matmul_rows`] spreads its blocks over the
+/// rayon pool (training's products; inference's are far smaller).
+const PARALLEL_WORK: usize = 1 << 22;
+
+/// [`matmul`] into a dense row-major `dst` `[m, n]`, in blocks of
+/// [`ROW_BLOCK`] rows of `dst` and `lhs`. Large products run their blocks
+/// on the threads of the current rayon pool. Each block is the same
+/// one-thread product whichever thread runs it, so the result has the same
+/// bits for any number of threads ("same seed, same bytes").
+pub fn matmul_rows(
+    lhs: (&[f32], Layout),
+    rhs: (&[f32], Layout),
+    dst: &mut [f32],
+    accumulate: bool,
+) {
+    let (a, la) = lhs;
+    let (m, k, n) = (la.rows, la.cols, rhs.1.cols);
+    assert_eq!(dst.len(), m * n, "matmul_rows: dst is not [{m}, {n}]");
+    if m == 0 || n == 0 {
+        return;
+    }
+    let block = |(i, out): (usize, &mut [f32])| {
+        let (first, rows) = (i * ROW_BLOCK, out.len() / n);
+        let view = Layout { rows, ..la };
+        matmul(
+            (&a[first * la.stride..], view),
+            rhs,
+            (out, Layout::dense(rows, n)),
+            accumulate,
+        );
+    };
+    if m * k * n >= PARALLEL_WORK && rayon::current_num_threads() > 1 {
+        dst.par_chunks_mut(ROW_BLOCK * n)
+            .enumerate()
+            .for_each(block);
+    } else {
+        dst.chunks_mut(ROW_BLOCK * n).enumerate().for_each(block);
     }
 }
 
