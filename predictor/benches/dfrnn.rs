@@ -4,8 +4,9 @@
 //! with one rayon thread and with all threads. Inference is timed on the
 //! host inference path (`dfrnn::host`: the recurrent loops on host buffers
 //! with fused cells) and, in turns, with burn's ops in its place; training
-//! with the fused differentiable cells (`dfrnn::fused::op`) and, in turns,
-//! with the cells as burn ops; the ratios are printed. Prints a table and one
+//! with the fused differentiable ops (`dfrnn::fused`: the recurrent cells,
+//! linear layers and temporal convolutions) and, in turns, with burn's ops
+//! throughout; the ratios are printed. Prints a table and one
 //! `RESULT {json}` line per measurement for `benches/reference/bench.sh`.
 //!
 //! `cargo bench -p trafficloop-predictor --bench dfrnn`; environment:
@@ -161,8 +162,8 @@ fn run(threads: usize, label: &str) {
     }
 
     // Training: batch of 32 scenes, the three nets, backward, clip, Adam
-    // step; with the fused training cells (the default) and, in turns,
-    // with the cells as burn ops.
+    // step; with the fused training ops (the default) and, in turns, with
+    // burn's ops throughout.
     let train_iters = env("DFRNN_BENCH_TRAIN_ITERS", 5);
     let ad = device.clone().autodiff();
     let scenes: Vec<_> = (0..32)
@@ -194,7 +195,7 @@ fn run(threads: usize, label: &str) {
     let step = median(step_s);
     let step_ops = median(step_ops_s);
     println!(
-        "burn-flex {label:>11} ({threads} thr): forward {fwd:8.2} ms/scene (all burn ops: {burn_ops:.2} ms, {:.2}x) | predict (features+forward) {pred:8.2} ms/scene | train step {:8.1} ms/batch32 = {:7.1} scenes/s (cells as burn ops: {:.1} scenes/s, {:.2}x)  [A={AGENTS}, P={polylines}, K=6, T=30]",
+        "burn-flex {label:>11} ({threads} thr): forward {fwd:8.2} ms/scene (all burn ops: {burn_ops:.2} ms, {:.2}x) | predict (features+forward) {pred:8.2} ms/scene | train step {:8.1} ms/batch32 = {:7.1} scenes/s (burn ops throughout: {:.1} scenes/s, {:.2}x)  [A={AGENTS}, P={polylines}, K=6, T=30]",
         burn_ops / fwd,
         step * 1e3,
         32.0 / step,

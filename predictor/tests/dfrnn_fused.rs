@@ -1,7 +1,7 @@
 //! The fused paths of DF-RNN against burn's ops: the host inference loops
 //! (`dfrnn::host`) against the burn-op forward, and the fused training ops
-//! (`dfrnn::fused::{op, linear}`: the recurrent cells and the linear
-//! layers with handwritten backwards) against burn's autodiff of burn's
+//! (`dfrnn::fused::{op, linear, conv}`: the recurrent cells, the linear
+//! layers and the temporal convolutions, with handwritten backwards) against burn's autodiff of burn's
 //! ops, loss and every parameter's gradient.
 //!
 //! The fused paths are switched per process, so each test holds one lock
@@ -116,7 +116,7 @@ fn the_fused_training_ops_give_the_loss_and_gradients_of_burns_autodiff() {
                 _ => panic!("{name}: parameter {k} has a gradient on one path only"),
             }
         }
-        // The encoder LSTM, TRC and linear layers' weights are among them,
+        // The convolutions', LSTM's, TRC's and linear layers' weights are among them,
         // so a wrong backward step could not go unseen.
         assert!(
             compared > 20,

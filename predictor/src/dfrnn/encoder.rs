@@ -5,7 +5,7 @@
 //! ([`super::host::lstm`]); training there runs the whole recurrence as
 //! one fused, differentiable op ([`super::fused::op::lstm_sequence`]).
 
-use super::fused::linear;
+use super::fused::{conv, linear};
 use super::{fused, host};
 use burn::nn::conv::{Conv1d, Conv1dConfig};
 use burn::nn::{Linear, LinearConfig, PaddingConfig1d};
@@ -64,8 +64,8 @@ impl Encoder {
     /// `history`: `[N, T, F]` -> embedding `[N, hidden]`.
     pub fn forward(&self, history: Tensor<3>) -> Tensor<2> {
         let [n, t, _] = history.dims();
-        let x = relu(self.conv1.forward(history.swap_dims(1, 2)));
-        let x = relu(self.conv2.forward(x)).swap_dims(1, 2);
+        let x = relu(conv::forward(&self.conv1, history));
+        let x = relu(conv::forward(&self.conv2, x));
         let gates_x = linear::forward(&self.lstm_x, x);
         if fused::applies(&gates_x) {
             return host::lstm::last_hidden(gates_x, &self.lstm_h, self.hidden);

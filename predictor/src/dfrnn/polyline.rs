@@ -1,7 +1,7 @@
 //! Polyline encoder: two 1-D convolutions along the points of a lane
 //! segment, then a learned weighted average of the points -> one 64-d vector.
 
-use super::fused::linear;
+use super::fused::{conv, linear};
 use burn::nn::conv::{Conv1d, Conv1dConfig};
 use burn::nn::{Linear, LinearConfig, PaddingConfig1d};
 use burn::prelude::*;
@@ -51,8 +51,8 @@ impl PolylineEncoder {
     /// `points`: `[N, L, F]`, `mask`: `[N, L]` -> `[N, hidden]`.
     pub fn forward(&self, points: Tensor<3>, mask: Tensor<2>) -> Tensor<2> {
         let [n, l, _] = points.dims();
-        let x = relu(self.conv1.forward(points.swap_dims(1, 2)));
-        let x = relu(self.conv2.forward(x)).swap_dims(1, 2);
+        let x = relu(conv::forward(&self.conv1, points));
+        let x = relu(conv::forward(&self.conv2, x));
         let score = linear::forward(&self.score, x.clone()).reshape([n, l])
             + mask.sub_scalar(1.0).mul_scalar(-MASKED);
         let w = softmax(score, 1).unsqueeze_dim::<3>(2);

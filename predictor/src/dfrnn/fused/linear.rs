@@ -171,13 +171,23 @@ pub fn forward<const D: usize>(layer: &Linear, x: Tensor<D>) -> Tensor<D> {
     if !trains(&x) {
         return layer.forward(x);
     }
+    apply(x, layer.weight.val(), layer.bias.as_ref().map(|b| b.val()))
+}
+
+/// `x W + b` over the last dimension of `x` through the fused op, for
+/// `weight` `[K, N]` and `bias` `[N]` (on the Flex device, with or
+/// without autodiff).
+pub fn apply<const D: usize>(
+    x: Tensor<D>,
+    weight: Tensor<2>,
+    bias: Option<Tensor<1>>,
+) -> Tensor<D> {
     let mut dims = x.dims();
     let k = dims[D - 1];
-    let weight = layer.weight.val();
     let n = weight.dims()[1];
     let m = dims[..D - 1].iter().product();
-    let (bias, has_bias) = match &layer.bias {
-        Some(b) => (b.val().into_dispatch(), true),
+    let (bias, has_bias) = match bias {
+        Some(b) => (b.into_dispatch(), true),
         None => (weight.clone().into_dispatch(), false),
     };
     let out = Tensor::<2>::from_dispatch(Dispatch::fused_linear(

@@ -12,10 +12,11 @@
 //!
 //! Training on the Flex device (autodiff) runs the same step as one
 //! differentiable burn op with a handwritten backward ([`op`], [`train`],
-//! the whole encoder LSTM in [`sequence`]), and the linear layers as fused
-//! ops too ([`linear`]).
-//! On other devices the cells keep their burn ops.
+//! the whole encoder LSTM in [`sequence`]), and the linear layers and
+//! temporal convolutions as fused ops too ([`linear`], [`conv`]). On other
+//! devices all of them keep their burn ops.
 
+pub mod conv;
 pub mod linear;
 pub mod op;
 pub mod sequence;
@@ -42,7 +43,7 @@ pub fn set_enabled(on: bool) {
 }
 
 /// Turns the fused training ops (the cells of [`op`], the layers of
-/// [`linear`]) on (the default) or off for the whole process, for the same
+/// [`linear`] and [`conv`]) on (the default) or off for the whole process, for the same
 /// side-by-side timing and for tests that check them against burn's
 /// autodiff of burn's ops.
 pub fn set_training_enabled(on: bool) {
@@ -60,7 +61,8 @@ pub fn applies<const D: usize>(t: &Tensor<D>) -> bool {
 }
 
 /// Whether a training step (autodiff) on these tensors takes the fused
-/// differentiable ops of [`op`] and [`linear`]: enabled, the Flex device.
+/// differentiable ops of [`op`], [`linear`] and [`conv`]: enabled, the
+/// Flex device.
 pub fn trains<const D: usize>(t: &Tensor<D>) -> bool {
     if !TRAINING.load(Ordering::Relaxed) {
         return false;
