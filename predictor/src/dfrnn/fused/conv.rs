@@ -10,6 +10,7 @@
 //! product it runs on `gemm` in row blocks over the pool's threads
 //! ([`crate::dfrnn::host::dense::matmul_rows`]).
 
+use super::flex::{contiguous, dims, tensor, values};
 use super::{linear, trains};
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
 use burn::backend::autodiff::checkpoint::strategy::CheckpointStrategy;
@@ -20,7 +21,6 @@ use burn::backend::{Autodiff, Backend, Dispatch, Flex, backend_extension, tensor
 use burn::nn::PaddingConfig1d;
 use burn::nn::conv::Conv1d;
 use burn::prelude::*;
-use burn::tensor::{DType, TensorData};
 
 /// Unfolding a sequence into its windows as a backend operation.
 #[backend_extension(Flex, Autodiff)]
@@ -30,22 +30,15 @@ pub trait UnfoldOps: Backend {
     fn unfold_time(x: FloatTensor<Self>, kernel: usize) -> FloatTensor<Self>;
 }
 
-fn dims3(t: &FlexTensor) -> [usize; 3] {
-    let s = t.layout().shape();
-    assert_eq!(s.num_dims(), 3, "unfold_time takes [N, T, C] sequences");
-    [s[0], s[1], s[2]]
-}
-
 /// Step `t + j - kernel / 2` of window `j` around step `t`, if inside `0..steps`.
 fn source(t: usize, j: usize, kernel: usize, steps: usize) -> Option<usize> {
     (t + j).checked_sub(kernel / 2).filter(|&s| s < steps)
 }
 
 fn unfold_flex(x: &FlexTensor, kernel: usize) -> FlexTensor {
-    assert_eq!(x.dtype(), DType::F32, "the fused convolution runs in f32");
-    let [n, steps, c] = dims3(x);
-    let x = x.to_contiguous();
-    let v = x.as_slice::<f32>().expect("contiguous f32 tensor");
+    let [n, steps, c] = dims::<3>(x);
+    let x = contiguous(x);
+    let v = values(&x);
     let width = kernel * c;
     let mut cols = vec![0.0f32; n * steps * width];
     for (row, out) in cols.chunks_exact_mut(width.max(1)).enumerate() {
@@ -56,7 +49,7 @@ fn unfold_flex(x: &FlexTensor, kernel: usize) -> FlexTensor {
             }
         }
     }
-    FlexTensor::from_data(TensorData::new(cols, [n * steps, width]))
+    tensor(cols, [n * steps, width])
 }
 
 impl UnfoldOps for Flex {
@@ -75,11 +68,11 @@ impl Backward<Flex, 1> for UnfoldBackward {
 
     fn backward(self, ops: Ops<Self::State, 1>, grads: &mut Gradients, _: &mut Checkpointer) {
         let ([n, steps, c], kernel) = ops.state;
-        let grad = grads.consume::<Flex>(&ops.node).to_contiguous();
+        let grad = contiguous(&grads.consume::<Flex>(&ops.node));
         let [Some(parent)] = &ops.parents else {
             return;
         };
-        let g = grad.as_slice::<f32>().expect("contiguous f32 tensor");
+        let g = values(&grad);
         let width = kernel * c;
         let mut dx = vec![0.0f32; n * steps * c];
         for (row, win) in g.chunks_exact(width.max(1)).enumerate() {
@@ -93,10 +86,7 @@ impl Backward<Flex, 1> for UnfoldBackward {
                 }
             }
         }
-        grads.register::<Flex>(
-            parent.id,
-            FlexTensor::from_data(TensorData::new(dx, [n, steps, c])),
-        );
+        grads.register::<Flex>(parent.id, tensor(dx, [n, steps, c]));
     }
 }
 
@@ -109,7 +99,7 @@ impl<C: CheckpointStrategy> UnfoldOps for Autodiff<Flex, C> {
             .stateful();
         let out = unfold_flex(&x, kernel);
         match prep {
-            OpsKind::Tracked(prep) => prep.finish((dims3(&x), kernel), out),
+            OpsKind::Tracked(prep) => prep.finish((dims::<3>(&x), kernel), out),
             OpsKind::UnTracked(prep) => prep.finish(out),
         }
     }

@@ -10,6 +10,7 @@
 //! result is written once into a buffer `gemm` fills directly, and the bias
 //! is the starting value of the product.
 
+use super::flex::{contiguous, dims, tensor, values};
 use super::trains;
 use crate::dfrnn::host::dense::{Layout, matmul_rows};
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
@@ -20,7 +21,6 @@ use burn::backend::flex::FlexTensor;
 use burn::backend::{Autodiff, Backend, Dispatch, Flex, backend_extension, tensor::FloatTensor};
 use burn::nn::Linear;
 use burn::prelude::*;
-use burn::tensor::{DType, TensorData};
 
 /// The fused linear layer as a backend operation.
 #[backend_extension(Flex, Autodiff)]
@@ -35,28 +35,9 @@ pub trait LinearOps: Backend {
     ) -> FloatTensor<Self>;
 }
 
-fn contiguous(t: &FlexTensor) -> FlexTensor {
-    assert_eq!(t.dtype(), DType::F32, "the fused linear layer runs in f32");
-    t.to_contiguous()
-}
-
-fn slice(t: &FlexTensor) -> &[f32] {
-    t.as_slice::<f32>().expect("contiguous f32 tensor")
-}
-
-fn dims2(t: &FlexTensor) -> [usize; 2] {
-    let s = t.layout().shape();
-    assert_eq!(s.num_dims(), 2, "the fused linear layer takes matrices");
-    [s[0], s[1]]
-}
-
-fn flex<const D: usize>(v: Vec<f32>, shape: [usize; D]) -> FlexTensor {
-    FlexTensor::from_data(TensorData::new(v, shape))
-}
-
 /// The forward product on Flex tensors (contiguous `x` and `weight`).
 fn forward_flex(x: &FlexTensor, weight: &FlexTensor, bias: Option<&FlexTensor>) -> FlexTensor {
-    let ([m, k], [kw, n]) = (dims2(x), dims2(weight));
+    let ([m, k], [kw, n]) = (dims::<2>(x), dims::<2>(weight));
     assert_eq!(
         k, kw,
         "fused linear: x [{m}, {k}] against weight [{kw}, {n}]"
@@ -64,7 +45,7 @@ fn forward_flex(x: &FlexTensor, weight: &FlexTensor, bias: Option<&FlexTensor>) 
     let mut out = vec![0.0f32; m * n];
     if let Some(b) = bias {
         let b = contiguous(b);
-        let b = slice(&b);
+        let b = values(&b);
         assert_eq!(
             b.len(),
             n,
@@ -76,12 +57,12 @@ fn forward_flex(x: &FlexTensor, weight: &FlexTensor, bias: Option<&FlexTensor>) 
         }
     }
     matmul_rows(
-        (slice(x), Layout::dense(m, k)),
-        (slice(weight), Layout::dense(k, n)),
+        (values(x), Layout::dense(m, k)),
+        (values(weight), Layout::dense(k, n)),
         &mut out,
         bias.is_some(),
     );
-    flex(out, [m, n])
+    tensor(out, [m, n])
 }
 
 impl LinearOps for Flex {
@@ -107,36 +88,36 @@ impl Backward<Flex, 3> for LinearBackward {
     fn backward(self, ops: Ops<Self::State, 3>, grads: &mut Gradients, _: &mut Checkpointer) {
         let (x, weight, has_bias) = ops.state;
         let dy = contiguous(&grads.consume::<Flex>(&ops.node));
-        let ([m, k], [_, n]) = (dims2(&x), dims2(&weight));
+        let ([m, k], [_, n]) = (dims::<2>(&x), dims::<2>(&weight));
         let [x_node, w_node, b_node] = &ops.parents;
         if let Some(p) = x_node {
             let mut dx = vec![0.0; m * k];
             matmul_rows(
-                (slice(&dy), Layout::dense(m, n)),
-                (slice(&weight), Layout::dense(k, n).t()),
+                (values(&dy), Layout::dense(m, n)),
+                (values(&weight), Layout::dense(k, n).t()),
                 &mut dx,
                 false,
             );
-            grads.register::<Flex>(p.id, flex(dx, [m, k]));
+            grads.register::<Flex>(p.id, tensor(dx, [m, k]));
         }
         if let Some(p) = w_node {
             let mut dw = vec![0.0; k * n];
             matmul_rows(
-                (slice(&x), Layout::dense(m, k).t()),
-                (slice(&dy), Layout::dense(m, n)),
+                (values(&x), Layout::dense(m, k).t()),
+                (values(&dy), Layout::dense(m, n)),
                 &mut dw,
                 false,
             );
-            grads.register::<Flex>(p.id, flex(dw, [k, n]));
+            grads.register::<Flex>(p.id, tensor(dw, [k, n]));
         }
         if let Some(p) = b_node.as_ref().filter(|_| has_bias) {
             let mut db = vec![0.0f32; n];
-            for row in slice(&dy).chunks_exact(n.max(1)) {
+            for row in values(&dy).chunks_exact(n.max(1)) {
                 for (d, g) in db.iter_mut().zip(row) {
                     *d += g;
                 }
             }
-            grads.register::<Flex>(p.id, flex(db, [n]));
+            grads.register::<Flex>(p.id, tensor(db, [n]));
         }
     }
 }

@@ -17,6 +17,7 @@
 //! devices all of them keep their burn ops.
 
 pub mod conv;
+mod flex;
 pub mod linear;
 pub mod op;
 pub mod sequence;

@@ -11,6 +11,7 @@
 //!   ([`super::sequence`]), backpropagating through time in one backward
 //!   step.
 
+use super::flex::{contiguous, dims, tensor, values};
 use super::sequence::{self, Tape};
 use super::train::{self, CellKind};
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
@@ -20,7 +21,6 @@ use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
 use burn::backend::flex::FlexTensor;
 use burn::backend::{Autodiff, Backend, Dispatch, Flex, backend_extension, tensor::FloatTensor};
 use burn::prelude::*;
-use burn::tensor::{DType, TensorData};
 use std::sync::Arc;
 
 /// Bit of `parts` that says `lead` is a real input.
@@ -48,30 +48,6 @@ pub trait RecurrentCellOps: Backend {
     fn lstm_sequence(gates_x: FloatTensor<Self>, weight: FloatTensor<Self>) -> FloatTensor<Self>;
 }
 
-/// Row-major `f32` elements of a Flex tensor, copied only when it is a view.
-fn elements(t: &FlexTensor) -> FlexTensor {
-    assert_eq!(t.dtype(), DType::F32, "the fused cells run in f32");
-    t.to_contiguous()
-}
-
-fn slice(t: &FlexTensor) -> &[f32] {
-    t.as_slice::<f32>().expect("contiguous f32 tensor")
-}
-
-fn dims<const D: usize>(t: &FlexTensor) -> [usize; D] {
-    let s = t.layout().shape();
-    assert_eq!(s.num_dims(), D, "a fused cell input has the wrong rank");
-    std::array::from_fn(|k| s[k])
-}
-
-fn dims2(t: &FlexTensor) -> [usize; 2] {
-    dims(t)
-}
-
-fn flex<const D: usize>(v: Vec<f32>, shape: [usize; D]) -> FlexTensor {
-    FlexTensor::from_data(TensorData::new(v, shape))
-}
-
 /// What the backward pass keeps of a step.
 #[derive(Debug, Clone)]
 struct Saved {
@@ -84,20 +60,20 @@ struct Saved {
 
 /// The summed pre-activations `[N, G*H]`.
 fn gates(base: &FlexTensor, lead: Option<&FlexTensor>, tail: Option<&FlexTensor>) -> Vec<f32> {
-    let [rows, width] = dims2(base);
-    let mut g = slice(&elements(base)).to_vec();
+    let [rows, width] = dims::<2>(base);
+    let mut g = values(&contiguous(base)).to_vec();
     for (part, at_end) in [(lead, false), (tail, true)] {
         let Some(part) = part else { continue };
-        let [pr, pw] = dims2(part);
+        let [pr, pw] = dims::<2>(part);
         assert!(
             pr == rows && pw <= width,
             "cell part [{pr}, {pw}] does not fit [{rows}, {width}]"
         );
         let offset = if at_end { width - pw } else { 0 };
-        let p = elements(part);
+        let p = contiguous(part);
         for (row, src) in g
             .chunks_exact_mut(width)
-            .zip(slice(&p).chunks_exact(pw.max(1)))
+            .zip(values(&p).chunks_exact(pw.max(1)))
         {
             for (d, s) in row[offset..offset + pw].iter_mut().zip(src) {
                 *d += s;
@@ -115,8 +91,8 @@ fn step(
     c_prev: FlexTensor,
 ) -> (FlexTensor, Saved) {
     let kind = CellKind::Trc;
-    let [rows, hidden] = dims2(&c_prev);
-    let c_prev = elements(&c_prev);
+    let [rows, hidden] = dims::<2>(&c_prev);
+    let c_prev = contiguous(&c_prev);
     let gates = gates(&base, lead.as_ref(), tail.as_ref());
     let mut out = vec![0.0; rows * 2 * hidden];
     let mut acts = vec![0.0; gates.len()];
@@ -126,32 +102,32 @@ fn step(
         kind,
         hidden,
         &gates,
-        slice(&c_prev),
+        values(&c_prev),
         h,
         c,
         &mut acts,
         &mut tanh_c,
     );
-    let width = |p: &Option<FlexTensor>| p.as_ref().map_or(0, |p| dims2(p)[1]);
+    let width = |p: &Option<FlexTensor>| p.as_ref().map_or(0, |p| dims::<2>(p)[1]);
     let saved = Saved {
-        acts: flex(acts, [rows, kind.groups() * hidden]),
+        acts: tensor(acts, [rows, kind.groups() * hidden]),
         c_prev,
-        tanh_c: flex(tanh_c, [rows, hidden]),
+        tanh_c: tensor(tanh_c, [rows, hidden]),
         lead_width: width(&lead),
         tail_width: width(&tail),
     };
-    (flex(out, [2, rows, hidden]), saved)
+    (tensor(out, [2, rows, hidden]), saved)
 }
 
 /// The LSTM sequence forward on Flex tensors.
 fn run_sequence(gates_x: &FlexTensor, weight: &FlexTensor) -> Tape {
-    let (gx, w) = (elements(gates_x), elements(weight));
-    sequence::forward(slice(&gx), dims(&gx), slice(&w))
+    let (gx, w) = (contiguous(gates_x), contiguous(weight));
+    sequence::forward(values(&gx), dims(&gx), values(&w))
 }
 
 fn last_hidden(tape: &Tape, rows: usize) -> FlexTensor {
     let h = tape.last_hidden();
-    flex(h.to_vec(), [rows, h.len() / rows.max(1)])
+    tensor(h.to_vec(), [rows, h.len() / rows.max(1)])
 }
 
 fn present(t: FlexTensor, parts: u32, bit: u32) -> Option<FlexTensor> {
@@ -193,35 +169,38 @@ impl Backward<Flex, 4> for TrcBackward {
 
     fn backward(self, ops: Ops<Saved, 4>, grads: &mut Gradients, _: &mut Checkpointer) {
         let s = ops.state;
-        let grad = elements(&grads.consume::<Flex>(&ops.node));
-        let [rows, hidden] = dims2(&s.c_prev);
+        let grad = contiguous(&grads.consume::<Flex>(&ops.node));
+        let [rows, hidden] = dims::<2>(&s.c_prev);
         let cols = CellKind::Trc.groups() * hidden;
         let mut d_gates = vec![0.0; rows * cols];
         let mut d_c_prev = vec![0.0; rows * hidden];
         train::backward(
             CellKind::Trc,
             hidden,
-            slice(&grad).split_at(rows * hidden),
-            slice(&s.acts),
-            slice(&s.c_prev),
-            slice(&s.tanh_c),
+            values(&grad).split_at(rows * hidden),
+            values(&s.acts),
+            values(&s.c_prev),
+            values(&s.tanh_c),
             &mut d_gates,
             &mut d_c_prev,
         );
         let [base, lead, tail, c_prev] = &ops.parents;
         if let Some(p) = lead.as_ref().filter(|_| s.lead_width > 0) {
             let w = s.lead_width;
-            grads.register::<Flex>(p.id, flex(columns(&d_gates, cols, 0, w), [rows, w]));
+            grads.register::<Flex>(p.id, tensor(columns(&d_gates, cols, 0, w), [rows, w]));
         }
         if let Some(p) = tail.as_ref().filter(|_| s.tail_width > 0) {
             let w = s.tail_width;
-            grads.register::<Flex>(p.id, flex(columns(&d_gates, cols, cols - w, w), [rows, w]));
+            grads.register::<Flex>(
+                p.id,
+                tensor(columns(&d_gates, cols, cols - w, w), [rows, w]),
+            );
         }
         if let Some(p) = c_prev {
-            grads.register::<Flex>(p.id, flex(d_c_prev, [rows, hidden]));
+            grads.register::<Flex>(p.id, tensor(d_c_prev, [rows, hidden]));
         }
         if let Some(p) = base {
-            grads.register::<Flex>(p.id, flex(d_gates, [rows, cols]));
+            grads.register::<Flex>(p.id, tensor(d_gates, [rows, cols]));
         }
     }
 }
@@ -236,15 +215,15 @@ impl Backward<Flex, 2> for SequenceBackward {
 
     fn backward(self, ops: Ops<Self::State, 2>, grads: &mut Gradients, _: &mut Checkpointer) {
         let (tape, weight, shape) = ops.state;
-        let grad = elements(&grads.consume::<Flex>(&ops.node));
-        let w = elements(&weight);
-        let (d_gates_x, d_w) = sequence::backward(&tape, slice(&w), slice(&grad));
+        let grad = contiguous(&grads.consume::<Flex>(&ops.node));
+        let w = contiguous(&weight);
+        let (d_gates_x, d_w) = sequence::backward(&tape, values(&w), values(&grad));
         let [gates_x, weight_node] = &ops.parents;
         if let Some(p) = gates_x {
-            grads.register::<Flex>(p.id, flex(d_gates_x, shape));
+            grads.register::<Flex>(p.id, tensor(d_gates_x, shape));
         }
         if let Some(p) = weight_node {
-            grads.register::<Flex>(p.id, flex(d_w, dims::<2>(&w)));
+            grads.register::<Flex>(p.id, tensor(d_w, dims::<2>(&w)));
         }
     }
 }
