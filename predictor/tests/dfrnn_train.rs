@@ -182,6 +182,32 @@ fn the_same_seed_gives_the_same_weights_and_another_seed_does_not() {
 }
 
 #[test]
+fn the_same_seed_writes_the_same_weight_bytes() {
+    // The weights section of a checkpoint, parameter ids included (burn
+    // draws those at random; init_model numbers them). The optimizer
+    // section is burn's record, whose tensor order follows a hash map.
+    let cfg = tiny_config();
+    let scenes: Vec<_> = (0..3).map(|k| scene(600 + k, 4)).collect();
+    let run = |seed| {
+        let dir = tempfile::tempdir().unwrap();
+        train(
+            &cfg,
+            &scenes,
+            &[],
+            &options(dir.path(), 1, seed),
+            &mut Silent,
+        )
+        .unwrap();
+        Checkpoint::load(&dir.path().join(LAST_CHECKPOINT))
+            .unwrap()
+            .weights
+    };
+    let (a, b) = (run(3), run(3));
+    assert!(a == b, "two runs of seed 3 wrote different weight bytes");
+    assert!(run(4) != a, "another seed wrote the same weights");
+}
+
+#[test]
 fn bad_requests_are_clear_errors() {
     let cfg = tiny_config();
     let device = Device::flex();

@@ -7,8 +7,13 @@
 //! distribution burn (and PyTorch) use for `Linear` and `Conv1d`:
 //! U(-1/sqrt(fan_in), 1/sqrt(fan_in)) for weights and biases alike
 //! (fan_in = input size, or input channels x kernel for convolutions).
+//!
+//! The parameter ids are numbered in visiting order too: burn draws them at
+//! random, and they are written into checkpoints (and key the optimizer
+//! state), so random ids made two runs of the same seed write different
+//! checkpoint bytes.
 
-use burn::module::{Module, ModuleMapper, Param};
+use burn::module::{Module, ModuleMapper, Param, ParamId};
 use burn::tensor::{Tensor, TensorData};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -19,6 +24,7 @@ use super::model::DfRnnModel;
 struct SeededInit {
     rng: ChaCha8Rng,
     fan_in: usize,
+    next_id: u64,
 }
 
 impl ModuleMapper for SeededInit {
@@ -36,12 +42,12 @@ impl ModuleMapper for SeededInit {
             .map(|_| self.rng.random_range(-bound..bound) as f32)
             .collect();
         let device = param.lazy_device();
-        let id = param.id;
         let mut fresh = Param::from_tensor(Tensor::<D>::from_data(
             TensorData::new(values, shape),
             &device,
         ));
-        fresh.id = id;
+        fresh.id = ParamId::from(self.next_id);
+        self.next_id += 1;
         fresh
     }
 }
@@ -52,5 +58,6 @@ pub fn init_model(cfg: &ModelConfig, device: &burn::tensor::Device, seed: u64) -
     model.map(&mut SeededInit {
         rng: ChaCha8Rng::seed_from_u64(seed),
         fan_in: 1,
+        next_id: 1,
     })
 }
