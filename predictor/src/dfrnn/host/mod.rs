@@ -12,7 +12,9 @@
 //! blocks of one gate buffer rather than adding tensors), the fused gate
 //! arithmetic of [`super::fused`], and loops over buffers that are reused
 //! from step to step. Map fusion (three times per forecast) and the
-//! one-off layers (convolutions, polylines, lane attention) stay burn ops.
+//! one-off layers (convolutions, polylines, lane attention) stay burn
+//! ops, except that their linear layers and temporal convolutions take the
+//! fused ops of [`super::fused::linear`] and [`super::fused::conv`].
 //!
 //! Training (autodiff) and other devices run the burn modules unchanged;
 //! both paths give the same forecasts to ~1e-5 (`tests/dfrnn_model.rs`).
