@@ -1,20 +1,22 @@
-//! Fused gate arithmetic of the recurrent cells (the encoder LSTM and the
-//! TRC) on host buffers, for forward passes on the Flex CPU device without
-//! autodiff, which is how DF-RNN forecasts (see [`super::host`]).
+//! Fused kernels and ops of DF-RNN on the Flex CPU device, in place of
+//! chains of small burn ops, and the switches that turn them off.
 //!
-//! Through burn ops, one cell step is a dozen element-wise passes, and
-//! Flex evaluates `sigmoid` and `tanh` with scalar libm calls: the profile
-//! of an inference put ~20% of its time in `tanhf`/`expm1f`/`expf`. Here
-//! a step reads the summed gate pre-activations once, evaluates them eight
-//! lanes at a time (`wide::f32x8`, the same formulas to within a few ulp)
-//! and writes `h` and `c`; the two paths agree to ~1e-6
-//! (`tests/dfrnn_fused.rs`).
+//! - Here: the gate arithmetic of the recurrent cells (the encoder LSTM and
+//!   the TRC) on host buffers, for forward passes without autodiff, which
+//!   is how DF-RNN forecasts (see [`super::host`]). Through burn ops one
+//!   cell step is a dozen element-wise passes, and Flex evaluates `sigmoid`
+//!   and `tanh` with scalar libm calls (~20% of an inference's profile).
+//!   Here a step reads the summed gate pre-activations once, evaluates them
+//!   eight lanes at a time (`wide::f32x8`, the same formulas to within a
+//!   few ulp) and writes `h` and `c`; the two paths agree to ~1e-6
+//!   (`tests/dfrnn_fused.rs`).
+//! - Training (autodiff) runs the same steps as differentiable burn ops
+//!   with handwritten backward passes ([`op`], [`train`], the whole encoder
+//!   LSTM in [`sequence`]).
+//! - Training and inference run the linear layers and temporal
+//!   convolutions as fused ops ([`linear`], [`conv`]).
 //!
-//! Training on the Flex device (autodiff) runs the same step as one
-//! differentiable burn op with a handwritten backward ([`op`], [`train`],
-//! the whole encoder LSTM in [`sequence`]), and the linear layers and
-//! temporal convolutions as fused ops too ([`linear`], [`conv`]). On other
-//! devices all of them keep their burn ops.
+//! On other devices (CUDA, wgpu) all of them keep their burn ops.
 
 pub mod conv;
 mod flex;
