@@ -182,10 +182,10 @@ fn the_same_seed_gives_the_same_weights_and_another_seed_does_not() {
 }
 
 #[test]
-fn the_same_seed_writes_the_same_weight_bytes() {
-    // The weights section of a checkpoint, parameter ids included (burn
-    // draws those at random; init_model numbers them). The optimizer
-    // section is burn's record, whose tensor order follows a hash map.
+fn the_same_seed_writes_the_same_checkpoint_bytes() {
+    // Parameter ids included (burn draws those at random; init_model
+    // numbers them) and the optimizer state (burn writes its tensors in
+    // hash-map order; the checkpoint sorts them).
     let cfg = tiny_config();
     let scenes: Vec<_> = (0..3).map(|k| scene(600 + k, 4)).collect();
     let run = |seed| {
@@ -198,13 +198,14 @@ fn the_same_seed_writes_the_same_weight_bytes() {
             &mut Silent,
         )
         .unwrap();
-        Checkpoint::load(&dir.path().join(LAST_CHECKPOINT))
-            .unwrap()
-            .weights
+        std::fs::read(dir.path().join(LAST_CHECKPOINT)).unwrap()
     };
     let (a, b) = (run(3), run(3));
-    assert!(a == b, "two runs of seed 3 wrote different weight bytes");
-    assert!(run(4) != a, "another seed wrote the same weights");
+    assert!(
+        a == b,
+        "two runs of seed 3 wrote different checkpoint bytes"
+    );
+    assert!(run(4) != a, "another seed wrote the same checkpoint");
 }
 
 #[test]

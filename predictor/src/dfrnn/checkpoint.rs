@@ -114,6 +114,26 @@ fn put_section(out: &mut Vec<u8>, bytes: &[u8]) {
     out.extend_from_slice(bytes);
 }
 
+/// burn's optimizer record (`ModuleOptimizer::into_bytes`) rewritten with
+/// its tensors in name order: burn writes them in the order of a hash map,
+/// so two runs of one seed wrote different bytes. Loading reads tensors by
+/// name, so the order does not change what loads.
+pub fn canonical_optimizer_record(bytes: Bytes) -> Result<Vec<u8>, String> {
+    let reader = burn_pack::Reader::from_bytes(bytes).map_err(|e| e.to_string())?;
+    let scalars = reader.scalars().clone();
+    let metadata = reader.metadata().clone();
+    let mut tensors = reader.into_tensors().map_err(|e| e.to_string())?;
+    tensors.sort_by(|a, b| a.name.cmp(&b.name));
+    let mut writer = burn_pack::Writer::new(tensors);
+    for (key, value) in &scalars {
+        writer = writer.with_scalar(key, *value);
+    }
+    for (key, value) in &metadata {
+        writer = writer.with_metadata(key, value);
+    }
+    Ok(writer.into_bytes().map_err(|e| e.to_string())?.to_vec())
+}
+
 impl Checkpoint {
     /// Captures a model (the optimizer record may be empty).
     pub fn new(

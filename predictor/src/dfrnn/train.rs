@@ -19,7 +19,7 @@ use std::time::Instant;
 use trafficloop_sim::Scene;
 
 use super::batch::Batch;
-use super::checkpoint::{Checkpoint, CheckpointError};
+use super::checkpoint::{Checkpoint, CheckpointError, canonical_optimizer_record};
 use super::config::DfRnnConfig;
 use super::features::{FeatureError, SceneInputs, scene_inputs, supervise_within, transform};
 use super::loss::{SoftWta, mixture_loss, mode_regression};
@@ -355,8 +355,9 @@ pub fn train(
             .unwrap_or_default();
         let optim_bytes = optim
             .into_bytes()
-            .map_err(|e| other(format!("optimizer state: {e}")))?
-            .to_vec();
+            .map_err(|e| e.to_string())
+            .and_then(canonical_optimizer_record)
+            .map_err(|e| other(format!("optimizer state: {e}")))?;
         let ckpt = Checkpoint::new(
             &model,
             Checkpoint::header(cfg, epoch, step, opts.seed, metrics),
