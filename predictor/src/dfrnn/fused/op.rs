@@ -98,7 +98,7 @@ fn step(
     let mut acts = vec![0.0; gates.len()];
     let mut tanh_c = vec![0.0; rows * hidden];
     let (h, c) = out.split_at_mut(rows * hidden);
-    train::forward(
+    train::forward_rows(
         kind,
         hidden,
         &gates,
@@ -174,7 +174,7 @@ impl Backward<Flex, 4> for TrcBackward {
         let cols = CellKind::Trc.groups() * hidden;
         let mut d_gates = vec![0.0; rows * cols];
         let mut d_c_prev = vec![0.0; rows * hidden];
-        train::backward(
+        train::backward_rows(
             CellKind::Trc,
             hidden,
             values(&grad).split_at(rows * hidden),

@@ -68,7 +68,7 @@ pub fn forward(gates_x: &[f32], [rows, steps, width]: [usize; 3], w: &[f32]) -> 
             true,
         );
         let (c_done, c_next) = tape.cs.split_at_mut((k + 1) * size);
-        train::forward(
+        train::forward_rows(
             CellKind::Lstm,
             hidden,
             &gates,
@@ -98,7 +98,7 @@ pub fn backward(tape: &Tape, w: &[f32], d_last: &[f32]) -> (Vec<f32>, Vec<f32>) 
     let (mut dh, mut dc, mut dc_prev) = (d_last.to_vec(), vec![0.0; size], vec![0.0; size]);
     let mut d_gates = vec![0.0; rows * width];
     for k in (0..steps).rev() {
-        train::backward(
+        train::backward_rows(
             CellKind::Lstm,
             hidden,
             (&dh, &dc),

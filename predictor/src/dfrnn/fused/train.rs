@@ -11,6 +11,7 @@
 //! whole encoder LSTM).
 
 use super::{for_lanes, load, sigmoid, store, tanh};
+use rayon::prelude::*;
 use wide::f32x8;
 
 /// Which recurrent cell a step computes, and so the order of its gates.
@@ -134,4 +135,62 @@ pub fn backward(
         }
         store(d_c_prev, at, k, dc * f);
     });
+}
+
+/// Rows per block of [`forward_rows`] and [`backward_rows`].
+const ROW_BLOCK: usize = 64;
+
+/// [`forward`] in blocks of rows on the rayon pool's threads (element-wise,
+/// so the same bits for any number of threads).
+#[allow(clippy::too_many_arguments)]
+pub fn forward_rows(
+    kind: CellKind,
+    hidden: usize,
+    gates: &[f32],
+    c_prev: &[f32],
+    h: &mut [f32],
+    c: &mut [f32],
+    acts: &mut [f32],
+    tanh_c: &mut [f32],
+) {
+    let (state, wide) = (
+        ROW_BLOCK * hidden.max(1),
+        ROW_BLOCK * kind.groups() * hidden.max(1),
+    );
+    gates
+        .par_chunks(wide)
+        .zip(c_prev.par_chunks(state))
+        .zip(h.par_chunks_mut(state))
+        .zip(c.par_chunks_mut(state))
+        .zip(acts.par_chunks_mut(wide))
+        .zip(tanh_c.par_chunks_mut(state))
+        .for_each(|(((((g, cp), h), c), a), tc)| forward(kind, hidden, g, cp, h, c, a, tc));
+}
+
+/// [`backward`] in blocks of rows on the rayon pool's threads.
+#[allow(clippy::too_many_arguments)]
+pub fn backward_rows(
+    kind: CellKind,
+    hidden: usize,
+    (dh, dc): (&[f32], &[f32]),
+    acts: &[f32],
+    c_prev: &[f32],
+    tanh_c: &[f32],
+    d_gates: &mut [f32],
+    d_c_prev: &mut [f32],
+) {
+    let (state, wide) = (
+        ROW_BLOCK * hidden.max(1),
+        ROW_BLOCK * kind.groups() * hidden.max(1),
+    );
+    dh.par_chunks(state)
+        .zip(dc.par_chunks(state))
+        .zip(acts.par_chunks(wide))
+        .zip(c_prev.par_chunks(state))
+        .zip(tanh_c.par_chunks(state))
+        .zip(d_gates.par_chunks_mut(wide))
+        .zip(d_c_prev.par_chunks_mut(state))
+        .for_each(|((((((dh, dc), a), cp), tc), dg), dcp)| {
+            backward(kind, hidden, (dh, dc), a, cp, tc, dg, dcp)
+        });
 }
