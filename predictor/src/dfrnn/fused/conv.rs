@@ -21,6 +21,7 @@ use burn::backend::{Autodiff, Backend, Dispatch, Flex, backend_extension, tensor
 use burn::nn::PaddingConfig1d;
 use burn::nn::conv::Conv1d;
 use burn::prelude::*;
+use rayon::prelude::*;
 
 /// Unfolding a sequence into its windows as a backend operation.
 #[backend_extension(Flex, Autodiff)]
@@ -41,14 +42,16 @@ fn unfold_flex(x: &FlexTensor, kernel: usize) -> FlexTensor {
     let v = values(&x);
     let width = kernel * c;
     let mut cols = vec![0.0f32; n * steps * width];
-    for (row, out) in cols.chunks_exact_mut(width.max(1)).enumerate() {
-        let (seq, t) = (row / steps, row % steps);
-        for j in 0..kernel {
-            if let Some(s) = source(t, j, kernel, steps) {
-                out[j * c..][..c].copy_from_slice(&v[(seq * steps + s) * c..][..c]);
+    cols.par_chunks_exact_mut(width.max(1))
+        .enumerate()
+        .for_each(|(row, out)| {
+            let (seq, t) = (row / steps, row % steps);
+            for j in 0..kernel {
+                if let Some(s) = source(t, j, kernel, steps) {
+                    out[j * c..][..c].copy_from_slice(&v[(seq * steps + s) * c..][..c]);
+                }
             }
-        }
-    }
+        });
     tensor(cols, [n * steps, width])
 }
 
@@ -75,17 +78,23 @@ impl Backward<Flex, 1> for UnfoldBackward {
         let g = values(&grad);
         let width = kernel * c;
         let mut dx = vec![0.0f32; n * steps * c];
-        for (row, win) in g.chunks_exact(width.max(1)).enumerate() {
-            let (seq, t) = (row / steps, row % steps);
-            for j in 0..kernel {
-                if let Some(s) = source(t, j, kernel, steps) {
-                    let dst = &mut dx[(seq * steps + s) * c..][..c];
-                    dst.iter_mut()
-                        .zip(&win[j * c..][..c])
-                        .for_each(|(d, w)| *d += w);
+        // One sequence per task, its windows in order: the sums do not
+        // depend on the number of threads.
+        let seq_len = (steps * c).max(1);
+        dx.par_chunks_mut(seq_len)
+            .zip(g.par_chunks((steps * width).max(1)))
+            .for_each(|(dx, windows)| {
+                for (t, win) in windows.chunks_exact(width.max(1)).enumerate() {
+                    for j in 0..kernel {
+                        if let Some(s) = source(t, j, kernel, steps) {
+                            dx[s * c..][..c]
+                                .iter_mut()
+                                .zip(&win[j * c..][..c])
+                                .for_each(|(d, w)| *d += w);
+                        }
+                    }
                 }
-            }
-        }
+            });
         grads.register::<Flex>(parent.id, tensor(dx, [n, steps, c]));
     }
 }
