@@ -11,7 +11,7 @@ mod dfrnn_support;
 
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::tensor::{Device, Gradients, Tensor};
-use dfrnn_support::{scene, tiny_config};
+use dfrnn_support::{max_abs_diff, scene, tiny_config, to_vec};
 use std::sync::{Mutex, MutexGuard};
 use trafficloop_predictor::dfrnn::batch::Batch;
 use trafficloop_predictor::dfrnn::features::scene_inputs;
@@ -29,19 +29,6 @@ fn switches(inference: bool, training: bool) -> MutexGuard<'static, ()> {
     set_enabled(inference);
     set_training_enabled(training);
     guard
-}
-
-fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().try_to_vec::<f32>().unwrap()
-}
-
-/// Largest element-wise difference of two equally long slices.
-fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0f32, f32::max)
 }
 
 /// Every float parameter's gradient, in visiting order (None: no gradient).

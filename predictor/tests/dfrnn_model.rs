@@ -6,7 +6,7 @@ mod dfrnn_support;
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::nn::Linear;
 use burn::tensor::{Device, Tensor, TensorData};
-use dfrnn_support::{rotate, scene, scene_rotated, tiny_config};
+use dfrnn_support::{max_abs_diff, rotate, scene, scene_rotated, tiny_config, to_vec};
 use trafficloop_predictor::dfrnn::batch::{Batch, Targets};
 use trafficloop_predictor::dfrnn::checkpoint::Checkpoint;
 use trafficloop_predictor::dfrnn::features::{
@@ -19,18 +19,6 @@ use trafficloop_predictor::dfrnn::train::init_model;
 use trafficloop_predictor::dfrnn::trc::{Trc, TrcConfig};
 use trafficloop_predictor::dfrnn::{DfRnn, Net, Prediction};
 use trafficloop_sim::AgentId;
-
-fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().try_to_vec::<f32>().unwrap()
-}
-
-/// Largest element-wise difference of two equally long slices.
-fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0f32, f32::max)
-}
 
 fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D], device: &Device) -> Tensor<D> {
     Tensor::from_data(TensorData::new(v, shape), device)

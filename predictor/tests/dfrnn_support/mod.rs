@@ -1,8 +1,10 @@
 //! Synthetic scenes for the DF-RNN tests: a small hand-made map (two
 //! parallel straight lanes and a curve) and analytic constant-velocity or
-//! constant-turn-rate tracks, deterministic from a seed.
+//! constant-turn-rate tracks, deterministic from a seed; and the tensor
+//! comparisons the tests share.
 #![allow(dead_code)]
 
+use burn::tensor::Tensor;
 use std::sync::Arc;
 use trafficloop_predictor::dfrnn::{DfRnnConfig, ModelConfig};
 use trafficloop_sim::map::LaneSpec;
@@ -197,4 +199,18 @@ pub fn tiny_config() -> DfRnnConfig {
     };
     cfg.train.batch_size = 4;
     cfg
+}
+
+/// The `f32` elements of `t`, row-major.
+pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().try_to_vec::<f32>().unwrap()
+}
+
+/// Largest element-wise difference of two equally long slices.
+pub fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max)
 }

@@ -12,7 +12,7 @@
 //! is the starting value of the product.
 
 use super::flex::{contiguous, dims, tensor, values};
-use super::{applies, trains};
+use super::layers_apply;
 use crate::dfrnn::host::dense::{Layout, matmul_rows};
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
 use burn::backend::autodiff::checkpoint::strategy::CheckpointStrategy;
@@ -147,11 +147,10 @@ impl<C: CheckpointStrategy> LinearOps for Autodiff<Flex, C> {
     }
 }
 
-/// `layer.forward(x)`: on the Flex device, in training (see
-/// [`super::trains`]) and in inference (see [`super::applies`]), the fused
-/// op; elsewhere burn's `Linear`.
+/// `layer.forward(x)`: the fused op where [`super::layers_apply`], burn's
+/// `Linear` elsewhere.
 pub fn forward<const D: usize>(layer: &Linear, x: Tensor<D>) -> Tensor<D> {
-    if !(trains(&x) || applies(&x)) {
+    if !layers_apply(&x) {
         return layer.forward(x);
     }
     apply(x, layer.weight.val(), layer.bias.as_ref().map(|b| b.val()))

@@ -74,6 +74,12 @@ pub fn trains<const D: usize>(t: &Tensor<D>) -> bool {
     device.is_autodiff() && device.inner() == *FLEX
 }
 
+/// Whether the fused linear and convolution ops ([`linear`], [`conv`]) run
+/// on these tensors: in training ([`trains`]) or inference ([`applies`]).
+pub fn layers_apply<const D: usize>(t: &Tensor<D>) -> bool {
+    trains(t) || applies(t)
+}
+
 fn sigmoid(x: f32x8) -> f32x8 {
     f32x8::ONE / (f32x8::ONE + (-x).exp())
 }
