@@ -11,7 +11,7 @@ use trafficloop_predictor::dfrnn::checkpoint::{Checkpoint, CheckpointError};
 use trafficloop_predictor::dfrnn::train::{
     LAST_CHECKPOINT, Silent, TrainOptions, init_model, prepare, train,
 };
-use trafficloop_sim::{AgentId, ForecastRequest, Forecaster};
+use trafficloop_sim::{AgentId, ForecastError, ForecastRequest, Forecaster};
 
 fn options(dir: &std::path::Path, epochs: usize, seed: u64) -> TrainOptions {
     TrainOptions {
@@ -221,6 +221,21 @@ fn bad_requests_are_clear_errors() {
     let err = model.predict(&short, &[AgentId(0)], 30, 3).unwrap_err();
     assert!(err.to_string().contains("obs_steps"), "{err}");
     assert!(model.predict(&s, &[AgentId(0)], 30, 0).is_err());
+    // Past the horizon it was trained for: refused, naming both and the fix.
+    let trained = cfg.model.fut_steps;
+    assert_eq!(model.trained_horizon(), trained);
+    let err = model
+        .predict(&s, &[AgentId(0)], trained + 1, 3)
+        .unwrap_err();
+    assert!(matches!(err, ForecastError::BadInput(_)), "{err:?}");
+    let msg = err.to_string();
+    assert!(
+        msg.contains(&format!("trained to forecast {trained} future steps"))
+            && msg.contains(&format!("not the {} steps", trained + 1))
+            && msg.contains(&format!("--horizon {trained}")),
+        "{msg}"
+    );
+    assert!(model.predict(&s, &[AgentId(0)], trained, 3).is_ok());
 }
 
 #[test]

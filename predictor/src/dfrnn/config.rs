@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 pub struct ModelConfig {
     /// Observed steps the encoder reads (paper: 20 at 10 Hz, Argoverse 1).
     pub obs_steps: usize,
-    /// Future steps predicted in training (paper: 30 at 10 Hz); inference may ask for other horizons.
+    /// Future steps predicted in training (paper: 30 at 10 Hz); inference may ask for this many or fewer (a longer horizon is refused).
     pub fut_steps: usize,
     /// Step length in seconds, `T` in `p_t = p_{t-1} + T v_t` (paper: 0.1 s).
     pub dt: f64,

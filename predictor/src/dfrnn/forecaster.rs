@@ -3,12 +3,17 @@
 //! group is one input scene centred on it, all groups one batch, on a device without
 //! autodiff (no graph is recorded). Mode probabilities are the softmax of the
 //! time-averaged mode logits; trajectories are the mode means.
+//!
+//! A model forecasts at most the horizon it was trained for (its
+//! `ModelConfig::fut_steps`); a longer one is refused (`BadInput`) rather
+//! than extrapolated by a decoder never trained past it. Shorter horizons
+//! are the first steps of the trained one.
 
 use burn::module::Module;
 use burn::tensor::Device;
 use burn::tensor::activation::softmax;
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use trafficloop_sim::{AgentId, Forecast, ForecastError, ForecastRequest, Forecaster, Scene};
 
 use super::batch::Batch;
@@ -61,6 +66,8 @@ pub fn target_groups(scene: &Scene, targets: &[AgentId], radius: f64) -> Vec<Vec
 pub struct DfRnn {
     model: DfRnnModel,
     device: Device,
+    /// The checkpoint it was loaded from, for messages.
+    checkpoint: Option<PathBuf>,
 }
 
 impl DfRnn {
@@ -70,6 +77,7 @@ impl DfRnn {
         Self {
             model: model.valid().fork(&device),
             device,
+            checkpoint: None,
         }
     }
 
@@ -77,7 +85,10 @@ impl DfRnn {
     pub fn from_checkpoint(path: &Path) -> Result<Self, CheckpointError> {
         let device = Device::flex();
         let ckpt = Checkpoint::load(path)?;
-        Ok(Self::new(ckpt.model(&device, path)?, &device))
+        Ok(Self {
+            checkpoint: Some(path.to_path_buf()),
+            ..Self::new(ckpt.model(&device, path)?, &device)
+        })
     }
 
     /// The model.
@@ -85,8 +96,15 @@ impl DfRnn {
         &self.model
     }
 
+    /// The longest horizon (future steps) it forecasts: the one it was
+    /// trained for.
+    pub fn trained_horizon(&self) -> usize {
+        self.model.cfg.fut_steps
+    }
+
     /// Forecasts `targets` of `scene` (observed part only is read) for
-    /// `horizon` steps with at most `modes` modes.
+    /// `horizon` steps (at most [`DfRnn::trained_horizon`]) with at most
+    /// `modes` modes.
     pub fn predict(
         &self,
         scene: &Scene,
@@ -100,6 +118,20 @@ impl DfRnn {
             )));
         }
         let cfg = &self.model.cfg;
+        if horizon > cfg.fut_steps {
+            let model = match &self.checkpoint {
+                Some(p) => format!("the checkpoint {}", p.display()),
+                None => "this model".to_string(),
+            };
+            return Err(ForecastError::BadInput(format!(
+                "dfrnn: {model} was trained to forecast {} future steps ({:.1} s), not the {horizon} steps ({:.1} s) asked: ask for at most {} steps (`trafficloop eval --horizon {}`; in a scenario file `forecasting.fut_steps`) or use a checkpoint trained on {horizon}-step futures (`trafficloop train` with `model.fut_steps = {horizon}` on data of that window, e.g. `trafficloop generate --window av2`)",
+                cfg.fut_steps,
+                cfg.fut_steps as f64 * cfg.dt,
+                horizon as f64 * cfg.dt,
+                cfg.fut_steps,
+                cfg.fut_steps
+            )));
+        }
         let bad = |e: super::features::FeatureError| ForecastError::BadInput(e.to_string());
         // One input scene per group of nearby targets, centred on its first.
         let groups = target_groups(scene, targets, GROUP_RADIUS_M);
