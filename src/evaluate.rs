@@ -8,6 +8,7 @@
 //! forecast is scored against the scene's own future with its map for DAC.
 
 pub mod map_reliance;
+pub mod submission;
 
 use crate::runner::scenes::evaluate_in_scene;
 use anyhow::{Context, Result};
@@ -21,7 +22,7 @@ use trafficloop_metrics::{
     ModeDiagnostics, ModeReport, PredictionAccumulator, PredictionSummary, ScoreContext,
 };
 use trafficloop_scenarios::suite::scenario_of;
-use trafficloop_sim::{ForecastRequest, Forecaster, Scene};
+use trafficloop_sim::{Forecast, ForecastRequest, Forecaster, Scene};
 
 /// Modes asked of every predictor (the Argoverse K).
 pub const EVAL_MODES: usize = 6;
@@ -50,9 +51,95 @@ pub struct PredictorScores {
     pub map_reliance: Option<MapReliance>,
 }
 
+/// One source's accumulators over a set of scenes: the one scoring path
+/// of `trafficloop eval`, shared by predictors ([`evaluate_scenes`]) and
+/// submission files ([`submission::score_submission`]).
+#[derive(Debug, Clone)]
+pub struct Scoring {
+    acc: PredictionAccumulator,
+    diag: ModeDiagnostics,
+    by_scenario: BTreeMap<String, GroupStats>,
+    reliance: Option<RelianceAccumulator>,
+    scenes: usize,
+    /// Seconds spent forecasting (added by the caller).
+    pub forecast_seconds: f64,
+}
+
+impl Scoring {
+    /// Empty accumulators; `map_reliance` also collects [`MapReliance`]
+    /// (fed by [`Scoring::add_without_map`]).
+    pub fn new(map_reliance: bool) -> Self {
+        Self {
+            acc: PredictionAccumulator::new(),
+            diag: ModeDiagnostics::new(MISS_THRESHOLD_M),
+            by_scenario: BTreeMap::new(),
+            reliance: map_reliance.then(RelianceAccumulator::default),
+            scenes: 0,
+            forecast_seconds: 0.0,
+        }
+    }
+
+    /// Scores one scene's forecasts against its future (`scene` carries
+    /// it), DAC against its map; `name` is the source, for errors.
+    pub fn add(&mut self, scene: &Scene, forecasts: &[Forecast], name: &str) -> Result<()> {
+        let scenario = scenario_of(&scene.id);
+        let ctx = ScoreContext::new(scene.dt).with_map(&scene.map);
+        self.scenes += 1;
+        for f in forecasts {
+            let scored =
+                evaluate_in_scene(f, scene, &ctx).with_context(|| format!("predictor `{name}`"))?;
+            if let Some((e, truth)) = scored {
+                self.acc.add(&e);
+                if let Some(s) = scenario {
+                    self.by_scenario.entry(s.to_string()).or_default().add(&e);
+                }
+                if e.complete {
+                    self.diag.add(f, &truth, e.kind, Some(&scene.map));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Adds the same scene's forecasts made without the map (`with`: those
+    /// made with it) to the map reliance.
+    pub fn add_without_map(
+        &mut self,
+        scene: &Scene,
+        with: &[Forecast],
+        without: &[Forecast],
+        name: &str,
+    ) -> Result<()> {
+        let ctx = ScoreContext::new(scene.dt).with_map(&scene.map);
+        if let Some(r) = &mut self.reliance {
+            r.add(scene, &ctx, with, without)
+                .with_context(|| format!("predictor `{name}`"))?;
+        }
+        Ok(())
+    }
+
+    /// The numbers, under the source's name.
+    pub fn finish(&self, name: &str) -> PredictorScores {
+        PredictorScores {
+            predictor: name.to_string(),
+            scenes: self.scenes,
+            forecast_seconds: self.forecast_seconds,
+            metrics: PredictionSummary::from_accumulator(&self.acc),
+            modes: self.diag.report(),
+            by_scenario: self
+                .by_scenario
+                .iter()
+                .map(|(k, g)| (k.clone(), g.summary()))
+                .collect(),
+            map_reliance: self.reliance.as_ref().map(RelianceAccumulator::finish),
+        }
+    }
+}
+
 /// Scores every predictor on every scene, in scene order; with
 /// `map_reliance` every scene is also forecast without its map
-/// ([`map_reliance`]).
+/// ([`map_reliance`]). Each scene is forecast for its scored agents over
+/// its own future (`Scene::fut_steps`; [`with_horizon`] cuts it).
 pub fn evaluate_scenes(
     scenes: &[Scene],
     predictors: &mut [Box<dyn Forecaster>],
@@ -64,17 +151,10 @@ pub fn evaluate_scenes(
     } else {
         None
     };
-    let mut reliance = vec![RelianceAccumulator::default(); predictors.len()];
-    let mut acc = vec![PredictionAccumulator::new(); predictors.len()];
-    let mut diag = vec![ModeDiagnostics::new(MISS_THRESHOLD_M); predictors.len()];
-    let mut seconds = vec![0.0; predictors.len()];
-    let mut by_scenario: Vec<BTreeMap<String, GroupStats>> =
-        vec![BTreeMap::new(); predictors.len()];
+    let mut scoring = vec![Scoring::new(map_reliance); predictors.len()];
     for scene in scenes {
-        let scenario = scenario_of(&scene.id);
         let hidden = scene.without_future();
-        let ctx = ScoreContext::new(scene.dt).with_map(&scene.map);
-        for (i, p) in predictors.iter_mut().enumerate() {
+        for (p, score) in predictors.iter_mut().zip(&mut scoring) {
             let request = ForecastRequest {
                 scene: if p.needs_future() { scene } else { &hidden },
                 targets: &scene.scored,
@@ -85,7 +165,7 @@ pub fn evaluate_scenes(
             let forecasts = p
                 .forecast(&request)
                 .with_context(|| format!("predictor `{}` on scene {}", p.name(), scene.id))?;
-            seconds[i] += t0.elapsed().as_secs_f64();
+            score.forecast_seconds += t0.elapsed().as_secs_f64();
             if let Some(empty) = &empty {
                 let bare = without_map(request.scene, empty);
                 let without = p
@@ -100,23 +180,9 @@ pub fn evaluate_scenes(
                             scene.id
                         )
                     })?;
-                reliance[i]
-                    .add(scene, &ctx, &forecasts, &without)
-                    .with_context(|| format!("predictor `{}`", p.name()))?;
+                score.add_without_map(scene, &forecasts, &without, p.name())?;
             }
-            for f in forecasts {
-                let scored = evaluate_in_scene(&f, scene, &ctx)
-                    .with_context(|| format!("predictor `{}`", p.name()))?;
-                if let Some((e, truth)) = scored {
-                    acc[i].add(&e);
-                    if let Some(name) = scenario {
-                        by_scenario[i].entry(name.to_string()).or_default().add(&e);
-                    }
-                    if e.complete {
-                        diag[i].add(&f, &truth, e.kind, Some(&scene.map));
-                    }
-                }
-            }
+            score.add(scene, &forecasts, p.name())?;
         }
         if let Some(bar) = progress {
             bar.inc(1);
@@ -124,18 +190,112 @@ pub fn evaluate_scenes(
     }
     Ok(predictors
         .iter()
-        .zip(acc.iter().zip(seconds).zip(&diag).zip(&by_scenario))
-        .zip(&reliance)
-        .map(|((p, (((a, s), d), b)), r)| PredictorScores {
-            predictor: p.name().to_string(),
-            scenes: scenes.len(),
-            forecast_seconds: s,
-            metrics: PredictionSummary::from_accumulator(a),
-            modes: d.report(),
-            by_scenario: b.iter().map(|(k, g)| (k.clone(), g.summary())).collect(),
-            map_reliance: map_reliance.then(|| r.finish()),
-        })
+        .zip(&scoring)
+        .map(|(p, s)| s.finish(p.name()))
         .collect())
+}
+
+/// `scene` with its future cut to the first `steps` steps (`steps` at most
+/// `scene.fut_steps`): what `trafficloop eval --horizon` scores.
+pub fn with_horizon(scene: &Scene, steps: usize) -> Scene {
+    assert!(
+        steps <= scene.fut_steps,
+        "horizon {steps} past the scene's future of {}",
+        scene.fut_steps
+    );
+    let mut s = scene.clone();
+    s.fut_steps = steps;
+    for t in &mut s.tracks {
+        t.states.truncate(scene.obs_steps + steps);
+    }
+    s
+}
+
+/// The future horizon `trafficloop eval` forecasts and scores: the
+/// dataset's window (every scene's `fut_steps`; Argoverse 2 files: 60
+/// steps, 6 s) unless `--horizon` asks for fewer steps.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Horizon {
+    /// Future steps forecast and scored.
+    pub steps: usize,
+    /// The same in seconds.
+    pub seconds: f64,
+    /// `dataset window` or `--horizon`.
+    pub from: String,
+    /// The future lengths (steps) of the dataset's scenes.
+    pub dataset_future_steps: Vec<usize>,
+}
+
+impl Horizon {
+    /// The horizon for `scenes` (non-empty): `asked` (`--horizon`), which
+    /// must be between 1 and every scene's future, else the scenes' own
+    /// future, which must then be the same for all.
+    pub fn choose(scenes: &[Scene], asked: Option<usize>) -> Result<Horizon> {
+        let first = scenes.first().context("no scenes to score")?;
+        let lengths: BTreeMap<usize, &str> = scenes
+            .iter()
+            .map(|s| (s.fut_steps, s.id.as_str()))
+            .rev()
+            .collect();
+        let dataset_future_steps: Vec<usize> = lengths.keys().copied().collect();
+        let (&shortest, short_id) = lengths.iter().next().expect("non-empty");
+        let (steps, from) = match asked {
+            Some(0) => anyhow::bail!("--horizon 0: must be at least 1 future step"),
+            Some(h) if h > shortest => anyhow::bail!(
+                "--horizon {h}: scene {short_id} has only {shortest} future steps; ask for at most {shortest}"
+            ),
+            Some(h) => (h, "--horizon"),
+            None if lengths.len() > 1 => anyhow::bail!(
+                "the scenes have futures of different lengths ({} steps; e.g. scene {short_id} has {shortest}): pass --horizon N with N <= {shortest} to score every scene at one horizon",
+                dataset_future_steps
+                    .iter()
+                    .map(usize::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            None => (shortest, "dataset window"),
+        };
+        Ok(Horizon {
+            steps,
+            seconds: (steps as f64 * first.dt * 1e6).round() / 1e6,
+            from: from.to_string(),
+            dataset_future_steps,
+        })
+    }
+
+    /// `scenes` cut to this horizon ([`with_horizon`]); unchanged when it
+    /// is their whole future.
+    pub fn apply(&self, scenes: Vec<Scene>) -> Vec<Scene> {
+        scenes
+            .into_iter()
+            .map(|s| {
+                if s.fut_steps == self.steps {
+                    s
+                } else {
+                    with_horizon(&s, self.steps)
+                }
+            })
+            .collect()
+    }
+
+    /// For the report, e.g. `horizon 60 steps = 6.0 s, the dataset's window`.
+    pub fn describe(&self) -> String {
+        let window = self
+            .dataset_future_steps
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join("/");
+        let why = if self.from == "--horizon" {
+            format!("from --horizon; the dataset's future: {window} steps")
+        } else {
+            "the dataset's window".to_string()
+        };
+        format!(
+            "horizon {} steps = {:.1} s, {why}",
+            self.steps, self.seconds
+        )
+    }
 }
 
 /// A Markdown table of each predictor's per-mode diagnostics.
@@ -306,4 +466,35 @@ pub fn scores_table(scores: &[PredictorScores]) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trafficloop_dataset::{Window, synthetic::synthetic_scenes};
+
+    #[test]
+    fn horizon_follows_the_window_unless_asked_and_cuts_the_future() {
+        let av2 = synthetic_scenes(2, Window::AV2);
+        let h = Horizon::choose(&av2, None).unwrap();
+        assert_eq!((h.steps, h.from.as_str()), (60, "dataset window"));
+        assert_eq!(h.seconds, 6.0);
+        let h = Horizon::choose(&av2, Some(30)).unwrap();
+        assert_eq!((h.steps, h.from.as_str()), (30, "--horizon"));
+        let cut = h.apply(av2.clone());
+        for (c, s) in cut.iter().zip(&av2) {
+            assert_eq!((c.obs_steps, c.fut_steps), (50, 30));
+            assert!(c.tracks.iter().all(|t| t.states.len() == 80));
+            assert_eq!(c.tracks[0].states[..80], s.tracks[0].states[..80]);
+        }
+        let err = Horizon::choose(&av2, Some(61)).unwrap_err().to_string();
+        assert!(err.contains("only 60 future steps"), "{err}");
+        assert!(Horizon::choose(&av2, Some(0)).is_err());
+        // Mixed windows need --horizon.
+        let mut mixed = synthetic_scenes(1, Window::AV1);
+        mixed.extend(av2);
+        let err = Horizon::choose(&mixed, None).unwrap_err().to_string();
+        assert!(err.contains("30, 60") && err.contains("--horizon"), "{err}");
+        assert_eq!(Horizon::choose(&mixed, Some(30)).unwrap().steps, 30);
+    }
 }

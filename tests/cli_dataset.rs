@@ -135,6 +135,9 @@ fn eval_scores_the_test_split_like_run_does() {
     );
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(doc["data"].as_str().unwrap().ends_with("test"), "{doc}");
+    // Native data of the default (Argoverse 1) window: 3 s scored.
+    assert_eq!(doc["horizon"]["steps"], 30, "{}", doc["horizon"]);
+    assert!(stdout.contains("horizon 30 steps = 3.0 s"), "{stdout}");
     let oracle = metrics_of(&doc, "oracle");
     let cv = metrics_of(&doc, "cv");
     let n = oracle["forecasts"].as_u64().unwrap();
@@ -291,6 +294,8 @@ fn av2_export_is_read_back_by_eval() {
     );
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(metrics_of(&doc, "oracle")["min_fde_k6"].as_f64(), Some(0.0));
+    // The av2 export's window (5 s + 6 s): the whole 6 s scored.
+    assert_eq!(doc["horizon"]["steps"], 60, "{}", doc["horizon"]);
 }
 
 const TINY: &str = "[model]\nhidden = 16\nenc_conv_channels = 8\nsocial_heads = 2\nmap_hidden = 8\n\

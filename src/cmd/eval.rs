@@ -1,16 +1,24 @@
-//! `trafficloop eval`: scores predictors on dataset scenes (a split that
-//! `trafficloop generate` wrote, or Argoverse 1/2 files) and prints a
-//! Markdown table; `--out` also writes the full metrics as JSON.
+//! `trafficloop eval`: scores predictors, or an Argoverse 2 submission file
+//! (`--submission`), on dataset scenes (a split that `trafficloop generate`
+//! wrote, or Argoverse 1/2 files) over the dataset's future window (or
+//! `--horizon` steps) and prints a Markdown table; `--out` also writes the
+//! full metrics as JSON.
 
+use crate::evaluate::submission::{score_submission, submission_name};
 use crate::evaluate::{
-    PredictorScores, evaluate_scenes, modes_table, reliance_table, scenarios_table, scores_table,
+    Horizon, PredictorScores, evaluate_scenes, modes_table, reliance_table, scenarios_table,
+    scores_table,
 };
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
 use trafficloop_dataset::atomic::write_bytes_atomic;
+use trafficloop_dataset::av2::read_submission;
 use trafficloop_dataset::{LoadOptions, load};
 use trafficloop_predictor::registry;
+
+/// Predictors `trafficloop eval` scores when `-p` and `--submission` are absent.
+pub const DEFAULT_PREDICTORS: [&str; 3] = ["dfrnn", "lane-follow", "cv"];
 
 /// Arguments of `trafficloop eval`.
 #[derive(clap::Args, Debug)]
@@ -22,14 +30,20 @@ pub struct EvalArgs {
     /// Split folder to score when `--data` has one.
     #[arg(long, default_value = "test", value_parser = ["train", "val", "test"])]
     pub split: String,
-    /// Predictors to score, comma-separated.
-    #[arg(
-        long,
-        short = 'p',
-        value_delimiter = ',',
-        default_value = "dfrnn,lane-follow,cv"
-    )]
+    /// Predictors to score, comma-separated (default: dfrnn,lane-follow,cv;
+    /// none with `--submission`, which they are then scored beside).
+    #[arg(long, short = 'p', value_delimiter = ',')]
     pub predictor: Vec<String>,
+    /// Also score this Argoverse 2 submission file (the parquet of av2's
+    /// `ChallengeSubmission.to_parquet`: one row per scenario, track and
+    /// mode) against the scenes: every scenario and every focal and scored
+    /// track, trajectories as long as the dataset's future.
+    #[arg(long)]
+    pub submission: Option<PathBuf>,
+    /// Future steps to forecast and score (default: the dataset's window,
+    /// e.g. 60 for Argoverse 2 files); at most the scenes' future.
+    #[arg(long)]
+    pub horizon: Option<usize>,
     /// DF-RNN checkpoint (default: the one shipped under models/).
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
@@ -106,22 +120,67 @@ pub fn scene_bar(n: usize, quiet: bool, what: &str) -> ProgressBar {
 }
 
 /// Runs the subcommand.
-pub fn run(args: EvalArgs) -> Result<()> {
+pub fn run(mut args: EvalArgs) -> Result<()> {
     let dir = split_folder(&args.data, &args.split);
     let scenes = load_scenes(&dir, args.skip_bad_files)?;
+    let horizon = Horizon::choose(&scenes, args.horizon)?;
+    // The submission is checked against the whole scenes before anything
+    // is forecast.
+    let submission = match &args.submission {
+        Some(path) => {
+            let matched = read_submission(path)
+                .and_then(|s| s.forecasts_for(&scenes))
+                .with_context(|| format!("scoring a submission against {}", dir.display()))?;
+            if matched.ignored_tracks > 0 {
+                eprintln!(
+                    "{}: {} submitted tracks are not focal or scored tracks of their scenario; ignored",
+                    path.display(),
+                    matched.ignored_tracks
+                );
+            }
+            Some((submission_name(path), matched))
+        }
+        None => None,
+    };
+    if args.predictor.is_empty() {
+        if submission.is_some() {
+            if args.map_reliance {
+                bail!(
+                    "--map-reliance forecasts every scene again without its map, which a submission file cannot: name predictors with -p, or leave out --map-reliance"
+                );
+            }
+        } else {
+            args.predictor = DEFAULT_PREDICTORS.iter().map(|p| p.to_string()).collect();
+        }
+    }
+    let scenes = horizon.apply(scenes);
     let opts = super::predictor_options(args.checkpoint.clone(), &args.predictor);
     let mut predictors = args
         .predictor
         .iter()
         .map(|n| registry::by_name(n, &opts))
         .collect::<Result<Vec<_>, _>>()?;
-    let bar = scene_bar(scenes.len(), args.quiet, "eval");
-    let scores = evaluate_scenes(&scenes, &mut predictors, Some(&bar), args.map_reliance)?;
-    bar.finish_and_clear();
+    let mut scores = Vec::new();
+    if let Some((name, matched)) = submission {
+        let bar = scene_bar(scenes.len(), args.quiet, "submission");
+        scores.push(score_submission(&scenes, matched, &name, Some(&bar))?);
+        bar.finish_and_clear();
+    }
+    if !predictors.is_empty() {
+        let bar = scene_bar(scenes.len(), args.quiet, "eval");
+        scores.extend(evaluate_scenes(
+            &scenes,
+            &mut predictors,
+            Some(&bar),
+            args.map_reliance,
+        )?);
+        bar.finish_and_clear();
+    }
     println!(
-        "{} scenes from {} (complete futures; K = 6 and K = 1)\n\n{}",
+        "{} scenes from {} (complete futures; K = 6 and K = 1; {})\n\n{}",
         scenes.len(),
         dir.display(),
+        horizon.describe(),
         scores_table(&scores)
     );
     if args.modes {
@@ -144,13 +203,22 @@ pub fn run(args: EvalArgs) -> Result<()> {
         );
     }
     if let Some(out) = &args.out {
-        write_json(out, &dir, &scores)?;
+        write_json(out, &dir, &horizon, args.submission.as_deref(), &scores)?;
     }
     Ok(())
 }
 
-fn write_json(out: &Path, dir: &Path, scores: &[PredictorScores]) -> Result<()> {
-    let doc = serde_json::json!({ "data": dir, "predictors": scores });
+fn write_json(
+    out: &Path,
+    dir: &Path,
+    horizon: &Horizon,
+    submission: Option<&Path>,
+    scores: &[PredictorScores],
+) -> Result<()> {
+    let mut doc = serde_json::json!({ "data": dir, "horizon": horizon, "predictors": scores });
+    if let Some(s) = submission {
+        doc["submission"] = serde_json::json!(s);
+    }
     let bytes = serde_json::to_vec_pretty(&doc)?;
     Ok(write_bytes_atomic(out, &bytes)?)
 }

@@ -9,12 +9,19 @@
 //! accelerations, lane ids, maneuver labels, lane speed limits, sidewalks,
 //! stop lines, signals) the writer drops and the reader fills as documented
 //! on [`read_scenario_dir`]. Use the native shards for lossless data.
+//!
+//! [`submission`] reads the challenge's submission parquet (forecasts of the
+//! focal and scored tracks) for `trafficloop eval --submission`.
 
 mod map_json;
 mod scenario;
+pub mod submission;
 
 pub use map_json::{map_to_json, read_map, write_map};
 pub use scenario::{ScenarioTracks, read_scenario, scenario_batch, write_scenario};
+pub use submission::{
+    MatchedSubmission, Submission, TrackSubmission, read_submission, track_id_of,
+};
 
 use crate::error::{DatasetError, Result};
 use std::path::{Path, PathBuf};

@@ -45,7 +45,7 @@ fn schema() -> Arc<Schema> {
     ]))
 }
 
-fn track_id_str(scene: &Scene, id: AgentId) -> String {
+pub(crate) fn track_id_str(scene: &Scene, id: AgentId) -> String {
     if scene.ego == Some(id) {
         EGO_TRACK_ID.to_string()
     } else {
