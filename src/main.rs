@@ -34,6 +34,8 @@ enum Command {
     Ablate(cmd::ablate::AblateArgs),
     /// Build a rerun recording offline from a finished run or a dataset scene.
     Viz(cmd::viz::VizArgs),
+    /// Write a DF-RNN checkpoint's weights and config as safetensors (for PyTorch and others).
+    ExportWeights(cmd::export::ExportArgs),
     /// Runs one SUMO job of a suite (started by `trafficloop run`; libsumo
     /// holds one simulation per process).
     #[command(hide = true)]
@@ -57,6 +59,7 @@ fn main() -> std::process::ExitCode {
         Command::Eval(a) => cmd::eval::run(a),
         Command::Ablate(a) => cmd::ablate::run(a),
         Command::Viz(a) => cmd::viz::run(a),
+        Command::ExportWeights(a) => cmd::export::run(a),
         Command::Worker(a) => runner::worker::main(a),
     };
     match result {

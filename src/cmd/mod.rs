@@ -3,6 +3,7 @@
 pub mod ablate;
 pub mod curve;
 pub mod eval;
+pub mod export;
 pub mod generate;
 pub mod run;
 pub mod train;

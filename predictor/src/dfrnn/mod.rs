@@ -12,6 +12,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod decoder;
 pub mod encoder;
+pub mod export;
 pub mod features;
 pub mod forecaster;
 pub mod fused;
