@@ -27,6 +27,10 @@ use trafficloop_sim::{Forecast, ForecastRequest, Forecaster, Scene};
 /// Modes asked of every predictor (the Argoverse K).
 pub const EVAL_MODES: usize = 6;
 
+/// Scenes handed to a predictor at once ([`Forecaster::forecast_batch`]):
+/// a Python model gets them in one request, so a GPU can batch them.
+pub const EVAL_BATCH_SCENES: usize = 16;
+
 /// One predictor's numbers over a set of scenes.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PredictorScores {
@@ -152,40 +156,51 @@ pub fn evaluate_scenes(
         None
     };
     let mut scoring = vec![Scoring::new(map_reliance); predictors.len()];
-    for scene in scenes {
-        let hidden = scene.without_future();
+    for chunk in scenes.chunks(EVAL_BATCH_SCENES) {
+        let hidden: Vec<Scene> = chunk.iter().map(Scene::without_future).collect();
         for (p, score) in predictors.iter_mut().zip(&mut scoring) {
-            let request = ForecastRequest {
-                scene: if p.needs_future() { scene } else { &hidden },
-                targets: &scene.scored,
-                horizon: scene.fut_steps,
-                modes: EVAL_MODES,
-            };
+            let requests: Vec<ForecastRequest<'_>> = chunk
+                .iter()
+                .zip(&hidden)
+                .map(|(scene, hidden)| ForecastRequest {
+                    scene: if p.needs_future() { scene } else { hidden },
+                    targets: &scene.scored,
+                    horizon: scene.fut_steps,
+                    modes: EVAL_MODES,
+                })
+                .collect();
             let t0 = Instant::now();
-            let forecasts = p
-                .forecast(&request)
-                .with_context(|| format!("predictor `{}` on scene {}", p.name(), scene.id))?;
+            let batch = p.forecast_batch(&requests).with_context(|| {
+                format!(
+                    "predictor `{}` on scenes {} to {}",
+                    p.name(),
+                    chunk[0].id,
+                    chunk[chunk.len() - 1].id
+                )
+            })?;
             score.forecast_seconds += t0.elapsed().as_secs_f64();
-            if let Some(empty) = &empty {
-                let bare = without_map(request.scene, empty);
-                let without = p
-                    .forecast(&ForecastRequest {
-                        scene: &bare,
-                        ..request
-                    })
-                    .with_context(|| {
-                        format!(
-                            "predictor `{}` on scene {} without its map (--map-reliance)",
-                            p.name(),
-                            scene.id
-                        )
-                    })?;
-                score.add_without_map(scene, &forecasts, &without, p.name())?;
+            for ((scene, request), forecasts) in chunk.iter().zip(&requests).zip(&batch) {
+                if let Some(empty) = &empty {
+                    let bare = without_map(request.scene, empty);
+                    let without = p
+                        .forecast(&ForecastRequest {
+                            scene: &bare,
+                            ..*request
+                        })
+                        .with_context(|| {
+                            format!(
+                                "predictor `{}` on scene {} without its map (--map-reliance)",
+                                p.name(),
+                                scene.id
+                            )
+                        })?;
+                    score.add_without_map(scene, forecasts, &without, p.name())?;
+                }
+                score.add(scene, forecasts, p.name())?;
             }
-            score.add(scene, &forecasts, p.name())?;
         }
         if let Some(bar) = progress {
-            bar.inc(1);
+            bar.inc(chunk.len() as u64);
         }
     }
     Ok(predictors

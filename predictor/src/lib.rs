@@ -4,12 +4,14 @@
 //!   by every predictor's input pipeline.
 //! - [`baselines`]: constant velocity, sampled constant velocity, lane
 //!   following, the oracle and a stationary predictor.
+//! - [`python`]: predictors written in Python, in their own process.
 //! - [`registry`]: predictors by name, for `--predictor NAME`.
 #![warn(missing_docs)]
 
 pub mod baselines;
 pub mod dfrnn;
 pub mod kalman;
+pub mod python;
 pub mod registry;
 
 pub use kalman::{KalmanConfig, KalmanError, Smoothed, smooth_states, smooth_track};

@@ -8,6 +8,7 @@ use crate::baselines::{ConstantVelocity, CvSamples, LaneFollow, Oracle, Stationa
 use crate::kalman::KalmanConfig;
 use std::path::PathBuf;
 use std::sync::LazyLock;
+use std::time::Duration;
 use trafficloop_sim::Forecaster;
 
 /// Options every predictor is built from; each uses what applies to it.
@@ -20,6 +21,11 @@ pub struct PredictorOptions {
     pub modes: usize,
     /// Smoother applied to observed histories.
     pub kalman: KalmanConfig,
+    /// Interpreter for `python:` predictors (`--python`; else
+    /// `$TRAFFICLOOP_PYTHON`, the active venv's, `python3`).
+    pub python: Option<PathBuf>,
+    /// Time limit for a `python:` predictor's start and for each answer.
+    pub python_timeout: Duration,
 }
 
 impl Default for PredictorOptions {
@@ -28,13 +34,18 @@ impl Default for PredictorOptions {
             checkpoint: None,
             modes: 6,
             kalman: KalmanConfig::default(),
+            python: None,
+            python_timeout: crate::python::DEFAULT_TIMEOUT,
         }
     }
 }
 
 /// `--predictor` named a predictor that does not exist.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown predictor `{name}`; known predictors: {}", names().join(", "))]
+#[error(
+    "unknown predictor `{name}`; known predictors: {}, or python:FILE.py:Class / python:package.module:Class for your own",
+    names().join(", ")
+)]
 pub struct UnknownPredictor {
     /// The name asked for.
     pub name: String,
@@ -50,7 +61,7 @@ pub enum RegistryError {
     #[error("predictor `{name}`: {reason}")]
     Build {
         /// Predictor name.
-        name: &'static str,
+        name: String,
         /// What went wrong and how to fix it.
         reason: String,
     },
@@ -107,13 +118,13 @@ pub const PREDICTORS: &[Entry] = &[
         summary: "DF-RNN (Mello Rella et al., IROS 2021), the trained network loaded from --checkpoint",
         build: |o| {
             let path = o.checkpoint.as_ref().ok_or_else(|| RegistryError::Build {
-                name: "dfrnn",
+                name: "dfrnn".into(),
                 reason: "needs --checkpoint PATH (a .dfrnn file written by `trafficloop train`)"
                     .into(),
             })?;
             let model =
                 crate::dfrnn::DfRnn::from_checkpoint(path).map_err(|e| RegistryError::Build {
-                    name: "dfrnn",
+                    name: "dfrnn".into(),
                     reason: e.to_string(),
                 })?;
             Ok(Box::new(model))
@@ -124,7 +135,7 @@ pub const PREDICTORS: &[Entry] = &[
 fn modes(o: &PredictorOptions, name: &'static str) -> Result<usize, RegistryError> {
     if o.modes == 0 {
         return Err(RegistryError::Build {
-            name,
+            name: name.into(),
             reason: "modes is 0; ask for at least 1 mode (default 6)".into(),
         });
     }
@@ -139,8 +150,23 @@ pub fn names() -> &'static [&'static str] {
     &NAMES
 }
 
-/// The predictor called `name`, built from `opts`.
+/// The predictor called `name`, built from `opts`: a registered name, or
+/// `python:...` for a Python predictor ([`crate::python`]), whose process is
+/// started (or joined) now.
 pub fn by_name(name: &str, opts: &PredictorOptions) -> Result<Box<dyn Forecaster>, RegistryError> {
+    if crate::python::spec::PythonSpec::is_python(name) {
+        let p = crate::python::PythonPredictor::start(
+            name,
+            opts.python.as_deref(),
+            opts.python_timeout,
+            opts.kalman,
+        )
+        .map_err(|reason| RegistryError::Build {
+            name: name.to_string(),
+            reason,
+        })?;
+        return Ok(Box::new(p));
+    }
     let entry = PREDICTORS
         .iter()
         .find(|e| e.name == name)

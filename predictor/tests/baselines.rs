@@ -475,9 +475,6 @@ fn registry_rejects_unknown_names_listing_the_known_ones() {
     };
     assert!(matches!(
         by_name("lane-follow", &zero),
-        Err(RegistryError::Build {
-            name: "lane-follow",
-            ..
-        })
+        Err(RegistryError::Build { name, .. }) if name == "lane-follow"
     ));
 }

@@ -76,4 +76,14 @@ pub trait Forecaster: Send {
 
     /// Forecasts every target of the request, in the order given.
     fn forecast(&mut self, request: &ForecastRequest<'_>) -> Result<Vec<Forecast>, ForecastError>;
+
+    /// Forecasts several requests, in order. Predictors that batch (a
+    /// Python model on a GPU) answer them in one call; the default asks
+    /// [`Forecaster::forecast`] once per request.
+    fn forecast_batch(
+        &mut self,
+        requests: &[ForecastRequest<'_>],
+    ) -> Result<Vec<Vec<Forecast>>, ForecastError> {
+        requests.iter().map(|r| self.forecast(r)).collect()
+    }
 }

@@ -47,6 +47,9 @@ pub struct EvalArgs {
     /// DF-RNN checkpoint (default: the one shipped under models/).
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
+    /// How `python:` predictors run.
+    #[command(flatten)]
+    pub python: super::PythonArgs,
     /// Also write the metrics (summary.json field names) to this JSON file.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -154,7 +157,7 @@ pub fn run(mut args: EvalArgs) -> Result<()> {
         }
     }
     let scenes = horizon.apply(scenes);
-    let opts = super::predictor_options(args.checkpoint.clone(), &args.predictor);
+    let opts = super::predictor_options(args.checkpoint.clone(), &args.predictor, &args.python)?;
     let mut predictors = args
         .predictor
         .iter()

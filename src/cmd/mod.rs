@@ -17,19 +17,65 @@ use trafficloop_predictor::registry::PredictorOptions;
 pub const DEFAULT_CHECKPOINT: &str =
     concat!(env!("CARGO_MANIFEST_DIR"), "/models/dfrnn-h64r.dfrnn");
 
+/// How `python:` predictors are run (flags of `run` and `eval`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct PythonArgs {
+    /// Interpreter for `python:` predictors (default: $TRAFFICLOOP_PYTHON,
+    /// else the active virtual environment's python, else python3).
+    #[arg(long)]
+    pub python: Option<PathBuf>,
+    /// Seconds a `python:` predictor may take to start (its constructor)
+    /// and to answer each request before it is stopped.
+    #[arg(long, default_value_t = 120.0)]
+    pub python_timeout: f64,
+}
+
+impl Default for PythonArgs {
+    fn default() -> Self {
+        Self {
+            python: None,
+            python_timeout: trafficloop_predictor::python::DEFAULT_TIMEOUT.as_secs_f64(),
+        }
+    }
+}
+
+impl PythonArgs {
+    /// The flags again, for a worker process.
+    pub fn to_args(&self) -> Vec<std::ffi::OsString> {
+        let mut out = Vec::new();
+        if let Some(p) = &self.python {
+            out.push("--python".into());
+            out.push(p.clone().into_os_string());
+        }
+        out.push("--python-timeout".into());
+        out.push(self.python_timeout.to_string().into());
+        out
+    }
+}
+
 /// Predictor options with the checkpoint given, or the shipped one when
 /// `dfrnn` is among `predictors`.
-pub fn predictor_options(checkpoint: Option<PathBuf>, predictors: &[String]) -> PredictorOptions {
+pub fn predictor_options(
+    checkpoint: Option<PathBuf>,
+    predictors: &[String],
+    python: &PythonArgs,
+) -> anyhow::Result<PredictorOptions> {
+    let timeout = python.python_timeout;
+    if !(timeout.is_finite() && timeout > 0.0 && timeout < 1e9) {
+        anyhow::bail!("--python-timeout {timeout}: must be a positive number of seconds");
+    }
     let checkpoint = checkpoint.or_else(|| {
         predictors
             .iter()
             .any(|p| p == "dfrnn")
             .then(|| PathBuf::from(DEFAULT_CHECKPOINT))
     });
-    PredictorOptions {
+    Ok(PredictorOptions {
         checkpoint,
+        python: python.python.clone(),
+        python_timeout: std::time::Duration::from_secs_f64(timeout),
         ..PredictorOptions::default()
-    }
+    })
 }
 
 /// An evenly spaced subset of exactly `n` items (all when `n` is absent or larger).

@@ -17,13 +17,18 @@ pub const DEFAULT_PREDICTORS: [&str; 2] = ["dfrnn", "lane-follow"];
 pub struct RunArgs {
     /// Suite file (default: the smoke suite shipped in scenarios/suites/).
     pub suite: Option<PathBuf>,
-    /// Predictors to score, comma-separated (see `--list-predictors`;
-    /// default: dfrnn with the shipped checkpoint, and lane-follow).
+    /// Predictors to score, comma-separated (see `--list-predictors`, and
+    /// `python:FILE.py:Class` or `python:package.module:Class?key=value`
+    /// for your own, python/README.md; default: dfrnn with the shipped
+    /// checkpoint, and lane-follow).
     #[arg(long, short = 'p', value_delimiter = ',')]
     pub predictor: Vec<String>,
     /// DF-RNN checkpoint (default: the one shipped under models/).
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
+    /// How `python:` predictors run.
+    #[command(flatten)]
+    pub python: super::PythonArgs,
     /// Output directory (default: runs/<suite name>).
     #[arg(long, short = 'o')]
     pub out: Option<PathBuf>,
@@ -77,7 +82,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             .unwrap_or(1)
     });
     let options = SuiteOptions {
-        predictor_options: super::predictor_options(args.checkpoint, &predictors),
+        predictor_options: super::predictor_options(args.checkpoint, &predictors, &args.python)?,
+        python: args.python,
         predictors,
         jobs,
         rrd: args.rrd,

@@ -20,6 +20,8 @@ pub struct SuiteOptions {
     pub predictors: Vec<String>,
     /// Options shared by the predictors (checkpoint, ...).
     pub predictor_options: PredictorOptions,
+    /// The `python:` predictor flags, for worker processes.
+    pub python: crate::cmd::PythonArgs,
     /// Parallel scenario runs.
     pub jobs: usize,
     /// Write a rerun recording per run.
@@ -66,7 +68,7 @@ pub fn jobs(suite: &Suite, predictors: &[String]) -> Vec<Job> {
     for spec in suite.runs() {
         if spec.scenario.ego.is_some() {
             for p in predictors {
-                let name = format!("{}__{p}", spec.run_name());
+                let name = format!("{}__{}", spec.run_name(), file_safe(p));
                 out.push(Job {
                     spec: RunSpec {
                         scenario: spec.scenario.clone(),
@@ -85,6 +87,31 @@ pub fn jobs(suite: &Suite, predictors: &[String]) -> Vec<Job> {
         }
     }
     out
+}
+
+/// `name` as one safe path component: unchanged when it is made of
+/// letters, digits, `-`, `_` and `.` (every built-in predictor); else those
+/// characters kept, the rest `_`, and a hash of the whole name appended so
+/// two names never share a folder (`python:` predictors name files).
+pub fn file_safe(name: &str) -> String {
+    let ok = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
+    if !name.is_empty() && name.chars().all(ok) && !name.starts_with('.') {
+        return name.to_string();
+    }
+    let kept: String = name.chars().map(|c| if ok(c) { c } else { '_' }).collect();
+    // FNV-1a: stable across runs and platforms.
+    let hash = name.bytes().fold(0xcbf29ce484222325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x100000001b3)
+    });
+    let tail: String = kept
+        .chars()
+        .rev()
+        .take(40)
+        .collect::<Vec<_>>()
+        .into_iter()
+        .rev()
+        .collect();
+    format!("{}-{hash:016x}", tail.trim_start_matches('.'))
 }
 
 /// Runs the suite into `dir`; `done` reports each finished run to the progress display.

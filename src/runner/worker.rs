@@ -34,6 +34,9 @@ pub struct WorkerArgs {
     /// DF-RNN checkpoint.
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
+    /// How `python:` predictors run.
+    #[command(flatten)]
+    pub python: crate::cmd::PythonArgs,
 }
 
 /// Runs one job in a worker process and returns its result.
@@ -57,6 +60,7 @@ pub fn run_in_worker(
     if let Some(c) = &opts.predictor_options.checkpoint {
         cmd.arg("--checkpoint").arg(c);
     }
+    cmd.args(opts.python.to_args());
     let out = cmd
         .stdin(Stdio::null())
         .stdout(Stdio::null())
@@ -90,7 +94,12 @@ pub fn main(args: WorkerArgs) -> Result<()> {
         bail!("suite {} has no run `{}`", args.suite.display(), args.job);
     };
     let opts = SuiteOptions {
-        predictor_options: crate::cmd::predictor_options(args.checkpoint, &job.predictors),
+        predictor_options: crate::cmd::predictor_options(
+            args.checkpoint,
+            &job.predictors,
+            &args.python,
+        )?,
+        python: args.python,
         predictors: args.predictors,
         jobs: 1,
         rrd: false,

@@ -1,0 +1,287 @@
+//! One `python -m trafficloop.serve` child process: started, greeted, asked
+//! and answered over its stdin/stdout, with a time limit on every answer.
+//!
+//! Writes go through a thread and answers come back through another, so a
+//! child that hangs (or stops reading) is noticed by the time limit rather
+//! than blocking the caller; its stderr is passed through to ours and the
+//! last lines are kept for error messages.
+
+use super::PROTOCOL_VERSION;
+use super::frame::FrameMode;
+use super::request::MapCache;
+use super::spec::PythonSpec;
+use super::wire::{Message, ReadError, read_message, write_bytes};
+use std::collections::VecDeque;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// Lines of the child's stderr kept for error messages.
+const STDERR_TAIL: usize = 40;
+
+/// What went wrong talking to the child.
+#[derive(Debug)]
+pub enum CallError {
+    /// The user's code raised: its exception and traceback.
+    Raised(String),
+    /// The process is unusable (exited, hung, spoke garbage); it was stopped.
+    Dead(String),
+}
+
+/// A running server process and what the session knows of it.
+pub struct Session {
+    child: Child,
+    to_child: Sender<Vec<u8>>,
+    from_child: Receiver<Result<Message, ReadError>>,
+    stderr: Arc<Mutex<VecDeque<String>>>,
+    /// Maps the child already holds.
+    pub maps: MapCache,
+    /// The frame the predictor asked for.
+    pub frame: FrameMode,
+    /// Call time limit.
+    timeout: Duration,
+    python: PathBuf,
+    name: String,
+}
+
+impl Session {
+    /// Starts the child and waits for its `ready` (the predictor constructed).
+    pub fn start(python: &Path, spec: &PythonSpec, timeout: Duration) -> Result<Self, CallError> {
+        let mut child = Command::new(python)
+            .args(["-u", "-m", "trafficloop.serve", "--predictor"])
+            .arg(spec.serve_argument())
+            .arg("--options")
+            .arg(spec.options_json())
+            .env("PYTHONUNBUFFERED", "1")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(|e| {
+                CallError::Dead(format!(
+                    "cannot start `{}` ({e}); name an interpreter with --python PATH or $TRAFFICLOOP_PYTHON",
+                    python.display()
+                ))
+            })?;
+        let stdin = child.stdin.take().expect("piped stdin");
+        let stdout = child.stdout.take().expect("piped stdout");
+        let stderr = child.stderr.take().expect("piped stderr");
+        let tail = Arc::new(Mutex::new(VecDeque::new()));
+        forward_stderr(stderr, tail.clone(), spec.class.clone());
+        let to_child = writer_thread(stdin);
+        let (tx, from_child) = channel();
+        std::thread::spawn(move || {
+            let mut r = BufReader::with_capacity(1 << 16, stdout);
+            loop {
+                let m = read_message(&mut r);
+                let stop = m.is_err();
+                if tx.send(m).is_err() || stop {
+                    break;
+                }
+            }
+        });
+        let mut s = Self {
+            child,
+            to_child,
+            from_child,
+            stderr: tail,
+            maps: MapCache::default(),
+            frame: FrameMode::Translate,
+            timeout,
+            python: python.to_path_buf(),
+            name: spec.name.clone(),
+        };
+        let hello = Message::new(
+            "hello",
+            &[("protocol_version", PROTOCOL_VERSION.to_string())],
+        );
+        let ready = s.call(&hello)?;
+        let version = ready
+            .field("protocol_version")
+            .unwrap_or("none")
+            .to_string();
+        if version != PROTOCOL_VERSION.to_string() {
+            let msg = format!(
+                "its trafficloop package speaks protocol {version}, this binary {PROTOCOL_VERSION}: \
+                 reinstall the package of this trafficloop ({})",
+                install_hint(python)
+            );
+            s.kill();
+            return Err(CallError::Dead(msg));
+        }
+        let frame = ready.field("frame").unwrap_or("translate").to_string();
+        s.frame = FrameMode::parse(&frame).ok_or_else(|| {
+            CallError::Dead(format!(
+                "its class declares frame = {frame:?}; expected \"translate\" or \"focal-heading\""
+            ))
+        })?;
+        Ok(s)
+    }
+
+    /// Sends `msg` and waits for the answer.
+    pub fn call(&mut self, msg: &Message) -> Result<Message, CallError> {
+        let bytes = msg
+            .encode()
+            .map_err(|e| CallError::Dead(format!("encoding the request: {e}")))?;
+        if self.to_child.send(bytes).is_err() {
+            return Err(self.died("its stdin closed"));
+        }
+        let reply = match self.from_child.recv_timeout(self.timeout) {
+            Ok(Ok(m)) => m,
+            Ok(Err(ReadError::Closed)) | Err(RecvTimeoutError::Disconnected) => {
+                return Err(self.died("it exited before answering"));
+            }
+            Ok(Err(ReadError::Bad(e))) => {
+                return Err(self.died(&format!("its answer is not a protocol message ({e})")));
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                self.kill();
+                return Err(CallError::Dead(format!(
+                    "no answer within {:.0} s (--python-timeout); the process was stopped{}",
+                    self.timeout.as_secs_f64(),
+                    self.tail_text()
+                )));
+            }
+        };
+        if reply.kind() == "error" {
+            let text = reply
+                .field("traceback")
+                .or_else(|| reply.field("message"))
+                .unwrap_or("an exception without a message");
+            return Err(CallError::Raised(text.to_string()));
+        }
+        Ok(reply)
+    }
+
+    fn died(&mut self, what: &str) -> CallError {
+        // Give the exit status and the last stderr lines a moment to arrive.
+        let status = wait_briefly(&mut self.child);
+        let tail = self.tail_text();
+        let lines = self
+            .stderr
+            .lock()
+            .map(|t| t.iter().cloned().collect::<Vec<_>>().join("\n"));
+        let hint = lines
+            .ok()
+            .and_then(|t| missing_module_hint(&t, &self.python));
+        self.kill();
+        let status = status.map(|s| format!(" ({s})")).unwrap_or_default();
+        CallError::Dead(match hint {
+            Some(h) => format!("{what}{status}: {h}"),
+            None => format!("{what}{status}{tail}"),
+        })
+    }
+
+    fn tail_text(&self) -> String {
+        let t = self
+            .stderr
+            .lock()
+            .map(|t| t.iter().cloned().collect::<Vec<_>>());
+        match t {
+            Ok(lines) if !lines.is_empty() => {
+                format!("; its stderr ended with:\n{}", lines.join("\n"))
+            }
+            _ => String::new(),
+        }
+    }
+
+    /// Stops the child.
+    pub fn kill(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    /// The predictor name the session serves.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+fn wait_briefly(child: &mut Child) -> Option<std::process::ExitStatus> {
+    for _ in 0..50 {
+        if let Ok(Some(s)) = child.try_wait() {
+            std::thread::sleep(Duration::from_millis(20));
+            return Some(s);
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    None
+}
+
+fn writer_thread(mut stdin: ChildStdin) -> Sender<Vec<u8>> {
+    let (tx, rx) = channel::<Vec<u8>>();
+    std::thread::spawn(move || {
+        for bytes in rx {
+            if write_bytes(&mut stdin, &bytes).is_err() {
+                break;
+            }
+        }
+    });
+    tx
+}
+
+fn forward_stderr(
+    stderr: std::process::ChildStderr,
+    tail: Arc<Mutex<VecDeque<String>>>,
+    label: String,
+) {
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines() {
+            let Ok(line) = line else { break };
+            eprintln!("[{label}] {line}");
+            if let Ok(mut t) = tail.lock() {
+                if t.len() == STDERR_TAIL {
+                    t.pop_front();
+                }
+                t.push_back(line);
+            }
+        }
+    });
+}
+
+/// The folder of this repository's Python package, for install hints.
+pub fn package_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(|p| p.join("python"))
+        .unwrap_or_else(|| PathBuf::from("python"))
+}
+
+fn install_hint(python: &Path) -> String {
+    format!(
+        "`{} -m pip install {}`",
+        python.display(),
+        package_dir().display()
+    )
+}
+
+fn missing_module_hint(stderr: &str, python: &Path) -> Option<String> {
+    if stderr.contains("No module named trafficloop")
+        || stderr.contains("No module named 'trafficloop'")
+    {
+        return Some(format!(
+            "`{}` has no `trafficloop` package; install it with {}",
+            python.display(),
+            install_hint(python)
+        ));
+    }
+    for module in ["pyarrow", "numpy"] {
+        if stderr.contains(&format!("No module named '{module}'")) {
+            return Some(format!(
+                "`{}` has no `{module}`; install it with `{} -m pip install pyarrow numpy`",
+                python.display(),
+                python.display()
+            ));
+        }
+    }
+    None
+}

@@ -1,0 +1,34 @@
+"""The base class of Python predictors."""
+from __future__ import annotations
+
+from typing import List, Union
+
+from .views import Batch, Prediction
+
+
+class Predictor:
+    """A trajectory predictor trafficloop can run in its loop.
+
+    Subclass it, take your options as keyword arguments of ``__init__``
+    (``-p python:my_model.py:MyPredictor?checkpoint=w.pt&device=cuda`` calls
+    ``MyPredictor(checkpoint="w.pt", device="cuda")``; values are strings)
+    and implement :meth:`predict`.
+
+    Class attributes:
+
+    - ``frame``: ``"translate"`` (default; scene frame axes are the world's,
+      origin at the focal agent's present position) or ``"focal-heading"``
+      (x axis along the focal agent's heading).
+    """
+
+    frame = "translate"
+
+    def predict(self, batch: Batch) -> Union[Prediction, List[Prediction]]:
+        """Forecasts every target of every scene of ``batch``.
+
+        Return one :class:`Prediction` whose ``N`` runs over the targets of
+        all scenes in order (``batch.num_targets``), or a list with one
+        :class:`Prediction` per scene. ``K`` may be at most
+        ``batch.num_modes`` and ``T`` must be ``batch.horizon``.
+        """
+        raise NotImplementedError(f"{type(self).__name__}.predict")

@@ -1,0 +1,412 @@
+//! `python:` predictors through the real binary and a real Python
+//! (`.venv-ref`, which scripts/bootstrap makes and installs python/ into):
+//! the numpy constant-velocity example against the built-in `cv`, and every
+//! way a user's predictor can go wrong.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_trafficloop");
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn python() -> PathBuf {
+    let p = root().join(".venv-ref/bin/python");
+    assert!(
+        p.is_file(),
+        "{} is missing: run scripts/bootstrap (scripts/test does)",
+        p.display()
+    );
+    p
+}
+
+fn cv_example() -> String {
+    format!(
+        "python:{}:ConstantVelocity",
+        root()
+            .join("examples/python/constant_velocity.py")
+            .display()
+    )
+}
+
+fn run(suite: &Path, predictors: &str, out: &Path, extra: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(["run"])
+        .arg(suite)
+        .args(["--predictor", predictors, "--quiet", "--jobs", "2", "--out"])
+        .arg(out)
+        .arg("--python")
+        .arg(python())
+        .args(extra)
+        .output()
+        .expect("the trafficloop binary runs")
+}
+
+fn summary(dir: &Path) -> Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json exists");
+    serde_json::from_str(&text).expect("summary.json is JSON")
+}
+
+/// Every number of `a` equals the one at the same place in `b` within `tol`
+/// (same keys, same array lengths); returns how many numbers were compared.
+fn assert_close(a: &Value, b: &Value, tol: f64, at: &str) -> usize {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let (mut kx, mut ky): (Vec<_>, Vec<_>) = (x.keys().collect(), y.keys().collect());
+            kx.sort();
+            ky.sort();
+            assert_eq!(kx, ky, "{at}: different fields");
+            x.iter()
+                .filter(|(k, _)| k.as_str() != "latency_ms_per_scene" && k.as_str() != "wall_s")
+                .map(|(k, v)| assert_close(v, &y[k], tol, &format!("{at}.{k}")))
+                .sum()
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}: different lengths");
+            x.iter()
+                .zip(y)
+                .enumerate()
+                .map(|(i, (u, v))| assert_close(u, v, tol, &format!("{at}[{i}]")))
+                .sum()
+        }
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!((x - y).abs() <= tol, "{at}: {x} vs {y}");
+            1
+        }
+        _ => {
+            assert_eq!(a, b, "{at}");
+            0
+        }
+    }
+}
+
+fn python_equals_cv(suite: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let spec = cv_example();
+    let o = run(
+        &root().join("scenarios/suites").join(suite),
+        &format!("cv,{spec}"),
+        &out,
+        &[],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let p = &s["predictors"];
+    let (cv, py) = (&p["cv"], &p[spec.as_str()]);
+    assert!(py.is_object(), "no `{spec}` in summary.json: {p}");
+    let forecasts = cv["metrics"]["forecasts"].as_u64().unwrap();
+    assert!(forecasts > 100, "{suite}: only {forecasts} forecasts");
+    assert_eq!(py["metrics"]["forecasts"].as_u64(), Some(forecasts));
+    let n = assert_close(&cv["metrics"], &py["metrics"], 1e-9, "metrics");
+    assert!(n > 20, "compared only {n} metrics");
+    assert_close(
+        &cv["per_scenario"],
+        &py["per_scenario"],
+        1e-9,
+        "per_scenario",
+    );
+    if suite == "smoke.toml" {
+        // The smoke intersection has an ego that plans with the forecasts.
+        let closed = &cv["closed_loop"];
+        assert!(closed.is_object(), "smoke has no closed_loop block: {cv}");
+        assert!(closed["progress_m"].as_f64().unwrap() > 10.0, "{closed}");
+        assert_close(closed, &py["closed_loop"], 1e-9, "closed_loop");
+    }
+}
+
+#[test]
+fn numpy_constant_velocity_equals_builtin_cv_on_smoke() {
+    python_equals_cv("smoke.toml");
+}
+
+#[test]
+fn numpy_constant_velocity_equals_builtin_cv_on_urban() {
+    python_equals_cv("urban.toml");
+}
+
+/// A suite of the smoke road and roundabout (no ego), in `dir`.
+fn small_suite(dir: &Path) -> PathBuf {
+    let scen = root().join("scenarios/scenarios");
+    let text = format!(
+        "name = \"py-errors\"\nscenario_files = [{:?}, {:?}]\n",
+        scen.join("smoke_road.toml").display().to_string(),
+        scen.join("smoke_roundabout.toml").display().to_string(),
+    );
+    let path = dir.join("suite.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Writes `body` as a predictor class `P` whose predict calls the CV
+/// example and then `body` (which may change `pred`), and runs it.
+fn run_bad(body: &str, extra: &[&str]) -> (Output, Option<Value>, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.py");
+    let cv = root().join("examples/python");
+    std::fs::write(
+        &file,
+        format!(
+            "import os, sys, time\nimport numpy as np\nimport trafficloop\nsys.path.insert(0, {cv:?})\n\
+             from constant_velocity import ConstantVelocity\n\n\
+             class P(ConstantVelocity):\n    def predict(self, batch):\n        pred = super().predict(batch)\n{body}\n        return pred\n",
+            cv = cv.display().to_string()
+        ),
+    )
+    .unwrap();
+    let spec = format!("python:{}:P", file.display());
+    let out = dir.path().join("run");
+    let o = run(&small_suite(dir.path()), &spec, &out, extra);
+    let s = out.join("summary.json").is_file().then(|| summary(&out));
+    (o, s, spec)
+}
+
+fn failed_errors(s: &Value) -> Vec<String> {
+    s["failed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["error"].as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn an_exception_fails_its_run_with_the_traceback_and_the_suite_goes_on() {
+    let body = "        if 'roundabout' in batch[0].id:\n            raise ValueError('model exploded on ' + batch[0].id)";
+    let (o, s, spec) = run_bad(body, &[]);
+    assert!(
+        !o.status.success(),
+        "a failed run makes the exit status non-zero"
+    );
+    let s = s.expect("the summary is written although a run failed");
+    let failed = failed_errors(&s);
+    assert_eq!(failed.len(), 1, "{failed:?}");
+    let e = &failed[0];
+    for needle in [
+        "Traceback (most recent call last)",
+        "bad.py",
+        "ValueError: model exploded on smoke_roundabout",
+        "predict raised",
+    ] {
+        assert!(e.contains(needle), "`{needle}` not in: {e}");
+    }
+    assert!(
+        s["failed"][0]["run"]
+            .as_str()
+            .unwrap()
+            .contains("roundabout")
+    );
+    // The road run finished and is scored.
+    let m = &s["predictors"][spec.as_str()]["metrics"];
+    assert!(m["forecasts"].as_u64().unwrap() > 50, "{m}");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("ValueError: model exploded"),
+        "traceback not on stderr: {stderr}"
+    );
+}
+
+fn assert_every_run_fails_with(body: &str, extra: &[&str], needles: &[&str]) {
+    let (o, s, spec) = run_bad(body, extra);
+    assert!(!o.status.success());
+    let s = s.expect("summary.json is written");
+    let failed = failed_errors(&s);
+    assert_eq!(failed.len(), 2, "{failed:?}");
+    for e in &failed {
+        assert!(e.contains(&spec), "the predictor is not named: {e}");
+        for n in needles {
+            assert!(e.contains(n), "`{n}` not in: {e}");
+        }
+    }
+}
+
+#[test]
+fn one_forecast_too_many_names_the_array_and_the_expected_shape() {
+    assert_every_run_fails_with(
+        "        pred.modes = np.concatenate([pred.modes, pred.modes[:1]])\n        pred.probabilities = np.ones(pred.modes.shape[:2])",
+        &[],
+        &["bad prediction", "modes has", "rows for", "[N, K, T, 2]"],
+    );
+}
+
+#[test]
+fn a_wrong_horizon_is_refused() {
+    assert_every_run_fails_with(
+        "        pred.modes = pred.modes[:, :, :-1]",
+        &[],
+        &["modes has T = 29 steps", "horizon 30"],
+    );
+}
+
+#[test]
+fn nan_positions_are_refused() {
+    assert_every_run_fails_with(
+        "        pred.modes[0, 0, 3, 1] = float('nan')",
+        &[],
+        &["modes[0]", "NaN", "step 3", "finite"],
+    );
+}
+
+#[test]
+fn probabilities_that_do_not_sum_to_one_are_refused() {
+    assert_every_run_fails_with(
+        "        pred.modes = np.repeat(pred.modes, 2, axis=1)\n        pred.probabilities = np.full(pred.modes.shape[:2], 0.6)",
+        &[],
+        &["probabilities[0]", "sums to 1.2", "expected 1"],
+    );
+}
+
+#[test]
+fn a_malformed_prediction_object_is_an_error_from_the_package() {
+    assert_every_run_fails_with(
+        "        pred.modes = pred.modes[..., 0]",
+        &[],
+        &["Prediction.modes has shape", "expected [N, K, T, 2]"],
+    );
+}
+
+#[test]
+fn a_hang_is_stopped_by_the_timeout() {
+    assert_every_run_fails_with(
+        "        time.sleep(3600)",
+        &["--python-timeout", "2"],
+        &["no answer within 2 s", "--python-timeout", "stopped"],
+    );
+}
+
+#[test]
+fn an_early_exit_is_reported_with_its_status() {
+    assert_every_run_fails_with(
+        "        print('bye', file=sys.stderr)\n        os._exit(3)",
+        &[],
+        &["exited before answering", "exit status: 3", "bye"],
+    );
+}
+
+#[test]
+fn a_constructor_that_raises_fails_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("m.py");
+    std::fs::write(
+        &file,
+        "import trafficloop\nclass M(trafficloop.Predictor):\n    def __init__(self, weights):\n        raise FileNotFoundError(weights)\n",
+    )
+    .unwrap();
+    let out = dir.path().join("run");
+    let spec = format!("python:{}:M?weights=/no/such.pt", file.display());
+    let o = run(&small_suite(dir.path()), &spec, &out, &[]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    for n in [
+        "constructor raised",
+        "FileNotFoundError: /no/such.pt",
+        "m.py",
+    ] {
+        assert!(err.contains(n), "`{n}` not in: {err}");
+    }
+    assert!(
+        !out.exists(),
+        "nothing is written when a predictor cannot start"
+    );
+}
+
+#[test]
+fn a_python_without_the_package_gets_the_install_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let venv = dir.path().join("bare");
+    let made = Command::new(python())
+        .args(["-m", "venv", "--without-pip"])
+        .arg(&venv)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let out = dir.path().join("run");
+    let o = Command::new(BIN)
+        .args(["run"])
+        .arg(small_suite(dir.path()))
+        .args(["-p", &cv_example(), "--quiet", "--out"])
+        .arg(&out)
+        .env("TRAFFICLOOP_PYTHON", venv.join("bin/python"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("has no `trafficloop` package"), "{err}");
+    assert!(
+        err.contains("-m pip install") && err.contains("python"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_predictor_names_are_clear() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, needle) in [
+        ("python:/no/such/file.py:X", "does not exist"),
+        ("python:just_a_module", "class after the last"),
+    ] {
+        let o = run(&small_suite(dir.path()), name, &dir.path().join("o"), &[]);
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{name}: {err}");
+    }
+}
+
+#[test]
+fn in_eval_the_python_predictor_scores_as_cv_on_a_generated_dataset() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let suite = small_suite(dir.path());
+    let g = Command::new(BIN)
+        .args(["generate", "--suite"])
+        .arg(&suite)
+        .args(["--format", "av2", "--scenes", "40", "--quiet", "--out"])
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert!(g.status.success(), "{}", String::from_utf8_lossy(&g.stderr));
+    let json = dir.path().join("eval.json");
+    let spec = cv_example();
+    let o = Command::new(BIN)
+        .args(["eval", "--data"])
+        .arg(&data)
+        .args([
+            "--split",
+            "train",
+            "-p",
+            &format!("cv,{spec}"),
+            "--quiet",
+            "--out",
+        ])
+        .arg(&json)
+        .arg("--python")
+        .arg(python())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let by_name = |n: &str| {
+        doc["predictors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["predictor"] == n)
+            .unwrap_or_else(|| panic!("no {n} in {doc}"))["metrics"]
+            .clone()
+    };
+    let (cv, py) = (by_name("cv"), by_name(&spec));
+    assert!(cv["forecasts"].as_u64().unwrap() > 20, "{cv}");
+    // AV2 scenes: 60 future steps, several scenes per request.
+    assert_eq!(
+        doc["horizon"]["steps"].as_u64(),
+        Some(60),
+        "{}",
+        doc["horizon"]
+    );
+    let n = assert_close(&cv, &py, 1e-9, "eval metrics");
+    assert!(n > 20);
+}
