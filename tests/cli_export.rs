@@ -24,6 +24,17 @@ fn export_writes_every_parameter_and_the_config() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let bytes = std::fs::read(&out).unwrap();
+    // The same checkpoint exports to the same bytes.
+    let again = dir.path().join("again.safetensors");
+    let o = Command::new(BIN)
+        .args(["export-weights", "--out", again.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        std::fs::read(&again).unwrap() == bytes,
+        "two exports differ"
+    );
 
     // The header, read by hand: 8-byte little-endian length, then JSON.
     let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;

@@ -120,6 +120,39 @@ pub fn export_bytes(path: &std::path::Path) -> anyhow::Result<Vec<u8>> {
         ),
         ("trafficloop.checkpoint".to_string(), source.to_string()),
     ]);
-    safetensors::serialize(views, Some(metadata))
-        .map_err(|e| anyhow::anyhow!("export-weights: serialising {}: {e}", path.display()))
+    let bytes = safetensors::serialize(views, Some(metadata))
+        .map_err(|e| anyhow::anyhow!("export-weights: serialising {}: {e}", path.display()))?;
+    Ok(sorted_header(bytes))
+}
+
+/// The safetensors file `bytes` with its JSON header's keys in sorted
+/// order (the crate writes the metadata in hash-map order), so one
+/// checkpoint always exports to the same bytes. Tensor data offsets count
+/// from the end of the header, so they stay valid; the header is padded
+/// with spaces to a multiple of 8 bytes, as the crate does.
+fn sorted_header(bytes: Vec<u8>) -> Vec<u8> {
+    fn sorted(v: serde_json::Value) -> serde_json::Value {
+        match v {
+            serde_json::Value::Object(m) => {
+                let mut entries: Vec<_> = m.into_iter().collect();
+                entries.sort_by(|a, b| a.0.cmp(&b.0));
+                serde_json::Value::Object(
+                    entries.into_iter().map(|(k, v)| (k, sorted(v))).collect(),
+                )
+            }
+            other => other,
+        }
+    }
+    let n = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")) as usize;
+    let header: serde_json::Value =
+        serde_json::from_slice(&bytes[8..8 + n]).expect("the crate writes JSON");
+    let mut json = serde_json::to_vec(&sorted(header)).expect("JSON serialises");
+    while json.len() % 8 != 0 {
+        json.push(b' ');
+    }
+    let mut out = Vec::with_capacity(8 + json.len() + bytes.len() - 8 - n);
+    out.extend_from_slice(&(json.len() as u64).to_le_bytes());
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&bytes[8 + n..]);
+    out
 }

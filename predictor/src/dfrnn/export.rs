@@ -48,7 +48,7 @@ impl ModuleVisitor for Collect {
         let values = t
             .into_data()
             .convert::<f32>()
-            .to_vec::<f32>()
+            .try_into_vec::<f32>()
             .expect("converted to f32");
         self.out.push(NamedParameter {
             name: self.path.join("."),
