@@ -75,7 +75,8 @@ def request(origin=(100.0, 50.0), obs=3, horizon=4, modes=6):
         ("scenes", scenes), ("agents", agents), ("history", pa.RecordBatch.from_pydict(hist)),
         ("signals", signals), ("maps", maps), ("map_lanes", lanes), ("map_polygons", polys),
     ]
-    return encode_message("predict", {"protocol_version": trafficloop.PROTOCOL_VERSION, "num_scenes": 1}, tables)
+    header = {"protocol_version": trafficloop.PROTOCOL_VERSION, "num_scenes": 1, "smoother_jerk_psd": 2.0}
+    return encode_message("predict", header, tables)
 
 
 def hello(version=trafficloop.PROTOCOL_VERSION):
@@ -119,6 +120,7 @@ def test_views_hold_the_request_in_the_scene_frame():
     maps = {}
     batch = Batch.from_tables(read_message(io.BytesIO(request())), maps)
     (s,) = batch.scenes
+    assert batch.smoother == {"jerk_psd": 2.0}
     assert (s.num_agents, s.num_targets, s.obs_steps, s.horizon, s.num_modes) == (2, 2, 3, 4, 6)
     assert s.positions.shape == (2, 3, 2) and s.valid.shape == (2, 3)
     np.testing.assert_array_equal(s.positions[1, :, 1], [5.0, 5.0, 5.0])

@@ -235,8 +235,13 @@ class Batch:
     """The scenes of one ``predict`` request (one or more; all share
     ``horizon`` and ``num_modes``). Iterate it for its :class:`Scene` s."""
 
-    def __init__(self, scenes: List[Scene]):
+    def __init__(self, scenes: List[Scene], smoother: Optional[Dict[str, float]] = None):
         self.scenes = scenes
+        #: Settings of the harness's smoother that made the ``smoothed_*``
+        #: arrays (``measurement_std``, ``jerk_psd``, ``initial_velocity_std``,
+        #: ``initial_acceleration_std``), so a model can smooth its own way
+        #: and compare.
+        self.smoother = smoother or {}
 
     def __len__(self) -> int:
         return len(self.scenes)
@@ -328,7 +333,10 @@ class Batch:
             else:
                 s.signal_lanes, s.signal_states = _NO_LANES, _NO_STATES
             scenes.append(s)
-        return cls(scenes)
+        smoother = {
+            k[len("smoother_"):]: float(v) for k, v in msg.header.items() if k.startswith("smoother_")
+        }
+        return cls(scenes, smoother)
 
 
 _NO_LANES = np.empty(0, dtype=np.int32)

@@ -67,6 +67,19 @@ pub fn encode_predict(
         &[
             ("protocol_version", PROTOCOL_VERSION.to_string()),
             ("num_scenes", scenes.len().to_string()),
+            (
+                "smoother_measurement_std",
+                kalman.measurement_std.to_string(),
+            ),
+            ("smoother_jerk_psd", kalman.jerk_psd.to_string()),
+            (
+                "smoother_initial_velocity_std",
+                kalman.initial_velocity_std.to_string(),
+            ),
+            (
+                "smoother_initial_acceleration_std",
+                kalman.initial_acceleration_std.to_string(),
+            ),
         ],
     );
     msg.push("scenes", scenes_table(scenes, &map_ids));
