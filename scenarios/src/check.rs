@@ -28,9 +28,44 @@ fn uniform(u: &Uniform, lo: f64, hi: f64) -> Result<(), String> {
     Ok(())
 }
 
+/// Longest scenario name: run folders are named after it (plus the seed
+/// and, for closed-loop runs, the predictor).
+pub const MAX_NAME_LEN: usize = 100;
+
+/// A scenario name becomes a folder name: one safe path component.
+pub fn check_name(name: &str) -> Result<(), String> {
+    let bad = name
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.')));
+    if name.is_empty() {
+        Err("must not be empty".into())
+    } else if let Some(c) = bad {
+        Err(format!(
+            "`{}` has {c:?}; a name may hold only letters, digits, `-`, `_` and `.` (it names the run folder)",
+            name.escape_debug()
+        ))
+    } else if name.starts_with('.') {
+        Err(format!(
+            "`{name}` must not start with `.` (it names the run folder)"
+        ))
+    } else if name.len() > MAX_NAME_LEN {
+        Err(format!(
+            "is {} characters long; at most {MAX_NAME_LEN} (it names the run folder)",
+            name.len()
+        ))
+    } else if name.contains("__") {
+        Err(format!(
+            "`{name}` contains `__`, which separates the scenario from the seed in run names"
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// Checks every field range of `spec` (map parameters included).
 pub(crate) fn check_spec(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
     let at = |field: &str, r: Result<(), String>| r.map_err(|m| spec.error(field, m));
+    at("name", check_name(&spec.name))?;
     at("duration_s", within(spec.duration_s, 0.1, 86_400.0, " s"))?;
     at("warmup_s", within(spec.warmup_s, 0.0, 3_600.0, " s"))?;
     if (spec.dt - 0.1).abs() > 1e-9 {

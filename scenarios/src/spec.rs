@@ -126,6 +126,35 @@ impl ScenarioSpec {
     pub fn error(&self, field: &str, message: impl Into<String>) -> ScenarioError {
         self.origin.error(field, message)
     }
+
+    /// A digest of everything that determines the scenario's runs (not the
+    /// file it was written in): two specs with the same fingerprint simulate
+    /// the same traffic for a seed. `--resume` compares it.
+    pub fn fingerprint(&self) -> String {
+        let text = format!(
+            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+            self.name,
+            self.backend,
+            self.map,
+            self.demand,
+            self.mix,
+            self.drivers,
+            self.duration_s,
+            self.warmup_s,
+            self.dt,
+            self.seeds,
+            self.forecasting,
+            self.ego
+        );
+        format!("{:016x}", fnv1a(text.as_bytes()))
+    }
+}
+
+/// FNV-1a, 64 bit: stable across runs, builds and platforms.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes
+        .iter()
+        .fold(0xcbf29ce484222325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x100000001b3))
 }
 
 /// Reads and checks a scenario file.

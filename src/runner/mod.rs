@@ -49,6 +49,10 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
     }
     let dir = rundir::RunDir::prepare(&req.out, req.resume, req.overwrite)?;
     dir.clean_partial();
+    let runs = suite::jobs(&suite, &req.options.predictors);
+    if req.resume {
+        suite::check_resumable(&runs, &dir, &req.options.predictor_options)?;
+    }
     let cancel = Arc::new(AtomicBool::new(false));
     {
         let cancel = cancel.clone();
@@ -56,7 +60,6 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
         // call `run` once per process); ignore that case.
         let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst));
     }
-    let runs = suite::jobs(&suite, &req.options.predictors);
     let display = progress::Display::new(runs.len(), req.quiet);
     let counters = execute::Progress::default();
     let outcome = display.watch(&counters, || {

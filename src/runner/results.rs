@@ -41,4 +41,9 @@ pub struct RunResult {
     pub has_ego: bool,
     /// Closed-loop statistics of the simulation (ego and background).
     pub closed_loop: ClosedLoopStats,
+    /// What produced the run ([`super::suite::Job::fingerprint`]); `--resume`
+    /// refuses a run whose fingerprint differs from the job's. Empty in
+    /// results written before fingerprints existed.
+    #[serde(default)]
+    pub fingerprint: String,
 }

@@ -12,6 +12,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use trafficloop_metrics::PredictionAccumulator;
 use trafficloop_predictor::registry::{self, PredictorOptions};
+use trafficloop_scenarios::spec::fnv1a;
 use trafficloop_scenarios::{Backend, RunSpec, Suite};
 
 /// How to run a suite.
@@ -60,6 +61,78 @@ pub struct Job {
     pub predictors: Vec<String>,
     /// Unique name (the run directory).
     pub name: String,
+}
+
+/// Version of what a run folder holds; part of every fingerprint, so a
+/// trafficloop that writes runs differently does not resume older ones.
+pub const RUN_FORMAT_VERSION: u32 = 1;
+
+impl Job {
+    /// Everything that decides this job's results: the scenario spec (not
+    /// its file), the seed, the predictor names, and what they load (the
+    /// DF-RNN checkpoint's bytes, a `python:` predictor's file).
+    pub fn fingerprint(&self, opts: &PredictorOptions) -> Result<String> {
+        let mut text = format!(
+            "v{RUN_FORMAT_VERSION}|{}|seed {}|",
+            self.spec.scenario.fingerprint(),
+            self.spec.seed
+        );
+        for p in &self.predictors {
+            text.push_str(p);
+            text.push('|');
+            if let Some(path) = loaded_file(p, opts) {
+                let bytes = std::fs::read(&path).with_context(|| {
+                    format!("reading {} (for the run fingerprint)", path.display())
+                })?;
+                text.push_str(&format!("{:016x}|", fnv1a(&bytes)));
+            }
+        }
+        Ok(format!("{:016x}", fnv1a(text.as_bytes())))
+    }
+}
+
+/// The file predictor `name` loads, whose content is part of a fingerprint.
+fn loaded_file(name: &str, opts: &PredictorOptions) -> Option<std::path::PathBuf> {
+    if name == "dfrnn" {
+        return opts.checkpoint.clone();
+    }
+    match trafficloop_predictor::python::spec::PythonSpec::parse(name).ok()?.target {
+        trafficloop_predictor::python::spec::Target::File(f) => Some(f),
+        trafficloop_predictor::python::spec::Target::Module(_) => None,
+    }
+}
+
+/// Refuses to resume into `dir` when a finished run there was made by
+/// something else than `jobs` (another suite, seed set, predictor set,
+/// checkpoint or trafficloop format), naming the run and what to do.
+pub fn check_resumable(jobs: &[Job], dir: &RunDir, opts: &PredictorOptions) -> Result<()> {
+    for run in dir.finished_runs() {
+        let Some(job) = jobs.iter().find(|j| j.name == run) else {
+            anyhow::bail!(
+                "--resume: {} holds run `{run}`, which this suite and predictor set do not make;                  resume with the suite and predictors that wrote it, or use --overwrite or a new --out",
+                dir.root().display()
+            );
+        };
+        let Some(Ok(existing)) = dir.load_finished(&run) else {
+            continue; // unreadable results are rerun
+        };
+        let want = job.fingerprint(opts)?;
+        if existing.fingerprint != want {
+            let why = if existing.fingerprint.is_empty() {
+                "was written by an older trafficloop without a run fingerprint".to_string()
+            } else {
+                format!(
+                    "was made by a different scenario spec, seed, predictor set or checkpoint                      (fingerprint {} here, {want} now)",
+                    existing.fingerprint
+                )
+            };
+            anyhow::bail!(
+                "--resume: run `{run}` in {} {why}; resume with what made it, or use --overwrite or a new --out",
+                dir.root().display()
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The jobs of a suite, in suite order.
@@ -221,6 +294,7 @@ pub fn run_one(
             .collect(),
         has_ego: sc.traffic.ego.is_some(),
         closed_loop: out.closed_loop.clone(),
+        fingerprint: job.fingerprint(&opts.predictor_options)?,
     };
     dir.save_finished(&result, |tmp| {
         let keys = RunKeys {
