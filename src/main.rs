@@ -3,6 +3,7 @@
 mod cmd;
 mod evaluate;
 mod runner;
+mod shipped;
 
 use clap::{Parser, Subcommand};
 

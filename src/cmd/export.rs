@@ -44,7 +44,7 @@ pub struct ExportArgs {
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     let ckpt_path = args
         .checkpoint
-        .unwrap_or_else(|| PathBuf::from(super::DEFAULT_CHECKPOINT));
+        .map_or_else(super::default_checkpoint, Ok)?;
     let bytes = export_bytes(&ckpt_path)?;
     let out = &args.out;
     let tmp = out.with_extension("safetensors.tmp");

@@ -12,10 +12,12 @@ pub mod viz;
 use std::path::PathBuf;
 use trafficloop_predictor::registry::PredictorOptions;
 
-/// The DF-RNN checkpoint shipped with the repository (models/README.md says
-/// how it was trained); used when `dfrnn` runs without `--checkpoint`.
-pub const DEFAULT_CHECKPOINT: &str =
-    concat!(env!("CARGO_MANIFEST_DIR"), "/models/dfrnn-h64r.dfrnn");
+/// The DF-RNN checkpoint shipped with trafficloop (models/README.md says
+/// how it was trained), used when `dfrnn` runs without `--checkpoint`:
+/// found on disk or built into the binary ([`crate::shipped`]).
+pub fn default_checkpoint() -> anyhow::Result<PathBuf> {
+    crate::shipped::path(crate::shipped::DEFAULT_CHECKPOINT)
+}
 
 /// How `python:` predictors are run (flags of `run` and `eval`).
 #[derive(clap::Args, Debug, Clone)]
@@ -64,12 +66,11 @@ pub fn predictor_options(
     if !(timeout.is_finite() && timeout > 0.0 && timeout < 1e9) {
         anyhow::bail!("--python-timeout {timeout}: must be a positive number of seconds");
     }
-    let checkpoint = checkpoint.or_else(|| {
-        predictors
-            .iter()
-            .any(|p| p == "dfrnn")
-            .then(|| PathBuf::from(DEFAULT_CHECKPOINT))
-    });
+    let checkpoint = match checkpoint {
+        Some(c) => Some(c),
+        None if predictors.iter().any(|p| p == "dfrnn") => Some(default_checkpoint()?),
+        None => None,
+    };
     Ok(PredictorOptions {
         checkpoint,
         python: python.python.clone(),

@@ -4,9 +4,6 @@ use crate::runner::{self, RunRequest, SuiteOptions};
 use std::path::PathBuf;
 use trafficloop_predictor::registry;
 
-/// The suite `trafficloop run` runs without arguments.
-pub const DEFAULT_SUITE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/suites/smoke.toml");
-
 /// The predictors `trafficloop run` scores when none is named: DF-RNN with
 /// the shipped checkpoint, and the lane-following baseline beside it for
 /// reference.
@@ -60,7 +57,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let suite = args.suite.unwrap_or_else(|| PathBuf::from(DEFAULT_SUITE));
+    let suite = match args.suite {
+        Some(s) => s,
+        None => crate::shipped::path(crate::shipped::DEFAULT_SUITE)?,
+    };
     let predictors = if args.predictor.is_empty() {
         DEFAULT_PREDICTORS.map(String::from).to_vec()
     } else {
