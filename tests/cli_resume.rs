@@ -120,3 +120,30 @@ fn scenario_names_must_be_one_safe_path_component() {
     }
     assert!(!dir.path().parent().unwrap().join("escaped").exists());
 }
+
+#[test]
+fn a_folder_as_a_scenario_file_and_a_nan_step_are_named_for_what_they_are() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("sub.toml")).unwrap();
+    let suite = dir.path().join("suite.toml");
+    std::fs::write(&suite, "name = \"s\"\nscenario_files = [\"sub.toml\"]\n").unwrap();
+    let o = run(&suite, &dir.path().join("out"), "cv", &[]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("scenario_files[0]") && e.contains("is a folder"),
+        "{e}"
+    );
+
+    let suite = road_scenario(dir.path(), "road", 20);
+    let road = dir.path().join("road.toml");
+    let text = std::fs::read_to_string(&road).unwrap();
+    std::fs::write(&road, format!("dt = nan\n{text}")).unwrap();
+    let o = run(&suite, &dir.path().join("out"), "cv", &[]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("road.toml") && e.contains("`dt`") && e.contains("must be 0.1"),
+        "{e}"
+    );
+}

@@ -108,13 +108,15 @@ pub fn load_suite(path: &Path) -> Result<Suite, ScenarioError> {
     for (i, f) in file.scenario_files.iter().enumerate() {
         let p = dir.join(f);
         if !p.is_file() {
-            return Err(source.error(
-                &format!("scenario_files[{i}]"),
+            let message = if p.is_dir() {
+                format!("`{}` is a folder; name a scenario .toml file", p.display())
+            } else {
                 format!(
                     "file `{}` does not exist (paths are relative to the suite file)",
                     p.display()
-                ),
-            ));
+                )
+            };
+            return Err(source.error(&format!("scenario_files[{i}]"), message));
         }
         scenarios.push(load_scenario(&p)?);
     }
