@@ -148,6 +148,15 @@ impl ScenarioSpec {
     /// lanes' mix when it has none.
     fn flows(&self, map: &Map) -> Result<Vec<Flow>, ScenarioError> {
         let names: Vec<&str> = map.entries().iter().map(|e| e.name.as_str()).collect();
+        let wants_vehicles = self.demand.default_per_hour > 0.0
+            || self.demand.flows.iter().any(|(_, per_hour)| *per_hour > 0.0);
+        if names.is_empty() && wants_vehicles && self.ego.is_none() {
+            return Err(self.error(
+                "map",
+                "has no entries, so no vehicle can enter and the run would have no traffic: \
+                 give a custom map [[map.entries]] (name and lanes), or set demand to 0",
+            ));
+        }
         for (i, (entry, _)) in self.demand.flows.iter().enumerate() {
             if !names.contains(&entry.as_str()) {
                 return Err(self.error(

@@ -194,3 +194,10 @@ fn driver_range_of_the_wrong_shape_says_what_is_allowed() {
         &["a number or a [lo, hi] pair"],
     );
 }
+
+#[test]
+fn a_map_without_entries_is_refused_instead_of_running_empty() {
+    let (e, p) = scenario_error("no_entries_custom.toml");
+    let line = line_with(&p, "[map]", 0);
+    assert_error(e, &p, "map", line, &["has no entries", "[[map.entries]]"]);
+}
