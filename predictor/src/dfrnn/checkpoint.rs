@@ -6,7 +6,8 @@
 //! record), optimizer state (burnpack, may be empty) — then the CRC-32 of
 //! everything before it. A truncated, corrupt or foreign file is an error
 //! that names the file; so is a checkpoint whose architecture differs from
-//! the configuration it is loaded for.
+//! the configuration it is loaded for, and so is one whose header config
+//! breaks the rules of a training config (checked on every load).
 
 use burn::module::Module;
 use burn::store::ModuleRecord;
@@ -98,6 +99,17 @@ pub enum CheckpointError {
         checkpoint: String,
         /// Value in the config.
         config: String,
+    },
+    /// The header's config breaks the rules every training config is held
+    /// to ([`DfRnnConfig::validate`]): an edited or foreign file.
+    #[error(
+        "checkpoint {path} holds an invalid config: {source}; a checkpoint written by `trafficloop train` always passes this check, so the file was edited or does not come from it (re-copy it or retrain)"
+    )]
+    Config {
+        /// File.
+        path: PathBuf,
+        /// The rule broken.
+        source: super::config::ConfigError,
     },
     /// The weights do not fit the model the header (or config) describes.
     #[error("checkpoint {path}: weights do not fit the model: {reason}")]
@@ -222,8 +234,9 @@ impl Checkpoint {
                 .get(at..at + 8)
                 .map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")) as usize)
                 .ok_or_else(|| corrupt(format!("truncated before the {name} length")))?;
-            let data = body
-                .get(at + 8..at + 8 + len)
+            let data = (at + 8)
+                .checked_add(len)
+                .and_then(|end| body.get(at + 8..end))
                 .ok_or_else(|| corrupt(format!("truncated inside the {name}")))?;
             at += 8 + len;
             Ok(data)
@@ -235,6 +248,20 @@ impl Checkpoint {
             return Err(corrupt(format!(
                 "format {} v{}, expected {FORMAT} v{VERSION}",
                 header.format, header.version
+            )));
+        }
+        header
+            .config
+            .validate()
+            .map_err(|source| CheckpointError::Config {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        if header.epoch > super::config::MAX_EPOCHS {
+            return Err(corrupt(format!(
+                "it claims {} completed epochs; at most {} are possible",
+                header.epoch,
+                super::config::MAX_EPOCHS
             )));
         }
         let weights = section("weights")?.to_vec();

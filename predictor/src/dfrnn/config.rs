@@ -305,14 +305,16 @@ impl DfRnnConfig {
         Ok(cfg)
     }
 
-    /// Checks value ranges, naming the field and a working value.
+    /// Checks value ranges, naming the field, the bounds and a working
+    /// value: every number finite and within the bounds of [`ModelConfig::validate`]
+    /// and those below (the upper bounds keep a typo from allocating
+    /// terabytes). Checkpoints are checked with the same rules when they load.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.model.validate()?;
         let t = &self.train;
         let bad = |field, message: String| Err(ConfigError::Invalid { field, message });
-        if t.batch_size == 0 {
-            return bad("train.batch_size", "must be >= 1 (paper default 32)".into());
-        }
+        count_in("train.epochs", t.epochs, 1, MAX_EPOCHS, "default 36")?;
+        count_in("train.batch_size", t.batch_size, 1, MAX_BATCH, "default 32")?;
         if !(t.lr > 0.0 && t.lr.is_finite()) || !(t.lr_min >= 0.0 && t.lr_min <= t.lr) {
             return bad(
                 "train.lr",
@@ -322,12 +324,17 @@ impl DfRnnConfig {
                 ),
             );
         }
-        if !(t.grad_clip_norm > 0.0) {
+        if !(t.grad_clip_norm > 0.0 && t.grad_clip_norm.is_finite()) {
             return bad(
                 "train.grad_clip_norm",
-                format!("must be > 0 (default 5), got {}", t.grad_clip_norm),
+                format!(
+                    "must be a finite number > 0 (default 5), got {}",
+                    t.grad_clip_norm
+                ),
             );
         }
+        positive_in("train.wta_m", t.wta_m, 1e6, "the paper's 20")?;
+        positive_in("train.wta_d_hat", t.wta_d_hat, 1e4, "the paper's 2 m")?;
         if !(0.0..1.0).contains(&t.val_fraction) {
             return bad(
                 "train.val_fraction",
@@ -340,6 +347,15 @@ impl DfRnnConfig {
                 format!(
                     "must be in [0, 180] degrees (180 = any angle), got {}",
                     t.augment_rotation_deg
+                ),
+            );
+        }
+        if !(0.0..=1000.0).contains(&t.augment_translation_m) {
+            return bad(
+                "train.augment_translation_m",
+                format!(
+                    "must be in [0, 1000] m (default 5), got {}",
+                    t.augment_translation_m
                 ),
             );
         }
@@ -388,30 +404,116 @@ impl DfRnnConfig {
                 ),
             );
         }
+        if let Some((name, n)) = t.oversample.iter().find(|(_, n)| **n > MAX_OVERSAMPLE) {
+            return bad(
+                "train.oversample",
+                format!(
+                    "scenario {name:?} has factor {n}; factors are 1 to {MAX_OVERSAMPLE} (each scene enters an epoch that many times)"
+                ),
+            );
+        }
         Ok(())
     }
 }
 
+/// Upper bounds of the size fields, far above any useful value (the
+/// paper's sizes are 64-128) and low enough that no single one allocates
+/// more than a few hundred megabytes of weights.
+pub const MAX_WIDTH: usize = 2048;
+/// Most attention heads (paper: 8).
+pub const MAX_HEADS: usize = 64;
+/// Most mixture modes (paper: 6).
+pub const MAX_MODES: usize = 64;
+/// Most observed or future steps (paper: 20 and 30).
+pub const MAX_STEPS: usize = 1000;
+/// Largest odd convolution kernel (ours: 3).
+pub const MAX_KERNEL: usize = 31;
+/// Most points per polyline segment (paper: 10).
+pub const MAX_POLYLINE_POINTS: usize = 100;
+/// Most polylines per scene (ours: 128).
+pub const MAX_POLYLINES: usize = 2048;
+/// Most agents per scene (ours: 64).
+pub const MAX_AGENTS: usize = 1024;
+/// Most epochs (ours: 36).
+pub const MAX_EPOCHS: usize = 100_000;
+/// Largest batch (ours: 32).
+pub const MAX_BATCH: usize = 1024;
+/// Largest oversampling factor.
+pub const MAX_OVERSAMPLE: usize = 100;
+
+fn count_in(
+    field: &'static str,
+    value: usize,
+    lo: usize,
+    hi: usize,
+    note: &str,
+) -> Result<(), ConfigError> {
+    if (lo..=hi).contains(&value) {
+        return Ok(());
+    }
+    Err(ConfigError::Invalid {
+        field,
+        message: format!("must be {lo} to {hi} ({note}), got {value}"),
+    })
+}
+
+fn positive_in(field: &'static str, value: f64, hi: f64, note: &str) -> Result<(), ConfigError> {
+    if value > 0.0 && value <= hi {
+        return Ok(());
+    }
+    Err(ConfigError::Invalid {
+        field,
+        message: format!("must be a number > 0 and <= {hi} ({note}), got {value}"),
+    })
+}
+
+fn range_in(
+    field: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    note: &str,
+) -> Result<(), ConfigError> {
+    if value >= lo && value <= hi {
+        return Ok(());
+    }
+    Err(ConfigError::Invalid {
+        field,
+        message: format!("must be a number in [{lo}, {hi}] ({note}), got {value}"),
+    })
+}
+
 impl ModelConfig {
-    /// Checks value ranges, naming the field and a working value.
+    /// Checks value ranges, naming the field, the bounds and a working
+    /// value: every count in its range (sizes at most [`MAX_WIDTH`],
+    /// [`MAX_AGENTS`] agents, ...), every number finite and in range.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |field, message: String| Err(ConfigError::Invalid { field, message });
-        if self.obs_steps < 2 || self.fut_steps == 0 {
-            return bad(
-                "model.obs_steps",
-                format!(
-                    "need obs_steps >= 2 and fut_steps >= 1, got {} / {}",
-                    self.obs_steps, self.fut_steps
-                ),
-            );
-        }
-        if !(self.dt > 0.0) {
-            return bad(
-                "model.dt",
-                format!("must be > 0 s (0.1 at 10 Hz), got {}", self.dt),
-            );
-        }
-        if self.hidden == 0 || self.hidden % self.social_heads.max(1) != 0 {
+        count_in(
+            "model.obs_steps",
+            self.obs_steps,
+            2,
+            MAX_STEPS,
+            "the paper's 20",
+        )?;
+        count_in(
+            "model.fut_steps",
+            self.fut_steps,
+            1,
+            MAX_STEPS,
+            "the paper's 30",
+        )?;
+        range_in("model.dt", self.dt, 1e-3, 10.0, "s; 0.1 at 10 Hz")?;
+        count_in(
+            "model.social_heads",
+            self.social_heads,
+            1,
+            MAX_HEADS,
+            "the paper's 8",
+        )?;
+        count_in("model.lane_heads", self.lane_heads, 1, MAX_HEADS, "ours: 8")?;
+        count_in("model.hidden", self.hidden, 1, MAX_WIDTH, "ours: 128")?;
+        if self.hidden % self.social_heads != 0 {
             return bad(
                 "model.hidden",
                 format!(
@@ -420,7 +522,14 @@ impl ModelConfig {
                 ),
             );
         }
-        if self.map_hidden == 0 || self.map_hidden % self.lane_heads.max(1) != 0 {
+        count_in(
+            "model.map_hidden",
+            self.map_hidden,
+            1,
+            MAX_WIDTH,
+            "the paper's 64",
+        )?;
+        if self.map_hidden % self.lane_heads != 0 {
             return bad(
                 "model.map_hidden",
                 format!(
@@ -429,16 +538,56 @@ impl ModelConfig {
                 ),
             );
         }
-        if self.modes == 0
-            || self.map_every == 0
-            || self.polyline_points < 2
-            || self.max_agents == 0
-        {
-            return bad(
-                "model.modes",
-                "modes, map_every, max_agents must be >= 1 and polyline_points >= 2".into(),
-            );
-        }
+        count_in(
+            "model.enc_conv_channels",
+            self.enc_conv_channels,
+            1,
+            MAX_WIDTH,
+            "ours: 64",
+        )?;
+        count_in(
+            "model.head_hidden",
+            self.head_hidden,
+            1,
+            MAX_WIDTH,
+            "ours: 128",
+        )?;
+        count_in("model.modes", self.modes, 1, MAX_MODES, "the paper's 6")?;
+        count_in(
+            "model.map_every",
+            self.map_every,
+            1,
+            MAX_STEPS,
+            "the paper's 10",
+        )?;
+        count_in(
+            "model.polyline_points",
+            self.polyline_points,
+            2,
+            MAX_POLYLINE_POINTS,
+            "the paper's 10",
+        )?;
+        count_in(
+            "model.max_polylines",
+            self.max_polylines,
+            1,
+            MAX_POLYLINES,
+            "ours: 128",
+        )?;
+        count_in(
+            "model.max_agents",
+            self.max_agents,
+            1,
+            MAX_AGENTS,
+            "ours: 64",
+        )?;
+        count_in(
+            "model.conv_kernel",
+            self.conv_kernel,
+            1,
+            MAX_KERNEL,
+            "ours: 3",
+        )?;
         if self.conv_kernel % 2 == 0 {
             return bad(
                 "model.conv_kernel",
@@ -451,15 +600,49 @@ impl ModelConfig {
         if let Err(e) = self.smoother.validate() {
             return bad("model.smoother", e.to_string());
         }
-        if !(self.discount_lambda_m > 0.0)
-            || !(self.polyline_spacing_m > 0.0)
-            || !(self.map_radius_m > 0.0)
-        {
-            return bad(
-                "model.discount_lambda_m",
-                "discount_lambda_m, polyline_spacing_m and map_radius_m must be > 0".into(),
-            );
-        }
+        positive_in(
+            "model.discount_lambda_m",
+            self.discount_lambda_m,
+            1e4,
+            "ours: 10 m",
+        )?;
+        range_in(
+            "model.discount_beta",
+            self.discount_beta,
+            0.0,
+            1e3,
+            "ours: 2",
+        )?;
+        range_in(
+            "model.discount_min_speed",
+            self.discount_min_speed,
+            0.0,
+            1e3,
+            "m/s; ours: 0.5",
+        )?;
+        positive_in("model.map_radius_m", self.map_radius_m, 1e3, "ours: 50 m")?;
+        range_in(
+            "model.polyline_spacing_m",
+            self.polyline_spacing_m,
+            0.1,
+            100.0,
+            "ours: 2 m",
+        )?;
+        range_in(
+            "model.position_scale_m",
+            self.position_scale_m,
+            0.01,
+            1e4,
+            "ours: 20 m",
+        )?;
+        range_in(
+            "model.velocity_scale",
+            self.velocity_scale,
+            0.01,
+            1e4,
+            "m/s; ours: 10",
+        )?;
+        positive_in("model.log_std_limit", self.log_std_limit, 20.0, "ours: 6")?;
         Ok(())
     }
 
