@@ -193,6 +193,12 @@ impl TrainObserver for Bar {
             b.finish_and_clear();
         }
         let val = r.val.map_or("no validation scenes".to_string(), |v| {
+            if v.forecasts == 0 {
+                return format!(
+                    "val nll {:.3} | no validation forecast scored ({} unscorable): no metrics this epoch",
+                    v.nll, v.unscored
+                );
+            }
             format!(
                 "val nll {:.3} | K=6 minADE {:.3} minFDE {:.3} MR {:.3} off-road {:.3} | K=1 minADE {:.3} minFDE {:.3} MR {:.3} ({} forecasts)",
                 v.nll, v.min_ade_k6, v.min_fde_k6, v.miss_rate_k6, v.offroad_modes, v.min_ade_k1, v.min_fde_k1, v.miss_rate_k1, v.forecasts
@@ -217,6 +223,16 @@ impl TrainObserver for Bar {
 
 /// Runs the subcommand.
 pub fn run(args: TrainArgs) -> anyhow::Result<()> {
+    // Flags first: a bad one fails before any data is loaded.
+    let max_epochs = trafficloop_predictor::dfrnn::config::MAX_EPOCHS;
+    if let Some(e) = args.epochs.filter(|e| !(1..=max_epochs).contains(e)) {
+        bail!(
+            "--epochs {e}: must be 1 to {max_epochs} (each epoch writes a checkpoint; 0 would train and write nothing)"
+        );
+    }
+    if args.train_scenes == Some(0) {
+        bail!("--train-scenes 0: must be >= 1 (leave it out to train on every scene)");
+    }
     let cfg = match &args.config {
         Some(path) => DfRnnConfig::load(path)?,
         None => DfRnnConfig::default(),

@@ -267,6 +267,13 @@ pub fn train(
 ) -> Result<Vec<EpochReport>, TrainError> {
     cfg.validate()?;
     let other = |e: String| TrainError::Other(e);
+    let epochs = opts.epochs.unwrap_or(cfg.train.epochs);
+    if !(1..=super::config::MAX_EPOCHS).contains(&epochs) {
+        return Err(other(format!(
+            "--epochs {epochs}: must be 1 to {} (each epoch writes a checkpoint; 0 would train and write nothing)",
+            super::config::MAX_EPOCHS
+        )));
+    }
     std::fs::create_dir_all(&opts.out_dir)
         .map_err(|e| other(format!("cannot create {}: {e}", opts.out_dir.display())))?;
     let device = opts.device.clone().autodiff();
@@ -276,7 +283,6 @@ pub fn train(
         return Err(other("no training scenes; point --data at a folder with scenes (trafficloop generate writes them)".into()));
     }
     let pool = epoch_pool(train, &cfg.train.oversample).map_err(other)?;
-    let epochs = opts.epochs.unwrap_or(cfg.train.epochs);
     let bs = cfg.train.batch_size;
     let batches = pool.len().div_ceil(bs);
     let total_steps = (epochs * batches) as u64;
@@ -309,6 +315,14 @@ pub fn train(
         }
         first_epoch = ckpt.header.epoch + 1;
         step = ckpt.header.step;
+        if first_epoch > epochs {
+            return Err(other(format!(
+                "--resume: {} has already completed epoch {} of {epochs}, so there is nothing to train; pass --epochs N with N > {} to train on",
+                last_path.display(),
+                ckpt.header.epoch,
+                ckpt.header.epoch
+            )));
+        }
     }
 
     let mut reports = Vec::new();
@@ -332,18 +346,57 @@ pub fn train(
                 * (1.0 - step as f64 / total_steps.max(1) as f64).max(0.0);
             lr = cosine_lr(cfg.train.lr, cfg.train.lr_min, step, total_steps);
             let (objective, nll) = training_loss(&model, &batch, cfg, alpha);
+            let (o, n) = (scalar(objective.clone()), scalar(nll));
+            if !(o.is_finite() && n.is_finite()) {
+                return Err(diverged(
+                    epoch,
+                    step,
+                    lr,
+                    &format!("the training loss is {o} (NLL {n})"),
+                ));
+            }
             let mut grads = GradientsParams::from_grads(objective.backward(), &model);
-            let (m, _norm) = clip_global_norm(model, &mut grads, cfg.train.grad_clip_norm);
+            let (m, norm) = clip_global_norm(model, &mut grads, cfg.train.grad_clip_norm);
+            if !norm.is_finite() {
+                return Err(diverged(
+                    epoch,
+                    step,
+                    lr,
+                    &format!("the gradient norm is {norm}"),
+                ));
+            }
             model = optim.step(lr, m, grads);
             step += 1;
-            let o = scalar(objective);
             obj_sum += o;
-            nll_sum += scalar(nll);
+            nll_sum += n;
             obs.batch_done(o);
+        }
+        if let Some(name) = first_non_finite_parameter(&model) {
+            return Err(diverged(
+                epoch,
+                step,
+                lr,
+                &format!("parameter {name} holds non-finite values after the epoch"),
+            ));
         }
         let val_metrics =
             (!val_inputs.is_empty()).then(|| validate(&model, &val_inputs, cfg, &device));
+        if let Some(v) = val_metrics.filter(|v| !v.nll.is_finite()) {
+            return Err(diverged(
+                epoch,
+                step,
+                lr,
+                &format!(
+                    "the validation NLL is {} ({} of {} validation forecasts scored)",
+                    v.nll,
+                    v.forecasts,
+                    v.forecasts + v.unscored
+                ),
+            ));
+        }
+        // Only scored metrics go into the checkpoint (a header holds numbers).
         let metrics: Vec<(String, f64)> = val_metrics
+            .filter(|v| v.forecasts > 0)
             .map(|v| {
                 vec![
                     ("val_nll".into(), v.nll),
@@ -383,6 +436,41 @@ pub fn train(
         reports.push(report);
     }
     Ok(reports)
+}
+
+/// The error of a training whose numbers left the finite range: nothing of
+/// this epoch is saved (the checkpoints of earlier epochs stay).
+fn diverged(epoch: usize, step: u64, lr: f64, what: &str) -> TrainError {
+    TrainError::Other(format!(
+        "diverged in epoch {epoch} at optimizer step {step} (learning rate {lr:.3e}): {what}; stopped without saving this epoch's checkpoint. Lower train.lr (default 1e-3) or train.grad_clip_norm (default 5), and check the data for extreme values"
+    ))
+}
+
+struct NonFinite {
+    index: usize,
+    found: Option<usize>,
+}
+
+impl ModuleVisitor for NonFinite {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if self.found.is_none() {
+            let finite = param.val().into_data().iter::<f32>().all(|v| v.is_finite());
+            if !finite {
+                self.found = Some(self.index);
+            }
+        }
+        self.index += 1;
+    }
+}
+
+/// The first parameter (as `#index of count`) with a NaN or infinite value.
+fn first_non_finite_parameter(model: &DfRnnModel) -> Option<String> {
+    let mut v = NonFinite {
+        index: 0,
+        found: None,
+    };
+    model.visit(&mut v);
+    v.found.map(|i| format!("#{i} of {}", v.index))
 }
 
 fn append_jsonl(path: &Path, report: &EpochReport) -> Result<(), String> {

@@ -17,8 +17,12 @@ use super::train::scalar;
 /// Validation metrics of one epoch (K = 1 and K = 6, DESIGN §7, via `trafficloop-metrics`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct ValMetrics {
-    /// Forecasts scored.
+    /// Forecasts scored. With none, the metrics below are NaN (`null` in
+    /// JSON), never 0: there is nothing they could average.
     pub forecasts: usize,
+    /// Agents with a known future whose forecast could not be scored (a
+    /// non-finite prediction).
+    pub unscored: usize,
     /// Plain mixture NLL per known agent-step.
     pub nll: f64,
     /// minADE, K = 1.
@@ -114,6 +118,7 @@ pub fn validate(
                 score_forecast(&forecast, &gt_pts, &valid, 1, &ctx),
                 score_forecast(&forecast, &gt_pts, &valid, 6, &ctx),
             ) else {
+                m.unscored += 1;
                 continue;
             };
             m.forecasts += 1;
@@ -125,7 +130,12 @@ pub fn validate(
             m.miss_rate_k6 += k6.miss as u8 as f64;
         }
     }
-    let n = m.forecasts.max(1) as f64;
+    // No forecast scored: NaN, not a perfect 0.
+    let n = if m.forecasts == 0 {
+        f64::NAN
+    } else {
+        m.forecasts as f64
+    };
     for v in [
         &mut m.min_ade_k1,
         &mut m.min_fde_k1,
