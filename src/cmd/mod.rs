@@ -66,6 +66,33 @@ pub fn predictor_options(
     if !(timeout.is_finite() && timeout > 0.0 && timeout < 1e9) {
         anyhow::bail!("--python-timeout {timeout}: must be a positive number of seconds");
     }
+    if let Some(path) = &checkpoint {
+        let uses = predictors.iter().any(|p| p == "dfrnn");
+        let only = format!(
+            "only the dfrnn predictor reads --checkpoint, and -p {} does not include it",
+            predictors.join(",")
+        );
+        if !path.is_file() {
+            let what = if path.exists() {
+                "is not a file"
+            } else {
+                "does not exist"
+            };
+            if uses {
+                anyhow::bail!(
+                    "--checkpoint {}: {what}; pass a .dfrnn file written by `trafficloop train`, or leave --checkpoint out for the shipped model",
+                    path.display()
+                );
+            }
+            anyhow::bail!(
+                "--checkpoint {}: {what} ({only}; leave --checkpoint out)",
+                path.display()
+            );
+        }
+        if !uses {
+            eprintln!("note: --checkpoint {} is not used: {only}", path.display());
+        }
+    }
     let checkpoint = match checkpoint {
         Some(c) => Some(c),
         None if predictors.iter().any(|p| p == "dfrnn") => Some(default_checkpoint()?),
