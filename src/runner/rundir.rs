@@ -102,11 +102,19 @@ impl RunDir {
         if tmp.exists() {
             std::fs::remove_dir_all(&tmp).ok();
         }
-        std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        write(&tmp)?;
-        let json = serde_json::to_string_pretty(result)?;
-        std::fs::write(tmp.join("result.json"), json)
-            .with_context(|| format!("writing result of {}", result.run))?;
+        let filled = std::fs::create_dir_all(&tmp)
+            .with_context(|| format!("creating {}", tmp.display()))
+            .and_then(|()| write(&tmp))
+            .and_then(|()| {
+                let json = serde_json::to_string_pretty(result)?;
+                std::fs::write(tmp.join("result.json"), json)
+                    .with_context(|| format!("writing result of {}", result.run))
+            });
+        if let Err(e) = filled {
+            // Nothing half-written stays behind (a full disk, a failed artifact).
+            std::fs::remove_dir_all(&tmp).ok();
+            return Err(e);
+        }
         if final_path.exists() {
             std::fs::remove_dir_all(&final_path).ok();
         }
@@ -135,10 +143,58 @@ impl RunDir {
 
     /// Writes a file of the run directory atomically (temp + rename).
     pub fn write_atomic(&self, name: &str, bytes: &[u8]) -> Result<()> {
-        let path = self.root.join(name);
-        let tmp = self.root.join(format!(".{name}.tmp"));
-        std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
-        Ok(())
+        // A temporary file beside the target that is removed when the write
+        // fails (a full disk leaves nothing behind).
+        Ok(trafficloop_dataset::atomic::write_bytes_atomic(
+            &self.root.join(name),
+            bytes,
+        )?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(run: &str) -> RunResult {
+        RunResult {
+            run: run.into(),
+            scenario: "road".into(),
+            seed: 0,
+            backend: "rapier".into(),
+            sim_steps: 1,
+            agent_steps: 1,
+            wall_s: 0.0,
+            predictors: vec![],
+            has_ego: false,
+            closed_loop: Default::default(),
+            fingerprint: "f".into(),
+        }
+    }
+
+    #[test]
+    fn a_failed_save_leaves_nothing_behind() {
+        let dir = tempfile::tempdir().unwrap();
+        let rd = RunDir::prepare(&dir.path().join("out"), false, false).unwrap();
+        let e = rd
+            .save_finished(&result("road__seed0"), |tmp| {
+                std::fs::write(tmp.join("half.parquet"), b"half")?;
+                anyhow::bail!("No space left on device")
+            })
+            .unwrap_err();
+        assert!(e.to_string().contains("No space left"));
+        let left: Vec<_> = std::fs::read_dir(rd.root().join("scenarios"))
+            .unwrap()
+            .collect();
+        assert!(left.is_empty(), "left behind: {left:?}");
+        rd.save_finished(&result("road__seed0"), |_| Ok(()))
+            .unwrap();
+        assert_eq!(rd.finished_runs(), vec!["road__seed0".to_string()]);
+        rd.write_atomic("summary.md", b"# ok").unwrap();
+        let names: Vec<String> = std::fs::read_dir(rd.root())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        assert!(names.iter().all(|n| !n.starts_with(".")), "{names:?}");
     }
 }
