@@ -403,3 +403,38 @@ fn flipped_bytes_in_an_export_are_an_error_not_numbers() {
     std::fs::write(&path, &good).unwrap();
     av2::read_scenario(&path).unwrap();
 }
+
+#[test]
+fn map_coordinates_and_lane_lengths_are_bounded() {
+    // A lane reaching 1e12 m made DF-RNN resample it into 5e11 points (an
+    // 8 TB allocation); such maps are errors naming the lane and the point.
+    let scene = scene();
+    let cases: [(&str, f64, &[&str]); 2] = [
+        ("far", 1e12, &["_lane_boundary[", ".x is 1e12", "at most 1e7 m"]),
+        ("long", 5e6, &["centerline is", "at most 1e5 m"]),
+    ];
+    for (name, x, fragments) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = av2::write_scene(dir.path(), &scene).unwrap();
+        let path = folder.join(av2::map_file(&scene.id));
+        let mut doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        let lane = doc["lane_segments"]
+            .as_object_mut()
+            .unwrap()
+            .values_mut()
+            .next()
+            .unwrap();
+        for side in ["left_lane_boundary", "right_lane_boundary"] {
+            let pts = lane[side].as_array_mut().unwrap();
+            let last = pts.len() - 1;
+            pts[last]["x"] = x.into();
+        }
+        std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+        let msg = av2::read_scenario_dir(&folder).unwrap_err().to_string();
+        assert!(msg.contains(&av2::map_file(&scene.id)), "{name}: {msg}");
+        for f in fragments {
+            assert!(msg.contains(f), "{name}: `{f}` not in {msg}");
+        }
+    }
+}

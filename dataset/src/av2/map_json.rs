@@ -209,6 +209,49 @@ pub fn default_speed_limit(kind: LaneKind) -> f64 {
     }
 }
 
+/// Longest lane segment (m) a map may hold: longer ones would be
+/// resampled into millions of points by every consumer.
+pub const MAX_LANE_LENGTH_M: f64 = 1e5;
+
+/// Every point of the map within [`super::MAX_ABS_POSITION_M`] (the bound
+/// of the scenario positions), naming the first that is not.
+fn check_points(doc: &StaticMap) -> std::result::Result<(), String> {
+    let limit = super::MAX_ABS_POSITION_M;
+    let check = |what: String, points: &[Point]| {
+        for (i, p) in points.iter().enumerate() {
+            for (axis, v) in [("x", p.x), ("y", p.y), ("z", p.z)] {
+                if !(v.abs() <= limit) {
+                    return Err(format!(
+                        "{what}[{i}].{axis} is {v:e}; expected a coordinate of at most {limit:e} m in magnitude"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    };
+    for s in doc.lane_segments.values() {
+        check(
+            format!("lane segment {}: left_lane_boundary", s.id),
+            &s.left_lane_boundary,
+        )?;
+        check(
+            format!("lane segment {}: right_lane_boundary", s.id),
+            &s.right_lane_boundary,
+        )?;
+    }
+    for a in doc.drivable_areas.values() {
+        check(
+            format!("drivable area {}: area_boundary", a.id),
+            &a.area_boundary,
+        )?;
+    }
+    for c in doc.pedestrian_crossings.values() {
+        check(format!("pedestrian crossing {}: edge1", c.id), &c.edge1)?;
+        check(format!("pedestrian crossing {}: edge2", c.id), &c.edge2)?;
+    }
+    Ok(())
+}
+
 fn p2(points: &[Point]) -> Vec<P2> {
     points.iter().map(|p| P2::new(p.x, p.y)).collect()
 }
@@ -243,14 +286,23 @@ fn midline(left: &Polyline, right: &Polyline) -> Vec<P2> {
 /// Drivable areas that are exactly a lane's strip are left to the lane (so
 /// our own files read back to the map that was written); the rest become
 /// junction areas. Crosswalks get the vehicle lanes whose centerline crosses
-/// them. `city` names the map.
+/// them. `city` names the map. Every coordinate must be at most
+/// [`super::MAX_ABS_POSITION_M`] in magnitude, every lane segment at most
+/// [`MAX_LANE_LENGTH_M`] long and lane segment ids unique.
 pub fn read_map(path: &Path, city: &str) -> Result<Map> {
     let text = std::fs::read(path).map_err(|e| DatasetError::io(path, e))?;
     let doc: StaticMap = serde_json::from_slice(&text)
         .map_err(|e| DatasetError::format(path, format!("not an Argoverse 2 map archive: {e}")))?;
     let bad = |r: String| DatasetError::format(path, r);
+    check_points(&doc).map_err(bad)?;
     let mut segs: Vec<&LaneSegment> = doc.lane_segments.values().collect();
     segs.sort_by_key(|s| s.id);
+    if let Some(w) = segs.windows(2).find(|w| w[0].id == w[1].id) {
+        return Err(bad(format!(
+            "lane segment id {} appears twice; expected unique ids",
+            w[0].id
+        )));
+    }
     let index: HashMap<i64, LaneId> = segs
         .iter()
         .enumerate()
@@ -289,6 +341,13 @@ pub fn read_map(path: &Path, city: &str) -> Result<Map> {
                 s.id
             ))
         })?;
+        if center.length() > MAX_LANE_LENGTH_M {
+            return Err(bad(format!(
+                "lane segment {}: its centerline is {:.3e} m long; expected at most {MAX_LANE_LENGTH_M:e} m (Argoverse 2 lane segments are tens of metres)",
+                s.id,
+                center.length()
+            )));
+        }
         let dist = |b: &Polyline| {
             b.points()
                 .iter()

@@ -6,10 +6,12 @@ Run from the repository root with the reference environment:
 
 Each case is a folder holding one `scenario_<case>.parquet`: a small valid
 scenario (two vehicle tracks, five timestamps) with one thing broken, the
-way a foreign tool, a hostile user or a bad disk could break it. The
+way a foreign tool, a hostile user or a bad disk could break it (or, for
+`map_*`, a valid scenario beside a bad map). The
 expected error of each is in manifest.json.
 """
 
+import json
 import os
 import shutil
 
@@ -211,6 +213,26 @@ def main():
         compression="NONE",
     )
     flip_tail_of_column(path, "position_x", 64)
+
+    # A valid scenario whose map has a lane reaching 1e12 m: DF-RNN
+    # resampled it into 5e11 points (an 8 TB allocation).
+    path = write("map_coordinate_1e12", base_columns())
+    lane = {
+        "id": 1,
+        "is_intersection": False,
+        "lane_type": "VEHICLE",
+        "left_lane_boundary": [{"x": 0.0, "y": 4.0, "z": 0.0}, {"x": 1e12, "y": 4.0, "z": 0.0}],
+        "left_lane_mark_type": "SOLID_WHITE",
+        "left_neighbor_id": None,
+        "predecessors": [],
+        "right_lane_boundary": [{"x": 0.0, "y": 0.0, "z": 0.0}, {"x": 1e12, "y": 0.0, "z": 0.0}],
+        "right_lane_mark_type": "SOLID_WHITE",
+        "right_neighbor_id": None,
+        "successors": [],
+    }
+    doc = {"drivable_areas": {}, "lane_segments": {"1": lane}, "pedestrian_crossings": {}}
+    with open(os.path.join(os.path.dirname(path), "log_map_archive_map_coordinate_1e12.json"), "w") as f:
+        json.dump(doc, f, indent=1)
 
     path = folder("not_parquet")
     with open(path, "w") as f:
