@@ -31,8 +31,12 @@ fn track_uuid(id: AgentId) -> String {
     format!("00000000-0000-0000-0000-{:012}", id.0)
 }
 
+/// The agent number of a track id as [`track_uuid`] writes it (exactly that
+/// form, so two spellings never give one number).
 fn parse_uuid(s: &str) -> Option<u32> {
-    s.strip_prefix("00000000-0000-0000-0000-")?.parse().ok()
+    let digits = s.strip_prefix("00000000-0000-0000-0000-")?;
+    let n: u32 = digits.parse().ok()?;
+    (format!("{n:012}") == digits).then_some(n)
 }
 
 /// Writes `scene` as CSV to `path` (atomically).
@@ -113,6 +117,25 @@ pub fn read_csv(path: &Path, obs_steps: usize) -> Result<Scene> {
     if rows.is_empty() {
         return Err(bad("no rows".into()));
     }
+    let limit = av2::MAX_ABS_POSITION_M;
+    for (i, r) in rows.iter().enumerate() {
+        // Data row i is line i + 2 (after the header).
+        if !r.TIMESTAMP.is_finite() || r.TIMESTAMP < 0.0 {
+            return Err(bad(format!(
+                "line {}: TIMESTAMP is {}; expected a finite number of seconds >= 0",
+                i + 2,
+                r.TIMESTAMP
+            )));
+        }
+        for (name, v) in [("X", r.X), ("Y", r.Y)] {
+            if !(v.abs() <= limit) {
+                return Err(bad(format!(
+                    "line {}: {name} is {v:e}; expected a finite coordinate of at most {limit:e} m in magnitude",
+                    i + 2
+                )));
+            }
+        }
+    }
     let mut stamps: Vec<f64> = rows.iter().map(|r| r.TIMESTAMP).collect();
     stamps.sort_by(f64::total_cmp);
     stamps.dedup();
@@ -122,28 +145,59 @@ pub fn read_csv(path: &Path, obs_steps: usize) -> Result<Scene> {
             "{n} timestamps, need more than the {obs_steps} observed steps"
         )));
     }
+    if n as i64 > av2::MAX_TIMESTAMPS {
+        return Err(bad(format!(
+            "{n} distinct timestamps; expected at most {} (Argoverse 1: 50)",
+            av2::MAX_TIMESTAMPS
+        )));
+    }
     let dt = (stamps[n - 1] - stamps[0]) / (n - 1) as f64;
-    if !(dt > 0.0 && dt.is_finite()) {
-        return Err(bad("timestamps do not increase".into()));
+    let (lo, hi) = (
+        av2::STEP_NS_RANGE.0 as f64 / 1e9,
+        av2::STEP_NS_RANGE.1 as f64 / 1e9,
+    );
+    if !(dt >= lo && dt <= hi) {
+        return Err(bad(format!(
+            "{n} timestamps from {} to {} s are a step of {dt:.3e} s; expected {lo} to {hi} s (Argoverse 1: 0.1 s)",
+            stamps[0],
+            stamps[n - 1]
+        )));
     }
     let start_step = (stamps[0] / dt).round().max(0.0) as u64;
     let mut order: Vec<&str> = Vec::new();
+    let mut listed: std::collections::HashSet<&str> = std::collections::HashSet::new();
     for r in &rows {
-        if !order.contains(&r.TRACK_ID.as_str()) {
+        if listed.insert(&r.TRACK_ID) {
             order.push(&r.TRACK_ID);
         }
+    }
+    if order.len().saturating_mul(n) > av2::MAX_STATES {
+        return Err(bad(format!(
+            "{} tracks x {n} timestamps = {} states; this reader holds at most {} per scene (Argoverse 1: ~2500)",
+            order.len(),
+            order.len().saturating_mul(n),
+            av2::MAX_STATES
+        )));
     }
     let max = order
         .iter()
         .filter_map(|s| parse_uuid(s))
         .max()
-        .map_or(0, |m| m + 1);
+        .map_or(0u64, |m| m as u64 + 1);
     let mut others: Vec<&str> = order
         .iter()
         .copied()
         .filter(|s| parse_uuid(s).is_none())
         .collect();
     others.sort();
+    if max + others.len() as u64 > u32::MAX as u64 + 1 {
+        return Err(bad(format!(
+            "track ids up to {} and {} other ids do not fit the 32-bit agent ids",
+            max - 1,
+            others.len()
+        )));
+    }
+    let max = max as u32;
     let id_of = |s: &str| {
         parse_uuid(s)
             .map(AgentId)
@@ -180,6 +234,12 @@ pub fn read_csv(path: &Path, obs_steps: usize) -> Result<Scene> {
             }
         }
         let s = &mut t.states[k];
+        if s.valid {
+            return Err(bad(format!(
+                "track {} has two rows at TIMESTAMP {}; expected one row per track and timestamp",
+                r.TRACK_ID, r.TIMESTAMP
+            )));
+        }
         s.position = P2::new(r.X, r.Y);
         s.valid = true;
         s.is_ego = r.OBJECT_TYPE == "AV";
