@@ -410,7 +410,11 @@ fn map_coordinates_and_lane_lengths_are_bounded() {
     // 8 TB allocation); such maps are errors naming the lane and the point.
     let scene = scene();
     let cases: [(&str, f64, &[&str]); 2] = [
-        ("far", 1e12, &["_lane_boundary[", ".x is 1e12", "at most 1e7 m"]),
+        (
+            "far",
+            1e12,
+            &["_lane_boundary[", ".x is 1e12", "at most 1e7 m"],
+        ),
         ("long", 5e6, &["centerline is", "at most 1e5 m"]),
     ];
     for (name, x, fragments) in cases {
@@ -437,4 +441,43 @@ fn map_coordinates_and_lane_lengths_are_bounded() {
             assert!(msg.contains(f), "{name}: `{f}` not in {msg}");
         }
     }
+}
+
+#[test]
+fn a_small_file_that_decodes_to_gigabytes_is_an_error() {
+    // One 1 MiB city name, dictionary-encoded, in 1500 rows: a ~1 MiB file
+    // whose column decodes to 1.5 GiB of strings (no arrow schema in the
+    // file, so the reader materialises them).
+    let b = valid_batch();
+    let rows = 1500;
+    let c = arrow::compute::concat_batches(&b.schema(), &vec![b.slice(0, 1); rows]).unwrap();
+    let long = "x".repeat(1 << 20);
+    let values = StringArray::from(vec![long.as_str()]);
+    let keys = Int32Array::from(vec![0; rows]);
+    let city = DictionaryArray::<Int32Type>::try_new(keys, Arc::new(values)).unwrap();
+    let c = with_column(&c, "city", Arc::new(city));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scenario_bomb.parquet");
+    let props = parquet::file::properties::WriterProperties::builder()
+        .set_dictionary_page_size_limit(4 << 20)
+        .set_statistics_enabled(parquet::file::properties::EnabledStatistics::None)
+        .build();
+    let opts = parquet::arrow::arrow_writer::ArrowWriterOptions::new()
+        .with_properties(props)
+        .with_skip_arrow_metadata(true);
+    let mut w = parquet::arrow::ArrowWriter::try_new_with_options(
+        std::fs::File::create(&path).unwrap(),
+        c.schema(),
+        opts,
+    )
+    .unwrap();
+    w.write(&c).unwrap();
+    w.close().unwrap();
+    let size = std::fs::metadata(&path).unwrap().len();
+    assert!(size < 4 << 20, "{size} bytes");
+    let msg = av2::read_scenario(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("scenario_bomb.parquet") && msg.contains("decode to more than 1024 MiB"),
+        "{msg}"
+    );
 }

@@ -19,8 +19,8 @@ pub mod submission;
 
 pub use map_json::{MAX_LANE_LENGTH_M, map_to_json, read_map, write_map};
 pub use scenario::{
-    CONTENT_CRC_KEY, MAX_ABS_POSITION_M, MAX_ABS_VELOCITY, MAX_STATES, MAX_TIMESTAMPS,
-    STEP_NS_RANGE, ScenarioTracks, read_scenario, scenario_batch, write_scenario,
+    CONTENT_CRC_KEY, MAX_ABS_POSITION_M, MAX_ABS_VELOCITY, MAX_DECODED_BYTES, MAX_STATES,
+    MAX_TIMESTAMPS, STEP_NS_RANGE, ScenarioTracks, read_scenario, scenario_batch, write_scenario,
 };
 pub use submission::{
     MatchedSubmission, Submission, TrackSubmission, read_submission, track_id_of,

@@ -201,6 +201,8 @@ pub const MAX_TIMESTAMPS: i64 = 100_000;
 /// Most agent states (kept tracks x `num_timestamps`) the reader holds for
 /// one scenario, about 200 MB: a real Argoverse 2 scenario has ~10^4.
 pub const MAX_STATES: usize = 2_000_000;
+/// Most bytes the columns of one scenario file may decode to (1 GiB).
+pub const MAX_DECODED_BYTES: usize = 1 << 30;
 /// Shortest and longest step (ns) the timestamps may give: 1 ms and 60 s
 /// (Argoverse 2: 100 ms).
 pub const STEP_NS_RANGE: (i64, i64) = (1_000_000, 60_000_000_000);
@@ -451,10 +453,38 @@ fn read_columns(path: &Path) -> Result<Columns> {
         .key_value_metadata()
         .and_then(|kv| kv.iter().find(|k| k.key == CONTENT_CRC_KEY))
         .map(|k| k.value.clone().unwrap_or_default());
-    let reader = builder.build().map_err(pq)?;
-    let batches: Vec<RecordBatch> = reader
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|e| DatasetError::format(path, format!("parquet data is corrupt: {e}")))?;
+    // Parquet's run-length and dictionary encodings let a few kilobytes
+    // declare billions of rows or repeat a long string in every row: the
+    // rows (one per agent state) are bounded before decoding and the
+    // decoded bytes while decoding.
+    let declared = builder.metadata().file_metadata().num_rows();
+    if declared < 0 || declared as u64 > MAX_STATES as u64 {
+        return Err(DatasetError::format(
+            path,
+            format!(
+                "the file declares {declared} rows; a scenario holds one row per agent state, at most {MAX_STATES}"
+            ),
+        ));
+    }
+    // Small batches: the bound below is checked after each.
+    let reader = builder.with_batch_size(256).build().map_err(pq)?;
+    let mut batches: Vec<RecordBatch> = Vec::new();
+    let mut decoded = 0usize;
+    for batch in reader {
+        let batch = batch
+            .map_err(|e| DatasetError::format(path, format!("parquet data is corrupt: {e}")))?;
+        decoded += batch.get_array_memory_size();
+        if decoded > MAX_DECODED_BYTES {
+            return Err(DatasetError::format(
+                path,
+                format!(
+                    "the columns decode to more than {} MiB; a scenario of {MAX_STATES} states needs far less (are its strings megabytes long?)",
+                    MAX_DECODED_BYTES >> 20
+                ),
+            ));
+        }
+        batches.push(batch);
+    }
     let schema = batches
         .first()
         .map(|b| b.schema())
