@@ -4,9 +4,10 @@
 //! Everything here is plain `f32` data (no tensors), so it is cheap to build,
 //! augment and test; [`super::batch`] pads scenes into tensors.
 
-use crate::kalman::smooth_states;
+use crate::kalman::{Smoothed, smooth_states};
 use sim::geom::{heading_of, wrap_angle};
 use sim::{AgentId, LaneKind, P2, Scene, V2};
+use std::collections::HashMap;
 use trafficloop_sim as sim;
 
 use super::config::ModelConfig;
@@ -127,6 +128,35 @@ pub fn scene_inputs_around(
     cfg: &ModelConfig,
     must_include: &[AgentId],
 ) -> Result<SceneInputs, FeatureError> {
+    scene_inputs_shared(
+        scene,
+        anchor_id,
+        cfg,
+        must_include,
+        &mut SharedFeatures::default(),
+    )
+}
+
+/// What the input scenes of one scene around different anchors share, each
+/// computed once ([`scene_inputs_shared`]): every agent's Kalman-smoothed
+/// window (in world coordinates, before the frame) and every lane's
+/// resampled centerline. The inputs are the same, bit for bit, as
+/// [`scene_inputs_around`]'s. Valid for one scene and one model config.
+#[derive(Debug, Default)]
+pub struct SharedFeatures {
+    smoothed: HashMap<AgentId, Smoothed>,
+    centerlines: HashMap<sim::LaneId, Vec<P2>>,
+}
+
+/// [`scene_inputs_around`], reusing (and filling) `shared` for the same
+/// `scene` and `cfg`.
+pub fn scene_inputs_shared(
+    scene: &Scene,
+    anchor_id: AgentId,
+    cfg: &ModelConfig,
+    must_include: &[AgentId],
+    shared: &mut SharedFeatures,
+) -> Result<SceneInputs, FeatureError> {
     if scene.obs_steps < cfg.obs_steps {
         return Err(FeatureError::TooFewObserved {
             scene: scene.id.clone(),
@@ -174,8 +204,10 @@ pub fn scene_inputs_around(
     let room = cfg.max_agents.saturating_sub(agents.len());
     agents.extend(others.into_iter().take(room).map(|(_, id)| id));
 
-    let mut smoothed = Vec::with_capacity(agents.len());
     for &id in &agents {
+        if shared.smoothed.contains_key(&id) {
+            continue;
+        }
         let track = scene
             .track(id)
             .expect("agents come from the scene's tracks");
@@ -187,8 +219,9 @@ pub fn scene_inputs_around(
                 message: e.to_string(),
             }
         })?;
-        smoothed.push(s);
+        shared.smoothed.insert(id, s);
     }
+    let smoothed: Vec<&Smoothed> = agents.iter().map(|id| &shared.smoothed[id]).collect();
     let rotation = if cfg.rotate_to_anchor {
         let v = smoothed[0].velocity[cfg.obs_steps - 1];
         if v.norm() > cfg.discount_min_speed {
@@ -203,7 +236,7 @@ pub fn scene_inputs_around(
 
     let mut history = Vec::with_capacity(agents.len());
     let mut first_observed = Vec::with_capacity(agents.len());
-    for s in &smoothed {
+    for s in smoothed {
         let first_obs = s.observed.iter().position(|o| *o).unwrap_or(0);
         first_observed.push(first_obs);
         let steps = (0..cfg.obs_steps)
@@ -230,7 +263,7 @@ pub fn scene_inputs_around(
         history.push(steps);
     }
 
-    let (polylines, coverage) = polylines(scene, cfg, &frame);
+    let (polylines, coverage) = polylines(scene, cfg, &frame, &mut shared.centerlines);
     let future = agents
         .iter()
         .map(|&id| {
@@ -321,12 +354,15 @@ fn polylines(
     scene: &Scene,
     cfg: &ModelConfig,
     frame: &Frame,
+    centerlines: &mut HashMap<sim::LaneId, Vec<P2>>,
 ) -> (Vec<PolylineInput>, LaneCoverage) {
     let mut found: Vec<(f64, u32, usize, PolylineInput)> = Vec::new();
     let radius = cfg.map_radius_m;
     for (lane_id, _) in scene.map.lanes_within(&frame.origin, radius) {
         let lane = scene.map.lane(lane_id);
-        let pts = lane.centerline.resampled(cfg.polyline_spacing_m);
+        let pts = centerlines
+            .entry(lane_id)
+            .or_insert_with(|| lane.centerline.resampled(cfg.polyline_spacing_m));
         let stride = cfg.polyline_points - 1;
         let mut start = 0;
         let mut chunk = 0;

@@ -1,8 +1,15 @@
-//! `DfRnn`: the trained network as a `sim::Forecaster`. One forward pass per
-//! request: the targets are grouped by proximity ([`target_groups`]), each
-//! group is one input scene centred on it, all groups one batch, on a device without
-//! autodiff (no graph is recorded). Mode probabilities are the softmax of the
-//! time-averaged mode logits; trajectories are the mode means.
+//! `DfRnn`: the trained network as a `sim::Forecaster`. The targets are
+//! grouped by proximity ([`target_groups`]), each group is one input scene
+//! centred on it; what the groups' input scenes share (every agent's
+//! Kalman-smoothed window, every lane's resampled centerline) is computed
+//! once per request ([`SharedFeatures`]); the groups run through the network
+//! in padded batches of [`GROUPS_PER_PASS`], the batches in parallel on the
+//! rayon pool, on a device without autodiff (no graph is recorded). Mode
+//! probabilities are the softmax of the time-averaged mode logits;
+//! trajectories are the mode means. [`Batching`] keeps the earlier ways
+//! (all groups one batch; each group alone) for the equivalence test
+//! (`tests/dfrnn_batched.rs`: the same forecasts to 1e-5 m) and the bench
+//! (`benches/dfrnn_loop.rs`).
 //!
 //! A model forecasts at most the horizon it was trained for (its
 //! `ModelConfig::fut_steps`); a longer one is refused (`BadInput`) rather
@@ -12,13 +19,16 @@
 use burn::module::Module;
 use burn::tensor::Device;
 use burn::tensor::activation::softmax;
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use trafficloop_sim::{AgentId, Forecast, ForecastError, ForecastRequest, Forecaster, Scene};
 
 use super::batch::Batch;
 use super::checkpoint::{Checkpoint, CheckpointError};
-use super::features::{Frame, scene_inputs_around};
+use super::features::{
+    Frame, SceneInputs, SharedFeatures, scene_inputs_around, scene_inputs_shared,
+};
 use super::model::{DfRnnModel, Net};
 
 /// Targets within this distance (m) of a group's anchor share its input
@@ -26,6 +36,12 @@ use super::model::{DfRnnModel, Net};
 /// their own. One input scene around the focal agent alone leaves targets
 /// far from it with no lanes (the map is the 48 segments nearest the anchor).
 pub const GROUP_RADIUS_M: f64 = 15.0;
+
+/// The batched path runs the groups of a request in passes of at most this
+/// many (each one padded batch), the passes in parallel on the rayon pool. A
+/// fixed size, not one per thread: the batches, and so the forecasts' bits,
+/// do not depend on the thread count.
+pub const GROUPS_PER_PASS: usize = 8;
 
 /// Groups `targets` greedily: the first ungrouped target (the scene's focal
 /// agent first when it is a target) anchors a group with every ungrouped
@@ -59,6 +75,24 @@ pub fn target_groups(scene: &Scene, targets: &[AgentId], radius: f64) -> Vec<Vec
         left = rest;
     }
     groups
+}
+
+/// How [`DfRnn::predict_with`] runs the groups of a request through the network.
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Batching {
+    /// What [`DfRnn::predict`] does: the groups' input scenes built with
+    /// what they share computed once per request ([`SharedFeatures`]: each
+    /// agent's smoothed history, each lane's resampled centerline), then
+    /// padded batches of [`GROUPS_PER_PASS`] groups of similar polyline and
+    /// agent counts, one forward pass each, the passes in parallel.
+    Batched,
+    /// Every group's input scene built on its own, all of them one padded
+    /// batch, one forward pass (the forecaster before the shared features).
+    Collated,
+    /// Every group's input scene built on its own and run through the
+    /// network alone (the reference of the equivalence test).
+    PerGroup,
 }
 
 /// DF-RNN forecaster.
@@ -112,6 +146,20 @@ impl DfRnn {
         horizon: usize,
         modes: usize,
     ) -> Result<Vec<Forecast>, ForecastError> {
+        self.predict_with(scene, targets, horizon, modes, Batching::Batched)
+    }
+
+    /// [`DfRnn::predict`] on the given [`Batching`] (for the equivalence test and
+    /// the bench; every path gives the same forecasts).
+    #[doc(hidden)]
+    pub fn predict_with(
+        &self,
+        scene: &Scene,
+        targets: &[AgentId],
+        horizon: usize,
+        modes: usize,
+        path: Batching,
+    ) -> Result<Vec<Forecast>, ForecastError> {
         if modes == 0 || horizon == 0 {
             return Err(ForecastError::BadInput(format!(
                 "dfrnn: asked for {modes} modes and {horizon} steps; both must be >= 1"
@@ -133,32 +181,50 @@ impl DfRnn {
             )));
         }
         let bad = |e: super::features::FeatureError| ForecastError::BadInput(e.to_string());
+        let failed = |e| ForecastError::Failed(format!("{e:?}"));
         // One input scene per group of nearby targets, centred on its first.
-        let groups = target_groups(scene, targets, GROUP_RADIUS_M);
-        let inputs = groups
-            .iter()
-            .map(|g| scene_inputs_around(scene, g[0], cfg, g))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(bad)?;
-        let batch = Batch::collate(&inputs, cfg, &self.device, false);
-        let pred = self.model.forward(&batch, Net::Full, horizon);
+        let mut groups = target_groups(scene, targets, GROUP_RADIUS_M);
+        let mut inputs = match path {
+            Batching::Batched => {
+                let mut shared = SharedFeatures::default();
+                groups
+                    .iter()
+                    .map(|g| scene_inputs_shared(scene, g[0], cfg, g, &mut shared))
+                    .collect::<Result<Vec<_>, _>>()
+            }
+            Batching::Collated | Batching::PerGroup => groups
+                .iter()
+                .map(|g| scene_inputs_around(scene, g[0], cfg, g))
+                .collect::<Result<Vec<_>, _>>(),
+        }
+        .map_err(bad)?;
+        if path == Batching::Batched {
+            // Groups of similar size share a pass: less padding.
+            let mut both: Vec<_> = groups.into_iter().zip(inputs).collect();
+            both.sort_by_key(|(_, inp)| (inp.polylines.len(), inp.agents.len()));
+            (groups, inputs) = both.into_iter().unzip();
+        }
+        let chunk = GROUPS_PER_PASS;
+        // Per group: its outputs and its row block in them.
+        let outputs: Vec<Outputs> = match path {
+            Batching::PerGroup => inputs
+                .iter()
+                .map(|inp| self.run(std::slice::from_ref(inp), horizon))
+                .collect::<Result<_, _>>()
+                .map_err(failed)?,
+            Batching::Collated => vec![self.run(&inputs, horizon).map_err(failed)?],
+            Batching::Batched => inputs
+                .par_chunks(chunk)
+                .map(|c| self.run(c, horizon))
+                .collect::<Result<_, _>>()
+                .map_err(failed)?,
+        };
+        let block = |g: usize| match path {
+            Batching::PerGroup => (&outputs[g], 0),
+            Batching::Collated => (&outputs[0], g),
+            Batching::Batched => (&outputs[g / chunk], g % chunk),
+        };
         let i = cfg.modes;
-        let rows = batch.scenes * batch.agents;
-        let probs: Vec<f32> = softmax(pred.logits.clone().mean_dim(1).reshape([rows, i]), 1)
-            .into_data()
-            .try_to_vec::<f32>()
-            .map_err(|e| ForecastError::Failed(format!("{e:?}")))?;
-        let pos: Vec<f32> = pred
-            .pos_mean
-            .into_data()
-            .try_to_vec::<f32>()
-            .map_err(|e| ForecastError::Failed(format!("{e:?}")))?;
-        let std: Vec<f32> = pred
-            .pos_log_std
-            .exp()
-            .into_data()
-            .try_to_vec::<f32>()
-            .map_err(|e| ForecastError::Failed(format!("{e:?}")))?;
         let keep = modes.min(i);
         // (input scene, agent row) of each target: a group's targets follow
         // its anchor in its input agent order.
@@ -181,7 +247,9 @@ impl DfRnn {
                 origin: inp.origin,
                 rotation: inp.rotation,
             };
-            let row = g * batch.agents + agent;
+            let (o, scene_row) = block(g);
+            let (probs, pos, std) = (&o.probs, &o.pos, &o.std);
+            let row = scene_row * o.agents + agent;
             let p = &probs[row * i..(row + 1) * i];
             let mut order: Vec<usize> = (0..i).collect();
             order.sort_by(|a, b| p[*b].total_cmp(&p[*a]));
@@ -213,6 +281,39 @@ impl DfRnn {
         }
         Ok(out)
     }
+
+    /// One forward pass of the full net over `inputs` (padded into one batch).
+    fn run(
+        &self,
+        inputs: &[SceneInputs],
+        horizon: usize,
+    ) -> Result<Outputs, burn::tensor::DataError> {
+        let cfg = &self.model.cfg;
+        let batch = Batch::collate(inputs, cfg, &self.device, false);
+        let pred = self.model.forward(&batch, Net::Full, horizon);
+        let i = cfg.modes;
+        let rows = batch.scenes * batch.agents;
+        Ok(Outputs {
+            agents: batch.agents,
+            probs: softmax(pred.logits.clone().mean_dim(1).reshape([rows, i]), 1)
+                .into_data()
+                .try_to_vec::<f32>()?,
+            pos: pred.pos_mean.into_data().try_to_vec::<f32>()?,
+            std: pred.pos_log_std.exp().into_data().try_to_vec::<f32>()?,
+        })
+    }
+}
+
+/// A forward pass's outputs on the host, row-major over `[scene * agents + agent]`.
+struct Outputs {
+    /// Agents per scene in the batch (padded).
+    agents: usize,
+    /// `[row, mode]` mode probabilities.
+    probs: Vec<f32>,
+    /// `[row, step, mode, 2]` position means (scene frame).
+    pos: Vec<f32>,
+    /// `[row, step, mode, 2]` position standard deviations.
+    std: Vec<f32>,
 }
 
 impl Forecaster for DfRnn {
