@@ -773,5 +773,9 @@ class DfRnn(trafficloop.Predictor):
             world = np.stack([c * x - s * y, s * x + c * y], -1) + inp.offset
             out_modes[r] = np.transpose(world, (1, 0, 2))
             out_probs[r] = pr[order].astype(np.float64) / total
-            out_std[r] = np.transpose(std[row][:, order].astype(np.float64), (1, 0, 2))
+            # Diagonal std devs along the group's rotated axes -> world-axis marginals.
+            var = std[row][:, order].astype(np.float64) ** 2  # [T, K, 2]
+            wx = np.sqrt(c * c * var[..., 0] + s * s * var[..., 1])
+            wy = np.sqrt(s * s * var[..., 0] + c * c * var[..., 1])
+            out_std[r] = np.transpose(np.stack([wx, wy], -1), (1, 0, 2))
         return trafficloop.Prediction(modes=out_modes, probabilities=out_probs, std=out_std)

@@ -345,6 +345,17 @@ impl Frame {
         let (x, y) = (x as f64, y as f64);
         self.origin + V2::new(c * x - s * y, s * x + c * y)
     }
+
+    /// Standard deviations along the local axes -> the world axes'
+    /// marginals (exact for the model's diagonal covariance).
+    pub fn std_to_world(&self, sx: f32, sy: f32) -> (f64, f64) {
+        let (s, c) = self.rotation.sin_cos();
+        let (vx, vy) = ((sx as f64).powi(2), (sy as f64).powi(2));
+        (
+            (c * c * vx + s * s * vy).sqrt(),
+            (s * s * vx + c * c * vy).sqrt(),
+        )
+    }
 }
 
 /// Lane centerlines near the anchor, resampled and split into segments of at
@@ -567,4 +578,35 @@ pub fn transform(inputs: &mut SceneInputs, angle: f64, shift: [f32; 2]) {
     }
     let c = rot(inputs.coverage.center[0], inputs.coverage.center[1]);
     inputs.coverage.center = [c[0] + shift[0], c[1] + shift[1]];
+}
+
+#[cfg(test)]
+mod frame_tests {
+    use super::*;
+
+    #[test]
+    fn std_devs_turn_with_the_frame() {
+        let quarter = Frame {
+            origin: P2::new(5.0, -2.0),
+            rotation: std::f64::consts::FRAC_PI_2,
+        };
+        // 3 m along the local x axis is 3 m along the world y axis.
+        let (sx, sy) = quarter.std_to_world(3.0, 0.5);
+        assert!(
+            (sx - 0.5).abs() < 1e-6 && (sy - 3.0).abs() < 1e-6,
+            "{sx} {sy}"
+        );
+        let same = Frame {
+            origin: P2::origin(),
+            rotation: 0.0,
+        };
+        assert_eq!(same.std_to_world(3.0, 0.5), (3.0, 0.5));
+        // Marginal variances add up to the trace, whatever the angle.
+        let any = Frame {
+            origin: P2::origin(),
+            rotation: 0.7,
+        };
+        let (a, b) = any.std_to_world(3.0, 0.5);
+        assert!((a * a + b * b - 9.25).abs() < 1e-9);
+    }
 }

@@ -272,7 +272,7 @@ impl DfRnn {
                         .iter()
                         .map(|&k| {
                             (0..horizon)
-                                .map(|t| (std[at(t, k)] as f64, std[at(t, k) + 1] as f64))
+                                .map(|t| frame.std_to_world(std[at(t, k)], std[at(t, k) + 1]))
                                 .collect()
                         })
                         .collect(),
