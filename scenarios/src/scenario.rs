@@ -149,7 +149,11 @@ impl ScenarioSpec {
     fn flows(&self, map: &Map) -> Result<Vec<Flow>, ScenarioError> {
         let names: Vec<&str> = map.entries().iter().map(|e| e.name.as_str()).collect();
         let wants_vehicles = self.demand.default_per_hour > 0.0
-            || self.demand.flows.iter().any(|(_, per_hour)| *per_hour > 0.0);
+            || self
+                .demand
+                .flows
+                .iter()
+                .any(|(_, per_hour)| *per_hour > 0.0);
         if names.is_empty() && wants_vehicles && self.ego.is_none() {
             return Err(self.error(
                 "map",

@@ -42,9 +42,7 @@ pub struct ExportArgs {
 
 /// Writes the checkpoint's weights and configuration to `--out`.
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
-    let ckpt_path = args
-        .checkpoint
-        .map_or_else(super::default_checkpoint, Ok)?;
+    let ckpt_path = args.checkpoint.map_or_else(super::default_checkpoint, Ok)?;
     let bytes = export_bytes(&ckpt_path)?;
     let out = &args.out;
     let tmp = out.with_extension("safetensors.tmp");

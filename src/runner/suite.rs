@@ -96,7 +96,10 @@ fn loaded_file(name: &str, opts: &PredictorOptions) -> Option<std::path::PathBuf
     if name == "dfrnn" {
         return opts.checkpoint.clone();
     }
-    match trafficloop_predictor::python::spec::PythonSpec::parse(name).ok()?.target {
+    match trafficloop_predictor::python::spec::PythonSpec::parse(name)
+        .ok()?
+        .target
+    {
         trafficloop_predictor::python::spec::Target::File(f) => Some(f),
         trafficloop_predictor::python::spec::Target::Module(_) => None,
     }
