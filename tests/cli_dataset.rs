@@ -3,34 +3,12 @@
 //! `trafficloop eval` on the generated splits, and `trafficloop ablate`
 //! with a tiny network (its resume and its errors).
 
+mod common;
+
+use common::{fails, ok, trafficloop};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use std::sync::OnceLock;
-
-const BIN: &str = env!("CARGO_BIN_EXE_trafficloop");
-
-fn trafficloop(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("the trafficloop binary runs")
-}
-
-fn ok(o: &Output, what: &str) -> String {
-    assert!(
-        o.status.success(),
-        "{what} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// Asserts that the command failed and returns its stderr.
-fn fails(o: &Output, what: &str) -> String {
-    assert!(!o.status.success(), "{what} succeeded");
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn scenario(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

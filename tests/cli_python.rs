@@ -3,25 +3,12 @@
 //! the numpy constant-velocity example against the built-in `cv`, and every
 //! way a user's predictor can go wrong.
 
+mod common;
+
+use common::{BIN, reference_python as python, root};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_trafficloop");
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn python() -> PathBuf {
-    let p = root().join(".venv-ref/bin/python");
-    assert!(
-        p.is_file(),
-        "{} is missing: run scripts/bootstrap (scripts/test does)",
-        p.display()
-    );
-    p
-}
 
 fn cv_example() -> String {
     format!(

@@ -4,24 +4,16 @@
 
 mod common;
 
-use common::without_timing;
+use common::{BIN, trafficloop, without_timing};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-const BIN: &str = env!("CARGO_BIN_EXE_trafficloop");
 const PREDICTORS: &str = "oracle,cv,lane-follow";
 
 fn smoke() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/suites/smoke.toml")
-}
-
-fn trafficloop(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("the trafficloop binary runs")
 }
 
 fn run_smoke(out: &Path, jobs: &str, extra: &[&str]) -> Output {

@@ -9,52 +9,13 @@
 //! than the one it was trained for. Needs `.venv-ref` (scripts/bootstrap):
 //! fails, never skips, without it.
 
+mod common;
+
+use common::{fails, ok, reference_python as python, root, trafficloop};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::sync::OnceLock;
-
-const BIN: &str = env!("CARGO_BIN_EXE_trafficloop");
-
-fn trafficloop(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("the trafficloop binary runs")
-}
-
-fn ok(o: &Output, what: &str) -> String {
-    assert!(
-        o.status.success(),
-        "{what} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// Asserts that the command failed and returns its stderr.
-fn fails(o: &Output, what: &str) -> String {
-    assert!(
-        !o.status.success(),
-        "{what} succeeded: {}",
-        String::from_utf8_lossy(&o.stdout)
-    );
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn python() -> PathBuf {
-    let py = root().join(".venv-ref/bin/python");
-    assert!(
-        py.exists(),
-        "{} is missing: run scripts/bootstrap (it installs av2 0.3.6, pandas and pyarrow into .venv-ref)",
-        py.display()
-    );
-    py
-}
 
 /// Runs tests/reference/av2_submission.py on the scenario folders of
 /// `data`, writing into `out`; returns its expected.json.

@@ -1,6 +1,58 @@
-//! Helpers shared by the end-to-end tests.
+//! Helpers shared by the end-to-end tests (each test crate uses some).
+#![allow(dead_code)]
 
 use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The binary under test.
+pub const BIN: &str = env!("CARGO_BIN_EXE_trafficloop");
+
+/// The repository root.
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs the binary with `args`.
+pub fn trafficloop(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("the trafficloop binary runs")
+}
+
+/// Asserts that the command succeeded and returns its stdout.
+pub fn ok(o: &Output, what: &str) -> String {
+    assert!(
+        o.status.success(),
+        "{what} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Asserts that the command failed and returns its stderr.
+pub fn fails(o: &Output, what: &str) -> String {
+    assert!(
+        !o.status.success(),
+        "{what} succeeded: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The interpreter of `.venv-ref` (scripts/bootstrap makes it: av2, pandas,
+/// pyarrow, and this repository's python/ package); tests fail, never skip,
+/// without it.
+pub fn reference_python() -> PathBuf {
+    let py = root().join(".venv-ref/bin/python");
+    assert!(
+        py.is_file(),
+        "{} is missing: run scripts/bootstrap (scripts/test does; it installs av2 0.3.6, pandas, pyarrow and python/ into .venv-ref)",
+        py.display()
+    );
+    py
+}
 
 /// A summary without its timing fields (`wall_s`, `latency_ms_per_scene`),
 /// the only ones that vary between identical runs.
