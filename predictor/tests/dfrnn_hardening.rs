@@ -28,14 +28,7 @@ fn shipped() -> PathBuf {
 }
 
 fn options(dir: &Path, epochs: usize) -> TrainOptions {
-    TrainOptions {
-        seed: 3,
-        epochs: Some(epochs),
-        out_dir: dir.to_path_buf(),
-        resume: false,
-        init: None,
-        device: Device::flex(),
-    }
+    dfrnn_support::train_options(dir, epochs, 3)
 }
 
 #[test]

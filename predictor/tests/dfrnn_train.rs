@@ -5,24 +5,11 @@
 mod dfrnn_support;
 
 use burn::tensor::Device;
-use dfrnn_support::{scene, tiny_config};
+use dfrnn_support::{scene, tiny_config, train_options as options};
 use trafficloop_predictor::dfrnn::DfRnn;
 use trafficloop_predictor::dfrnn::checkpoint::{Checkpoint, CheckpointError};
-use trafficloop_predictor::dfrnn::train::{
-    LAST_CHECKPOINT, Silent, TrainOptions, init_model, prepare, train,
-};
+use trafficloop_predictor::dfrnn::train::{LAST_CHECKPOINT, Silent, init_model, prepare, train};
 use trafficloop_sim::{AgentId, ForecastError, ForecastRequest, Forecaster};
-
-fn options(dir: &std::path::Path, epochs: usize, seed: u64) -> TrainOptions {
-    TrainOptions {
-        seed,
-        epochs: Some(epochs),
-        out_dir: dir.to_path_buf(),
-        resume: false,
-        init: None,
-        device: Device::flex(),
-    }
-}
 
 #[test]
 fn a_tiny_model_overfits_a_handful_of_scenes() {

@@ -214,3 +214,20 @@ pub fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
         .map(|(x, y)| (x - y).abs())
         .fold(0.0f32, f32::max)
 }
+
+/// Training options for the tests: `epochs` on the Flex CPU device from
+/// `seed`, checkpoints into `dir`.
+pub fn train_options(
+    dir: &std::path::Path,
+    epochs: usize,
+    seed: u64,
+) -> trafficloop_predictor::dfrnn::train::TrainOptions {
+    trafficloop_predictor::dfrnn::train::TrainOptions {
+        seed,
+        epochs: Some(epochs),
+        out_dir: dir.to_path_buf(),
+        resume: false,
+        init: None,
+        device: burn::tensor::Device::flex(),
+    }
+}
