@@ -18,7 +18,7 @@
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
-use trafficloop_sim::Simulator;
+use trafficloop_core::Simulator;
 use trafficloop_sim::sumo::{NetGenerate, NetKind, RandomTrips, SumoConfig, SumoSim};
 
 /// Repetitions per measurement. The fastest of them is reported: on a

@@ -5,9 +5,10 @@
 
 use std::sync::Arc;
 use std::time::Instant;
+use trafficloop_core::traffic::{AgentMix, Flow};
+use trafficloop_core::{LaneKind, Map, Simulator, TrafficConfig};
 use trafficloop_scenarios::generators::{MapParams, road, town};
-use trafficloop_sim::traffic::{AgentMix, Flow};
-use trafficloop_sim::{LaneKind, Map, RapierSim, Simulator, TrafficConfig};
+use trafficloop_sim::RapierSim;
 
 /// Steps timed per case after warm-up.
 const MEASURED_STEPS: u64 = 1000;

@@ -1,7 +1,7 @@
 //! Offline evaluation: predictors scored on dataset scenes (a split written
 //! by `trafficloop generate`, or Argoverse files) with the metrics of
-//! `trafficloop run` (DESIGN §7), used by `trafficloop eval` and
-//! `trafficloop ablate`.
+//! `trafficloop run` (definitions in the README, Metrics), used by
+//! `trafficloop eval` and `trafficloop ablate`.
 //!
 //! Each scene is forecast once per predictor for its scored agents, from the
 //! scene with its future hidden (only the oracle sees it), and every
@@ -17,12 +17,12 @@ use map_reliance::{MapReliance, RelianceAccumulator, empty_map, without_map};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
+use trafficloop_core::run_id::scenario_of;
+use trafficloop_core::{Forecast, ForecastRequest, Forecaster, Scene};
 use trafficloop_metrics::{
     EXCURSION_DEPTH_BINS_M, GroupStats, GroupSummary, MISS_THRESHOLD_M, MetricBlock,
     ModeDiagnostics, ModeReport, PredictionAccumulator, PredictionSummary, ScoreContext,
 };
-use trafficloop_scenarios::suite::scenario_of;
-use trafficloop_sim::{Forecast, ForecastRequest, Forecaster, Scene};
 
 /// Modes asked of every predictor (the Argoverse K).
 pub const EVAL_MODES: usize = 6;

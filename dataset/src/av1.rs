@@ -17,12 +17,12 @@
 use crate::atomic::write_atomic;
 use crate::av2;
 use crate::error::{DatasetError, Result};
-use crate::record::check_scene;
+use crate::scene_record::check_scene;
 use serde::Deserialize;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use trafficloop_sim::{AgentId, AgentKind, AgentState, Map, MapSpec, P2, Scene, Track, V2};
+use trafficloop_core::{AgentId, AgentKind, AgentState, Map, MapSpec, P2, Scene, Track, V2};
 
 /// Observed steps of an Argoverse 1 scene (2 s at 10 Hz).
 pub const AV1_OBS_STEPS: usize = 20;

@@ -25,11 +25,11 @@
 //! position with the same radius; lane ids in the states are remapped to
 //! the crop (`None` for lanes outside it).
 
-use crate::window::Window;
 use std::collections::BTreeMap;
 use std::sync::Arc;
-use trafficloop_sim::geom::wrap_angle;
-use trafficloop_sim::{AgentId, AgentState, LaneId, Maneuver, Map, P2, Scene, Track};
+use trafficloop_core::Window;
+use trafficloop_core::geom::wrap_angle;
+use trafficloop_core::{AgentId, AgentState, LaneId, Maneuver, Map, P2, Scene, Track};
 
 /// Settings of scene extraction.
 #[derive(Debug, Clone, PartialEq)]

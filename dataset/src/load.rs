@@ -8,7 +8,7 @@
 use crate::error::{DatasetError, Result};
 use crate::{av1, av2, native};
 use std::path::{Path, PathBuf};
-use trafficloop_sim::Scene;
+use trafficloop_core::Scene;
 
 /// How to load.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

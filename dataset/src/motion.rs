@@ -1,6 +1,6 @@
 //! Motion quantities readers must estimate when a format does not store them.
 
-use trafficloop_sim::{AgentState, V2};
+use trafficloop_core::{AgentState, V2};
 
 /// Accelerations by central differences of valid velocities (one-sided at
 /// gaps and ends, zero for an isolated state).

@@ -17,10 +17,10 @@
 
 use crate::atomic::write_atomic;
 use crate::error::{DatasetError, Result};
-use crate::record::{SceneRecord, check_scene};
+use crate::scene_record::{SceneRecord, check_scene};
 use std::io::Write;
 use std::path::Path;
-use trafficloop_sim::Scene;
+use trafficloop_core::Scene;
 
 /// First bytes of every shard.
 pub const MAGIC: [u8; 8] = *b"TLSHARD\0";

@@ -7,7 +7,7 @@ use crate::split::Split;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
-use trafficloop_sim::{AgentKind, Maneuver, Scene};
+use trafficloop_core::{AgentKind, Maneuver, Scene};
 
 /// A fixed-bin histogram with running mean and maximum (values past the last
 /// bin land in it, so nothing is dropped).

@@ -10,11 +10,11 @@
 //! a pedestrian on the sidewalk, and the ego.
 
 use crate::extract::{ExtractConfig, extract_scenes};
-use crate::window::Window;
 use std::sync::Arc;
-use trafficloop_sim::geom::{Polyline, unit};
-use trafficloop_sim::map::{Crosswalk, LaneSpec};
-use trafficloop_sim::{
+use trafficloop_core::Window;
+use trafficloop_core::geom::{Polyline, unit};
+use trafficloop_core::map::{Crosswalk, LaneSpec};
+use trafficloop_core::{
     AgentId, AgentKind, AgentState, LaneId, LaneKind, Maneuver, Map, MapSpec, P2, Scene, Track,
 };
 

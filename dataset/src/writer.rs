@@ -10,7 +10,7 @@ use crate::split::Split;
 use crate::{av1, av2, native};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use trafficloop_sim::Scene;
+use trafficloop_core::Scene;
 
 /// Scenes per native shard unless set otherwise.
 pub const DEFAULT_SHARD_SIZE: usize = 256;

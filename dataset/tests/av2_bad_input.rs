@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use trafficloop_dataset::{DatasetError, Window, av2, synthetic};
 
-fn scene() -> trafficloop_sim::Scene {
+fn scene() -> trafficloop_core::Scene {
     synthetic::synthetic_scenes(1, Window::AV2).remove(0)
 }
 

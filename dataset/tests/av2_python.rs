@@ -7,8 +7,8 @@
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use trafficloop_core::{LaneKind, Scene};
 use trafficloop_dataset::{Window, av1, av2, synthetic};
-use trafficloop_sim::{LaneKind, Scene};
 
 fn python() -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -40,7 +40,7 @@ fn run_python(script: &str, args: &[&Path]) -> String {
     text
 }
 
-fn pts(points: &[trafficloop_sim::P2]) -> serde_json::Value {
+fn pts(points: &[trafficloop_core::P2]) -> serde_json::Value {
     json!(points.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>())
 }
 

@@ -2,10 +2,10 @@
 //! agents, the map crop and its lane remapping, determinism.
 
 use std::sync::Arc;
+use trafficloop_core::{AgentId, Maneuver};
 use trafficloop_dataset::{ExtractConfig, Window, extract_scenes, synthetic};
-use trafficloop_sim::{AgentId, Maneuver};
 
-fn setup() -> (Arc<trafficloop_sim::Map>, Vec<trafficloop_sim::Track>) {
+fn setup() -> (Arc<trafficloop_core::Map>, Vec<trafficloop_core::Track>) {
     (
         Arc::new(synthetic::synthetic_map()),
         synthetic::synthetic_tracks(300, 0.1),

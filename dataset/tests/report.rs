@@ -1,8 +1,8 @@
 //! The dataset report counts what the scenes hold and draws the histograms.
 
+use trafficloop_core::AgentKind;
 use trafficloop_dataset::report::Histogram;
 use trafficloop_dataset::{DatasetStats, Split, Window, synthetic};
-use trafficloop_sim::AgentKind;
 
 #[test]
 fn histogram_bins_mean_and_quantiles() {

@@ -1,8 +1,8 @@
 //! Our readers give back what our writers wrote: exactly for the native
 //! shards, and for every field the Argoverse formats store for AV2 / AV1.
 
+use trafficloop_core::{LaneKind, Map, Scene};
 use trafficloop_dataset::{Format, LoadOptions, Window, av1, av2, load, native, synthetic};
-use trafficloop_sim::{LaneKind, Map, Scene};
 
 fn scenes() -> Vec<Scene> {
     let s = synthetic::synthetic_scenes(3, Window::AV2);

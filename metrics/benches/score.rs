@@ -15,9 +15,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 use std::time::Instant;
+use trafficloop_core::{AgentKind, Maneuver};
 use trafficloop_metrics::validate::validate_forecast;
 use trafficloop_metrics::{ScoreContext, evaluate_forecast, score_forecast};
-use trafficloop_sim::{AgentKind, Maneuver};
 
 const FORECASTS: usize = 100_000;
 const RUST_REPS: usize = 7;

@@ -11,7 +11,7 @@ use crate::score::{ForecastEvaluation, ForecastScore};
 use crate::summary::{GroupSummary, PredictionSummary};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use trafficloop_sim::{AgentKind, Maneuver};
+use trafficloop_core::{AgentKind, Maneuver};
 
 /// Sums of the errors at one horizon.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -182,7 +182,8 @@ impl PredictionAccumulator {
         }
     }
 
-    /// The summary in DESIGN §8 field names.
+    /// The summary in summary.json field names (README, Outputs of
+    /// `trafficloop run`).
     pub fn summary(&self) -> PredictionSummary {
         PredictionSummary::from_accumulator(self)
     }

@@ -2,7 +2,7 @@
 //! trajectories whose every point lies in the drivable area.
 
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::{Map, P2};
+use trafficloop_core::{Map, P2};
 
 /// How a point is tested against the drivable area.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

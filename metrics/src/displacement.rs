@@ -2,7 +2,7 @@
 //! chosen set of future steps (all of them for a complete future, the valid
 //! ones for a partial future).
 
-use trafficloop_sim::P2;
+use trafficloop_core::P2;
 
 /// Average and final displacement error of one trajectory.
 #[derive(Debug, Clone, Copy, PartialEq)]

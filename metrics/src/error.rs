@@ -1,7 +1,7 @@
 //! Errors of the metrics crate. Every variant names the agent (and step,
 //! where there is one) so a bad forecast or state can be found in the run.
 
-use trafficloop_sim::{AgentId, LaneId};
+use trafficloop_core::{AgentId, LaneId};
 
 /// Why a forecast or a closed-loop step could not be scored.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

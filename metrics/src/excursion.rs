@@ -6,7 +6,7 @@
 //! follows curvature better, or a map bug.
 
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::{Map, P2};
+use trafficloop_core::{Map, P2};
 
 /// Upper edges (m) of the depth bins of [`ExcursionReport::depth_shares`];
 /// a last, open bin holds the deeper excursions.

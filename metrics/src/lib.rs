@@ -1,13 +1,15 @@
-//! trafficloop-metrics: exact prediction metrics (DESIGN §7; the semantics
-//! of argoverse-api `eval_forecasting` and av2-api `eval.metrics`, checked
-//! against the real av2 package in `tests/av2_crosscheck.rs`), closed-loop
-//! driving metrics, and mergeable accumulators whose totals do not depend on
-//! the order parallel scenario runs are merged in.
+//! trafficloop-metrics: exact prediction metrics (defined in README,
+//! Metrics; the semantics of argoverse-api `eval_forecasting` and av2-api
+//! `eval.metrics`, checked against the real av2 package in
+//! `tests/av2_crosscheck.rs`), closed-loop driving metrics, and mergeable
+//! accumulators whose totals do not depend on the order parallel scenario
+//! runs are merged in.
 //!
 //! Prediction: [`evaluate_forecast`] scores one forecast with K = 1 and
 //! K = 6 ([`score_forecast`] for any K), [`PredictionAccumulator`] sums
 //! evaluations by kind and maneuver, [`SuiteAccumulator`] by scenario, and
-//! [`PredictionSummary`] serialises the means with DESIGN §8 field names.
+//! [`PredictionSummary`] serialises the means with the summary.json field
+//! names (README, Outputs of `trafficloop run`).
 //!
 //! Closed loop: [`closed_loop::ClosedLoopRecorder`] watches a run step by
 //! step (agent states and `SimEvent`s) and yields ego and traffic statistics

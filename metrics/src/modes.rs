@@ -10,7 +10,7 @@
 
 use crate::excursion::{ExcursionReport, ExcursionStats};
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::{AgentKind, Forecast, Map, P2};
+use trafficloop_core::{AgentKind, Forecast, Map, P2};
 
 /// Minimum true displacement over the last step (m) for the final heading
 /// to be defined; slower agents count in neither along- nor cross-track sums.
@@ -193,7 +193,7 @@ fn dist(a: &P2, b: &P2) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use trafficloop_sim::AgentId;
+    use trafficloop_core::AgentId;
 
     fn line(y: f64, speed: f64) -> Vec<P2> {
         (1..=10).map(|t| P2::new(speed * t as f64, y)).collect()

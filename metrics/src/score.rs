@@ -1,5 +1,6 @@
-//! Scoring one forecast against its ground-truth future (DESIGN §7, with
-//! the semantics of argoverse-api `eval_forecasting` and av2-api `metrics`).
+//! Scoring one forecast against its ground-truth future (definitions in the
+//! README, Metrics; with the semantics of argoverse-api `eval_forecasting`
+//! and av2-api `metrics`).
 
 use crate::dac::{DacRule, drivable_area_compliance};
 use crate::displacement::Displacement;
@@ -7,7 +8,7 @@ use crate::error::MetricsError;
 use crate::prune::prune_top_k;
 use crate::validate::validate_forecast;
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::{AgentId, AgentKind, Forecast, Maneuver, Map, P2};
+use trafficloop_core::{AgentId, AgentKind, Forecast, Maneuver, Map, P2};
 
 /// Horizons (seconds) at which errors are also reported; one is reported
 /// only when the forecast reaches it (`round(h / dt) <= T`).

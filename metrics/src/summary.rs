@@ -1,5 +1,6 @@
-//! Serialisable prediction summaries with the field names of DESIGN §8
-//! (`forecasts, min_ade_k1, ..., dac_k6`, plus the fields added here).
+//! Serialisable prediction summaries with the field names of summary.json
+//! (README, Outputs of `trafficloop run`: `forecasts, min_ade_k1, ...,
+//! dac_k6`, plus the fields added here; definitions in README, Metrics).
 //! A mean over zero forecasts is `null`, never a made-up 0.
 
 use crate::accumulate::{BlockStats, GroupStats, KStats, PredictionAccumulator};

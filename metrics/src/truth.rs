@@ -1,6 +1,6 @@
 //! Ground truth for a forecast from the track the simulation recorded.
 
-use trafficloop_sim::{P2, Track};
+use trafficloop_core::{P2, Track};
 
 /// The future of `track` after `present_step`: positions of steps
 /// `present_step + 1 ..= present_step + steps`, with `valid[t]` false where
@@ -18,7 +18,7 @@ pub fn ground_truth(track: &Track, present_step: u64, steps: usize) -> (Vec<P2>,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use trafficloop_sim::{AgentId, AgentKind, AgentState};
+    use trafficloop_core::{AgentId, AgentKind, AgentState};
 
     #[test]
     fn future_window_marks_missing_steps_invalid() {

@@ -2,7 +2,7 @@
 //! reported with the agent and step instead of being averaged in.
 
 use crate::error::MetricsError;
-use trafficloop_sim::{AgentId, Forecast, P2};
+use trafficloop_core::{AgentId, Forecast, P2};
 
 /// Largest accepted coordinate magnitude (m). Keeps every error far inside
 /// the range of the exact accumulators ([`crate::ExactSum`]).

@@ -1,16 +1,17 @@
 //! Accumulators: merging in any order gives bit-identical results, means
 //! equal the plain means, complete and partial futures stay apart, and the
-//! summary serialises with the DESIGN §8 field names.
+//! summary serialises with the summary.json field names (README, Outputs
+//! of `trafficloop run`).
 
 mod common;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use trafficloop_core::{AgentKind, Maneuver};
 use trafficloop_metrics::{
     ForecastEvaluation, PredictionAccumulator, ScenarioKey, ScoreContext, SuiteAccumulator,
     evaluate_forecast,
 };
-use trafficloop_sim::{AgentKind, Maneuver};
 
 fn evaluations(n: usize, seed: u64) -> Vec<ForecastEvaluation> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

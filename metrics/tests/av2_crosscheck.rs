@@ -2,8 +2,8 @@
 //! (random K, probabilities, lengths, validity, ties, equal modes, stationary
 //! trajectories, exact hits, FDE exactly 2 m) scored by trafficloop and by
 //! `av2.datasets.motion_forecasting.eval.metrics` (compute_ade, compute_fde,
-//! compute_is_missed_prediction, compute_brier_fde), with the DESIGN §7
-//! pruning and best-mode rule on the Python side; agreement to 1e-9.
+//! compute_is_missed_prediction, compute_brier_fde), with the pruning and
+//! best-mode rule of README, Metrics on the Python side; agreement to 1e-9.
 
 mod common;
 

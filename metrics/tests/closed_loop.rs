@@ -3,13 +3,13 @@
 //! it, a background rear-end, an off-road background car and a pedestrian.
 
 use std::sync::Arc;
+use trafficloop_core::map::LaneSpec;
+use trafficloop_core::{
+    AgentId, AgentKind, AgentState, LaneId, LaneKind, Map, MapSpec, P2, SimEvent, V2,
+};
 use trafficloop_metrics::MetricsError;
 use trafficloop_metrics::closed_loop::{
     ClosedLoopConfig, ClosedLoopRecorder, ClosedLoopStats, CollisionType,
-};
-use trafficloop_sim::map::LaneSpec;
-use trafficloop_sim::{
-    AgentId, AgentKind, AgentState, LaneId, LaneKind, Map, MapSpec, P2, SimEvent, V2,
 };
 
 /// Two parallel 200 m lanes along +x: lane 0 at y = 0, lane 1 (its left

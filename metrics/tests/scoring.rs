@@ -1,10 +1,10 @@
 //! Per-forecast semantics on hand-built cases whose numbers follow from the
-//! definitions (DESIGN §7), drivable-area compliance on a real `Map`, and
-//! the errors bad input gives.
+//! definitions (README, Metrics), drivable-area compliance on a real `Map`,
+//! and the errors bad input gives.
 
+use trafficloop_core::map::LaneSpec;
+use trafficloop_core::{AgentId, AgentKind, Forecast, LaneKind, Maneuver, Map, MapSpec, P2};
 use trafficloop_metrics::{DacRule, MetricsError, ScoreContext, evaluate_forecast, score_forecast};
-use trafficloop_sim::map::LaneSpec;
-use trafficloop_sim::{AgentId, AgentKind, Forecast, LaneKind, Maneuver, Map, MapSpec, P2};
 
 /// Ground truth moving 1 m per step along +x for `t` steps.
 fn gt(t: usize) -> Vec<P2> {

@@ -16,14 +16,14 @@ use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::Device;
 use std::sync::Arc;
 use std::time::Instant;
+use trafficloop_core::map::LaneSpec;
+use trafficloop_core::{
+    AgentId, AgentKind, AgentState, LaneKind, Maneuver, Map, MapSpec, P2, Scene, Track, V2,
+};
 use trafficloop_predictor::dfrnn::batch::Batch;
 use trafficloop_predictor::dfrnn::features::scene_inputs;
 use trafficloop_predictor::dfrnn::train::{clip_global_norm, init_model, scalar, training_loss};
 use trafficloop_predictor::dfrnn::{self, DfRnn, DfRnnConfig, Net};
-use trafficloop_sim::map::LaneSpec;
-use trafficloop_sim::{
-    AgentId, AgentKind, AgentState, LaneKind, Maneuver, Map, MapSpec, P2, Scene, Track, V2,
-};
 
 const AGENTS: usize = 32;
 

@@ -16,10 +16,10 @@ mod town_scene;
 use std::path::Path;
 use std::time::Instant;
 use town_scene::{FUT, median, scene_with};
+use trafficloop_core::ForecastRequest;
 use trafficloop_predictor::dfrnn::DfRnn;
 use trafficloop_predictor::dfrnn::forecaster::{Batching as DfPath, GROUP_RADIUS_M, target_groups};
 use trafficloop_predictor::registry::{PredictorOptions, by_name};
-use trafficloop_sim::ForecastRequest;
 
 fn ms(t0: Instant) -> f64 {
     t0.elapsed().as_secs_f64() * 1e3

@@ -13,10 +13,10 @@ mod town_scene;
 use std::path::Path;
 use std::time::Instant;
 use town_scene::{FUT, median, scene_with};
+use trafficloop_core::ForecastRequest;
 use trafficloop_predictor::python::frame::{Frame, FrameMode};
 use trafficloop_predictor::python::request::{FramedRequest, MapCache, encode_predict};
 use trafficloop_predictor::registry::{PredictorOptions, by_name};
-use trafficloop_sim::ForecastRequest;
 
 /// Forecast calls timed per predictor and case.
 const CALLS: usize = 60;

@@ -15,7 +15,7 @@
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::{AgentState, P2, V2};
+use trafficloop_core::{AgentState, P2, V2};
 
 type Vec6 = SVector<f64, 6>;
 type Mat6 = SMatrix<f64, 6, 6>;

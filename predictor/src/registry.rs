@@ -9,7 +9,7 @@ use crate::kalman::KalmanConfig;
 use std::path::PathBuf;
 use std::sync::LazyLock;
 use std::time::Duration;
-use trafficloop_sim::Forecaster;
+use trafficloop_core::Forecaster;
 
 /// Options every predictor is built from; each uses what applies to it.
 #[derive(Debug, Clone, PartialEq)]

@@ -3,17 +3,17 @@
 //! stationary predictor, and the registry.
 
 use std::sync::Arc;
+use trafficloop_core::geom::{heading_of, unit};
+use trafficloop_core::map::LaneSpec;
+use trafficloop_core::{
+    AgentId, AgentKind, AgentState, Forecast, ForecastError, ForecastRequest, Forecaster, LaneId,
+    LaneKind, Map, MapSpec, P2, Polyline, Scene, Track, V2,
+};
 use trafficloop_predictor::KalmanConfig;
 use trafficloop_predictor::baselines::{
     ConstantVelocity, CvSamples, LaneFollow, Oracle, Stationary,
 };
 use trafficloop_predictor::registry::{PredictorOptions, RegistryError, by_name, names};
-use trafficloop_sim::geom::{heading_of, unit};
-use trafficloop_sim::map::LaneSpec;
-use trafficloop_sim::{
-    AgentId, AgentKind, AgentState, Forecast, ForecastError, ForecastRequest, Forecaster, LaneId,
-    LaneKind, Map, MapSpec, P2, Polyline, Scene, Track, V2,
-};
 
 const DT: f64 = 0.1;
 const OBS: usize = 20;

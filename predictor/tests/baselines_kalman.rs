@@ -3,8 +3,8 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use trafficloop_core::{P2, V2};
 use trafficloop_predictor::{KalmanConfig, smooth_track};
-use trafficloop_sim::{P2, V2};
 
 const DT: f64 = 0.1;
 const N: usize = 60;

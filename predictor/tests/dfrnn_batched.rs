@@ -7,14 +7,15 @@
 
 use std::path::Path;
 use std::sync::Arc;
+use trafficloop_core::traffic::{AgentMix, Flow};
+use trafficloop_core::{
+    AgentId, Forecast, LaneKind, Map, Scene, Simulator, TrackRecorder, TrafficConfig, V2,
+};
 use trafficloop_predictor::dfrnn::DfRnn;
 use trafficloop_predictor::dfrnn::features::scene_inputs_around;
 use trafficloop_predictor::dfrnn::forecaster::{Batching as DfPath, GROUP_RADIUS_M, target_groups};
 use trafficloop_scenarios::generators::{MapParams, town};
-use trafficloop_sim::traffic::{AgentMix, Flow};
-use trafficloop_sim::{
-    AgentId, Forecast, LaneKind, Map, RapierSim, Scene, Simulator, TrackRecorder, TrafficConfig, V2,
-};
+use trafficloop_sim::RapierSim;
 
 const OBS: usize = 20;
 const FUT: usize = 30;

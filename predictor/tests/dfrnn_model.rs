@@ -7,6 +7,7 @@ use burn::module::{Module, ModuleVisitor, Param};
 use burn::nn::Linear;
 use burn::tensor::{Device, Tensor, TensorData};
 use dfrnn_support::{max_abs_diff, rotate, scene, scene_rotated, tiny_config, to_vec};
+use trafficloop_core::AgentId;
 use trafficloop_predictor::dfrnn::batch::{Batch, Targets};
 use trafficloop_predictor::dfrnn::checkpoint::Checkpoint;
 use trafficloop_predictor::dfrnn::features::{
@@ -18,7 +19,6 @@ use trafficloop_predictor::dfrnn::loss::{
 use trafficloop_predictor::dfrnn::train::init_model;
 use trafficloop_predictor::dfrnn::trc::{Trc, TrcConfig};
 use trafficloop_predictor::dfrnn::{DfRnn, Net, Prediction};
-use trafficloop_sim::AgentId;
 
 fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D], device: &Device) -> Tensor<D> {
     Tensor::from_data(TensorData::new(v, shape), device)
@@ -337,7 +337,7 @@ fn rotation_gap(rotate_to_anchor: bool, theta: f64) -> f64 {
     cfg.model.rotate_to_anchor = rotate_to_anchor;
     let device = Device::flex();
     let net = DfRnn::new(init_model(&cfg.model, &device, 11), &device);
-    let predict = |s: &trafficloop_sim::Scene| net.predict(s, &s.scored, 30, 3).unwrap();
+    let predict = |s: &trafficloop_core::Scene| net.predict(s, &s.scored, 30, 3).unwrap();
     let (plain, turned) = (predict(&scene(5, 4)), predict(&scene_rotated(5, 4, theta)));
     let mut gap: f64 = 0.0;
     for (a, b) in plain.iter().zip(&turned) {
@@ -468,7 +468,7 @@ fn targets_are_forecast_from_their_own_neighbourhood() {
         trafficloop_predictor::dfrnn::forecaster::GROUP_RADIUS_M,
     );
     assert!(groups.len() > 1, "{groups:?}");
-    let at = |id: trafficloop_sim::AgentId| s.track(id).unwrap().states[s.obs_steps - 1].position;
+    let at = |id: trafficloop_core::AgentId| s.track(id).unwrap().states[s.obs_steps - 1].position;
     let r = trafficloop_predictor::dfrnn::forecaster::GROUP_RADIUS_M;
     for (k, g) in groups.iter().enumerate() {
         for m in g {

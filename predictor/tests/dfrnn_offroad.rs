@@ -7,6 +7,7 @@ mod dfrnn_support;
 
 use burn::tensor::{Device, Tensor, TensorData};
 use dfrnn_support::{scene, tiny_config};
+use trafficloop_core::LaneKind;
 use trafficloop_predictor::dfrnn::Prediction;
 use trafficloop_predictor::dfrnn::batch::Batch;
 use trafficloop_predictor::dfrnn::features::{SceneInputs, scene_inputs};
@@ -15,7 +16,6 @@ use trafficloop_predictor::dfrnn::offroad::{
 };
 use trafficloop_predictor::dfrnn::train::training_loss;
 use trafficloop_predictor::dfrnn::train::{init_model, scalar};
-use trafficloop_sim::LaneKind;
 
 const ROAD_TOP: f32 = 5.25;
 const ROAD_BOTTOM: f32 = -1.75;

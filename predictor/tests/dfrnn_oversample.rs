@@ -7,10 +7,10 @@ mod dfrnn_support;
 use burn::tensor::Device;
 use dfrnn_support::{scene, tiny_config};
 use std::collections::BTreeMap;
+use trafficloop_core::Scene;
 use trafficloop_predictor::dfrnn::DfRnnConfig;
 use trafficloop_predictor::dfrnn::oversample::epoch_pool;
 use trafficloop_predictor::dfrnn::train::{Silent, TrainOptions, train};
-use trafficloop_sim::Scene;
 
 /// Scenes of the named scenarios, ids as `trafficloop generate` writes them.
 fn scenes_of(scenarios: &[&str]) -> Vec<Scene> {

@@ -6,10 +6,10 @@ mod dfrnn_support;
 
 use burn::tensor::Device;
 use dfrnn_support::{scene, tiny_config, train_options as options};
+use trafficloop_core::{AgentId, ForecastError, ForecastRequest, Forecaster};
 use trafficloop_predictor::dfrnn::DfRnn;
 use trafficloop_predictor::dfrnn::checkpoint::{Checkpoint, CheckpointError};
 use trafficloop_predictor::dfrnn::train::{LAST_CHECKPOINT, Silent, init_model, prepare, train};
-use trafficloop_sim::{AgentId, ForecastError, ForecastRequest, Forecaster};
 
 #[test]
 fn a_tiny_model_overfits_a_handful_of_scenes() {

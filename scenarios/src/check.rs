@@ -5,7 +5,7 @@ use crate::error::ScenarioError;
 use crate::file::RouteFile;
 use crate::spec::{Backend, ScenarioSpec};
 use crate::sumo::SumoNet;
-use trafficloop_sim::Uniform;
+use trafficloop_core::Uniform;
 
 fn within(v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), String> {
     if !v.is_finite() {

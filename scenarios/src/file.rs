@@ -2,8 +2,8 @@
 //! rejected) and the defaults of every optional field.
 
 use serde::Deserialize;
-use trafficloop_sim::Uniform;
-use trafficloop_sim::traffic::DriverDistributions;
+use trafficloop_core::Uniform;
+use trafficloop_core::traffic::DriverDistributions;
 
 /// `[lo, hi]` or a single number (a constant) in a scenario file.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -130,7 +130,8 @@ impl Default for MixFile {
     }
 }
 
-/// `[drivers]`: one range per driver-model parameter (DESIGN §3 defaults).
+/// `[drivers]`: one range per driver-model parameter (defaults from
+/// `DriverDistributions::default`, listed in scenarios/README.md).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DriversFile {

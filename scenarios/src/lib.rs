@@ -6,7 +6,7 @@
 //! let suite = trafficloop_scenarios::load_suite("scenarios/suites/smoke.toml".as_ref())?;
 //! for run in suite.runs() {
 //!     let scenario = run.instantiate()?;
-//!     println!("{}: {} lanes", run.run_name(), scenario.map.lanes().len());
+//!     println!("{}: {} lanes", run.run_id().to_string(), scenario.map.lanes().len());
 //! }
 //! # Ok::<(), trafficloop_scenarios::ScenarioError>(())
 //! ```

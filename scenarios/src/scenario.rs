@@ -7,9 +7,9 @@ use crate::file::RouteFile;
 use crate::spec::{Backend, ScenarioSpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
-use trafficloop_sim::map::NamedLanes;
-use trafficloop_sim::traffic::{AgentMix, EgoSpec, Flow};
-use trafficloop_sim::{AgentKind, LaneId, LaneKind, Map, TrafficConfig};
+use trafficloop_core::map::NamedLanes;
+use trafficloop_core::traffic::{AgentMix, EgoSpec, Flow};
+use trafficloop_core::{AgentKind, LaneId, LaneKind, Map, TrafficConfig};
 
 /// When and how the runner forecasts (`[forecasting]`; defaults are the
 /// Argoverse 1 setting: 20 observed + 30 future steps, once a second, 6 modes).

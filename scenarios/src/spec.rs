@@ -12,8 +12,8 @@ use std::path::Path;
 use std::sync::Arc;
 use toml::Spanned;
 use toml::de::{DeValue, ValueDeserializer};
-use trafficloop_sim::AgentKind;
-use trafficloop_sim::traffic::{AgentMix, DriverDistributions};
+use trafficloop_core::AgentKind;
+use trafficloop_core::traffic::{AgentMix, DriverDistributions};
 
 /// The backend of a scenario, with its settings.
 #[derive(Debug, Clone, PartialEq)]

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use toml::Spanned;
 use toml::de::{DeValue, ValueDeserializer};
+use trafficloop_core::RunId;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -49,23 +50,10 @@ pub struct RunSpec {
     pub seed: u64,
 }
 
-/// What separates the scenario from the seed in a run name.
-pub const SEED_SEPARATOR: &str = "__seed";
-
-/// The scenario name at the start of a run name or of an id built on one
-/// (a dataset scene id is the run name, `_` and the window's first step),
-/// e.g. `urban_road` of `urban_road__seed9_000200`; `None` for ids made
-/// elsewhere (Argoverse logs).
-pub fn scenario_of(id: &str) -> Option<&str> {
-    id.split_once(SEED_SEPARATOR)
-        .map(|(scenario, _)| scenario)
-        .filter(|s| !s.is_empty())
-}
-
 impl RunSpec {
-    /// Stable unique name, e.g. `intersection4__seed3`.
-    pub fn run_name(&self) -> String {
-        format!("{}{SEED_SEPARATOR}{}", self.scenario.name, self.seed)
+    /// The run's identity, e.g. `intersection4__seed3`.
+    pub fn run_id(&self) -> RunId {
+        RunId::new(self.scenario.name.clone(), self.seed)
     }
 
     /// Instantiates the scenario for this run's seed.
@@ -188,18 +176,4 @@ pub fn load_suite(path: &Path) -> Result<Suite, ScenarioError> {
         path: path.to_path_buf(),
         scenarios,
     })
-}
-
-#[cfg(test)]
-mod scenario_name_tests {
-    use super::*;
-
-    #[test]
-    fn scenario_of_reads_run_names_and_scene_ids() {
-        assert_eq!(scenario_of("urban_road__seed9"), Some("urban_road"));
-        assert_eq!(scenario_of("urban_road__seed9_000200"), Some("urban_road"));
-        assert_eq!(scenario_of("a_b__c__seed3_000001"), Some("a_b__c"));
-        assert_eq!(scenario_of("0a1b2c3d-log"), None);
-        assert_eq!(scenario_of("__seed3"), None);
-    }
 }

@@ -2,9 +2,9 @@
 //! files say. Expected numbers are computed from the loaded files.
 
 use std::path::PathBuf;
+use trafficloop_core::{AgentKind, LaneKind};
 use trafficloop_scenarios::sumo::SumoNet;
 use trafficloop_scenarios::{Backend, load_scenario, load_suite};
-use trafficloop_sim::{AgentKind, LaneKind};
 
 fn fixture(dir: &str, name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -118,7 +118,7 @@ fn ego_routes_resolve_by_name_and_by_lane_ids() {
     assert!(
         ego.route
             .iter()
-            .any(|l| sc.map.lane(*l).turn == trafficloop_sim::map::TurnKind::Left)
+            .any(|l| sc.map.lane(*l).turn == trafficloop_core::map::TurnKind::Left)
     );
     assert_eq!(
         ego.desired_speed,
@@ -147,7 +147,11 @@ fn suite_overrides_apply_to_every_scenario() {
         assert_eq!(s.seeds, vec![4, 7]);
         assert_eq!(s.duration_s, 25.0);
     }
-    let names: Vec<String> = suite.runs().iter().map(|r| r.run_name()).collect();
+    let names: Vec<String> = suite
+        .runs()
+        .iter()
+        .map(|r| r.run_id().to_string())
+        .collect();
     assert_eq!(
         names,
         [
@@ -197,12 +201,12 @@ fn custom_map_loads_with_its_entries_exits_and_neighbours() {
     assert_eq!(sc.map.name(), "two_lane_custom");
     assert_eq!(sc.map.lanes().len(), 4);
     assert_eq!(
-        sc.map.lane(trafficloop_sim::LaneId(0)).right,
-        Some(trafficloop_sim::LaneId(1))
+        sc.map.lane(trafficloop_core::LaneId(0)).right,
+        Some(trafficloop_core::LaneId(1))
     );
     assert_eq!(
-        sc.map.lane(trafficloop_sim::LaneId(3)).predecessors,
-        vec![trafficloop_sim::LaneId(1)]
+        sc.map.lane(trafficloop_core::LaneId(3)).predecessors,
+        vec![trafficloop_core::LaneId(1)]
     );
     let total: f64 = sc.traffic.flows.iter().map(|f| f.per_hour).sum();
     assert!((total - spec.demand.default_per_hour).abs() < 1e-9);
@@ -212,5 +216,5 @@ fn custom_map_loads_with_its_entries_exits_and_neighbours() {
         2,
         "straight on: one lane, then its successor"
     );
-    assert!(trafficloop_sim::map::validate::check(&sc.map).is_empty());
+    assert!(trafficloop_core::map::validate::check(&sc.map).is_empty());
 }

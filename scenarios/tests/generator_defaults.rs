@@ -1,8 +1,8 @@
 //! Every generator's default parameters give a map with zero validation issues.
 
+use trafficloop_core::Map;
+use trafficloop_core::map::validate;
 use trafficloop_scenarios::generators::*;
-use trafficloop_sim::Map;
-use trafficloop_sim::map::validate;
 
 fn check(p: MapParams) {
     for seed in 0..3 {

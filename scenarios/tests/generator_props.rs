@@ -5,14 +5,14 @@
 //! structure (arm counts, conflicts, signals bound to lanes, neighbours).
 
 use proptest::prelude::*;
+use trafficloop_core::map::{SignalState, TurnKind, validate};
+use trafficloop_core::{LaneKind, Map};
 use trafficloop_scenarios::generators::junction::{IntersectionParams, TJunctionParams};
 use trafficloop_scenarios::generators::road::{RoadParams, SCurveParams};
 use trafficloop_scenarios::generators::roundabout::RoundaboutParams;
 use trafficloop_scenarios::generators::taper::{LaneDropParams, MergeParams, Side};
 use trafficloop_scenarios::generators::town::{SignalPattern, TownGridParams};
 use trafficloop_scenarios::generators::{GeneratedMap, MapParams};
-use trafficloop_sim::map::{SignalState, TurnKind, validate};
-use trafficloop_sim::{LaneKind, Map};
 
 /// Builds the map and checks what every generator guarantees.
 fn build_checked(params: MapParams, seed: u64) -> (Map, GeneratedMap) {
@@ -158,7 +158,7 @@ proptest! {
         let (map, _) = build_checked(MapParams::SCurve(p), seed);
         for l in map.lanes().iter().filter(|l| l.kind == LaneKind::Vehicle) {
             // The two bends cancel: each lane leaves with the heading it entered.
-            let d = trafficloop_sim::geom::wrap_angle(l.centerline.end_heading() - l.centerline.start_heading());
+            let d = trafficloop_core::geom::wrap_angle(l.centerline.end_heading() - l.centerline.start_heading());
             prop_assert!(d.abs().to_degrees() < 1.0);
         }
     }

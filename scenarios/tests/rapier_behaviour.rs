@@ -10,9 +10,10 @@ mod common;
 
 use common::{RunStats, run, traffic};
 use std::sync::Arc;
+use trafficloop_core::{Map, Simulator};
 use trafficloop_scenarios::generators::MapParams;
 use trafficloop_scenarios::generators::{junction, road, roundabout, taper, town};
-use trafficloop_sim::{Map, RapierSim, Simulator};
+use trafficloop_sim::RapierSim;
 
 const MAX_DESIRE: f64 = 1.1;
 const TEN_MINUTES: u64 = 6000;

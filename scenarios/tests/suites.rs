@@ -3,8 +3,8 @@
 
 use std::collections::HashSet;
 use std::path::PathBuf;
+use trafficloop_core::map::validate;
 use trafficloop_scenarios::{GENERATORS, load_suite};
-use trafficloop_sim::map::validate;
 
 fn suite(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -18,20 +18,24 @@ fn every_suite_loads_and_instantiates() {
         let s = load_suite(&suite(name)).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(s.name, name);
         let runs = s.runs();
-        let names: HashSet<String> = runs.iter().map(|r| r.run_name()).collect();
+        let names: HashSet<String> = runs.iter().map(|r| r.run_id().to_string()).collect();
         assert_eq!(names.len(), runs.len(), "{name}: run names must be unique");
         let expected: usize = s.scenarios.iter().map(|sc| sc.seeds.len()).sum();
         assert_eq!(runs.len(), expected);
         for run in runs.iter().filter(|r| r.seed == r.scenario.seeds[0]) {
             let sc = run.instantiate().unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(sc.seed, run.seed);
-            assert!(!sc.traffic.flows.is_empty(), "{}: no flows", run.run_name());
+            assert!(
+                !sc.traffic.flows.is_empty(),
+                "{}: no flows",
+                run.run_id().to_string()
+            );
             let entries: HashSet<_> = sc.map.entry_lanes().map(|l| l.id).collect();
             for f in &sc.traffic.flows {
                 assert!(
                     entries.contains(&f.lane),
                     "{}: flow on non-entry lane {}",
-                    run.run_name(),
+                    run.run_id().to_string(),
                     f.lane
                 );
                 assert!(f.per_hour > 0.0);
@@ -50,7 +54,7 @@ fn every_suite_loads_and_instantiates() {
             assert!(
                 issues.is_empty(),
                 "{}: {:?}",
-                run.run_name(),
+                run.run_id().to_string(),
                 &issues[..issues.len().min(3)]
             );
         }
@@ -60,7 +64,7 @@ fn every_suite_loads_and_instantiates() {
 #[test]
 fn runs_are_in_stable_scenario_then_seed_order() {
     let s = load_suite(&suite("mixed")).unwrap();
-    let names: Vec<String> = s.runs().iter().map(|r| r.run_name()).collect();
+    let names: Vec<String> = s.runs().iter().map(|r| r.run_id().to_string()).collect();
     assert_eq!(names[0], "urban_road__seed0");
     assert_eq!(names[1], "urban_road__seed1");
     assert_eq!(names[2], "s_curve__seed0");
@@ -70,7 +74,7 @@ fn runs_are_in_stable_scenario_then_seed_order() {
             .unwrap()
             .runs()
             .iter()
-            .map(|r| r.run_name())
+            .map(|r| r.run_id().to_string())
             .collect::<Vec<_>>()
     );
 }

@@ -1,27 +1,16 @@
-//! trafficloop-sim: the world model shared by every trafficloop crate (maps,
-//! agents, tracks, scenes, forecasts), the `Simulator` and `Forecaster`
-//! traits, and the simulation backends.
+//! trafficloop-sim: the simulation backends behind
+//! [`trafficloop_core::Simulator`], and the driver models of our own.
+//!
+//! - [`rapier`]: the embedded backend, every agent a kinematic rapier2d body.
+//! - [`drivers`]: the behaviour its agents follow (IDM, MOBIL, pure pursuit,
+//!   junction right of way, pedestrians), free of the physics engine except
+//!   for the one sensing query it asks of it.
+//! - `sumo` (feature `sumo`): SUMO through libsumo.
 #![warn(missing_docs)]
 
-pub mod agent;
-pub mod forecast;
-pub mod geom;
-pub mod map;
-pub mod planner;
+pub mod drivers;
 pub mod rapier;
-pub mod record;
-pub mod scene;
-pub mod simulator;
 #[cfg(feature = "sumo")]
 pub mod sumo;
-pub mod traffic;
 
-pub use agent::{AgentId, AgentKind, AgentState, Maneuver, Track};
-pub use forecast::{Forecast, ForecastError, ForecastRequest, Forecaster};
-pub use geom::{P2, Polyline, V2};
-pub use map::{Lane, LaneId, LaneKind, Map, MapSpec};
 pub use rapier::RapierSim;
-pub use record::TrackRecorder;
-pub use scene::Scene;
-pub use simulator::{EgoCommand, SimError, SimEvent, Simulator};
-pub use traffic::{TrafficConfig, Uniform};

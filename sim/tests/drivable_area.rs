@@ -6,8 +6,8 @@
 mod common;
 
 use proptest::prelude::*;
-use trafficloop_sim::P2;
-use trafficloop_sim::geom::{point_in_polygon, segment_distance};
+use trafficloop_core::P2;
+use trafficloop_core::geom::{point_in_polygon, segment_distance};
 
 proptest! {
     #[test]

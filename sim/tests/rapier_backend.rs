@@ -4,7 +4,8 @@
 mod common;
 
 use common::{four_way, run, traffic, two_lane_road};
-use trafficloop_sim::{RapierSim, SimEvent, Simulator};
+use trafficloop_core::{SimEvent, Simulator};
+use trafficloop_sim::RapierSim;
 
 const MAX_DESIRE: f64 = 1.1;
 
@@ -98,7 +99,7 @@ fn signalised_junction_stops_at_red_and_turns() {
         sim.step().unwrap();
         for a in sim.agents() {
             for (h, (_, state)) in heads.iter().zip(sim.signal_states()) {
-                if a.lane != Some(h.lane) || state != trafficloop_sim::map::SignalState::Red {
+                if a.lane != Some(h.lane) || state != trafficloop_core::map::SignalState::Red {
                     continue;
                 }
                 let lane = map.lane(h.lane);
@@ -184,8 +185,8 @@ fn unsignalised_junction_gives_way_without_collisions_or_gridlock() {
 
 #[test]
 fn ego_follows_its_route_and_obeys_commands() {
-    use trafficloop_sim::traffic::EgoSpec;
-    use trafficloop_sim::{EgoCommand, LaneId, SimError};
+    use trafficloop_core::traffic::EgoSpec;
+    use trafficloop_core::{EgoCommand, LaneId, SimError};
     let map = four_way(false);
     // West approach (lane 4) -> junction lane to the east exit -> east exit (lane 1).
     let junction = map
@@ -265,7 +266,7 @@ fn ego_follows_its_route_and_obeys_commands() {
 
 #[test]
 fn bad_traffic_is_a_clear_setup_error() {
-    use trafficloop_sim::LaneId;
+    use trafficloop_core::LaneId;
     let map = two_lane_road();
     let mut tr = traffic(&map, 100.0, 0.0);
     tr.flows[0].lane = LaneId(99);

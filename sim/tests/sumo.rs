@@ -10,8 +10,8 @@ use pyo3::prelude::*;
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::{Mutex, MutexGuard};
+use trafficloop_core::{AgentKind, AgentState, SimEvent, Simulator};
 use trafficloop_sim::sumo::{NetGenerate, NetKind, RandomTrips, SumoConfig, SumoSim};
-use trafficloop_sim::{AgentKind, AgentState, SimEvent, Simulator};
 
 /// libsumo holds one simulation per process: the tests take turns.
 static SERIAL: Mutex<()> = Mutex::new(());
@@ -147,7 +147,7 @@ fn tracks_equal_sumo_fcd_output() {
         let (fx, fy) = front(s);
         let dpos = (fx - x).abs().max((fy - y).abs());
         let dspeed = (s.speed() - speed).abs();
-        let dh = trafficloop_sim::geom::wrap_angle(s.heading - (90.0 - angle).to_radians()).abs();
+        let dh = trafficloop_core::geom::wrap_angle(s.heading - (90.0 - angle).to_radians()).abs();
         assert!(
             dpos <= 1e-6 && dspeed <= 1e-6 && dh <= 1e-6,
             "{key:?}: ours {s:?} vs fcd {x} {y} {angle} {speed}"
@@ -358,7 +358,7 @@ fn ego_follows_commands() {
     let start = map
         .lanes()
         .iter()
-        .find(|l| !l.is_intersection && l.kind == trafficloop_sim::LaneKind::Vehicle)
+        .find(|l| !l.is_intersection && l.kind == trafficloop_core::LaneKind::Vehicle)
         .unwrap()
         .id;
     let route = map
@@ -368,7 +368,7 @@ fn ego_follows_commands() {
         .filter_map(|l| map.route(start, l.id).ok())
         .max_by_key(|r| r.len())
         .expect("routes from the first lane");
-    config.ego = Some(trafficloop_sim::traffic::EgoSpec {
+    config.ego = Some(trafficloop_core::traffic::EgoSpec {
         route,
         start_s: 5.0,
         start_time: 1.0,
@@ -383,7 +383,7 @@ fn ego_follows_commands() {
     let mut prev = sim.agents().iter().find(|a| a.id == ego).unwrap().speed();
     for k in 0..60 {
         let a = if k < 40 { 1.0 } else { -2.0 };
-        sim.set_ego_command(trafficloop_sim::EgoCommand {
+        sim.set_ego_command(trafficloop_core::EgoCommand {
             acceleration: a,
             target_lane: None,
         })
@@ -402,7 +402,7 @@ fn ego_follows_commands() {
         );
         prev = now;
     }
-    let err = sim.set_ego_command(trafficloop_sim::EgoCommand {
+    let err = sim.set_ego_command(trafficloop_core::EgoCommand {
         acceleration: f64::NAN,
         target_lane: None,
     });
@@ -546,7 +546,7 @@ fn background_reacts_to_a_stopping_ego_and_ego_changes_lanes() {
     let edge = idx.lane_edges[start.index()].clone();
     let next = map.lane(start).successors[0];
     let after = map.lane(next).successors[0];
-    config.ego = Some(trafficloop_sim::traffic::EgoSpec {
+    config.ego = Some(trafficloop_core::traffic::EgoSpec {
         route: vec![start, next, after],
         start_s: 30.0,
         start_time: 0.0,
@@ -572,7 +572,7 @@ fn background_reacts_to_a_stopping_ego_and_ego_changes_lanes() {
     for k in 0..300 {
         // Stop the ego after 3 s and keep it standing.
         let a = if k < 30 { 1.0 } else { -3.0 };
-        sim.set_ego_command(trafficloop_sim::EgoCommand {
+        sim.set_ego_command(trafficloop_core::EgoCommand {
             acceleration: a,
             target_lane: None,
         })
@@ -609,7 +609,7 @@ fn background_reacts_to_a_stopping_ego_and_ego_changes_lanes() {
     let left = map.lane(ego.lane.unwrap()).left.expect("two-lane road");
     let mut changed = false;
     for _ in 0..50 {
-        sim.set_ego_command(trafficloop_sim::EgoCommand {
+        sim.set_ego_command(trafficloop_core::EgoCommand {
             acceleration: 0.5,
             target_lane: Some(left),
         })
@@ -628,7 +628,7 @@ fn background_reacts_to_a_stopping_ego_and_ego_changes_lanes() {
         .find(|l| idx.lane_edges[l.id.index()] != idx.lane_edges[left.index()])
         .unwrap()
         .id;
-    let e = sim.set_ego_command(trafficloop_sim::EgoCommand {
+    let e = sim.set_ego_command(trafficloop_core::EgoCommand {
         acceleration: 0.0,
         target_lane: Some(far),
     });

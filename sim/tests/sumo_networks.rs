@@ -5,8 +5,8 @@
 #![cfg(feature = "sumo")]
 
 use std::sync::Mutex;
+use trafficloop_core::{SimEvent, Simulator};
 use trafficloop_sim::sumo::{NetGenerate, NetKind, RandomTrips, SumoConfig, SumoSim};
-use trafficloop_sim::{SimEvent, Simulator};
 
 /// libsumo holds one simulation per process: the tests take turns.
 static SERIAL: Mutex<()> = Mutex::new(());
@@ -117,9 +117,11 @@ fn teleported_vehicles_leave_and_come_back_under_new_ids() {
         ..SumoConfig::generated(net, trips)
     };
     let mut sim = SumoSim::new(config, 2).unwrap_or_else(|e| panic!("{e}"));
-    let mut last: std::collections::HashMap<trafficloop_sim::AgentId, (u64, trafficloop_sim::P2)> =
-        Default::default();
-    let mut by_sumo: std::collections::HashMap<String, Vec<trafficloop_sim::AgentId>> =
+    let mut last: std::collections::HashMap<
+        trafficloop_core::AgentId,
+        (u64, trafficloop_core::P2),
+    > = Default::default();
+    let mut by_sumo: std::collections::HashMap<String, Vec<trafficloop_core::AgentId>> =
         Default::default();
     let mut despawned = std::collections::HashSet::new();
     for _ in 0..1500 {

@@ -19,10 +19,10 @@ use super::train::Bar;
 use crate::evaluate::{PredictorScores, evaluate_scenes, table_header, table_row};
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
+use trafficloop_core::Forecaster;
 use trafficloop_dataset::atomic::write_bytes_atomic;
 use trafficloop_predictor::dfrnn::train::{LAST_CHECKPOINT, TrainOptions, train};
 use trafficloop_predictor::dfrnn::{DfRnn, DfRnnConfig};
-use trafficloop_sim::Forecaster;
 
 /// Arguments of `trafficloop ablate`.
 #[derive(clap::Args, Debug)]

@@ -87,7 +87,7 @@ pub fn split_folder(data: &Path, split: &str) -> PathBuf {
 }
 
 /// Loads scenes, reporting skipped files.
-pub fn load_scenes(dir: &Path, skip_bad: bool) -> Result<Vec<trafficloop_sim::Scene>> {
+pub fn load_scenes(dir: &Path, skip_bad: bool) -> Result<Vec<trafficloop_core::Scene>> {
     let opts = LoadOptions {
         skip_bad,
         ..LoadOptions::default()

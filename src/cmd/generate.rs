@@ -14,11 +14,11 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+use trafficloop_core::{Scene, TrackRecorder};
 use trafficloop_dataset::{
     DatasetStats, DatasetWriter, ExtractConfig, Format, Split, Window, extract_scenes,
 };
 use trafficloop_scenarios::RunSpec;
-use trafficloop_sim::{Scene, TrackRecorder};
 
 /// Arguments of `trafficloop generate`.
 #[derive(clap::Args, Debug)]
@@ -136,7 +136,7 @@ pub fn run(args: GenerateArgs) -> Result<()> {
 
 /// Simulates one run and cuts its scenes.
 fn simulate(run: &RunSpec, window: Window) -> Result<Vec<Scene>> {
-    let name = run.run_name();
+    let name = run.run_id().to_string();
     let sc = run
         .instantiate()
         .with_context(|| format!("instantiating run `{name}`"))?;

@@ -11,11 +11,11 @@
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
+use trafficloop_core::Scene;
 use trafficloop_dataset::{LoadOptions, load};
 use trafficloop_predictor::dfrnn::DfRnnConfig;
 use trafficloop_predictor::dfrnn::oversample::epoch_pool;
 use trafficloop_predictor::dfrnn::train::{EpochReport, TrainObserver, TrainOptions, train};
-use trafficloop_sim::Scene;
 
 /// Arguments of `trafficloop train`.
 #[derive(clap::Args, Debug)]

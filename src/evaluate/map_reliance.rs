@@ -11,8 +11,8 @@ use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::Arc;
+use trafficloop_core::{AgentId, Forecast, Map, MapSpec, P2, Scene};
 use trafficloop_metrics::{GroupStats, GroupSummary, ScoreContext, prune_top_k};
-use trafficloop_sim::{AgentId, Forecast, Map, MapSpec, P2, Scene};
 
 /// One predictor's map reliance over a set of scenes.
 #[derive(Debug, Clone, Serialize, Deserialize)]

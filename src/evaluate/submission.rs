@@ -7,8 +7,8 @@ use super::{PredictorScores, Scoring};
 use anyhow::Result;
 use indicatif::ProgressBar;
 use std::path::Path;
+use trafficloop_core::Scene;
 use trafficloop_dataset::av2::MatchedSubmission;
-use trafficloop_sim::Scene;
 
 /// The name a submission's row has in the report: `submission:<file name>`.
 pub fn submission_name(path: &Path) -> String {

@@ -6,7 +6,7 @@ use super::execute::RunOutput;
 use anyhow::{Context, Result};
 use std::path::Path;
 use trafficloop_scenarios::Scenario;
-use trafficloop_viz::{EgoPlan, ForecastScore, PredictorForecasts, ScenarioLog, SignalSample};
+use trafficloop_viz::{EgoPlan, PredictorForecasts, ScenarioLog, ScoreLabel, SignalSample};
 
 /// Name of the per-run snapshot.
 pub const SNAPSHOT: &str = "snapshot.png";
@@ -30,7 +30,7 @@ fn forecast_sets(out: &RunOutput, names: &[String]) -> Vec<PredictorForecasts> {
         let set = sets.last_mut().expect("pushed above");
         set.forecasts.push(f.forecast.clone());
         let k6 = &f.evaluation.k6;
-        set.scores.push(Some(ForecastScore {
+        set.scores.push(Some(ScoreLabel {
             min_ade: k6.min_ade,
             min_fde: k6.min_fde,
             miss: k6.miss,

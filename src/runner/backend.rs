@@ -5,8 +5,8 @@
 
 use anyhow::{Context, Result};
 use std::sync::{Mutex, MutexGuard};
+use trafficloop_core::Simulator;
 use trafficloop_scenarios::{Backend, Scenario};
-use trafficloop_sim::Simulator;
 
 static SUMO_TURN: Mutex<()> = Mutex::new(());
 

@@ -1,15 +1,15 @@
 //! The ego in the closed loop: plans every step with the latest forecasts
-//! of its predictor (`sim::planner`), and, for a predictor that needs the
-//! future (the oracle), obtains it by deterministic re-simulation.
+//! of its predictor (`trafficloop-planner`); and, for a backend that cannot
+//! copy itself, the future a look-ahead needs by deterministic
+//! re-simulation from step 0.
 
 use super::backend::build_simulator;
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
+use trafficloop_core::P2;
+use trafficloop_core::{AgentId, EgoCommand, Forecast, Simulator, TrackRecorder};
+use trafficloop_planner::{EgoPlanner, PlannerConfig, PredictedAgent};
 use trafficloop_scenarios::Scenario;
-use trafficloop_sim::P2;
-use trafficloop_sim::map::{SignalId, SignalState};
-use trafficloop_sim::planner::{EgoPlanner, PlannerConfig, PredictedAgent};
-use trafficloop_sim::{AgentId, EgoCommand, Forecast, Simulator, TrackRecorder};
 
 /// Record the ego's planned path every this many steps (for recordings).
 const PLAN_LOG_EVERY: u64 = 5;
@@ -49,12 +49,7 @@ impl EgoDriver {
     }
 
     /// Plans and commands the ego for the step after `step`.
-    pub fn act(
-        &mut self,
-        sim: &mut dyn Simulator,
-        step: u64,
-        signals: &[(SignalId, SignalState)],
-    ) -> Result<()> {
+    pub fn act(&mut self, sim: &mut dyn Simulator, step: u64) -> Result<()> {
         let Some(ego_id) = sim.ego() else {
             return Ok(());
         };
@@ -72,9 +67,10 @@ impl EgoDriver {
                 age_steps: age,
             })
             .collect();
+        let signals = sim.signal_states();
         let plan = self
             .planner
-            .plan(sim.map(), ego, &others, signals, step as f64 * sim.dt());
+            .plan(sim.map(), ego, &others, &signals, step as f64 * sim.dt());
         if step % PLAN_LOG_EVERY == 0 {
             self.plans.push((step, plan.path.clone()));
         }

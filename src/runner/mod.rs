@@ -2,11 +2,13 @@
 
 mod artifacts;
 pub mod backend;
+mod closed_loop;
 mod concat;
 mod ego;
 pub mod execute;
 mod forecasts_table;
-mod progress;
+mod observers;
+pub mod progress;
 mod report;
 pub mod results;
 pub mod rundir;
@@ -61,7 +63,7 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
         let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst));
     }
     let display = progress::Display::new(runs.len(), req.quiet);
-    let counters = execute::Progress::default();
+    let counters = progress::Progress::default();
     let outcome = display.watch(&counters, || {
         suite::run_suite(&suite, &dir, &req.options, &counters, &cancel, &|_| {
             display.finished_one()

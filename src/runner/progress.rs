@@ -1,10 +1,18 @@
 //! The progress display (indicatif): scenario runs, simulated time and
 //! forecasts scored; silent with `--quiet`.
 
-use super::execute::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
+
+/// Shared live counters for the progress display.
+#[derive(Default)]
+pub struct Progress {
+    /// Simulated steps across running scenarios.
+    pub steps: AtomicU64,
+    /// Forecasts scored so far.
+    pub scored: AtomicU64,
+}
 
 /// A progress bar over the runs of a suite.
 pub struct Display {

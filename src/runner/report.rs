@@ -2,6 +2,7 @@
 
 use super::summary::{Summary, group_names};
 use std::fmt::Write;
+use trafficloop_core::RunId;
 use trafficloop_metrics::{MetricBlock, PredictionSummary};
 
 fn num(v: Option<f64>) -> String {
@@ -184,7 +185,7 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
                         row.push(num(b.min_fde_k6));
                         row.push(num(b.miss_rate_k6));
                     }
-                    let run = format!("{}__seed{}", e.name, e.seed);
+                    let run = RunId::new(e.name.as_str(), e.seed).to_string();
                     if let Some((_, png)) = snapshots.iter().find(|(r, _)| *r == run) {
                         row.push(format!("[png]({png})"));
                     } else if !snapshots.is_empty() {

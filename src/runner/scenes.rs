@@ -1,19 +1,13 @@
-//! Builds forecasting scenes from the tracks recorded so far (scene-centric:
-//! all agents of the map at once, DESIGN §5).
+//! Builds forecasting scenes from the tracks recorded so far. Scenes are
+//! scene-centric: one scene holds every agent of the map, and every agent
+//! with a full history that is present now is a target.
 
 use anyhow::{Context, Result};
 use std::sync::Arc;
+use trafficloop_core::{
+    AgentId, AgentState, Forecast, Map, P2, Scene, Track, TrackRecorder, Window,
+};
 use trafficloop_metrics::{ForecastEvaluation, ScoreContext, evaluate_forecast, ground_truth};
-use trafficloop_sim::{AgentId, Forecast, Map, P2, Scene, Track, TrackRecorder};
-
-/// Window settings of the forecasts made during a run.
-#[derive(Debug, Clone, Copy)]
-pub struct Window {
-    /// Observed steps (including the present one).
-    pub obs: usize,
-    /// Future steps.
-    pub fut: usize,
-}
 
 /// The scene at `present` step: every agent with at least one observed
 /// state in the window, future left invalid; targets are the agents with a
@@ -27,8 +21,8 @@ pub fn scene_at(
     window: Window,
     ego: Option<AgentId>,
 ) -> Option<Scene> {
-    let start = present.checked_sub(window.obs as u64 - 1)?;
-    let len = window.obs + window.fut;
+    let start = present.checked_sub(window.obs_steps as u64 - 1)?;
+    let len = window.len();
     let mut tracks: Vec<Track> = Vec::new();
     let mut targets: Vec<AgentId> = Vec::new();
     for t in recorder.tracks().values() {
@@ -36,13 +30,13 @@ pub fn scene_at(
             continue;
         }
         let mut w = t.window(start, len);
-        for s in w.states.iter_mut().skip(window.obs) {
+        for s in w.states.iter_mut().skip(window.obs_steps) {
             s.valid = false;
         }
-        if !w.states[..window.obs].iter().any(|s| s.valid) {
+        if !w.states[..window.obs_steps].iter().any(|s| s.valid) {
             continue;
         }
-        if Some(t.id) != ego && t.covers(start, window.obs) {
+        if Some(t.id) != ego && t.covers(start, window.obs_steps) {
             targets.push(t.id);
         }
         tracks.push(w);
@@ -55,8 +49,8 @@ pub fn scene_at(
         id,
         map: map.clone(),
         dt,
-        obs_steps: window.obs,
-        fut_steps: window.fut,
+        obs_steps: window.obs_steps,
+        fut_steps: window.fut_steps,
         tracks,
         focal,
         scored: targets,
@@ -64,13 +58,22 @@ pub fn scene_at(
     })
 }
 
-/// Fills the future part of `scene` from the recorded tracks (used when the
-/// simulation has reached the horizon: for scoring and for the oracle).
+/// `scene` with its future filled from `recorder`, which must hold the
+/// scene's future steps (the run's own tracks once the simulation has
+/// reached the horizon, for scoring and the oracle; or a look-ahead).
+/// Steps the recorder does not have stay invalid.
 pub fn with_future(scene: &Scene, recorder: &TrackRecorder) -> Scene {
     let mut s = scene.clone();
     for t in &mut s.tracks {
-        if let Some(full) = recorder.tracks().get(&t.id) {
-            *t = full.window(t.start_step, scene.obs_steps + scene.fut_steps);
+        let Some(recorded) = recorder.tracks().get(&t.id) else {
+            continue;
+        };
+        for k in scene.obs_steps..scene.obs_steps + scene.fut_steps {
+            let step = t.start_step + k as u64;
+            t.states[k] = recorded
+                .at(step)
+                .copied()
+                .unwrap_or_else(|| AgentState::invalid(t.id, t.kind));
         }
     }
     s

@@ -2,14 +2,16 @@
 //! run atomically so nothing is lost on Ctrl-C or a crash, and `--resume`
 //! picks up where a run stopped.
 
-use super::execute::{Progress, RunOutput, execute};
+use super::execute::{RunOutput, execute};
 use super::forecasts_table::{self, RunKeys};
+use super::progress::Progress;
 use super::results::{PredictorResult, RunResult};
 use super::rundir::RunDir;
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
+use trafficloop_core::RunId;
 use trafficloop_metrics::PredictionAccumulator;
 use trafficloop_predictor::registry::{self, PredictorOptions};
 use trafficloop_scenarios::spec::fnv1a;
@@ -59,8 +61,8 @@ pub struct Job {
     pub spec: RunSpec,
     /// Predictors of this job.
     pub predictors: Vec<String>,
-    /// Unique name (the run directory).
-    pub name: String,
+    /// The run's identity; its folder is `scenarios/{id}/`.
+    pub id: RunId,
 }
 
 /// Version of what a run folder holds; part of every fingerprint, so a
@@ -110,7 +112,7 @@ fn loaded_file(name: &str, opts: &PredictorOptions) -> Option<std::path::PathBuf
 /// checkpoint or trafficloop format), naming the run and what to do.
 pub fn check_resumable(jobs: &[Job], dir: &RunDir, opts: &PredictorOptions) -> Result<()> {
     for run in dir.finished_runs() {
-        let Some(job) = jobs.iter().find(|j| j.name == run) else {
+        let Some(job) = jobs.iter().find(|j| j.id.to_string() == run) else {
             anyhow::bail!(
                 "--resume: {} holds run `{run}`, which this suite and predictor set do not make;                  resume with the suite and predictors that wrote it, or use --overwrite or a new --out",
                 dir.root().display()
@@ -144,19 +146,19 @@ pub fn jobs(suite: &Suite, predictors: &[String]) -> Vec<Job> {
     for spec in suite.runs() {
         if spec.scenario.ego.is_some() {
             for p in predictors {
-                let name = format!("{}__{}", spec.run_name(), file_safe(p));
+                let id = spec.run_id().for_predictor(file_safe(p));
                 out.push(Job {
                     spec: RunSpec {
                         scenario: spec.scenario.clone(),
                         seed: spec.seed,
                     },
                     predictors: vec![p.clone()],
-                    name,
+                    id,
                 });
             }
         } else {
             out.push(Job {
-                name: spec.run_name(),
+                id: spec.run_id(),
                 spec,
                 predictors: predictors.to_vec(),
             });
@@ -207,7 +209,7 @@ pub fn run_suite(
     let outcomes: Vec<(String, Result<(RunResult, bool)>)> = pool.install(|| {
         runs.par_iter()
             .map(|job| {
-                let name = job.name.clone();
+                let name = job.id.to_string();
                 let r = if let Some(existing) = dir.load_finished(&name) {
                     existing.map(|r| (r, true))
                 } else if matches!(job.spec.scenario.backend, Backend::Sumo(_)) {
@@ -254,7 +256,7 @@ pub fn run_one(
     let sc = job
         .spec
         .instantiate()
-        .with_context(|| format!("preparing run `{}`", job.name))?;
+        .with_context(|| format!("preparing run `{}`", job.id))?;
     let mut predictors = job
         .predictors
         .iter()
@@ -262,7 +264,7 @@ pub fn run_one(
         .collect::<Result<Vec<_>>>()?;
     // A panic inside a backend or predictor fails this run only.
     let out: RunOutput = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        execute(&sc, &mut predictors, progress, cancel)
+        execute(&sc, &job.id, &mut predictors, progress, cancel)
     }))
     .map_err(|p| {
         let msg = p
@@ -278,7 +280,7 @@ pub fn run_one(
         per[f.predictor].add(&f.evaluation);
     }
     let result = RunResult {
-        run: job.name.clone(),
+        run: job.id.to_string(),
         scenario: sc.name.clone(),
         seed: sc.seed,
         backend: sc.backend.name().to_string(),

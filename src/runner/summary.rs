@@ -1,4 +1,5 @@
-//! `summary.json` (DESIGN §8 schema) from the finished runs of a suite.
+//! `summary.json` (its fields are listed in the README, Outputs of
+//! `trafficloop run`) from the finished runs of a suite.
 
 use super::results::RunResult;
 use super::suite::FailedRun;

@@ -52,7 +52,7 @@ pub fn run_in_worker(
         .arg("--suite")
         .arg(&suite.path)
         .arg("--job")
-        .arg(&job.name)
+        .arg(job.id.to_string())
         .arg("--out")
         .arg(dir.root())
         .arg("--predictors")
@@ -66,22 +66,22 @@ pub fn run_in_worker(
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .output()
-        .with_context(|| format!("starting the worker process of run `{}`", job.name))?;
+        .with_context(|| format!("starting the worker process of run `{}`", job.id))?;
     if !out.status.success() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         let lines: Vec<&str> = stderr.lines().collect();
         let tail = &lines[lines.len().saturating_sub(8)..];
         bail!(
             "worker process of run `{}` failed ({}): {}",
-            job.name,
+            job.id,
             out.status,
             tail.join("\n").trim()
         );
     }
-    dir.load_finished(&job.name).with_context(|| {
+    dir.load_finished(&job.id.to_string()).with_context(|| {
         format!(
             "the worker process of run `{}` exited without saving the run",
-            job.name
+            job.id
         )
     })?
 }
@@ -90,7 +90,7 @@ pub fn run_in_worker(
 pub fn main(args: WorkerArgs) -> Result<()> {
     let suite = trafficloop_scenarios::load_suite(&args.suite)?;
     let jobs = super::suite::jobs(&suite, &args.predictors);
-    let Some(job) = jobs.iter().find(|j| j.name == args.job) else {
+    let Some(job) = jobs.iter().find(|j| j.id.to_string() == args.job) else {
         bail!("suite {} has no run `{}`", args.suite.display(), args.job);
     };
     let opts = SuiteOptions {
@@ -110,7 +110,7 @@ pub fn main(args: WorkerArgs) -> Result<()> {
         let cancel = cancel.clone();
         let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst));
     }
-    let progress = super::execute::Progress::default();
+    let progress = super::progress::Progress::default();
     super::suite::run_one(job, &dir, &opts, &progress, &cancel)?;
     Ok(())
 }

@@ -6,8 +6,8 @@
 //! and an offline recording are identical by construction.
 
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::map::{SignalId, SignalState};
-use trafficloop_sim::{Forecast, Map, P2, SimEvent, Track};
+use trafficloop_core::map::{SignalId, SignalState};
+use trafficloop_core::{Forecast, Map, P2, SimEvent, Track};
 
 /// Everything drawn for one scenario run.
 #[derive(Debug, Clone, Copy)]
@@ -70,12 +70,14 @@ pub struct PredictorForecasts {
     pub forecasts: Vec<Forecast>,
     /// Empty (nothing scored yet) or one entry per forecast: `None` when that
     /// forecast could not be scored (its future was not fully observed).
-    pub scores: Vec<Option<ForecastScore>>,
+    pub scores: Vec<Option<ScoreLabel>>,
 }
 
-/// The errors of one scored forecast (DESIGN §7 definitions, K = all modes).
+/// The errors a recording shows beside one forecast: a view of the K = 6
+/// `ForecastScore` of `trafficloop-metrics`, which owns the scores
+/// (definitions in the README, Metrics).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ForecastScore {
+pub struct ScoreLabel {
     /// ADE of the best-FDE mode (m).
     pub min_ade: f64,
     /// FDE of the best mode (m).

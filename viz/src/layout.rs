@@ -24,8 +24,8 @@
 //! Parts are escaped by rerun, so any predictor name is one path part.
 
 use rerun::{EntityPath, EntityPathPart};
-use trafficloop_sim::AgentId;
-use trafficloop_sim::map::SignalId;
+use trafficloop_core::AgentId;
+use trafficloop_core::map::SignalId;
 
 /// Top-level entities that hold world-coordinate geometry; each gets a static
 /// y-flip so rerun's 2D view (y pointing down) shows the usual map picture.

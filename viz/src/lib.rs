@@ -11,17 +11,15 @@
 pub mod data;
 mod error;
 pub mod layout;
-mod record;
+mod recording;
 mod rrd;
 pub mod rundata;
 mod snapshot;
 pub mod style;
 
-pub use data::{
-    EgoPlan, ForecastScore, MetricSeries, PredictorForecasts, ScenarioLog, SignalSample,
-};
+pub use data::{EgoPlan, MetricSeries, PredictorForecasts, ScenarioLog, ScoreLabel, SignalSample};
 pub use error::VizError;
-pub use record::{
+pub use recording::{
     RecordingWriter, arrow_length, encode_scenario, footprint, recording_id, write_recording,
 };
 pub use rrd::{SIM_TIME_TIMELINE, STEP_TIMELINE};

@@ -4,11 +4,11 @@
 
 use crate::VizError;
 use crate::data::rank_modes;
-use crate::record::footprint;
+use crate::recording::footprint;
 use crate::style::{self, Rgba};
 use plotters::prelude::*;
 use std::path::Path;
-use trafficloop_sim::{Forecast, Map, P2, Track};
+use trafficloop_core::{Forecast, Map, P2, Track};
 
 /// What to draw and how big.
 #[derive(Debug, Clone, Copy)]
@@ -250,7 +250,7 @@ pub fn snapshot_png(path: &Path, snapshot: &Snapshot<'_>) -> Result<(), VizError
             root.draw(&Polygon::new(px(&corners), rgba(c).filled()))
                 .map_err(|e| draw_err(&e))?;
             let tip = s.position
-                + trafficloop_sim::geom::unit(s.heading) * crate::record::arrow_length(s);
+                + trafficloop_core::geom::unit(s.heading) * crate::recording::arrow_length(s);
             root.draw(&line(px(&[s.position, tip]), [0, 0, 0, 255], 2))
                 .map_err(|e| draw_err(&e))?;
         }

@@ -1,8 +1,8 @@
 //! Colours and widths shared by the rerun recording and the PNG snapshots,
 //! so both pictures read the same way.
 
-use trafficloop_sim::map::SignalState;
-use trafficloop_sim::{AgentKind, LaneKind};
+use trafficloop_core::map::SignalState;
+use trafficloop_core::{AgentKind, LaneKind};
 
 /// An sRGB colour with alpha.
 pub type Rgba = [u8; 4];

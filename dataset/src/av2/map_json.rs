@@ -14,9 +14,9 @@ use crate::error::{DatasetError, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
-use trafficloop_sim::geom::{Polyline, segment_intersection, strip_polygon, wrap_angle};
-use trafficloop_sim::map::{Crosswalk, LaneSpec};
-use trafficloop_sim::{Lane, LaneId, LaneKind, Map, MapSpec, P2, V2};
+use trafficloop_core::geom::{Polyline, segment_intersection, strip_polygon, wrap_angle};
+use trafficloop_core::map::{Crosswalk, LaneSpec};
+use trafficloop_core::{Lane, LaneId, LaneKind, Map, MapSpec, P2, V2};
 
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 struct Point {

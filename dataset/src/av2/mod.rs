@@ -29,7 +29,7 @@ pub use submission::{
 use crate::error::{DatasetError, Result};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use trafficloop_sim::Scene;
+use trafficloop_core::Scene;
 
 /// File name of a scenario's tracks.
 pub fn scenario_file(id: &str) -> String {

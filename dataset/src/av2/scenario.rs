@@ -16,7 +16,7 @@ use arrow::datatypes::{DataType, Field, Schema};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
-use trafficloop_sim::{AgentId, AgentKind, AgentState, Map, P2, Scene, Track, V2};
+use trafficloop_core::{AgentId, AgentKind, AgentState, Map, P2, Scene, Track, V2};
 
 /// Track id the AV2 format gives the ego vehicle.
 pub const EGO_TRACK_ID: &str = "AV";
@@ -59,7 +59,7 @@ fn dt_ns(dt: f64) -> i64 {
 
 /// The scene's tracks as one arrow record batch in the AV2 layout.
 pub fn scenario_batch(scene: &Scene) -> Result<RecordBatch> {
-    crate::record::check_scene(scene).map_err(DatasetError::Invalid)?;
+    crate::scene_record::check_scene(scene).map_err(DatasetError::Invalid)?;
     let rows: usize = scene
         .tracks
         .iter()

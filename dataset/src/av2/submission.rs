@@ -20,7 +20,7 @@ use arrow::record_batch::RecordBatchReader;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use trafficloop_sim::{Forecast, P2, Scene};
+use trafficloop_core::{Forecast, P2, Scene};
 
 /// The columns av2 writes, in its order (`SUBMISSION_COL_NAMES`).
 pub const SUBMISSION_COLUMNS: [&str; 5] = [
@@ -84,7 +84,7 @@ pub struct MatchedSubmission {
 /// The Argoverse 2 `track_id` of an agent of `scene`, as trafficloop's
 /// export writes it and its reader numbers it back: `AV` for the ego, else
 /// the agent's number (Argoverse 2 track ids are numbers and `AV`).
-pub fn track_id_of(scene: &Scene, id: trafficloop_sim::AgentId) -> String {
+pub fn track_id_of(scene: &Scene, id: trafficloop_core::AgentId) -> String {
     super::scenario::track_id_str(scene, id)
 }
 

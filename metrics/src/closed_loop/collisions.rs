@@ -2,8 +2,8 @@
 //! at-fault flag where the geometry decides it.
 
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::geom::{unit, wrap_angle};
-use trafficloop_sim::{AgentId, AgentKind, AgentState};
+use trafficloop_core::geom::{unit, wrap_angle};
+use trafficloop_core::{AgentId, AgentKind, AgentState};
 
 /// Heading difference (rad) under which two agents count as aligned (45°).
 const ALIGNED: f64 = std::f64::consts::FRAC_PI_4;
@@ -112,7 +112,7 @@ pub fn classify_collision(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use trafficloop_sim::{P2, V2};
+    use trafficloop_core::{P2, V2};
 
     fn car(id: u32, x: f64, y: f64, heading: f64, speed: f64) -> AgentState {
         let mut s = AgentState::invalid(AgentId(id), AgentKind::Vehicle);

@@ -4,8 +4,8 @@
 
 use crate::exact::ExactSum;
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::AgentState;
-use trafficloop_sim::geom::{unit, wrap_angle};
+use trafficloop_core::AgentState;
+use trafficloop_core::geom::{unit, wrap_angle};
 
 /// Comfort thresholds (absolute values unless noted).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

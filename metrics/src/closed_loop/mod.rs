@@ -1,12 +1,14 @@
-//! Closed-loop driving metrics (DESIGN §7): collisions (count, rate per
-//! km, partner kind, at fault), off-road time, time to collision under a
-//! threshold, progress along the route and comfort — for the ego — and
-//! collisions and off-road agent-steps for the background traffic.
+//! Closed-loop driving metrics (defined in README, Metrics): collisions
+//! (count, rate per km, partner kind, at fault), off-road time, time to
+//! collision under a threshold, progress along the route and comfort — for
+//! the ego — and collisions and off-road agent-steps for the background
+//! traffic.
 //!
 //! Feed a [`ClosedLoopRecorder`] every step's agents and events, then
 //! [`ClosedLoopRecorder::finish`] gives [`ClosedLoopStats`], which merge
 //! exactly across runs and summarise to [`ClosedLoopSummary`] and
-//! [`TrafficSummary`] (DESIGN §8 names).
+//! [`TrafficSummary`] (summary.json names: README, Outputs of
+//! `trafficloop run`).
 
 pub mod collisions;
 pub mod comfort;
@@ -27,7 +29,7 @@ use crate::validate::MAX_COORDINATE_M;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
-use trafficloop_sim::{AgentId, AgentState, LaneId, Map, P2, SimEvent};
+use trafficloop_core::{AgentId, AgentState, LaneId, Map, P2, SimEvent};
 
 /// Settings of the closed-loop metrics.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -184,7 +186,7 @@ impl ClosedLoopRecorder {
         let mut min_ttc: Option<f64> = None;
         for o in agents.iter().filter(|o| o.valid && o.id != e.id) {
             if self.cfg.ttc_ignore_behind
-                && (o.position - e.position).dot(&trafficloop_sim::geom::unit(e.heading)) < 0.0
+                && (o.position - e.position).dot(&trafficloop_core::geom::unit(e.heading)) < 0.0
             {
                 continue;
             }

@@ -2,7 +2,7 @@
 //! the end of the run minus at its start.
 
 use crate::error::MetricsError;
-use trafficloop_sim::{LaneId, Map, P2};
+use trafficloop_core::{LaneId, Map, P2};
 
 /// How many route lanes ahead of the current one are searched each step.
 const LOOKAHEAD_LANES: usize = 3;

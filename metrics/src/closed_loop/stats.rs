@@ -7,7 +7,7 @@ use super::comfort::ComfortStats;
 use crate::exact::ExactSum;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use trafficloop_sim::AgentKind;
+use trafficloop_core::AgentKind;
 
 /// The ego vehicle over one or more episodes.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]

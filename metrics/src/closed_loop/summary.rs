@@ -1,5 +1,6 @@
-//! Serialisable closed-loop summaries (DESIGN §8: `closed_loop` with
-//! `collisions, collision_rate_per_km, offroad_rate, progress_m, ...`, and
+//! Serialisable closed-loop summaries (summary.json, README, Outputs of
+//! `trafficloop run`: `closed_loop` with `collisions,
+//! collision_rate_per_km, offroad_rate, progress_m, ...`, and
 //! `traffic` with `background_collisions, offroad_agent_steps, ...`).
 //! Rates over nothing (no ego, no distance) are `null`.
 

@@ -4,7 +4,7 @@
 use parry2d::math::{Pose, Vector};
 use parry2d::query::{ShapeCastOptions, cast_shapes};
 use parry2d::shape::Cuboid;
-use trafficloop_sim::AgentState;
+use trafficloop_core::AgentState;
 
 /// Earliest time `t` in `[0, horizon_s]` at which the boxes of `a` and `b`,
 /// moved at their current velocities (headings held), touch; `Some(0.0)`
@@ -36,8 +36,8 @@ pub fn time_to_collision(a: &AgentState, b: &AgentState, horizon_s: f64) -> Opti
 #[cfg(test)]
 mod tests {
     use super::*;
-    use trafficloop_sim::geom::unit;
-    use trafficloop_sim::{AgentId, AgentKind, P2};
+    use trafficloop_core::geom::unit;
+    use trafficloop_core::{AgentId, AgentKind, P2};
 
     fn car(x: f64, y: f64, heading: f64, speed: f64) -> AgentState {
         let mut s = AgentState::invalid(AgentId(0), AgentKind::Vehicle);
@@ -68,7 +68,7 @@ mod tests {
         // after rotation, 2.3 m half-length) reaches a's side at y = 0.95.
         let b = car(0.0, 10.0, -std::f64::consts::FRAC_PI_2, 5.0);
         let mut a = car(0.0, 0.0, 0.0, 0.0);
-        a.velocity = trafficloop_sim::V2::zeros();
+        a.velocity = trafficloop_core::V2::zeros();
         let t = time_to_collision(&a, &b, 5.0).unwrap();
         assert!((t - (10.0 - 0.95 - 2.3) / 5.0).abs() < 1e-3, "{t}");
     }

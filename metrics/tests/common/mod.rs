@@ -7,7 +7,7 @@ use rand::Rng;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use trafficloop_sim::{AgentId, Forecast, P2};
+use trafficloop_core::{AgentId, Forecast, P2};
 
 /// One forecast with its ground truth.
 pub struct Case {
@@ -22,7 +22,7 @@ fn walk(rng: &mut impl Rng, start: P2, t: usize, speed: f64) -> Vec<P2> {
     (0..t)
         .map(|_| {
             heading += rng.random_range(-0.1..0.1);
-            p += trafficloop_sim::V2::new(heading.cos(), heading.sin()) * speed * 0.1;
+            p += trafficloop_core::V2::new(heading.cos(), heading.sin()) * speed * 0.1;
             p
         })
         .collect()

@@ -8,9 +8,10 @@ Input: a directory holding `meta.json` ({"forecasts": [[num_modes, steps], ...],
 row [best_mode (submitted index), min_ade, min_fde, missed, brier_min_fde,
 p_best, p_min_ade, p_min_fde] then per horizon [available, best_mode, ade, fde].
 
-Semantics (DESIGN §7): prune with a stable descending sort on probability,
-keep the top K; scored steps are the valid ones; best mode = np.argmin of the
-av2 FDE (first minimum); p_best comes from av2's normalize=True rule.
+Semantics (README, Metrics): prune with a stable descending sort on
+probability, keep the top K; scored steps are the valid ones; best mode =
+np.argmin of the av2 FDE (first minimum); p_best comes from av2's
+normalize=True rule.
 
 Usage: av2_metrics.py crosscheck DIR | av2_metrics.py bench DIR (prints the
 fastest and median seconds of the av2 scoring loop alone, `av2_seconds=`,

@@ -3,9 +3,10 @@
 //! observed window, every one of them a target.
 
 use std::sync::Arc;
+use trafficloop_core::traffic::{AgentMix, Flow};
+use trafficloop_core::{LaneKind, Map, Scene, Simulator, TrackRecorder, TrafficConfig};
 use trafficloop_scenarios::generators::{MapParams, town};
-use trafficloop_sim::traffic::{AgentMix, Flow};
-use trafficloop_sim::{LaneKind, Map, RapierSim, Scene, Simulator, TrackRecorder, TrafficConfig};
+use trafficloop_sim::RapierSim;
 
 pub const OBS: usize = 20;
 pub const FUT: usize = 30;

@@ -2,7 +2,7 @@
 
 use super::history::{check_request, constant_velocity, present_state};
 use crate::kalman::KalmanConfig;
-use trafficloop_sim::{Forecast, ForecastError, ForecastRequest, Forecaster};
+use trafficloop_core::{Forecast, ForecastError, ForecastRequest, Forecaster};
 
 /// The constant-velocity baseline (`cv`): one mode, probability 1,
 /// starting at the smoothed present position.

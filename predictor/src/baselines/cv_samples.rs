@@ -4,8 +4,8 @@
 use super::history::{check_request, constant_velocity, present_state};
 use crate::kalman::KalmanConfig;
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::geom::unit;
-use trafficloop_sim::{Forecast, ForecastError, ForecastRequest, Forecaster};
+use trafficloop_core::geom::unit;
+use trafficloop_core::{Forecast, ForecastError, ForecastRequest, Forecaster};
 
 /// Spread of the samples. Mode 0 is plain constant velocity; the other K-1
 /// modes sit on a ring of `ring_radius` standard deviations in the

@@ -2,8 +2,8 @@
 //! present step, and checks on the request.
 
 use crate::kalman::{KalmanConfig, smooth_states};
-use trafficloop_sim::geom::heading_of;
-use trafficloop_sim::{AgentId, AgentKind, ForecastError, ForecastRequest, P2, Scene, Track, V2};
+use trafficloop_core::geom::heading_of;
+use trafficloop_core::{AgentId, AgentKind, ForecastError, ForecastRequest, P2, Scene, Track, V2};
 
 /// Below this speed (m/s) the velocity direction is noise: the agent's own
 /// heading is used instead.

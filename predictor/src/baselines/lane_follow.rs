@@ -5,9 +5,9 @@
 use super::history::{Present, check_request, constant_velocity, present_state};
 use crate::kalman::KalmanConfig;
 use serde::{Deserialize, Serialize};
-use trafficloop_sim::geom::{unit, wrap_angle};
-use trafficloop_sim::map::LaneSequence;
-use trafficloop_sim::{
+use trafficloop_core::geom::{unit, wrap_angle};
+use trafficloop_core::map::LaneSequence;
+use trafficloop_core::{
     AgentKind, Forecast, ForecastError, ForecastRequest, Forecaster, LaneId, LaneKind, Map, P2,
     Polyline, V2,
 };
@@ -100,7 +100,7 @@ impl LaneFollow {
         &self,
         map: &Map,
         now: &Present,
-    ) -> Vec<(LaneId, trafficloop_sim::map::LanePosition)> {
+    ) -> Vec<(LaneId, trafficloop_core::map::LanePosition)> {
         let cfg = &self.config;
         let kinds = lane_kinds(now.kind);
         let fits = |heading: f64| wrap_angle(heading - now.heading).abs() <= cfg.max_heading_diff;

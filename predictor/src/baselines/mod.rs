@@ -1,4 +1,4 @@
-//! Baseline predictors, all implementing [`trafficloop_sim::Forecaster`]:
+//! Baseline predictors, all implementing [`trafficloop_core::Forecaster`]:
 //! constant velocity (`cv`), constant velocity with K heading/speed samples
 //! (`cv-samples`), lane following along every reachable branch
 //! (`lane-follow`), the ground-truth oracle (`oracle`) and a standing-still

@@ -2,7 +2,7 @@
 //! closed loop and a self-test of the metrics (it must score zero error).
 
 use super::history::{check_request, track_of};
-use trafficloop_sim::{Forecast, ForecastError, ForecastRequest, Forecaster};
+use trafficloop_core::{Forecast, ForecastError, ForecastRequest, Forecaster};
 
 /// The oracle (`oracle`): reads the scene's future states (so the runner
 /// must hand it the full scene, see [`Forecaster::needs_future`]); one mode,

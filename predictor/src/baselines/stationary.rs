@@ -3,7 +3,7 @@
 //! closed-loop tests rely on.
 
 use super::history::{check_request, track_of};
-use trafficloop_sim::{Forecast, ForecastError, ForecastRequest, Forecaster};
+use trafficloop_core::{Forecast, ForecastError, ForecastRequest, Forecaster};
 
 /// The stationary baseline (`stationary`): one mode holding the last
 /// observed position.

@@ -3,7 +3,84 @@
 //!
 //! The file format is TOML (or JSON); unknown fields are errors, missing
 //! fields take the defaults below. Paper facts are marked "(paper)"; the rest
-//! are "(ours)", see DESIGN §6.
+//! are "(ours)", as listed below. `models/dfrnn.toml` writes the defaults out
+//! with the same marks.
+//!
+//! # What the paper fixes (kept)
+//!
+//! Mello Rella, Zaech, Liniger and Van Gool (IROS 2021) pin down the
+//! architecture and the training scheme; all of it is kept:
+//!
+//! - encoder: temporal convolutions, then an LSTM over each agent's
+//!   history (`encoder`); multi-head attention between agents, H = 8 heads,
+//!   whose output is fused by a linear layer and added back through a skip
+//!   (`social`);
+//! - map: each lane polyline through two convolutions and a weighted average
+//!   into a 64-d embedding (`polyline`); multi-head attention among lanes
+//!   (`lane_attn`); single-head attention from each agent to the lanes,
+//!   with a skip and a distance discount that takes direction into account
+//!   (`agent_lane`);
+//! - the map enters only in the decoder, once every n = 10 steps (once a
+//!   second at 10 Hz);
+//! - decoder: the Triple Recurrent Cell (`trc`, equations there), its cell
+//!   state started from the encoder embedding; social attention at every
+//!   decoder step, whose output is the next step's social input `s` and
+//!   goes through three FC layers to the prediction (`mixture`);
+//! - output: velocities, integrated to positions as `p_t = p_{t-1} + T v_t`,
+//!   with a mixture of I = 6 diagonal Gaussians over velocity and position;
+//!   every mixture parameter is fed back into the TRC as its input `p`;
+//! - loss: the negative log-likelihood of `z = [X, Y, vX, vY]` under the
+//!   mixture, with soft winner-takes-all: each mode weight `w_i` times
+//!   `a_i = exp(m (1 - alpha) (d_hat - FDE_i))`, m = 20, d_hat = 2 m, alpha
+//!   going from 1 to 0 over training (`loss`);
+//! - explicit training: the full net, a social-only net (no agent-to-lane
+//!   attention) and a map-only net (no encoder, no interaction layers, `h0`
+//!   an FC layer of the last observed position), sharing their weights and
+//!   trained together (`model`, `train`);
+//! - random rotation and translation of the training scenes; every agent
+//!   predicted; inputs smoothed by a bidirectional Kalman filter that also
+//!   yields velocity and acceleration and fills gaps, plus the time-step
+//!   value as a feature; the mode means are the trajectories evaluated.
+//!
+//! # What we chose where the paper is silent (ours)
+//!
+//! - smoother: a constant-acceleration model, a forward filter and a
+//!   Rauch-Tung-Striebel backward pass, the step length taken from the
+//!   sample times ([`ModelConfig::smoother`], `crate::kalman`);
+//! - frame: the origin at the anchor's last observed position, not turned
+//!   to its heading by default ([`ModelConfig::rotate_to_anchor`]; the
+//!   paper lets the network learn rotation invariance);
+//! - sizes: agent hidden size 128; the 64-d map embedding projected to 128
+//!   where it meets the agent state; 64 temporal convolution channels,
+//!   kernel 3; 8 lane-to-lane heads; 128-wide output FC layers; at most 64
+//!   agents and 128 polylines per scene; lanes within 50 m of the anchor,
+//!   centerlines resampled every 2 m; inputs divided by 20 m and 10 m/s;
+//!   predicted log standard deviations held within +-6;
+//! - the agent-to-lane discount, added to the attention logits:
+//!   `-d/lambda - beta (1 - cos dpsi)`, with d the agent's distance to the
+//!   polyline and dpsi the heading difference at the polyline's closest
+//!   point; lambda = 10 m, beta = 2, the heading term dropped below 0.5 m/s;
+//!   recomputed at every fusion step from the current mixture-mean
+//!   position, with no gradient through it;
+//! - output head: position standard deviations predicted at each step (not
+//!   integrated), mode logits at each step, and the mode probability used
+//!   for evaluation the softmax of the logits averaged over the steps;
+//! - soft WTA: applied in log space, no gradient through `a_i`, the mode
+//!   weights not renormalised, alpha annealed linearly; the plain mixture
+//!   NLL logged beside it;
+//! - optimiser: Adam with a learning rate of 1e-3 decayed on a cosine to
+//!   1e-5, 32 scenes per batch, 36 epochs, the global gradient norm clipped
+//!   at 5; augmentation by up to 5 m per axis and any angle;
+//! - a switch for each row of the paper's Table II: social interaction, map
+//!   information and map in the decoder or the encoder ([`Ablation`]), soft
+//!   WTA, random transformations and explicit training ([`TrainConfig`]);
+//! - additions the paper does not have, all off by default:
+//!   [`ModelConfig::lane_relation`] and, in [`TrainConfig`], the per-mode
+//!   regression, the supervision radius, the off-road loss and its margin,
+//!   and oversampling.
+//!
+//! The shipped checkpoint's recipe differs from these defaults (smaller
+//! sizes, the anchor's heading frame, some additions on): `models/README.md`.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -8,7 +8,7 @@ use crate::kalman::{Smoothed, smooth_states};
 use sim::geom::{heading_of, wrap_angle};
 use sim::{AgentId, LaneKind, P2, Scene, V2};
 use std::collections::HashMap;
-use trafficloop_sim as sim;
+use trafficloop_core as sim;
 
 use super::config::ModelConfig;
 

@@ -22,7 +22,7 @@ use burn::tensor::activation::softmax;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use trafficloop_sim::{AgentId, Forecast, ForecastError, ForecastRequest, Forecaster, Scene};
+use trafficloop_core::{AgentId, Forecast, ForecastError, ForecastRequest, Forecaster, Scene};
 
 use super::batch::Batch;
 use super::checkpoint::{Checkpoint, CheckpointError};

@@ -2,8 +2,9 @@
 //! (IROS 2021), in burn 0.22: features from `sim::Scene`s, the network and
 //! its modules, the loss, training, checkpoints and the `Forecaster`.
 //!
-//! DESIGN §6 lists what the paper fixes and the defaults we chose; every one
-//! of them is a documented field of [`DfRnnConfig`].
+//! The module doc of [`config`] lists what the paper fixes and the defaults
+//! we chose where it is silent; every setting among them is a documented
+//! field of [`DfRnnConfig`].
 
 pub mod agent_lane;
 pub mod attention;

@@ -5,8 +5,8 @@
 //! spends more steps there without changing the data on disk.
 
 use std::collections::BTreeMap;
-use trafficloop_scenarios::suite::scenario_of;
-use trafficloop_sim::Scene;
+use trafficloop_core::Scene;
+use trafficloop_core::run_id::scenario_of;
 
 /// The indices into `train` one epoch visits before shuffling: every scene
 /// once, and the scenes of each scenario named in `factors` that many times

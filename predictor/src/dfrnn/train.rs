@@ -16,7 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use trafficloop_sim::Scene;
+use trafficloop_core::Scene;
 
 use super::batch::Batch;
 use super::checkpoint::{Checkpoint, CheckpointError, canonical_optimizer_record};

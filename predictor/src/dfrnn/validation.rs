@@ -3,8 +3,8 @@
 
 use burn::module::Module;
 use burn::tensor::Device;
+use trafficloop_core::{AgentId, Forecast, P2};
 use trafficloop_metrics::{ScoreContext, score_forecast};
-use trafficloop_sim::{AgentId, Forecast, P2};
 
 use super::batch::Batch;
 use super::config::DfRnnConfig;
@@ -14,7 +14,8 @@ use super::model::{DfRnnModel, Net};
 use super::offroad::{OffroadRate, OffroadTargets};
 use super::train::scalar;
 
-/// Validation metrics of one epoch (K = 1 and K = 6, DESIGN §7, via `trafficloop-metrics`).
+/// Validation metrics of one epoch (K = 1 and K = 6, defined in README,
+/// Metrics, via `trafficloop-metrics`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct ValMetrics {
     /// Forecasts scored. With none, the metrics below are NaN (`null` in

@@ -1,8 +1,8 @@
 //! The scene frame of a request: every position in a request is expressed
 //! relative to an origin and a rotation, and every reply is mapped back.
 
-use trafficloop_sim::geom::{P2, V2};
-use trafficloop_sim::{AgentId, Scene};
+use trafficloop_core::geom::{P2, V2};
+use trafficloop_core::{AgentId, Scene};
 
 /// How a predictor wants its scenes framed (its class attribute `frame`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

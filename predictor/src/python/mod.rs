@@ -33,7 +33,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, LazyLock, Mutex};
 use std::time::Duration;
-use trafficloop_sim::{Forecast, ForecastError, ForecastRequest, Forecaster};
+use trafficloop_core::{Forecast, ForecastError, ForecastRequest, Forecaster};
 
 /// Version of the request/reply schema; the Python package states the one
 /// it speaks in its `ready` answer, and a mismatch is refused.

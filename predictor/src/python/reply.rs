@@ -6,7 +6,7 @@ use super::wire::Message;
 use arrow::array::{Array, FixedSizeListArray, Float64Array, ListArray, RecordBatch};
 use arrow::compute::cast;
 use arrow::datatypes::DataType;
-use trafficloop_sim::{Forecast, ForecastRequest};
+use trafficloop_core::{Forecast, ForecastRequest};
 
 /// How far a target's mode probabilities may sum from 1.
 pub const PROBABILITY_SUM_TOLERANCE: f64 = 1e-6;
@@ -188,9 +188,9 @@ mod tests {
     use arrow::array::ArrayRef;
     use arrow::datatypes::Field;
     use std::sync::Arc;
-    use trafficloop_sim::geom::P2;
-    use trafficloop_sim::map::MapSpec;
-    use trafficloop_sim::{AgentId, Map, Scene};
+    use trafficloop_core::geom::P2;
+    use trafficloop_core::map::MapSpec;
+    use trafficloop_core::{AgentId, Map, Scene};
 
     fn rows(flat: Vec<f64>, width: i32) -> ArrayRef {
         Arc::new(FixedSizeListArray::new(

@@ -7,8 +7,8 @@ use super::frame::Frame;
 use super::wire::Message;
 use crate::kalman::{KalmanConfig, smooth_states};
 use std::sync::Arc;
-use trafficloop_sim::map::SignalState;
-use trafficloop_sim::{ForecastRequest, Map};
+use trafficloop_core::map::SignalState;
+use trafficloop_core::{ForecastRequest, Map};
 
 /// Maps the Python side holds, so each is sent once per server session.
 #[derive(Debug, Default)]
@@ -245,8 +245,8 @@ fn target_order(s: &FramedRequest<'_>) -> Vec<i32> {
 }
 
 /// Agent kinds on the wire: the index in `trafficloop.AGENT_KINDS`.
-fn kind_code(k: trafficloop_sim::AgentKind) -> i8 {
-    trafficloop_sim::AgentKind::ALL
+fn kind_code(k: trafficloop_core::AgentKind) -> i8 {
+    trafficloop_core::AgentKind::ALL
         .iter()
         .position(|x| *x == k)
         .expect("every kind is in ALL") as i8
@@ -330,8 +330,8 @@ fn lanes_table(maps: &[(u32, Arc<Map>)]) -> arrow::array::RecordBatch {
     ])
 }
 
-fn lane_kind(k: trafficloop_sim::LaneKind) -> &'static str {
-    use trafficloop_sim::LaneKind::*;
+fn lane_kind(k: trafficloop_core::LaneKind) -> &'static str {
+    use trafficloop_core::LaneKind::*;
     match k {
         Vehicle => "vehicle",
         Bike => "bike",

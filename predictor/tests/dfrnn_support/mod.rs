@@ -6,11 +6,11 @@
 
 use burn::tensor::Tensor;
 use std::sync::Arc;
-use trafficloop_predictor::dfrnn::{DfRnnConfig, ModelConfig};
-use trafficloop_sim::map::LaneSpec;
-use trafficloop_sim::{
+use trafficloop_core::map::LaneSpec;
+use trafficloop_core::{
     AgentId, AgentKind, AgentState, LaneKind, Maneuver, Map, MapSpec, P2, Scene, Track, V2,
 };
+use trafficloop_predictor::dfrnn::{DfRnnConfig, ModelConfig};
 
 /// The test map: lanes 0 and 1 run along +x at y = 0 and y = 3.5; lane 2 curves left from (100, 0).
 pub fn map() -> Arc<Map> {
@@ -50,11 +50,11 @@ pub fn map_rotated(theta: f64) -> Arc<Map> {
             is_intersection: false,
             predecessors: predecessors
                 .into_iter()
-                .map(trafficloop_sim::LaneId)
+                .map(trafficloop_core::LaneId)
                 .collect(),
             successors: successors
                 .into_iter()
-                .map(trafficloop_sim::LaneId)
+                .map(trafficloop_core::LaneId)
                 .collect(),
             left,
             right,
@@ -64,7 +64,7 @@ pub fn map_rotated(theta: f64) -> Arc<Map> {
         lanes: vec![
             lane(
                 straight(0.0),
-                Some(trafficloop_sim::LaneId(1)),
+                Some(trafficloop_core::LaneId(1)),
                 None,
                 vec![2],
                 vec![],
@@ -72,7 +72,7 @@ pub fn map_rotated(theta: f64) -> Arc<Map> {
             lane(
                 straight(3.5),
                 None,
-                Some(trafficloop_sim::LaneId(0)),
+                Some(trafficloop_core::LaneId(0)),
                 vec![],
                 vec![],
             ),

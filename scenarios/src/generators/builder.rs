@@ -1,8 +1,8 @@
 //! Incremental construction of a [`MapSpec`]: lanes, graph links, neighbours
 //! and named entry/exit groups, shared by every generator.
 
-use trafficloop_sim::map::{LaneSpec, NamedLanes};
-use trafficloop_sim::{LaneId, LaneKind, MapSpec, P2};
+use trafficloop_core::map::{LaneSpec, NamedLanes};
+use trafficloop_core::{LaneId, LaneKind, MapSpec, P2};
 
 /// A generated map: the spec `Map::build` takes, plus named exit groups
 /// (the spec only carries entries) so ego routes can name their destination.

@@ -5,7 +5,7 @@
 //! a sampled curve stay within a few degrees of the true tangent, which keeps
 //! lane joints well inside the validator's 5° limit.
 
-use trafficloop_sim::geom::{P2, unit};
+use trafficloop_core::geom::{P2, unit};
 
 /// Longest chord between samples of a curve (m).
 pub const SAMPLE_STEP: f64 = 0.4;
@@ -114,7 +114,7 @@ impl PathBuilder {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use trafficloop_sim::geom::{Polyline, wrap_angle};
+    use trafficloop_core::geom::{Polyline, wrap_angle};
 
     #[test]
     fn bezier_is_tangent_to_both_ends() {

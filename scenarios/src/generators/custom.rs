@@ -5,8 +5,8 @@
 use super::builder::{GeneratedMap, MapBuilder};
 use super::params::ParamError;
 use serde::Deserialize;
-use trafficloop_sim::map::validate;
-use trafficloop_sim::{LaneId, LaneKind, Map, P2};
+use trafficloop_core::map::validate;
+use trafficloop_core::{LaneId, LaneKind, Map, P2};
 
 fn default_width() -> f64 {
     3.5
@@ -139,10 +139,10 @@ impl CustomMap {
         }
         let generated = b.finish();
         let map = Map::build(generated.spec.clone()).map_err(|e| match &e {
-            trafficloop_sim::map::MapError::BadLane { lane, reason } => {
+            trafficloop_core::map::MapError::BadLane { lane, reason } => {
                 ParamError::new(&format!("lanes[{lane}]"), reason.clone())
             }
-            trafficloop_sim::map::MapError::DanglingLane { lane, .. } => {
+            trafficloop_core::map::MapError::DanglingLane { lane, .. } => {
                 ParamError::new(&format!("lanes[{lane}]"), e.to_string())
             }
         })?;

@@ -7,8 +7,8 @@ use super::builder::{GeneratedMap, MapBuilder};
 use super::network::{Edge, End, Network, Node, RoadStyle, junction_setback};
 use super::params::{ParamError, SignalParams, count, lane_and_speed, range, rng};
 use serde::Deserialize;
-use trafficloop_sim::P2;
-use trafficloop_sim::geom::unit;
+use trafficloop_core::P2;
+use trafficloop_core::geom::unit;
 
 /// Options every junction generator shares.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,11 +6,11 @@
 
 use super::builder::MapBuilder;
 use super::curves::bezier;
-use trafficloop_sim::geom::{Polyline, segment_intersection, unit, wrap_angle};
-use trafficloop_sim::map::{
+use trafficloop_core::geom::{Polyline, segment_intersection, unit, wrap_angle};
+use trafficloop_core::map::{
     Crosswalk, SignalController, SignalHead, SignalId, SignalPhase, SignalState, StopLine,
 };
-use trafficloop_sim::{LaneId, LaneKind, P2};
+use trafficloop_core::{LaneId, LaneKind, P2};
 
 /// Width of a sidewalk lane (m).
 pub const SIDEWALK_WIDTH: f64 = 2.0;

@@ -61,9 +61,10 @@ pub fn lane_and_speed(width: f64, speed: f64) -> Result<(), ParamError> {
     range("speed", speed, SPEED.0, SPEED.1)
 }
 
-/// Fixed-time signal plan (`[map.signals]`); DESIGN defaults: 25 s green,
-/// 10 s protected left (only with turn lanes), 3 s amber, 2 s all-red. The
-/// cycle offset of each controller is drawn from the run seed.
+/// Fixed-time signal plan (`[map.signals]`); defaults (also listed in
+/// scenarios/README.md): 25 s green, 10 s protected left (only with turn
+/// lanes), 3 s amber, 2 s all-red. The cycle offset of each controller is
+/// drawn from the run seed.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SignalParams {

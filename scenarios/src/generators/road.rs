@@ -7,7 +7,7 @@ use super::curves::PathBuilder;
 use super::network::{Edge, End, Network, RoadStyle};
 use super::params::{ParamError, count, lane_and_speed, range};
 use serde::Deserialize;
-use trafficloop_sim::P2;
+use trafficloop_core::P2;
 
 /// Speed limit on a curve of `radius`: lateral acceleration at most 3 m/s^2.
 fn curve_speed(speed: f64, radius: f64) -> f64 {

@@ -11,8 +11,8 @@ use super::params::{ParamError, count, lane_and_speed, range, rng};
 use rand::Rng;
 use serde::Deserialize;
 use std::f64::consts::{FRAC_PI_2, TAU};
-use trafficloop_sim::geom::unit;
-use trafficloop_sim::{LaneId, LaneKind, P2};
+use trafficloop_core::geom::unit;
+use trafficloop_core::{LaneId, LaneKind, P2};
 
 /// Width of the circulating lane (m).
 pub const RING_WIDTH: f64 = 4.5;

@@ -8,8 +8,8 @@ use super::builder::{GeneratedMap, MapBuilder};
 use super::curves::bezier;
 use super::params::{ParamError, count, lane_and_speed, range};
 use serde::Deserialize;
-use trafficloop_sim::geom::unit;
-use trafficloop_sim::{LaneId, LaneKind, P2};
+use trafficloop_core::geom::unit;
+use trafficloop_core::{LaneId, LaneKind, P2};
 
 /// Builds lanes along x in consecutive sections. `y[i]` is the lateral
 /// position of main lane i (0 = leftmost).

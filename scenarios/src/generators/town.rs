@@ -7,7 +7,7 @@ use super::builder::{GeneratedMap, MapBuilder};
 use super::network::{Edge, End, Network, Node, RoadStyle, junction_setback};
 use super::params::{ParamError, SignalParams, count, lane_and_speed, range, rng};
 use serde::Deserialize;
-use trafficloop_sim::P2;
+use trafficloop_core::P2;
 
 /// Which junctions get signals.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]

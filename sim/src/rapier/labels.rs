@@ -2,10 +2,10 @@
 //! (lane change in progress, binding constraint, junction lane turn), not
 //! inferred from the trajectory.
 
-use super::idm::Constraint;
-use super::mover::Mover;
-use crate::agent::{AgentKind, Maneuver};
-use crate::map::{Map, TurnKind};
+use crate::drivers::idm::Constraint;
+use crate::drivers::mover::Mover;
+use trafficloop_core::agent::{AgentKind, Maneuver};
+use trafficloop_core::map::{Map, TurnKind};
 
 /// Below this speed (m/s) an agent counts as standing.
 const STANDING: f64 = 0.3;

@@ -1,41 +1,32 @@
 //! The rapier2d backend: an embedded traffic simulation where every agent is
 //! a kinematic rigid body (collisions from rapier's narrow phase) driven by
-//! its own driver model — IDM car following along its route, MOBIL lane
-//! changes, pure pursuit + kinematic bicycle steering, fixed-time signals,
-//! gap acceptance at unsignalised conflicts, pedestrians at crosswalks.
+//! its own driver model from [`crate::drivers`] (IDM car following along its
+//! route, MOBIL lane changes, pure pursuit + kinematic bicycle steering, gap
+//! acceptance at unsignalised conflicts, pedestrians at crosswalks), with
+//! fixed-time signals. This module owns the physics world, spawning and the
+//! order of one step; the drivers own every decision.
 //!
 //! Determinism: all randomness comes from ChaCha8 streams derived from the
 //! seed, one per purpose (driver parameters, route choices, noise, each
 //! flow's arrivals, each pedestrian entry), and agents are processed in id
 //! order, so one seed gives bit-identical tracks.
 
-mod drive;
-mod geo;
-mod idm;
-mod junction;
 mod labels;
-mod mobil;
-mod mover;
-mod occupancy;
-mod params;
-mod pedestrian;
-mod pursuit;
-mod route;
 mod spawn;
 mod step;
-mod world;
+pub(crate) mod world;
 
-use crate::agent::{AgentId, AgentKind, AgentState};
-use crate::map::{LaneKind, Map, SignalId, SignalState};
-use crate::simulator::{EgoCommand, SimError, SimEvent, Simulator};
-use crate::traffic::TrafficConfig;
-use geo::LaneGeo;
-use mover::Mover;
-use occupancy::Occupancy;
+use crate::drivers::geo::LaneGeo;
+use crate::drivers::mover::Mover;
+use crate::drivers::occupancy::Occupancy;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use spawn::Arrivals;
 use std::sync::Arc;
+use trafficloop_core::agent::{AgentId, AgentKind, AgentState};
+use trafficloop_core::map::{LaneKind, Map, SignalId, SignalState};
+use trafficloop_core::simulator::{EgoCommand, SimError, SimEvent, Simulator};
+use trafficloop_core::traffic::TrafficConfig;
 use world::PhysicsWorld;
 
 /// Random stream ids (ChaCha stream numbers) per purpose.
@@ -56,6 +47,7 @@ fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
 }
 
 /// The embedded rapier2d traffic simulator (see the module docs).
+#[derive(Clone)]
 pub struct RapierSim {
     map: Arc<Map>,
     traffic: TrafficConfig,
@@ -63,7 +55,7 @@ pub struct RapierSim {
     /// Crosswalk index of each sidewalk lane that is a crosswalk.
     cw_of_lane: Vec<Option<usize>>,
     /// Sidewalk lane of each crosswalk.
-    cw_lane: Vec<Option<crate::map::LaneId>>,
+    cw_lane: Vec<Option<trafficloop_core::map::LaneId>>,
     step: u64,
     agents: Vec<Mover>,
     states: Vec<AgentState>,
@@ -88,7 +80,7 @@ impl RapierSim {
     /// fit the map (unknown lanes, sidewalk entries, bad rates or mixes).
     pub fn new(map: Arc<Map>, traffic: TrafficConfig, seed: u64) -> Result<Self, SimError> {
         validate(&map, &traffic)?;
-        let geo = geo::build(&map);
+        let geo = crate::drivers::geo::build(&map);
         let mut cw_of_lane = vec![None; map.lanes().len()];
         let mut cw_lane = Vec::new();
         for (i, c) in map.crosswalks().iter().enumerate() {
@@ -347,5 +339,9 @@ impl Simulator for RapierSim {
             .zip(&self.signals)
             .map(|(h, s)| (h.id, *s))
             .collect()
+    }
+
+    fn fork(&self) -> Option<Box<dyn Simulator>> {
+        Some(Box::new(self.clone()))
     }
 }

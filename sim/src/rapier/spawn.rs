@@ -2,12 +2,12 @@
 //! the footprint check that admits a queued arrival only when its spawn
 //! place is free.
 
-use super::mover::Mover;
-use super::occupancy::Occupancy;
-use crate::agent::AgentKind;
-use crate::map::LaneId;
+use crate::drivers::mover::Mover;
+use crate::drivers::occupancy::Occupancy;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use trafficloop_core::agent::AgentKind;
+use trafficloop_core::map::LaneId;
 
 /// Arrivals at one entry lane.
 #[derive(Debug, Clone)]

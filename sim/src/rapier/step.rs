@@ -1,20 +1,21 @@
 //! One simulation step: signals, route extension, decisions (read-only over
 //! the world), motion, despawn, spawn, rapier collision detection, states.
 
-use super::drive::{self, Ctx};
-use super::idm::{Constraint, Limit};
-use super::junction::{self, JunctionView};
-use super::mobil::{self, Decision};
-use super::mover::{LaneChange, Mover};
-use super::params::{DriverParams, KindLimits};
-use super::route::Route;
-use super::{RapierSim, labels, pedestrian, pursuit, spawn};
-use crate::agent::{AgentId, AgentKind, AgentState};
-use crate::geom::{V2, unit};
-use crate::map::LaneId;
-use crate::simulator::{SimError, SimEvent};
+use super::{RapierSim, labels, spawn};
+use crate::drivers::drive::{self, Ctx};
+use crate::drivers::idm::{Constraint, Limit};
+use crate::drivers::junction::{self, JunctionView};
+use crate::drivers::mobil::{self, Decision};
+use crate::drivers::mover::{LaneChange, Mover};
+use crate::drivers::params::{DriverParams, KindLimits};
+use crate::drivers::route::Route;
+use crate::drivers::{pedestrian, pursuit};
 use rand::Rng;
 use rand_distr::StandardNormal;
+use trafficloop_core::agent::{AgentId, AgentKind, AgentState};
+use trafficloop_core::geom::{V2, unit};
+use trafficloop_core::map::LaneId;
+use trafficloop_core::simulator::{SimError, SimEvent};
 
 /// Time constant (s) of the acceleration noise (Ornstein-Uhlenbeck).
 const NOISE_TAU: f64 = 2.0;
@@ -25,7 +26,7 @@ const CORNER_CLEARANCE: f64 = 2.5;
 const MOBIL_PERIOD: f64 = 1.0;
 
 /// Buffers reused from step to step (no per-step allocation).
-#[derive(Default)]
+#[derive(Default, Clone)]
 pub(super) struct Scratch {
     jx: Vec<JunctionView>,
     limits: Vec<Limit>,
@@ -397,7 +398,7 @@ impl RapierSim {
         }
         let (pos, heading) = lane.centerline.at(s);
         let edge_offset = match (kind, lane.kind) {
-            (AgentKind::Cyclist, crate::map::LaneKind::Vehicle) => {
+            (AgentKind::Cyclist, trafficloop_core::map::LaneKind::Vehicle) => {
                 -(lane.width / 2.0 - width / 2.0 - 0.3).max(0.0)
             }
             (AgentKind::Pedestrian, _) => {
@@ -440,7 +441,7 @@ impl RapierSim {
             mobil_timer: MOBIL_PERIOD * (id.0 % 10) as f64 / 10.0,
             body,
             off_road: false,
-            maneuver: crate::agent::Maneuver::Straight,
+            maneuver: trafficloop_core::agent::Maneuver::Straight,
             waiting: false,
             gone: false,
             entered_junction: self.step as f64 * self.traffic.dt,
@@ -516,7 +517,11 @@ impl RapierSim {
 
 /// Moves a pedestrian on to its next lane when it walked past the end of
 /// the current one; false when it left the map.
-fn advance_walker(map: &crate::map::Map, cw_of_lane: &[Option<usize>], m: &mut Mover) -> bool {
+fn advance_walker(
+    map: &trafficloop_core::map::Map,
+    cw_of_lane: &[Option<usize>],
+    m: &mut Mover,
+) -> bool {
     loop {
         let lane = map.lane(m.route.current());
         let len = lane.length();

@@ -3,10 +3,11 @@
 //! and rapier's collision pipeline (broad + narrow phase) reporting contacts
 //! as collision events. No solver runs: agents are driven, not pushed.
 
-use crate::agent::{AgentId, AgentKind};
-use crate::geom::P2;
+use crate::drivers::drive::Sweep;
 use rapier2d::prelude::*;
 use std::sync::mpsc::{Receiver, channel};
+use trafficloop_core::agent::{AgentId, AgentKind};
+use trafficloop_core::geom::P2;
 
 /// Interaction group of pedestrians: people sidestep each other, so
 /// pedestrian-pedestrian contacts are not modelled; every other pair is.
@@ -29,6 +30,32 @@ pub(super) struct PhysicsWorld {
     collisions: Receiver<CollisionEvent>,
     forces: Receiver<ContactForceEvent>,
     tears: Receiver<SoftBodyTearEvent>,
+}
+
+impl Clone for PhysicsWorld {
+    /// A copy of every body, collider and contact; the event channels are
+    /// new (they are drained every step, so nothing is lost) and so is the
+    /// pipeline, which holds only scratch space.
+    fn clone(&self) -> Self {
+        let (cs, collisions) = channel();
+        let (fs, forces) = channel();
+        let (ts, tears) = channel();
+        Self {
+            bodies: self.bodies.clone(),
+            colliders: self.colliders.clone(),
+            islands: self.islands.clone(),
+            broad_phase: self.broad_phase.clone(),
+            narrow_phase: self.narrow_phase.clone(),
+            pipeline: CollisionPipeline::new(),
+            soft_bodies: self.soft_bodies.clone(),
+            impulse_joints: self.impulse_joints.clone(),
+            multibody_joints: self.multibody_joints.clone(),
+            collector: ChannelEventCollector::new(cs, fs, ts),
+            collisions,
+            forces,
+            tears,
+        }
+    }
 }
 
 impl PhysicsWorld {
@@ -112,35 +139,6 @@ impl PhysicsWorld {
         }
     }
 
-    /// Sweeps a thin box of half-width `half_width` from `from` along
-    /// `heading` for up to `range` metres and returns the first other agent
-    /// it meets and the distance to it (rapier shape cast on the colliders
-    /// as they were after the last step).
-    pub(super) fn sweep(
-        &self,
-        me: RigidBodyHandle,
-        from: &P2,
-        heading: f64,
-        half_width: f64,
-        range: f64,
-    ) -> Option<(AgentId, f64)> {
-        let filter = QueryFilter::default().exclude_rigid_body(me);
-        let qp = self.broad_phase.as_query_pipeline(
-            self.narrow_phase.query_dispatcher(),
-            &self.bodies,
-            &self.colliders,
-            filter,
-        );
-        let shape = Cuboid::new(Vector::new(0.05, half_width as f32));
-        let pose = Pose::new(Vector::new(from.x as f32, from.y as f32), heading as f32);
-        let dir = Vector::new(heading.cos() as f32, heading.sin() as f32);
-        let options =
-            rapier2d::parry::query::ShapeCastOptions::with_max_time_of_impact(range as f32);
-        let (h, hit) = qp.cast_shape(&pose, dir, &shape, options)?;
-        let id = AgentId(self.colliders.get(h)?.user_data as u32);
-        Some((id, hit.time_of_impact as f64))
-    }
-
     /// Would moving `me` from its pose (`from`, `from_heading`) to (`to`,
     /// `heading`) make its footprint touch a collider it does not touch now?
     #[allow(clippy::too_many_arguments)]
@@ -218,5 +216,36 @@ impl PhysicsWorld {
         while self.tears.try_recv().is_ok() {}
         out.sort_unstable();
         out.dedup();
+    }
+}
+
+impl Sweep for PhysicsWorld {
+    /// Sweeps a thin box of half-width `half_width` from `from` along
+    /// `heading` for up to `range` metres and returns the first other agent
+    /// it meets and the distance to it (rapier shape cast on the colliders
+    /// as they were after the last step).
+    fn sweep(
+        &self,
+        me: RigidBodyHandle,
+        from: &P2,
+        heading: f64,
+        half_width: f64,
+        range: f64,
+    ) -> Option<(AgentId, f64)> {
+        let filter = QueryFilter::default().exclude_rigid_body(me);
+        let qp = self.broad_phase.as_query_pipeline(
+            self.narrow_phase.query_dispatcher(),
+            &self.bodies,
+            &self.colliders,
+            filter,
+        );
+        let shape = Cuboid::new(Vector::new(0.05, half_width as f32));
+        let pose = Pose::new(Vector::new(from.x as f32, from.y as f32), heading as f32);
+        let dir = Vector::new(heading.cos() as f32, heading.sin() as f32);
+        let options =
+            rapier2d::parry::query::ShapeCastOptions::with_max_time_of_impact(range as f32);
+        let (h, hit) = qp.cast_shape(&pose, dir, &shape, options)?;
+        let id = AgentId(self.colliders.get(h)?.user_data as u32);
+        Some((id, hit.time_of_impact as f64))
     }
 }

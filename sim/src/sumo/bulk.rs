@@ -18,10 +18,10 @@
 
 use super::env::{SumoEnv, missing};
 use super::state::StepRows;
-use crate::simulator::SimError;
 use std::ffi::{CStr, CString, c_char, c_int};
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use trafficloop_core::simulator::SimError;
 
 /// The C++ source of the reader.
 pub const SOURCE: &str = include_str!("bulk.cpp");

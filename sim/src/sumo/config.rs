@@ -3,9 +3,9 @@
 //! `randomTrips.py` draws from the seed), the optional ego and a few SUMO
 //! options. The `scenarios` crate's `[sumo]` section maps onto this 1:1.
 
-use crate::traffic::EgoSpec;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
+use trafficloop_core::traffic::EgoSpec;
 
 /// Kind of network `netgenerate` builds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

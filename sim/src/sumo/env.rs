@@ -3,9 +3,9 @@
 //! on it. Everything that can be missing is reported by one error that says
 //! what is missing and that `scripts/bootstrap` fixes it.
 
-use crate::simulator::SimError;
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
+use trafficloop_core::simulator::SimError;
 
 /// Environment variable naming the venv explicitly.
 pub const VENV_VAR: &str = "TRAFFICLOOP_VENV";

@@ -5,9 +5,9 @@
 
 use super::config::{NetGenerate, NetKind, RandomTrips};
 use super::env::SumoEnv;
-use crate::simulator::SimError;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use trafficloop_core::simulator::SimError;
 
 /// SUMO seeds are C ints: our u64 seed folded into 0..2^31.
 pub fn sumo_seed(seed: u64) -> u64 {

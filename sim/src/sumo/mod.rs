@@ -29,9 +29,6 @@ pub use config::{NetGenerate, NetKind, RandomTrips, SumoConfig, SumoNet};
 pub use env::SumoEnv;
 pub use net::NetIndex;
 
-use crate::agent::{AgentId, AgentState};
-use crate::map::{Map, SignalId, SignalState};
-use crate::simulator::{EgoCommand, SimError, SimEvent, Simulator};
 use pyo3::prelude::*;
 use pyo3::types::PyModule;
 use state::Tracker;
@@ -39,6 +36,9 @@ use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use trafficloop_core::agent::{AgentId, AgentState};
+use trafficloop_core::map::{Map, SignalId, SignalState};
+use trafficloop_core::simulator::{EgoCommand, SimError, SimEvent, Simulator};
 
 /// The Python side of the backend: start, ego commands, close.
 pub const DRIVER: &str = include_str!("driver.py");
@@ -328,7 +328,7 @@ impl SumoSim {
         self.advance(0)
     }
 
-    fn add_ego(&mut self, ego: &crate::traffic::EgoSpec) -> Result<(), SimError> {
+    fn add_ego(&mut self, ego: &trafficloop_core::traffic::EgoSpec) -> Result<(), SimError> {
         let mut edges: Vec<String> = Vec::new();
         for l in &ego.route {
             let Some(e) = self.index.lane_edges.get(l.index()) else {

@@ -25,11 +25,11 @@
 //!   else `Straight`. SUMO does not expose yielding, so `Yielding` is not used.
 
 use super::net::NetIndex;
-use crate::agent::{AgentId, AgentKind, AgentState, Maneuver};
-use crate::geom::{P2, unit, wrap_angle};
-use crate::map::{LaneId, Map, SignalId, SignalState, TurnKind};
-use crate::simulator::SimEvent;
 use std::collections::{HashMap, HashSet};
+use trafficloop_core::agent::{AgentId, AgentKind, AgentState, Maneuver};
+use trafficloop_core::geom::{P2, unit, wrap_angle};
+use trafficloop_core::map::{LaneId, Map, SignalId, SignalState, TurnKind};
+use trafficloop_core::simulator::SimEvent;
 
 /// A vehicle seen for the first time: handle, SUMO id, length, width,
 /// vehicle class (these do not change during a trip).

@@ -3,12 +3,12 @@
 #![allow(dead_code)]
 
 use std::sync::Arc;
-use trafficloop_sim::geom::unit;
-use trafficloop_sim::map::{
+use trafficloop_core::geom::unit;
+use trafficloop_core::map::{
     Crosswalk, LaneSpec, SignalController, SignalHead, SignalId, SignalPhase, SignalState,
 };
-use trafficloop_sim::traffic::{AgentMix, Flow};
-use trafficloop_sim::{
+use trafficloop_core::traffic::{AgentMix, Flow};
+use trafficloop_core::{
     AgentKind, LaneId, LaneKind, Map, MapSpec, P2, SimEvent, Simulator, TrafficConfig, V2,
 };
 

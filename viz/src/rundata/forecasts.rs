@@ -22,14 +22,14 @@
 
 use super::columns::{column, read_parquet, required, write_parquet};
 use crate::VizError;
-use crate::data::{ForecastScore, PredictorForecasts};
+use crate::data::{PredictorForecasts, ScoreLabel};
 use arrow::array::{
     Array, ArrayRef, BooleanArray, Float64Array, StringArray, UInt32Array, UInt64Array,
 };
 use arrow::datatypes::{DataType, Field, Schema};
 use std::path::Path;
 use std::sync::Arc;
-use trafficloop_sim::{AgentId, Forecast, P2};
+use trafficloop_core::{AgentId, Forecast, P2};
 
 /// The arrow schema of `forecasts.parquet`.
 pub fn forecasts_schema() -> Arc<Schema> {
@@ -55,7 +55,7 @@ pub fn forecasts_schema() -> Arc<Schema> {
 struct Row<'a> {
     set: &'a PredictorForecasts,
     f: &'a Forecast,
-    score: Option<ForecastScore>,
+    score: Option<ScoreLabel>,
     mode: usize,
     t: usize,
 }
@@ -146,7 +146,7 @@ struct Point {
     t: u32,
     p: P2,
     sd: Option<(f64, f64)>,
-    score: Option<ForecastScore>,
+    score: Option<ScoreLabel>,
 }
 
 fn read_points(path: &Path) -> Result<Vec<Point>, VizError> {
@@ -188,7 +188,7 @@ fn read_points(path: &Path) -> Result<Vec<Point>, VizError> {
                 required(path, n, a, r, row)?;
             }
             let score = match (ade.is_null(r), fde.is_null(r), miss.is_null(r)) {
-                (false, false, false) => Some(ForecastScore {
+                (false, false, false) => Some(ScoreLabel {
                     min_ade: ade.value(r),
                     min_fde: fde.value(r),
                     miss: miss.value(r),

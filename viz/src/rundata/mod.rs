@@ -23,7 +23,7 @@ use crate::VizError;
 use crate::data::{EgoPlan, MetricSeries, PredictorForecasts, ScenarioLog, SignalSample};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use trafficloop_sim::{Map, MapSpec, SimEvent, Track};
+use trafficloop_core::{Map, MapSpec, SimEvent, Track};
 
 pub use forecasts::{forecasts_schema, read_forecasts, write_forecasts};
 pub use tracks::{read_tracks, tracks_schema, write_tracks};

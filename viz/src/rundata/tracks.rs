@@ -27,8 +27,8 @@ use arrow::array::{
 use arrow::datatypes::{DataType, Field, Schema};
 use std::path::Path;
 use std::sync::Arc;
-use trafficloop_sim::map::LaneId;
-use trafficloop_sim::{AgentId, AgentKind, AgentState, Maneuver, P2, Track, V2};
+use trafficloop_core::map::LaneId;
+use trafficloop_core::{AgentId, AgentKind, AgentState, Maneuver, P2, Track, V2};
 
 /// The arrow schema of `tracks.parquet`.
 pub fn tracks_schema() -> Arc<Schema> {

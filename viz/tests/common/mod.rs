@@ -4,15 +4,15 @@
 #![allow(dead_code)]
 
 use std::path::PathBuf;
-use trafficloop_sim::map::{
+use trafficloop_core::map::{
     Crosswalk, LaneSpec, SignalController, SignalHead, SignalId, SignalPhase, SignalState, StopLine,
 };
-use trafficloop_sim::{
+use trafficloop_core::{
     AgentId, AgentKind, AgentState, Forecast, LaneId, LaneKind, Maneuver, Map, MapSpec, P2,
     SimEvent, Track, V2,
 };
 use trafficloop_viz::{
-    EgoPlan, ForecastScore, MetricSeries, PredictorForecasts, ScenarioLog, SignalSample,
+    EgoPlan, MetricSeries, PredictorForecasts, ScenarioLog, ScoreLabel, SignalSample,
 };
 
 /// Everything a [`ScenarioLog`] borrows.
@@ -178,7 +178,7 @@ fn forecasts(predictor: &str, modes: usize, step: u64, tracks: &[Track]) -> Pred
         .iter()
         .enumerate()
         .map(|(i, _)| {
-            (i != 1).then(|| ForecastScore {
+            (i != 1).then(|| ScoreLabel {
                 min_ade: 0.3 + 0.1 * i as f64,
                 min_fde: 1.5 + i as f64,
                 miss: i > 0,

@@ -20,12 +20,12 @@
 //! their successors (listed in [`NetIndex::dropped`]).
 
 use super::xml::{EdgeFunction, NetFile, NetLane};
-use crate::geom::{P2, Polyline};
-use crate::map::{
+use std::collections::HashMap;
+use trafficloop_core::geom::{P2, Polyline};
+use trafficloop_core::map::{
     Crosswalk, LaneId, LaneKind, LaneSpec, MapSpec, NamedLanes, SignalController, SignalHead,
     SignalId, SignalPhase, SignalState, StopLine,
 };
-use std::collections::HashMap;
 
 /// One traffic light: its id and which heads show which of its links.
 #[derive(Debug, Clone, PartialEq)]
@@ -242,7 +242,7 @@ pub fn to_map_spec(net: &NetFile, name: &str) -> Result<(MapSpec, NetIndex), Str
             let Some(id) = idx.lane(&l.id) else { continue };
             let (a, b) = (l.shape[0], l.shape[l.shape.len() - 1]);
             let d = (b - a).normalize() * (l.width / 2.0);
-            let n = crate::geom::V2::new(-d.y, d.x);
+            let n = trafficloop_core::geom::V2::new(-d.y, d.x);
             let crossing_lanes = e
                 .crossing_edges
                 .iter()
@@ -312,7 +312,8 @@ pub fn to_map_spec(net: &NetFile, name: &str) -> Result<(MapSpec, NetIndex), Str
                 let pl = Polyline::new(cl.clone())
                     .map_err(|e| format!("lane `{}`: {e}", idx.lane_ids[lane.index()]))?;
                 let (p, h) = pl.at(pl.length());
-                let n = crate::geom::V2::new(-h.sin(), h.cos()) * (lanes[lane.index()].width / 2.0);
+                let n = trafficloop_core::geom::V2::new(-h.sin(), h.cos())
+                    * (lanes[lane.index()].width / 2.0);
                 stop_lines.push(StopLine {
                     lane,
                     s: pl.length(),
@@ -447,7 +448,7 @@ mod tests {
                 .collect::<Vec<_>>(),
             vec!["a"]
         );
-        crate::map::Map::build(spec).unwrap();
+        trafficloop_core::map::Map::build(spec).unwrap();
     }
 
     #[test]

@@ -7,8 +7,8 @@ pub mod xml;
 pub use convert::{NetIndex, TlInfo};
 pub use xml::{NetError, NetFile, read_net};
 
-use crate::map::Map;
 use std::path::Path;
+use trafficloop_core::map::Map;
 
 /// Reads a `.net.xml` and builds our [`Map`] and the SUMO id tables.
 pub fn load_map(path: &Path) -> Result<(Map, NetIndex), String> {
@@ -22,8 +22,8 @@ pub fn load_map(path: &Path) -> Result<(Map, NetIndex), String> {
         convert::to_map_spec(&net, name).map_err(|e| format!("{}: {e}", path.display()))?;
     let map = Map::build(spec).map_err(|e| {
         let lane = match &e {
-            crate::map::MapError::BadLane { lane, .. }
-            | crate::map::MapError::DanglingLane { lane, .. } => idx
+            trafficloop_core::map::MapError::BadLane { lane, .. }
+            | trafficloop_core::map::MapError::DanglingLane { lane, .. } => idx
                 .lane_ids
                 .get(*lane as usize)
                 .cloned()

@@ -2,10 +2,10 @@
 //! elements the map needs: edges with their lanes, junctions, connections
 //! and traffic-light programs. Unknown elements and attributes are skipped.
 
-use crate::geom::P2;
 use quick_xml::Reader;
 use quick_xml::events::{BytesStart, Event};
 use std::path::Path;
+use trafficloop_core::geom::P2;
 
 /// What an edge is (`function` attribute).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
