@@ -1,7 +1,7 @@
 //! The crate graph is the pipeline and runs one way: the world model at the
 //! bottom depends on no physics engine, and nothing that only reads the
-//! world (metrics, viz, dataset, predictor, scenarios, planner) pulls in a
-//! simulation backend. Checked on the resolved graph (`cargo tree`).
+//! world (metrics, viz, dataset, predictor, scenarios, planner, rundir)
+//! pulls in a simulation backend. Checked on the resolved graph (`cargo tree`).
 
 mod common;
 
@@ -47,6 +47,7 @@ fn readers_of_the_world_do_not_compile_a_physics_engine() {
         "trafficloop-predictor",
         "trafficloop-scenarios",
         "trafficloop-planner",
+        "trafficloop-rundir",
     ] {
         let deps = dependencies(package);
         assert!(

@@ -3,8 +3,10 @@
 ``<out>/summary.json`` (the metrics), ``<out>/forecasts.parquet`` (one row
 per scored forecast: keys, errors, the modes), ``<out>/tracks.parquet``
 (every simulated agent state), and per scenario run
-``<out>/scenarios/<run>/`` with its own ``scores.parquet``,
-``tracks.parquet``, ``map.json`` and ``scenario.json``.
+``<out>/scenarios/<run>/`` with the same tables for that run alone
+(``forecasts.parquet``, ``tracks.parquet``: ``load_forecasts`` and
+``load_tracks`` read a run folder too) and its ``map.json``,
+``modes.parquet``, ``events.json`` and ``scenario.json``.
 """
 from __future__ import annotations
 

@@ -4,7 +4,8 @@
 
 use anyhow::{Context as _, bail};
 use std::path::PathBuf;
-use trafficloop_viz::rundata::{self, META_FILE};
+use trafficloop_rundir::layout;
+use trafficloop_rundir::scenario as rundata;
 
 /// Arguments of `trafficloop viz`.
 #[derive(clap::Args, Debug)]
@@ -91,7 +92,7 @@ fn scene(args: &VizArgs) -> anyhow::Result<()> {
 /// The scenario directories the arguments select.
 fn scenario_dirs(args: &VizArgs) -> anyhow::Result<Vec<PathBuf>> {
     let input = &args.input;
-    if input.join(META_FILE).is_file() {
+    if input.join(layout::SCENARIO).is_file() {
         if args.scenario.is_some() {
             bail!(
                 "{} is already one scenario directory; drop --scenario",
@@ -100,11 +101,12 @@ fn scenario_dirs(args: &VizArgs) -> anyhow::Result<Vec<PathBuf>> {
         }
         return Ok(vec![input.clone()]);
     }
-    if !input.join("scenarios").is_dir() {
+    if !input.join(layout::SCENARIOS_DIR).is_dir() {
         bail!(
-            "{} is neither a run directory (with scenarios/), a scenario directory (with {META_FILE}) \
+            "{} is neither a run directory (with scenarios/), a scenario directory (with {}) \
              nor an Argoverse 2 scene folder (with scenario_<id>.parquet)",
-            input.display()
+            input.display(),
+            layout::SCENARIO
         );
     }
     let all = rundata::scenario_dirs(input)?;

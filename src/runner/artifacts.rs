@@ -1,15 +1,15 @@
-//! The files of one run directory beyond `result.json` and `scores.parquet`:
+//! The files of one run directory beyond `result.json` and `forecasts.parquet`:
 //! the viz run data (map, tracks, forecasts, events), a PNG snapshot and,
 //! with `--rrd`, the run's rerun recording — all from the in-memory run.
 
 use super::execute::RunOutput;
 use anyhow::{Context, Result};
 use std::path::Path;
+use trafficloop_rundir::layout;
+use trafficloop_rundir::{EgoPlan, PredictorForecasts, ScenarioLog, ScoreLabel, SignalSample};
 use trafficloop_scenarios::Scenario;
-use trafficloop_viz::{EgoPlan, PredictorForecasts, ScenarioLog, ScoreLabel, SignalSample};
 
 /// Name of the per-run snapshot.
-pub const SNAPSHOT: &str = "snapshot.png";
 
 /// Groups the scored forecasts by (step, predictor), in the order made.
 fn forecast_sets(out: &RunOutput, names: &[String]) -> Vec<PredictorForecasts> {
@@ -78,10 +78,10 @@ pub fn write_run_artifacts(
         ego_plans: &ego_plans,
         metric_series: &[],
     };
-    trafficloop_viz::rundata::write_scenario_dir(dir, &log)
+    trafficloop_rundir::scenario::write_scenario_dir(dir, &log)
         .with_context(|| format!("writing the run data of {run}"))?;
     if !forecasts.is_empty() {
-        trafficloop_viz::snapshot_scenario(&dir.join(SNAPSHOT), &log, None)
+        trafficloop_viz::snapshot_scenario(&dir.join(layout::SNAPSHOT), &log, None)
             .with_context(|| format!("drawing the snapshot of {run}"))?;
     }
     Ok(())
@@ -93,11 +93,11 @@ pub fn write_run_artifacts(
 pub fn write_suite_recording(out: &Path, run_dirs: &[std::path::PathBuf]) -> Result<()> {
     let mut run_dirs = run_dirs.to_vec();
     run_dirs.sort();
-    let path = out.join("recording.rrd");
+    let path = out.join(layout::RECORDING);
     let tmp = out.join(".recording.rrd.tmp");
     let mut w = trafficloop_viz::RecordingWriter::create(&tmp, trafficloop_viz::APP_ID)?;
     for dir in &run_dirs {
-        let data = trafficloop_viz::rundata::read_scenario_dir(dir)?;
+        let data = trafficloop_rundir::scenario::read_scenario_dir(dir)?;
         w.add(&data.as_log())?;
     }
     w.finish()?;

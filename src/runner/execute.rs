@@ -11,10 +11,10 @@ use trafficloop_core::map::{SignalId, SignalState};
 use trafficloop_core::{Forecaster, Map, RunId, SimEvent, Track};
 use trafficloop_metrics::ScoreContext;
 use trafficloop_metrics::closed_loop::{ClosedLoopConfig, ClosedLoopRecorder, ClosedLoopStats};
+use trafficloop_rundir::{Latency, ScoredForecast};
 use trafficloop_scenarios::Scenario;
 
 pub use super::observers::forecasting::Schedule;
-pub use super::observers::{Latency, ScoredForecast};
 
 /// Everything a finished run produced.
 pub struct RunOutput {

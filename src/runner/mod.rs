@@ -3,15 +3,11 @@
 mod artifacts;
 pub mod backend;
 mod closed_loop;
-mod concat;
 mod ego;
 pub mod execute;
-mod forecasts_table;
 mod observers;
 pub mod progress;
 mod report;
-pub mod results;
-pub mod rundir;
 pub mod scenes;
 pub mod suite;
 pub mod summary;
@@ -22,6 +18,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+use trafficloop_rundir::concat::concat_parquet;
+use trafficloop_rundir::{RunDir, layout};
 
 pub use suite::SuiteOptions;
 
@@ -49,7 +47,7 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
     for name in &req.options.predictors {
         trafficloop_predictor::registry::by_name(name, &req.options.predictor_options)?;
     }
-    let dir = rundir::RunDir::prepare(&req.out, req.resume, req.overwrite)?;
+    let dir = RunDir::prepare(&req.out, req.resume, req.overwrite)?;
     dir.clean_partial();
     let runs = suite::jobs(&suite, &req.options.predictors);
     if req.resume {
@@ -85,19 +83,19 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
         started.elapsed().as_secs_f64(),
     );
     let finished: Vec<String> = outcome.results.iter().map(|r| r.run.clone()).collect();
-    concat::concat_parquet(
+    concat_parquet(
         &finished
             .iter()
-            .map(|r| dir.run_path(r).join(suite::SCORES_FILE))
+            .map(|r| dir.run_path(r).join(layout::FORECASTS))
             .collect::<Vec<_>>(),
-        &dir.root().join("forecasts.parquet"),
+        &dir.root().join(layout::FORECASTS),
     )?;
-    concat::concat_parquet(
+    concat_parquet(
         &finished
             .iter()
-            .map(|r| dir.run_path(r).join(trafficloop_viz::rundata::TRACKS_FILE))
+            .map(|r| dir.run_path(r).join(layout::TRACKS))
             .collect::<Vec<_>>(),
-        &dir.root().join("tracks.parquet"),
+        &dir.root().join(layout::TRACKS),
     )?;
     if req.options.rrd {
         let dirs: Vec<PathBuf> = finished.iter().map(|r| dir.run_path(r)).collect();
@@ -105,16 +103,21 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
     }
     let snapshots: Vec<(String, String)> = finished
         .iter()
-        .filter(|r| dir.run_path(r).join(artifacts::SNAPSHOT).is_file())
-        .map(|r| (r.clone(), format!("scenarios/{r}/{}", artifacts::SNAPSHOT)))
+        .filter(|r| dir.run_path(r).join(layout::SNAPSHOT).is_file())
+        .map(|r| {
+            (
+                r.clone(),
+                format!("{}/{r}/{}", layout::SCENARIOS_DIR, layout::SNAPSHOT),
+            )
+        })
         .collect();
     let json = serde_json::to_string_pretty(&summary).context("encoding summary.json")?;
     dir.write_atomic(
-        "summary.md",
+        layout::SUMMARY_MD,
         report::render(&summary, &snapshots).as_bytes(),
     )?;
-    dir.write_atomic("summary.json", json.as_bytes())?;
-    let path = dir.root().join("summary.json");
+    dir.write_atomic(layout::SUMMARY_JSON, json.as_bytes())?;
+    let path = dir.root().join(layout::SUMMARY_JSON);
     if !req.quiet {
         eprintln!(
             "trafficloop: {} scenario runs ({} resumed, {} failed) -> {}",

@@ -3,10 +3,7 @@
 //! picks up where a run stopped.
 
 use super::execute::{RunOutput, execute};
-use super::forecasts_table::{self, RunKeys};
 use super::progress::Progress;
-use super::results::{PredictorResult, RunResult};
-use super::rundir::RunDir;
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 use std::sync::atomic::AtomicBool;
@@ -14,6 +11,7 @@ use std::time::Instant;
 use trafficloop_core::RunId;
 use trafficloop_metrics::PredictionAccumulator;
 use trafficloop_predictor::registry::{self, PredictorOptions};
+use trafficloop_rundir::{PredictorResult, RunDir, RunKeys, RunResult, layout};
 use trafficloop_scenarios::spec::fnv1a;
 use trafficloop_scenarios::{Backend, RunSpec, Suite};
 
@@ -30,9 +28,6 @@ pub struct SuiteOptions {
     /// Write a rerun recording per run.
     pub rrd: bool,
 }
-
-/// Per-run table of scored forecasts (concatenated into `<out>/forecasts.parquet`).
-pub const SCORES_FILE: &str = "scores.parquet";
 
 /// A run that failed, reported in the summary while the suite goes on.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -67,7 +62,7 @@ pub struct Job {
 
 /// Version of what a run folder holds; part of every fingerprint, so a
 /// trafficloop that writes runs differently does not resume older ones.
-pub const RUN_FORMAT_VERSION: u32 = 1;
+pub const RUN_FORMAT_VERSION: u32 = 2;
 
 impl Job {
     /// Everything that decides this job's results: the scenario spec (not
@@ -307,7 +302,7 @@ pub fn run_one(
             seed: sc.seed,
             predictors: &names,
         };
-        forecasts_table::write(&tmp.join(SCORES_FILE), &[(keys, &out.forecasts)])?;
+        trafficloop_rundir::scores::write(&tmp.join(layout::FORECASTS), &[(keys, &out.forecasts)])?;
         super::artifacts::write_run_artifacts(tmp, &result.run, &sc, &out, &names)?;
         Ok(())
     })?;

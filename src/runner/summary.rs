@@ -1,7 +1,6 @@
 //! `summary.json` (its fields are listed in the README, Outputs of
 //! `trafficloop run`) from the finished runs of a suite.
 
-use super::results::RunResult;
 use super::suite::FailedRun;
 use indexmap::IndexMap;
 use serde::Serialize;
@@ -9,6 +8,7 @@ use std::collections::BTreeMap;
 use trafficloop_metrics::closed_loop::ClosedLoopStats;
 use trafficloop_metrics::closed_loop::summary::{ClosedLoopSummary, TrafficSummary};
 use trafficloop_metrics::{PredictionAccumulator, PredictionSummary};
+use trafficloop_rundir::RunResult;
 
 /// One scenario run's metrics for one predictor.
 #[derive(Debug, Clone, Serialize)]

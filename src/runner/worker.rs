@@ -6,14 +6,13 @@
 //! `--resume` does. A worker that fails (a SUMO error, a crash) fails that
 //! run only, with the worker's error in the summary.
 
-use super::results::RunResult;
-use super::rundir::RunDir;
 use super::suite::{Job, SuiteOptions};
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use trafficloop_rundir::{RunDir, RunResult};
 use trafficloop_scenarios::Suite;
 
 /// Arguments of the hidden `trafficloop worker` subcommand.

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-/// Errors writing recordings and snapshots or reading run directories.
+/// Errors writing recordings and snapshots.
 #[derive(Debug, thiserror::Error)]
 pub enum VizError {
     /// Input data that cannot be drawn (inconsistent lengths, bad numbers).
@@ -17,14 +17,9 @@ pub enum VizError {
         /// What the OS said.
         source: std::io::Error,
     },
-    /// A run-directory file exists but does not hold what the reader expects.
-    #[error("{path}: {reason}")]
-    BadFile {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong, naming the column or field.
-        reason: String,
-    },
+    /// Reading or writing the run folder failed.
+    #[error(transparent)]
+    RunDir(#[from] trafficloop_rundir::RunDirError),
     /// The rerun SDK refused to build or encode a chunk.
     #[error("rerun encoding failed: {0}")]
     Rerun(String),
@@ -44,14 +39,6 @@ impl VizError {
         Self::Io {
             path: path.into(),
             source,
-        }
-    }
-
-    /// A malformed file.
-    pub(crate) fn bad_file(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
-        Self::BadFile {
-            path: path.into(),
-            reason: reason.into(),
         }
     }
 }

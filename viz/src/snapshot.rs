@@ -3,12 +3,12 @@
 //! (plotters, bitmap backend; same colours as the recording).
 
 use crate::VizError;
-use crate::data::rank_modes;
 use crate::recording::footprint;
 use crate::style::{self, Rgba};
 use plotters::prelude::*;
 use std::path::Path;
 use trafficloop_core::{Forecast, Map, P2, Track};
+use trafficloop_rundir::log::rank_modes;
 
 /// What to draw and how big.
 #[derive(Debug, Clone, Copy)]

@@ -9,7 +9,8 @@ use common::{FORECAST_STEPS, MODES, fixture, rrd};
 use std::collections::{BTreeMap, BTreeSet};
 use std::ffi::OsStr;
 use std::path::Path;
-use trafficloop_viz::{APP_ID, encode_scenario, rundata, write_recording};
+use trafficloop_rundir::scenario as rundata;
+use trafficloop_viz::{APP_ID, encode_scenario, write_recording};
 
 /// `rerun rrd print` chunk lines, summed per entity path: rows per entity.
 fn rows_per_entity(path: &Path) -> BTreeMap<String, usize> {

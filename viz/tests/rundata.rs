@@ -6,7 +6,9 @@ mod common;
 use arrow::array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
 use common::fixture;
 use std::sync::Arc;
-use trafficloop_viz::rundata::{self, read_forecasts, read_tracks, write_forecasts, write_tracks};
+use trafficloop_rundir::scenario::{
+    self as rundata, read_forecasts, read_tracks, write_forecasts, write_tracks,
+};
 
 #[test]
 fn tracks_and_forecasts_round_trip_exactly() {

@@ -13,30 +13,9 @@ use std::time::Instant;
 use trafficloop_core::{
     Forecast, ForecastRequest, Forecaster, RunId, Scene, TrackRecorder, Window,
 };
-use trafficloop_metrics::{ForecastEvaluation, ScoreContext};
+use trafficloop_metrics::ScoreContext;
+use trafficloop_rundir::{Latency, ScoredForecast};
 use trafficloop_scenarios::Scenario;
-
-/// One forecast with its evaluation, as stored per run.
-#[derive(Debug, Clone)]
-pub struct ScoredForecast {
-    /// Index of the predictor in the run's predictor list.
-    pub predictor: usize,
-    /// Step the forecast was made at (its present step).
-    pub made_at_step: u64,
-    /// The forecast.
-    pub forecast: Forecast,
-    /// Its scores.
-    pub evaluation: ForecastEvaluation,
-}
-
-/// Time a predictor spent forecasting during a run.
-#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
-pub struct Latency {
-    /// Scenes forecast.
-    pub scenes: u64,
-    /// Total seconds spent in `forecast`.
-    pub seconds: f64,
-}
 
 /// A scene whose forecasts wait for their horizon.
 struct Pending {

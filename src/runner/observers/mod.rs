@@ -12,4 +12,4 @@ pub mod forecasting;
 mod traffic;
 
 pub use events::EventLog;
-pub use forecasting::{Forecasting, Latency, ScoredForecast};
+pub use forecasting::Forecasting;

@@ -2,7 +2,6 @@
 //! errors, and the running means of the scored forecasts.
 
 use super::{color, pt};
-use crate::data::{PredictorForecasts, ScoreLabel, rank_modes};
 use crate::layout;
 use crate::rrd::RecordingBuilder;
 use crate::style;
@@ -10,6 +9,7 @@ use rerun::components::{DrawOrder, Radius};
 use rerun::{Clear, EntityPath, LineStrips2D, Scalars, SeriesLines};
 use std::collections::BTreeMap;
 use trafficloop_core::{AgentId, Track};
+use trafficloop_rundir::log::{PredictorForecasts, ScoreLabel, rank_modes};
 
 /// Draw order of forecast modes (above agents).
 const FORECAST_ORDER: f32 = 30.0;

@@ -1,7 +1,6 @@
 //! The map as static data, and signal states over time.
 
 use super::{color, pt};
-use crate::data::SignalSample;
 use crate::layout;
 use crate::rrd::RecordingBuilder;
 use crate::style;
@@ -10,6 +9,7 @@ use rerun::{LineStrips2D, Points2D};
 use std::collections::BTreeMap;
 use trafficloop_core::map::{SignalId, SignalState};
 use trafficloop_core::{Map, P2};
+use trafficloop_rundir::log::SignalSample;
 
 /// Draw orders: map below agents below forecasts.
 pub(super) const MAP_ORDER: f32 = 0.0;

@@ -1,13 +1,13 @@
 //! The ego's plan, simulation events and extra metric series.
 
 use super::{color, pt};
-use crate::data::{EgoPlan, MetricSeries};
 use crate::layout;
 use crate::rrd::RecordingBuilder;
 use crate::style;
 use rerun::components::{DrawOrder, Radius, TextLogLevel};
 use rerun::{LineStrips2D, Scalars, SeriesLines, TextLog};
 use trafficloop_core::SimEvent;
+use trafficloop_rundir::log::{EgoPlan, MetricSeries};
 
 /// Logs the ego's planned path at every planning step.
 pub(super) fn log_ego_plans(b: &mut RecordingBuilder, plans: &[EgoPlan]) {

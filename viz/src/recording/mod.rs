@@ -10,7 +10,6 @@ mod misc;
 pub use agents::{arrow_length, footprint};
 
 use crate::VizError;
-use crate::data::ScenarioLog;
 use crate::layout;
 use crate::rrd::RecordingBuilder;
 use rerun::components::Color;
@@ -20,6 +19,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use trafficloop_core::P2;
+use trafficloop_rundir::log::ScenarioLog;
 
 /// World point to rerun's f32 position.
 pub(crate) fn pt(p: &P2) -> [f32; 2] {

@@ -1,7 +1,7 @@
 //! Small helpers to write and read parquet files of plain arrow columns,
 //! with errors that name the file and the column.
 
-use crate::VizError;
+use crate::RunDirError;
 use arrow::array::{Array, ArrayRef, RecordBatch};
 use arrow::datatypes::Schema;
 use parquet::arrow::ArrowWriter;
@@ -16,10 +16,11 @@ pub(super) fn write_parquet(
     path: &Path,
     schema: Arc<Schema>,
     columns: Vec<ArrayRef>,
-) -> Result<(), VizError> {
-    let bad = |e: &dyn std::fmt::Display| VizError::bad_file(path, format!("writing parquet: {e}"));
+) -> Result<(), RunDirError> {
+    let bad =
+        |e: &dyn std::fmt::Display| RunDirError::bad_file(path, format!("writing parquet: {e}"));
     let batch = RecordBatch::try_new(schema.clone(), columns).map_err(|e| bad(&e))?;
-    let file = std::fs::File::create(path).map_err(|e| VizError::io(path, e))?;
+    let file = std::fs::File::create(path).map_err(|e| RunDirError::io(path, e))?;
     let props = WriterProperties::builder()
         .set_compression(Compression::SNAPPY)
         .build();
@@ -30,10 +31,10 @@ pub(super) fn write_parquet(
 }
 
 /// Reads every record batch of the parquet file `path`.
-pub(super) fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>, VizError> {
-    let file = std::fs::File::open(path).map_err(|e| VizError::io(path, e))?;
+pub(super) fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>, RunDirError> {
+    let file = std::fs::File::open(path).map_err(|e| RunDirError::io(path, e))?;
     let bad = |e: &dyn std::fmt::Display| {
-        VizError::bad_file(path, format!("not a readable parquet file: {e}"))
+        RunDirError::bad_file(path, format!("not a readable parquet file: {e}"))
     };
     let reader = ParquetRecordBatchReaderBuilder::try_new(file)
         .map_err(|e| bad(&e))?
@@ -49,12 +50,12 @@ pub(super) fn column<'b, T: Array + 'static>(
     batch: &'b RecordBatch,
     name: &str,
     expected: &str,
-) -> Result<&'b T, VizError> {
-    let col = batch
-        .column_by_name(name)
-        .ok_or_else(|| VizError::bad_file(path, format!("missing column `{name}` ({expected})")))?;
+) -> Result<&'b T, RunDirError> {
+    let col = batch.column_by_name(name).ok_or_else(|| {
+        RunDirError::bad_file(path, format!("missing column `{name}` ({expected})"))
+    })?;
     col.as_any().downcast_ref::<T>().ok_or_else(|| {
-        VizError::bad_file(
+        RunDirError::bad_file(
             path,
             format!(
                 "column `{name}` has type {}, expected {expected}",
@@ -71,9 +72,9 @@ pub(super) fn required(
     a: &dyn Array,
     r: usize,
     row: usize,
-) -> Result<(), VizError> {
+) -> Result<(), RunDirError> {
     if a.is_null(r) {
-        Err(VizError::bad_file(
+        Err(RunDirError::bad_file(
             path,
             format!("column `{name}` is null at row {row}; it must have a value"),
         ))

@@ -1,7 +1,6 @@
 //! `forecasts.parquet`: one row per scored forecast, with its group keys,
 //! its K = 1 and K = 6 errors, and the forecast itself (modes as lists).
 
-use super::execute::ScoredForecast;
 use anyhow::{Context, Result};
 use arrow::array::{
     ArrayRef, BooleanBuilder, Float64Builder, ListBuilder, RecordBatch, StringBuilder,
@@ -11,6 +10,21 @@ use arrow::datatypes::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
 use std::path::Path;
 use std::sync::Arc;
+use trafficloop_core::Forecast;
+use trafficloop_metrics::ForecastEvaluation;
+
+/// One forecast with its evaluation, as stored per run.
+#[derive(Debug, Clone)]
+pub struct ScoredForecast {
+    /// Index of the predictor in the run's predictor list.
+    pub predictor: usize,
+    /// Step the forecast was made at (its present step).
+    pub made_at_step: u64,
+    /// The forecast.
+    pub forecast: Forecast,
+    /// Its scores.
+    pub evaluation: ForecastEvaluation,
+}
 
 /// Identifies the run a set of rows came from.
 pub struct RunKeys<'a> {

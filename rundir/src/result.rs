@@ -1,10 +1,18 @@
 //! What one finished scenario run leaves on disk (`result.json`) — enough to
 //! rebuild the suite summary on `--resume` without re-simulating.
 
-use super::execute::Latency;
 use serde::{Deserialize, Serialize};
 use trafficloop_metrics::PredictionAccumulator;
 use trafficloop_metrics::closed_loop::ClosedLoopStats;
+
+/// Time a predictor spent forecasting during a run.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct Latency {
+    /// Scenes forecast.
+    pub scenes: u64,
+    /// Total seconds spent in `forecast`.
+    pub seconds: f64,
+}
 
 /// Per-predictor results of one run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -41,7 +49,7 @@ pub struct RunResult {
     pub has_ego: bool,
     /// Closed-loop statistics of the simulation (ego and background).
     pub closed_loop: ClosedLoopStats,
-    /// What produced the run ([`super::suite::Job::fingerprint`]); `--resume`
+    /// What produced the run (the runner's `Job::fingerprint`); `--resume`
     /// refuses a run whose fingerprint differs from the job's. Empty in
     /// results written before fingerprints existed.
     #[serde(default)]

@@ -20,7 +20,7 @@
 //! from its first step to its last (gaps are rows with `valid = false`).
 
 use super::columns::{column, read_parquet, required, write_parquet};
-use crate::VizError;
+use crate::RunDirError;
 use arrow::array::{
     Array, ArrayRef, BooleanArray, Float64Array, StringArray, UInt32Array, UInt64Array,
 };
@@ -52,7 +52,7 @@ pub fn tracks_schema() -> Arc<Schema> {
 }
 
 /// Writes `tracks` of scenario `scenario` to `path`.
-pub fn write_tracks(path: &Path, scenario: &str, tracks: &[Track]) -> Result<(), VizError> {
+pub fn write_tracks(path: &Path, scenario: &str, tracks: &[Track]) -> Result<(), RunDirError> {
     let mut sorted: Vec<&Track> = tracks.iter().collect();
     sorted.sort_by_key(|t| t.id);
     let rows: Vec<(u64, &AgentState)> = sorted
@@ -104,7 +104,7 @@ pub fn write_tracks(path: &Path, scenario: &str, tracks: &[Track]) -> Result<(),
 }
 
 /// Reads `tracks.parquet` back into tracks sorted by agent id.
-pub fn read_tracks(path: &Path) -> Result<Vec<Track>, VizError> {
+pub fn read_tracks(path: &Path) -> Result<Vec<Track>, RunDirError> {
     let mut tracks: Vec<Track> = Vec::new();
     let mut row_base = 0usize;
     for batch in read_parquet(path)? {
@@ -156,7 +156,7 @@ pub fn read_tracks(path: &Path) -> Result<Vec<Track>, VizError> {
                 required(path, n, a, r, row)?;
             }
             let kind_v = AgentKind::parse(kind.value(r)).ok_or_else(|| {
-                VizError::bad_file(
+                RunDirError::bad_file(
                     path,
                     format!(
                         "row {row}: column `kind` = `{}` is not an agent kind",
@@ -165,7 +165,7 @@ pub fn read_tracks(path: &Path) -> Result<Vec<Track>, VizError> {
                 )
             })?;
             let maneuver = Maneuver::parse(man.value(r)).ok_or_else(|| {
-                VizError::bad_file(
+                RunDirError::bad_file(
                     path,
                     format!(
                         "row {row}: column `maneuver` = `{}` is not a maneuver label",
@@ -191,7 +191,7 @@ pub fn read_tracks(path: &Path) -> Result<Vec<Track>, VizError> {
             match tracks.last_mut() {
                 Some(t) if t.id == state.id => {
                     if k != t.start_step + t.states.len() as u64 {
-                        return Err(VizError::bad_file(
+                        return Err(RunDirError::bad_file(
                             path,
                             format!(
                                 "row {row}: agent {} jumps to step {k}; its rows must cover consecutive steps",
@@ -200,7 +200,7 @@ pub fn read_tracks(path: &Path) -> Result<Vec<Track>, VizError> {
                         ));
                     }
                     if t.kind != state.kind {
-                        return Err(VizError::bad_file(
+                        return Err(RunDirError::bad_file(
                             path,
                             format!("row {row}: agent {} changes kind", t.id),
                         ));
@@ -208,7 +208,7 @@ pub fn read_tracks(path: &Path) -> Result<Vec<Track>, VizError> {
                     t.states.push(state);
                 }
                 Some(t) if t.id > state.id => {
-                    return Err(VizError::bad_file(
+                    return Err(RunDirError::bad_file(
                         path,
                         format!("row {row}: rows must be sorted by agent_id, then step"),
                     ));

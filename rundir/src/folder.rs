@@ -2,7 +2,8 @@
 //! a temporary sibling and renamed into place when complete, so a directory
 //! that exists is always whole.
 
-use super::results::RunResult;
+use crate::layout;
+use crate::result::RunResult;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 
@@ -16,7 +17,7 @@ impl RunDir {
     /// holds finished runs is refused (unless `overwrite`), so results are
     /// never mixed or lost by accident.
     pub fn prepare(root: &Path, resume: bool, overwrite: bool) -> Result<Self> {
-        let scenarios = root.join("scenarios");
+        let scenarios = root.join(layout::SCENARIOS_DIR);
         if scenarios.exists() && !resume {
             if !overwrite {
                 bail!(
@@ -36,7 +37,7 @@ impl RunDir {
 
     /// Opens a directory another process prepared (a worker's view).
     pub fn open(root: &Path) -> Result<Self> {
-        if !root.join("scenarios").is_dir() {
+        if !root.join(layout::SCENARIOS_DIR).is_dir() {
             bail!(
                 "{} is not a prepared run directory (no scenarios/ folder)",
                 root.display()
@@ -54,16 +55,16 @@ impl RunDir {
 
     /// Directory of a finished run.
     pub fn run_path(&self, run: &str) -> PathBuf {
-        self.root.join("scenarios").join(run)
+        self.root.join(layout::SCENARIOS_DIR).join(run)
     }
 
     /// Finished runs present on disk, by name.
     pub fn finished_runs(&self) -> Vec<String> {
-        let mut names: Vec<String> = std::fs::read_dir(self.root.join("scenarios"))
+        let mut names: Vec<String> = std::fs::read_dir(self.root.join(layout::SCENARIOS_DIR))
             .into_iter()
             .flatten()
             .flatten()
-            .filter(|e| e.path().join("result.json").is_file())
+            .filter(|e| e.path().join(layout::RESULT).is_file())
             .filter_map(|e| e.file_name().into_string().ok())
             .filter(|n| !n.starts_with('.'))
             .collect();
@@ -73,7 +74,7 @@ impl RunDir {
 
     /// The result of a run finished earlier, if its directory exists.
     pub fn load_finished(&self, run: &str) -> Option<Result<RunResult>> {
-        let path = self.run_path(run).join("result.json");
+        let path = self.run_path(run).join(layout::RESULT);
         path.is_file().then(|| {
             let text = std::fs::read_to_string(&path)
                 .with_context(|| format!("reading {}", path.display()))?;
@@ -94,7 +95,7 @@ impl RunDir {
         write: impl FnOnce(&Path) -> Result<()>,
     ) -> Result<()> {
         let final_path = self.run_path(&result.run);
-        let tmp = self.root.join("scenarios").join(format!(
+        let tmp = self.root.join(layout::SCENARIOS_DIR).join(format!(
             ".partial-{}-{}",
             result.run,
             std::process::id()
@@ -107,7 +108,7 @@ impl RunDir {
             .and_then(|()| write(&tmp))
             .and_then(|()| {
                 let json = serde_json::to_string_pretty(result)?;
-                std::fs::write(tmp.join("result.json"), json)
+                std::fs::write(tmp.join(layout::RESULT), json)
                     .with_context(|| format!("writing result of {}", result.run))
             });
         if let Err(e) = filled {
@@ -130,7 +131,7 @@ impl RunDir {
 
     /// Removes leftovers of runs that were interrupted while being written.
     pub fn clean_partial(&self) {
-        for e in std::fs::read_dir(self.root.join("scenarios"))
+        for e in std::fs::read_dir(self.root.join(layout::SCENARIOS_DIR))
             .into_iter()
             .flatten()
             .flatten()
@@ -183,7 +184,7 @@ mod tests {
             })
             .unwrap_err();
         assert!(e.to_string().contains("No space left"));
-        let left: Vec<_> = std::fs::read_dir(rd.root().join("scenarios"))
+        let left: Vec<_> = std::fs::read_dir(rd.root().join(layout::SCENARIOS_DIR))
             .unwrap()
             .collect();
         assert!(left.is_empty(), "left behind: {left:?}");

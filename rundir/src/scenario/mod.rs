@@ -7,7 +7,7 @@
 //! |--------------------|------------------------------------------------------------|
 //! | `map.json`         | `sim::MapSpec` (serde_json)                                |
 //! | `tracks.parquet`   | every track state ([`tracks`] has the schema)              |
-//! | `forecasts.parquet`| every forecast point with its score ([`forecasts`] has the schema) |
+//! | `modes.parquet`    | every forecast point with its score ([`modes`] has the schema) |
 //! | `events.json`      | `Vec<sim::SimEvent>` (serde_json)                          |
 //! | `scenario.json`    | [`ScenarioMeta`]: name, seed, dt, trail lengths, signal states, ego plans, extra metric series |
 //!
@@ -16,28 +16,18 @@
 //! `read_scenario_dir(dir).as_log()` gives the recording the runner wrote.
 
 pub mod columns;
-pub mod forecasts;
+pub mod modes;
 pub mod tracks;
 
-use crate::VizError;
-use crate::data::{EgoPlan, MetricSeries, PredictorForecasts, ScenarioLog, SignalSample};
+use crate::RunDirError;
+use crate::layout;
+use crate::log::{EgoPlan, MetricSeries, PredictorForecasts, ScenarioLog, SignalSample};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use trafficloop_core::{Map, MapSpec, SimEvent, Track};
 
-pub use forecasts::{forecasts_schema, read_forecasts, write_forecasts};
+pub use modes::{forecasts_schema, read_forecasts, write_forecasts};
 pub use tracks::{read_tracks, tracks_schema, write_tracks};
-
-/// File names inside a scenario directory.
-pub const MAP_FILE: &str = "map.json";
-/// Tracks file.
-pub const TRACKS_FILE: &str = "tracks.parquet";
-/// Forecasts file.
-pub const FORECASTS_FILE: &str = "forecasts.parquet";
-/// Events file.
-pub const EVENTS_FILE: &str = "events.json";
-/// Scenario metadata file.
-pub const META_FILE: &str = "scenario.json";
 
 /// `scenario.json`: what a scenario run needs besides map, tracks, forecasts and events.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -98,26 +88,26 @@ impl ScenarioData {
     }
 }
 
-fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), VizError> {
+fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), RunDirError> {
     let text = serde_json::to_string(value)
-        .map_err(|e| VizError::bad_file(path, format!("encoding JSON: {e}")))?;
-    std::fs::write(path, text).map_err(|e| VizError::io(path, e))
+        .map_err(|e| RunDirError::bad_file(path, format!("encoding JSON: {e}")))?;
+    std::fs::write(path, text).map_err(|e| RunDirError::io(path, e))
 }
 
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path, what: &str) -> Result<T, VizError> {
-    let text = std::fs::read_to_string(path).map_err(|e| VizError::io(path, e))?;
+fn read_json<T: for<'de> Deserialize<'de>>(path: &Path, what: &str) -> Result<T, RunDirError> {
+    let text = std::fs::read_to_string(path).map_err(|e| RunDirError::io(path, e))?;
     serde_json::from_str(&text)
-        .map_err(|e| VizError::bad_file(path, format!("not a valid {what}: {e}")))
+        .map_err(|e| RunDirError::bad_file(path, format!("not a valid {what}: {e}")))
 }
 
 /// Writes the five files of one scenario run into `dir` (created if missing).
-pub fn write_scenario_dir(dir: &Path, log: &ScenarioLog<'_>) -> Result<(), VizError> {
+pub fn write_scenario_dir(dir: &Path, log: &ScenarioLog<'_>) -> Result<(), RunDirError> {
     log.validate()?;
-    std::fs::create_dir_all(dir).map_err(|e| VizError::io(dir, e))?;
-    write_json(&dir.join(MAP_FILE), log.map.spec())?;
-    write_tracks(&dir.join(TRACKS_FILE), log.name, log.tracks)?;
-    write_forecasts(&dir.join(FORECASTS_FILE), log.name, log.forecasts)?;
-    write_json(&dir.join(EVENTS_FILE), &log.events)?;
+    std::fs::create_dir_all(dir).map_err(|e| RunDirError::io(dir, e))?;
+    write_json(&dir.join(layout::MAP), log.map.spec())?;
+    write_tracks(&dir.join(layout::TRACKS), log.name, log.tracks)?;
+    write_forecasts(&dir.join(layout::MODES), log.name, log.forecasts)?;
+    write_json(&dir.join(layout::EVENTS), &log.events)?;
     let meta = ScenarioMeta {
         name: log.name.to_owned(),
         seed: log.seed,
@@ -128,26 +118,27 @@ pub fn write_scenario_dir(dir: &Path, log: &ScenarioLog<'_>) -> Result<(), VizEr
         ego_plans: log.ego_plans.to_vec(),
         metric_series: log.metric_series.to_vec(),
     };
-    write_json(&dir.join(META_FILE), &meta)
+    write_json(&dir.join(layout::SCENARIO), &meta)
 }
 
 /// Reads one scenario run from `dir`.
-pub fn read_scenario_dir(dir: &Path) -> Result<ScenarioData, VizError> {
+pub fn read_scenario_dir(dir: &Path) -> Result<ScenarioData, RunDirError> {
     if !dir.is_dir() {
-        return Err(VizError::bad_file(
+        return Err(RunDirError::bad_file(
             dir,
             "not a scenario directory (expected map.json, tracks.parquet, ...)",
         ));
     }
-    let meta: ScenarioMeta = read_json(&dir.join(META_FILE), "scenario.json (ScenarioMeta)")?;
-    let map_path = dir.join(MAP_FILE);
+    let meta: ScenarioMeta =
+        read_json(&dir.join(layout::SCENARIO), "scenario.json (ScenarioMeta)")?;
+    let map_path = dir.join(layout::MAP);
     let spec: MapSpec = read_json(&map_path, "map.json (sim::MapSpec)")?;
     let map = Map::build(spec)
-        .map_err(|e| VizError::bad_file(&map_path, format!("map does not build: {e}")))?;
-    let tracks = read_tracks(&dir.join(TRACKS_FILE))?;
-    let forecasts = read_forecasts(&dir.join(FORECASTS_FILE))?;
+        .map_err(|e| RunDirError::bad_file(&map_path, format!("map does not build: {e}")))?;
+    let tracks = read_tracks(&dir.join(layout::TRACKS))?;
+    let forecasts = read_forecasts(&dir.join(layout::MODES))?;
     let events: Vec<SimEvent> = read_json(
-        &dir.join(EVENTS_FILE),
+        &dir.join(layout::EVENTS),
         "events.json (list of sim::SimEvent)",
     )?;
     let data = ScenarioData {
@@ -162,10 +153,10 @@ pub fn read_scenario_dir(dir: &Path) -> Result<ScenarioData, VizError> {
 }
 
 /// The scenario directories of a run directory (`<run-dir>/scenarios/*/`), sorted by name.
-pub fn scenario_dirs(run_dir: &Path) -> Result<Vec<PathBuf>, VizError> {
-    let root = run_dir.join("scenarios");
+pub fn scenario_dirs(run_dir: &Path) -> Result<Vec<PathBuf>, RunDirError> {
+    let root = run_dir.join(layout::SCENARIOS_DIR);
     let entries = std::fs::read_dir(&root).map_err(|e| {
-        VizError::bad_file(
+        RunDirError::bad_file(
             &root,
             format!(
                 "cannot list scenario runs ({e}); is this a `trafficloop run` output directory?"
@@ -174,7 +165,7 @@ pub fn scenario_dirs(run_dir: &Path) -> Result<Vec<PathBuf>, VizError> {
     })?;
     let mut dirs = Vec::new();
     for entry in entries {
-        let path = entry.map_err(|e| VizError::io(&root, e))?.path();
+        let path = entry.map_err(|e| RunDirError::io(&root, e))?.path();
         if path.is_dir() {
             dirs.push(path);
         }

@@ -1,4 +1,4 @@
-//! `forecasts.parquet`: every point of every forecast mode, with the
+//! `modes.parquet`: every point of every forecast mode, with the
 //! forecast's probability and score.
 //!
 //! | column        | type    | null | meaning                                         |
@@ -21,8 +21,8 @@
 //! forecast reads back with empty `scores`.
 
 use super::columns::{column, read_parquet, required, write_parquet};
-use crate::VizError;
-use crate::data::{PredictorForecasts, ScoreLabel};
+use crate::RunDirError;
+use crate::log::{PredictorForecasts, ScoreLabel};
 use arrow::array::{
     Array, ArrayRef, BooleanArray, Float64Array, StringArray, UInt32Array, UInt64Array,
 };
@@ -31,7 +31,7 @@ use std::path::Path;
 use std::sync::Arc;
 use trafficloop_core::{AgentId, Forecast, P2};
 
-/// The arrow schema of `forecasts.parquet`.
+/// The arrow schema of `modes.parquet`.
 pub fn forecasts_schema() -> Arc<Schema> {
     let f = |n: &str, t: DataType, null: bool| Field::new(n, t, null);
     Arc::new(Schema::new(vec![
@@ -65,7 +65,7 @@ pub fn write_forecasts(
     path: &Path,
     scenario: &str,
     sets: &[PredictorForecasts],
-) -> Result<(), VizError> {
+) -> Result<(), RunDirError> {
     let mut rows: Vec<Row<'_>> = Vec::new();
     for set in sets {
         for (i, f) in set.forecasts.iter().enumerate() {
@@ -149,7 +149,7 @@ struct Point {
     score: Option<ScoreLabel>,
 }
 
-fn read_points(path: &Path) -> Result<Vec<Point>, VizError> {
+fn read_points(path: &Path) -> Result<Vec<Point>, RunDirError> {
     let mut out = Vec::new();
     for batch in read_parquet(path)? {
         let strc = |n| column::<StringArray>(path, &batch, n, "utf8");
@@ -195,7 +195,7 @@ fn read_points(path: &Path) -> Result<Vec<Point>, VizError> {
                 }),
                 (true, true, true) => None,
                 _ => {
-                    return Err(VizError::bad_file(
+                    return Err(RunDirError::bad_file(
                         path,
                         format!("row {row}: min_ade, min_fde and miss must be all null or all set"),
                     ));
@@ -218,8 +218,8 @@ fn read_points(path: &Path) -> Result<Vec<Point>, VizError> {
     Ok(out)
 }
 
-/// Reads `forecasts.parquet` back into forecast sets, in file order.
-pub fn read_forecasts(path: &Path) -> Result<Vec<PredictorForecasts>, VizError> {
+/// Reads `modes.parquet` back into forecast sets, in file order.
+pub fn read_forecasts(path: &Path) -> Result<Vec<PredictorForecasts>, RunDirError> {
     let points = read_points(path)?;
     let mut sets: Vec<PredictorForecasts> = Vec::new();
     let mut all_sds: Vec<Vec<bool>> = Vec::new();
@@ -258,14 +258,14 @@ pub fn read_forecasts(path: &Path) -> Result<Vec<PredictorForecasts>, VizError> 
                 s.push(Vec::new());
             }
         } else if q.mode as usize + 1 != f.modes.len() {
-            return Err(VizError::bad_file(
+            return Err(RunDirError::bad_file(
                 path,
                 format!("row {row}: agent {} mode {} out of order", q.agent, q.mode),
             ));
         }
         let traj = f.modes.last_mut().expect("pushed above");
         if q.t as usize != traj.len() + 1 {
-            return Err(VizError::bad_file(
+            return Err(RunDirError::bad_file(
                 path,
                 format!(
                     "row {row}: agent {} mode {} has t = {} after {} points",

@@ -99,9 +99,9 @@ pub struct MetricSeries {
 
 impl ScenarioLog<'_> {
     /// Checks what the drawing code relies on, naming the offending item.
-    pub fn validate(&self) -> Result<(), crate::VizError> {
+    pub fn validate(&self) -> Result<(), crate::RunDirError> {
         let bad = |m: String| {
-            Err(crate::VizError::BadInput(format!(
+            Err(crate::RunDirError::BadInput(format!(
                 "scenario `{}`: {m}",
                 self.name
             )))
