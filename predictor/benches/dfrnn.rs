@@ -20,9 +20,10 @@ use trafficloop_core::map::LaneSpec;
 use trafficloop_core::{
     AgentId, AgentKind, AgentState, LaneKind, Maneuver, Map, MapSpec, P2, Scene, Track, V2,
 };
-use trafficloop_predictor::dfrnn::batch::Batch;
-use trafficloop_predictor::dfrnn::features::scene_inputs;
-use trafficloop_predictor::dfrnn::train::{clip_global_norm, init_model, scalar, training_loss};
+use trafficloop_predictor::dfrnn::data::batch::Batch;
+use trafficloop_predictor::dfrnn::data::features::scene_inputs;
+use trafficloop_predictor::dfrnn::train::loss::scalar;
+use trafficloop_predictor::dfrnn::train::{clip_global_norm, init_model, training_loss};
 use trafficloop_predictor::dfrnn::{self, DfRnn, DfRnnConfig, Net};
 
 const AGENTS: usize = 32;
@@ -138,7 +139,7 @@ fn run(threads: usize, label: &str) {
     let (mut forward_ms, mut burn_ops_ms) = (Vec::new(), Vec::new());
     for i in 0..infer_iters + 3 {
         for (fused, times) in [(true, &mut forward_ms), (false, &mut burn_ops_ms)] {
-            dfrnn::fused::set_enabled(fused);
+            dfrnn::engine::set_enabled(fused);
             let t0 = Instant::now();
             let p = model.model().forward(&batch, Net::Full, 30);
             let _ = p.pos_mean.into_data();
@@ -147,7 +148,7 @@ fn run(threads: usize, label: &str) {
             }
         }
     }
-    dfrnn::fused::set_enabled(true);
+    dfrnn::engine::set_enabled(true);
     // End to end: features (Kalman, polylines) + forward + forecasts.
     let mut predict_ms = Vec::new();
     for i in 0..infer_iters + 3 {
@@ -174,7 +175,7 @@ fn run(threads: usize, label: &str) {
     let (mut step_s, mut step_ops_s) = (Vec::new(), Vec::new());
     for i in 0..train_iters + 1 {
         for (fused, times) in [(true, &mut step_s), (false, &mut step_ops_s)] {
-            dfrnn::fused::set_training_enabled(fused);
+            dfrnn::engine::set_training_enabled(fused);
             let t0 = Instant::now();
             let batch = Batch::collate(&scenes, &cfg.model, &ad, true);
             let (loss, _) = training_loss(&tmodel, &batch, &cfg, 0.5);
@@ -188,7 +189,7 @@ fn run(threads: usize, label: &str) {
             }
         }
     }
-    dfrnn::fused::set_training_enabled(true);
+    dfrnn::engine::set_training_enabled(true);
     let fwd = median(forward_ms);
     let burn_ops = median(burn_ops_ms);
     let pred = median(predict_ms);

@@ -8,6 +8,11 @@
 //! - [`registry`]: predictors by name, for `--predictor NAME`.
 #![warn(missing_docs)]
 
+// The unit tests share `tests/dfrnn_support` with the integration tests,
+// which name this crate by its name.
+#[cfg(test)]
+extern crate self as trafficloop_predictor;
+
 pub mod baselines;
 pub mod dfrnn;
 pub mod kalman;

@@ -12,7 +12,7 @@ use trafficloop_core::{
     AgentId, Forecast, LaneKind, Map, Scene, Simulator, TrackRecorder, TrafficConfig, V2,
 };
 use trafficloop_predictor::dfrnn::DfRnn;
-use trafficloop_predictor::dfrnn::features::scene_inputs_around;
+use trafficloop_predictor::dfrnn::data::features::scene_inputs_around;
 use trafficloop_predictor::dfrnn::forecaster::{Batching as DfPath, GROUP_RADIUS_M, target_groups};
 use trafficloop_scenarios::generators::{MapParams, town};
 use trafficloop_sim::RapierSim;

@@ -8,16 +8,17 @@ use burn::nn::Linear;
 use burn::tensor::{Device, Tensor, TensorData};
 use dfrnn_support::{max_abs_diff, rotate, scene, scene_rotated, tiny_config, to_vec};
 use trafficloop_core::AgentId;
-use trafficloop_predictor::dfrnn::batch::{Batch, Targets};
 use trafficloop_predictor::dfrnn::checkpoint::Checkpoint;
-use trafficloop_predictor::dfrnn::features::{
+use trafficloop_predictor::dfrnn::data::batch::{Batch, Targets};
+use trafficloop_predictor::dfrnn::data::features::{
     RELATION_FEATURES, discount, lane_relation, scene_inputs,
 };
-use trafficloop_predictor::dfrnn::loss::{
+use trafficloop_predictor::dfrnn::engine::Engine;
+use trafficloop_predictor::dfrnn::nn::trc::{Trc, TrcConfig};
+use trafficloop_predictor::dfrnn::train::init_model;
+use trafficloop_predictor::dfrnn::train::loss::{
     SoftWta, mixture_loss, mode_regression, soft_wta_log_weights,
 };
-use trafficloop_predictor::dfrnn::train::init_model;
-use trafficloop_predictor::dfrnn::trc::{Trc, TrcConfig};
 use trafficloop_predictor::dfrnn::{DfRnn, Net, Prediction};
 
 fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D], device: &Device) -> Tensor<D> {
@@ -52,7 +53,7 @@ fn output_shapes_follow_the_batch_and_horizon() {
     // Agent 1 of the 3-agent scene joined late: its first steps are padding.
     assert_eq!(inputs[0].first_observed[1], 5);
     let hist = to_vec(batch.history);
-    let f = trafficloop_predictor::dfrnn::features::AGENT_FEATURES;
+    let f = trafficloop_predictor::dfrnn::data::features::AGENT_FEATURES;
     assert!(
         hist[(20 + 4) * f..(20 + 5) * f].iter().all(|x| *x == 0.0),
         "padded history steps are zero"
@@ -138,6 +139,7 @@ fn trc_matches_the_paper_equations_by_hand() {
         trc.p_proj = linear(pw.clone(), None, 1, 4, device);
         let (h, s, p, c) = ([0.3f32, -0.7], 0.9f32, -0.4f32, [0.25f32, -1.1]);
         let (h_new, c_new) = trc.forward(
+            &Engine::for_device(device),
             tensor(h.to_vec(), [1, 2], device),
             Some(tensor(vec![s], [1, 1], device)),
             tensor(vec![p], [1, 1], device),
@@ -185,6 +187,7 @@ fn the_trc_without_a_social_input_matches_on_both_paths() {
         trc.h_proj = linear(w(11 * 55, 0.31), Some(w(55, 0.7)), 11, 55, device);
         trc.p_proj = linear(w(4 * 22, 0.53), None, 4, 22, device);
         let (h, c) = trc.forward(
+            &Engine::for_device(device),
             tensor(w(2 * 11, 0.17), [2, 11], device),
             None,
             tensor(w(2 * 4, 0.91), [2, 4], device),

@@ -9,13 +9,14 @@ use burn::tensor::{Device, Tensor, TensorData};
 use dfrnn_support::{scene, tiny_config};
 use trafficloop_core::LaneKind;
 use trafficloop_predictor::dfrnn::Prediction;
-use trafficloop_predictor::dfrnn::batch::Batch;
-use trafficloop_predictor::dfrnn::features::{SceneInputs, scene_inputs};
-use trafficloop_predictor::dfrnn::offroad::{
+use trafficloop_predictor::dfrnn::data::batch::Batch;
+use trafficloop_predictor::dfrnn::data::features::{SceneInputs, scene_inputs};
+use trafficloop_predictor::dfrnn::train::init_model;
+use trafficloop_predictor::dfrnn::train::loss::scalar;
+use trafficloop_predictor::dfrnn::train::offroad::{
     OffroadRate, OffroadTargets, STEP_STRIDE, Segment, offroad_distance, offroad_loss, segments,
 };
 use trafficloop_predictor::dfrnn::train::training_loss;
-use trafficloop_predictor::dfrnn::train::{init_model, scalar};
 
 const ROAD_TOP: f32 = 5.25;
 const ROAD_BOTTOM: f32 = -1.75;
@@ -316,7 +317,7 @@ fn coverage_is_where_the_input_holds_every_lane() {
     );
     // The augmentation moves the disc with everything else.
     let mut moved = cut.clone();
-    trafficloop_predictor::dfrnn::features::transform(
+    trafficloop_predictor::dfrnn::data::features::transform(
         &mut moved,
         std::f64::consts::FRAC_PI_2,
         [1.0, 2.0],

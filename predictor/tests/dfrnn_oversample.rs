@@ -9,7 +9,7 @@ use dfrnn_support::{scene, tiny_config};
 use std::collections::BTreeMap;
 use trafficloop_core::Scene;
 use trafficloop_predictor::dfrnn::DfRnnConfig;
-use trafficloop_predictor::dfrnn::oversample::epoch_pool;
+use trafficloop_predictor::dfrnn::data::oversample::epoch_pool;
 use trafficloop_predictor::dfrnn::train::{Silent, TrainOptions, train};
 
 /// Scenes of the named scenarios, ids as `trafficloop generate` writes them.

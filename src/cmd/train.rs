@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use trafficloop_core::Scene;
 use trafficloop_dataset::{LoadOptions, load};
 use trafficloop_predictor::dfrnn::DfRnnConfig;
-use trafficloop_predictor::dfrnn::oversample::epoch_pool;
+use trafficloop_predictor::dfrnn::data::oversample::epoch_pool;
 use trafficloop_predictor::dfrnn::train::{EpochReport, TrainObserver, TrainOptions, train};
 
 /// Arguments of `trafficloop train`.

@@ -15,9 +15,9 @@ use burn::tensor::{Bytes, Device};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-use super::agent_lane::zero_relation;
 use super::config::{DfRnnConfig, ModelConfig};
-use super::model::DfRnnModel;
+use super::nn::agent_lane::zero_relation;
+use super::nn::model::DfRnnModel;
 
 const MAGIC: &[u8; 8] = b"DFRNNCK\x01";
 const FORMAT: &str = "trafficloop-dfrnn-checkpoint";

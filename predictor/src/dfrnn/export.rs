@@ -11,10 +11,10 @@ use burn::module::{Module, ModuleVisitor, Param};
 use burn::prelude::*;
 use serde_json::json;
 
-use super::attention::MASKED;
-use super::features::{AGENT_FEATURES, POINT_FEATURES, RELATION_FEATURES};
+use super::data::batch::MASKED;
+use super::data::features::{AGENT_FEATURES, POINT_FEATURES, RELATION_FEATURES};
 use super::forecaster::GROUP_RADIUS_M;
-use super::model::DfRnnModel;
+use super::nn::model::DfRnnModel;
 
 /// One parameter tensor of a model.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,7 +68,7 @@ pub fn parameters(model: &DfRnnModel) -> Vec<NamedParameter> {
 /// What the inference computation needs besides the weights and
 /// `ModelConfig` (which holds the scales, sizes, lane settings, `dt`,
 /// observed and future steps and the smoother): the constants of
-/// [`super::features`], [`super::forecaster`] and [`super::attention`],
+/// [`super::data::features`], [`super::forecaster`] and [`super::nn::attention`],
 /// as JSON.
 pub fn feature_metadata() -> serde_json::Value {
     json!({

@@ -24,12 +24,12 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use trafficloop_core::{AgentId, Forecast, ForecastError, ForecastRequest, Forecaster, Scene};
 
-use super::batch::Batch;
 use super::checkpoint::{Checkpoint, CheckpointError};
-use super::features::{
+use super::data::batch::Batch;
+use super::data::features::{
     Frame, SceneInputs, SharedFeatures, scene_inputs_around, scene_inputs_shared,
 };
-use super::model::{DfRnnModel, Net};
+use super::nn::model::{DfRnnModel, Net};
 
 /// Targets within this distance (m) of a group's anchor share its input
 /// scene (its frame, its nearest agents and lane segments); farther ones get
@@ -180,7 +180,7 @@ impl DfRnn {
                 cfg.fut_steps
             )));
         }
-        let bad = |e: super::features::FeatureError| ForecastError::BadInput(e.to_string());
+        let bad = |e: super::data::features::FeatureError| ForecastError::BadInput(e.to_string());
         let failed = |e| ForecastError::Failed(format!("{e:?}"));
         // One input scene per group of nearby targets, centred on its first.
         let mut groups = target_groups(scene, targets, GROUP_RADIUS_M);

@@ -2,38 +2,36 @@
 //! (IROS 2021), in burn 0.22: features from `sim::Scene`s, the network and
 //! its modules, the loss, training, checkpoints and the `Forecaster`.
 //!
+//! The code is grouped by role: [`nn`] holds the network layers, [`data`]
+//! turns scenes into batched tensors, [`train`] the losses and the training
+//! loop; [`engine`] picks once per forward pass how the layers run (burn's
+//! ops, the fused training ops of `fused`, or the host loops of `host`,
+//! both crate-private), and [`forecaster`] serves the model.
+//!
 //! The module doc of [`config`] lists what the paper fixes and the defaults
 //! we chose where it is silent; every setting among them is a documented
 //! field of [`DfRnnConfig`].
 
-pub mod agent_lane;
-pub mod attention;
-pub mod batch;
 pub mod checkpoint;
 pub mod config;
-pub mod decoder;
-pub mod encoder;
+pub mod data;
+pub mod engine;
 pub mod export;
-pub mod features;
 pub mod forecaster;
-pub mod fused;
-pub mod host;
-pub mod init;
-pub mod lane_attn;
-pub mod loss;
-pub mod mixture;
-pub mod model;
-pub mod offroad;
-pub mod oversample;
-pub mod polyline;
-pub mod social;
+pub(crate) mod fused;
+pub(crate) mod host;
+pub mod nn;
 pub mod train;
-pub mod trc;
-pub mod validation;
+
+/// The synthetic scenes and comparisons of the DF-RNN tests, shared with
+/// the integration tests in `tests/`.
+#[cfg(test)]
+#[path = "../../tests/dfrnn_support/mod.rs"]
+pub(crate) mod test_support;
 
 /// The burn device type (Flex CPU by default; CUDA/wgpu behind burn features).
 pub use burn::tensor::Device;
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use config::{Ablation, DfRnnConfig, ModelConfig, TrainConfig};
 pub use forecaster::DfRnn;
-pub use model::{DfRnnModel, Net, Prediction};
+pub use nn::model::{DfRnnModel, Net, Prediction};

@@ -11,7 +11,7 @@
 //! ([`crate::dfrnn::host::dense::matmul_rows`]).
 
 use super::flex::{contiguous, dims, tensor, values};
-use super::{layers_apply, linear};
+use super::linear;
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
 use burn::backend::autodiff::checkpoint::strategy::CheckpointStrategy;
 use burn::backend::autodiff::grads::Gradients;
@@ -114,8 +114,8 @@ impl<C: CheckpointStrategy> UnfoldOps for Autodiff<Flex, C> {
     }
 }
 
-/// `conv` over the time axis of `x` `[N, T, C_in]` -> `[N, T, C_out]`:
-/// where [`super::layers_apply`], for a stride-1,
+/// `conv` over the time axis of `x` `[N, T, C_in]` -> `[N, T, C_out]`
+/// (where the engine takes the fused layers): for a stride-1,
 /// same-padded, undilated, ungrouped convolution of odd kernel, as
 /// windows and the fused linear layer; otherwise burn's `Conv1d` (on the
 /// channels-first transpose).
@@ -125,7 +125,7 @@ pub fn forward(conv: &Conv1d, x: Tensor<3>) -> Tensor<3> {
         && conv.groups == 1
         && conv.kernel_size % 2 == 1
         && matches!(conv.padding, PaddingConfig1d::Same);
-    if !(plain && layers_apply(&x)) {
+    if !plain {
         return conv.forward(x.swap_dims(1, 2)).swap_dims(1, 2);
     }
     let [n, steps, c] = x.dims();

@@ -12,7 +12,6 @@
 //! is the starting value of the product.
 
 use super::flex::{contiguous, dims, tensor, values};
-use super::layers_apply;
 use crate::dfrnn::host::dense::{Layout, matmul_rows};
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
 use burn::backend::autodiff::checkpoint::strategy::CheckpointStrategy;
@@ -147,12 +146,9 @@ impl<C: CheckpointStrategy> LinearOps for Autodiff<Flex, C> {
     }
 }
 
-/// `layer.forward(x)`: the fused op where [`super::layers_apply`], burn's
-/// `Linear` elsewhere.
+/// `layer.forward(x)` through the fused op (where the engine takes the
+/// fused layers; burn's `Linear` elsewhere).
 pub fn forward<const D: usize>(layer: &Linear, x: Tensor<D>) -> Tensor<D> {
-    if !layers_apply(&x) {
-        return layer.forward(x);
-    }
     apply(x, layer.weight.val(), layer.bias.as_ref().map(|b| b.val()))
 }
 

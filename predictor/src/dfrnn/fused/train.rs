@@ -10,7 +10,7 @@
 //! ([`super::op`] wraps them as differentiable burn ops: one TRC step, the
 //! whole encoder LSTM).
 
-use super::{for_lanes, load, sigmoid, store, tanh};
+use crate::dfrnn::host::cell::{for_lanes, load, sigmoid, store, tanh};
 use rayon::prelude::*;
 use wide::f32x8;
 
@@ -193,4 +193,74 @@ pub fn backward_rows(
         .for_each(|((((((dh, dc), a), cp), tc), dg), dcp)| {
             backward(kind, hidden, (dh, dc), a, cp, tc, dg, dcp)
         });
+}
+
+/// From `tests/dfrnn_fused.rs`.
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cell_steps_in_row_blocks_on_two_threads_give_the_bits_of_one_pass() {
+        // 150 rows (blocks of 64 and a short last one), a hidden size that is
+        // not a multiple of the 8 vector lanes.
+        let (rows, hidden) = (150, 12);
+        let wave =
+            |n: usize, k: f32| -> Vec<f32> { (0..n).map(|i| (i as f32 * k).sin() * 2.0).collect() };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for kind in [CellKind::Lstm, CellKind::Trc] {
+            let width = kind.groups() * hidden;
+            let (gates, c_prev) = (wave(rows * width, 0.37), wave(rows * hidden, 0.11));
+            let forward = |blocked: bool| {
+                let mut out = vec![vec![0.0f32; rows * hidden]; 3];
+                let mut acts = vec![0.0f32; rows * width];
+                let [h, c, tc] = &mut out[..] else {
+                    unreachable!()
+                };
+                let step = if blocked {
+                    super::forward_rows
+                } else {
+                    super::forward
+                };
+                pool.install(|| step(kind, hidden, &gates, &c_prev, h, c, &mut acts, tc));
+                (out, acts)
+            };
+            let (one, blocks) = (forward(false), forward(true));
+            assert!(
+                one.0.iter().flatten().any(|v| v.abs() > 0.1),
+                "{kind:?}: all zero"
+            );
+            assert_eq!(one, blocks, "{kind:?}: forward in row blocks differs");
+            let (dh, dc) = (wave(rows * hidden, 0.23), wave(rows * hidden, 0.05));
+            let (acts, tanh_c) = (&one.1, &one.0[2]);
+            let backward = |blocked: bool| {
+                let (mut d_gates, mut d_c) =
+                    (vec![0.0f32; rows * width], vec![0.0f32; rows * hidden]);
+                let step = if blocked {
+                    super::backward_rows
+                } else {
+                    super::backward
+                };
+                pool.install(|| {
+                    step(
+                        kind,
+                        hidden,
+                        (&dh, &dc),
+                        acts,
+                        &c_prev,
+                        tanh_c,
+                        &mut d_gates,
+                        &mut d_c,
+                    )
+                });
+                (d_gates, d_c)
+            };
+            let (one, blocks) = (backward(false), backward(true));
+            assert!(one.0.iter().any(|v| v.abs() > 0.01), "{kind:?}: all zero");
+            assert_eq!(one, blocks, "{kind:?}: backward in row blocks differs");
+        }
+    }
 }

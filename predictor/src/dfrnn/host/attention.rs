@@ -1,13 +1,13 @@
-//! The social interaction block ([`InteractionBlock`]: multi-head
+//! The social interaction block (`InteractionBlock` of `nn::social`: multi-head
 //! self-attention among a scene's agents, linear fusion, skip) on host
 //! buffers.
 
 use super::dense::{Dense, Layout, matmul};
-use crate::dfrnn::attention::MASKED;
-use crate::dfrnn::social::InteractionBlock;
+use crate::dfrnn::data::batch::MASKED;
+use burn::nn::Linear;
 use wide::f32x8;
 
-/// Host weights of an [`InteractionBlock`].
+/// Host weights of an `InteractionBlock`.
 #[derive(Debug, Clone)]
 pub struct HostBlock {
     qkv: Dense,
@@ -24,18 +24,19 @@ pub struct AttentionScratch {
 }
 
 impl HostBlock {
-    /// Copies the block's weights to the host.
-    pub fn new(block: &InteractionBlock) -> Self {
+    /// Copies the block's weights (its `qkv` and `fuse` layers and number
+    /// of heads) to the host.
+    pub fn new(qkv: &Linear, fuse: &Linear, heads: usize) -> Self {
         Self {
-            qkv: Dense::from_linear(&block.qkv),
-            fuse: Dense::from_linear(&block.fuse),
-            heads: block.heads,
+            qkv: Dense::from_linear(qkv),
+            fuse: Dense::from_linear(fuse),
+            heads,
         }
     }
 
     /// `x` `[B*A, D]` (`A` elements per scene, `mask[B*A]` true for real
     /// ones, the keys) -> `out` `[B*A, D]` `= x + fuse(MHA(x))`, the
-    /// arithmetic of [`InteractionBlock::forward`] with its `-1e9` key bias.
+    /// arithmetic of `InteractionBlock::forward` with its `-1e9` key bias.
     pub fn forward(
         &self,
         x: &[f32],

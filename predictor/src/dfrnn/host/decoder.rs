@@ -1,49 +1,60 @@
 //! The interactive decoder's loop on host buffers: the arithmetic of
-//! [`Decoder::run`], step for step, with map fusion through the decoder's
-//! burn layers.
+//! `Decoder::run` (`nn::decoder`), step for step, with map fusion through
+//! the decoder's burn layers (a closure the engine passes in).
 
 use super::attention::{AttentionScratch, HostBlock};
 use super::dense::{Dense, Layout};
 use super::trc::HostTrc;
 use super::{pairs, to_host, to_tensor};
-use crate::dfrnn::batch::BatchGeometry;
 use crate::dfrnn::config::ModelConfig;
-use crate::dfrnn::decoder::{Decoder, DecoderStart, Prediction};
+use burn::prelude::*;
 
-/// Host weights of the decoder layers a run uses.
-struct Weights {
-    trc: HostTrc,
-    social: Option<HostBlock>,
-    fc: [Dense; 3],
+/// Host weights of the decoder layers a run uses: the TRC, the decoder
+/// social attention (None when it does not run) and the head's three
+/// linear layers.
+pub struct Weights {
+    /// The Triple Recurrent Cell.
+    pub trc: HostTrc,
+    /// The decoder social attention, if it runs.
+    pub social: Option<HostBlock>,
+    /// `fc1`, `fc2`, `fc3` of the mixture head.
+    pub fc: [Dense; 3],
 }
 
-impl Weights {
-    fn new(decoder: &Decoder, social: bool) -> Self {
-        Self {
-            trc: HostTrc::new(&decoder.trc),
-            social: decoder
-                .social
-                .as_ref()
-                .filter(|_| social)
-                .map(HostBlock::new),
-            fc: [
-                Dense::from_linear(&decoder.head.fc1),
-                Dense::from_linear(&decoder.head.fc2),
-                Dense::from_linear(&decoder.head.fc3),
-            ],
-        }
-    }
+/// What the loop starts from (the tensors of a `DecoderStart`).
+pub struct Start {
+    /// Scenes and agents per scene.
+    pub shape: (usize, usize),
+    /// `[N, H]` initial hidden state.
+    pub h: Tensor<2>,
+    /// `[N, H]` initial cell state.
+    pub c: Tensor<2>,
+    /// `[N, H]` initial social input, if any.
+    pub s: Option<Tensor<2>>,
+    /// `[N, 2]` present position.
+    pub last_pos: Tensor<2>,
+    /// `[N, 2]` present velocity.
+    pub last_vel: Tensor<2>,
 }
+
+/// Map fusion of `h` `[N, H]` for agents at host positions and velocities:
+/// `Decoder::fuse_map_at` with the decoder's lanes.
+pub type FuseMap<'a> = dyn FnMut(Tensor<2>, &[[f32; 2]], &[[f32; 2]]) -> Tensor<2> + 'a;
 
 /// Row-major `[N, T, I, C]` outputs, filled step by step.
-struct Outputs {
+pub struct Outputs {
     horizon: usize,
     modes: usize,
-    pos: Vec<f32>,
-    vel: Vec<f32>,
-    pos_log_std: Vec<f32>,
-    vel_log_std: Vec<f32>,
-    logits: Vec<f32>,
+    /// `[N, T, I, 2]` position means.
+    pub pos: Vec<f32>,
+    /// `[N, T, I, 2]` velocity means.
+    pub vel: Vec<f32>,
+    /// `[N, T, I, 2]` position log-stds.
+    pub pos_log_std: Vec<f32>,
+    /// `[N, T, I, 2]` velocity log-stds.
+    pub vel_log_std: Vec<f32>,
+    /// `[N, T, I]` mode logits.
+    pub logits: Vec<f32>,
 }
 
 impl Outputs {
@@ -65,33 +76,42 @@ impl Outputs {
         (row * self.horizon + t) * self.modes + k
     }
 
-    fn into_prediction(self, n: usize, device: &burn::tensor::Device) -> Prediction {
+    /// The outputs as tensors `(positions, velocities, position log-stds,
+    /// velocity log-stds, logits)` on `device`, for `n` rows.
+    pub fn into_tensors(
+        self,
+        n: usize,
+        device: &Device,
+    ) -> (Tensor<4>, Tensor<4>, Tensor<4>, Tensor<4>, Tensor<3>) {
         let (t, i) = (self.horizon, self.modes);
-        Prediction {
-            pos_mean: to_tensor(self.pos, [n, t, i, 2], device),
-            vel_mean: to_tensor(self.vel, [n, t, i, 2], device),
-            pos_log_std: to_tensor(self.pos_log_std, [n, t, i, 2], device),
-            vel_log_std: to_tensor(self.vel_log_std, [n, t, i, 2], device),
-            logits: to_tensor(self.logits, [n, t, i], device),
-        }
+        (
+            to_tensor(self.pos, [n, t, i, 2], device),
+            to_tensor(self.vel, [n, t, i, 2], device),
+            to_tensor(self.pos_log_std, [n, t, i, 2], device),
+            to_tensor(self.vel_log_std, [n, t, i, 2], device),
+            to_tensor(self.logits, [n, t, i], device),
+        )
     }
 }
 
-/// Runs `decoder` from `start` for `horizon` steps, as [`Decoder::run`] does.
+/// Runs the decoder whose host weights are `w` from `start` for `horizon`
+/// steps, as `Decoder::run` does: `agent_mask` `[B*A]` marks the real
+/// agents (the social attention's keys), `fuse_map` fuses the map (None
+/// when the decoder fuses none).
 pub fn run(
-    decoder: &Decoder,
-    start: DecoderStart,
-    geo: &BatchGeometry,
+    w: &Weights,
+    start: Start,
+    agent_mask: &[bool],
+    mut fuse_map: Option<&mut FuseMap<'_>>,
     horizon: usize,
     cfg: &ModelConfig,
-) -> Prediction {
+) -> Outputs {
     let (b, a) = start.shape;
     let (n, d, modes) = (b * a, start.h.dims()[1], cfg.modes);
     let device = start.h.device();
     let (ps, vs) = (cfg.position_scale_m as f32, cfg.velocity_scale as f32);
     let (dt, limit) = (cfg.dt as f32, cfg.log_std_limit as f32);
     let squash = |x: f32| (x / limit).tanh() * limit;
-    let w = Weights::new(decoder, start.social);
     let head_hidden = w.fc[0].d_out;
     let p_dim = w.trc.params();
 
@@ -126,18 +146,10 @@ pub fn run(
     let mut scratch = AttentionScratch::default();
     let mut weights = vec![0.0f32; modes];
     for t in 0..horizon {
-        if let Some(lanes) = &start.lanes
+        if let Some(fuse) = fuse_map.as_deref_mut()
             && t % cfg.map_every == 0
         {
-            let fused = decoder.fuse_map_at(
-                to_tensor(h, [n, d], &device),
-                &mean_pos,
-                &mean_vel,
-                lanes,
-                geo,
-                (b, a),
-                cfg,
-            );
+            let fused = fuse(to_tensor(h, [n, d], &device), &mean_pos, &mean_vel);
             h = to_host(fused);
         }
         w.trc
@@ -146,7 +158,7 @@ pub fn run(
         // Decoder social attention: the head's input and the next `s`.
         let head_in: &[f32] = match &w.social {
             Some(blk) => {
-                blk.forward(&h, a, &geo.agent_mask, &mut q, &mut scratch);
+                blk.forward(&h, a, agent_mask, &mut q, &mut scratch);
                 let next = s.get_or_insert_with(|| vec![0.0; n * d]);
                 next.copy_from_slice(&q);
                 &q
@@ -160,7 +172,7 @@ pub fn run(
         a2.iter_mut().for_each(|x| *x = x.max(0.0));
         w.fc[2].apply(a2, &mut head, Layout::dense(n, 7 * modes), false);
 
-        let fuse_next = start.lanes.is_some() && (t + 1) % cfg.map_every == 0 && t + 1 < horizon;
+        let fuse_next = fuse_map.is_some() && (t + 1) % cfg.map_every == 0 && t + 1 < horizon;
         for r in 0..n {
             let raw = &head[r * 7 * modes..(r + 1) * 7 * modes];
             let logits = |k: usize| raw[7 * k + 6];
@@ -200,5 +212,5 @@ pub fn run(
             }
         }
     }
-    out.into_prediction(n, &device)
+    out
 }

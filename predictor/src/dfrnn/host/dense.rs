@@ -228,3 +228,6 @@ impl Dense {
         );
     }
 }
+
+#[cfg(test)]
+mod tests;

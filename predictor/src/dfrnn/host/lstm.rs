@@ -1,15 +1,15 @@
 //! The encoder LSTM's recurrence on host buffers.
 
+use super::cell::lstm_cell;
 use super::dense::{Dense, Layout};
 use super::{to_host, to_tensor};
-use crate::dfrnn::fused::lstm_cell;
 use burn::nn::Linear;
 use burn::prelude::*;
 
 /// The last hidden state `[N, H]` of the LSTM whose input projections of
 /// every step are `gates_x` `[N, T, 4H]` (with the gate biases) and whose
 /// recurrent projection is `recurrent` (`H -> 4H`, no bias), from zero
-/// states: the arithmetic of [`crate::dfrnn::encoder::Encoder::forward`].
+/// states: the arithmetic of `Encoder::forward` (`nn::encoder`).
 pub fn last_hidden(gates_x: Tensor<3>, recurrent: &Linear, hidden: usize) -> Tensor<2> {
     let device = gates_x.device();
     let [n, t, g] = gates_x.dims();

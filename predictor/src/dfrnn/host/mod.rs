@@ -2,7 +2,7 @@
 //! over the observed steps, the interactive decoder over the horizon) run
 //! on plain `f32` buffers with the weights copied out of the burn modules,
 //! instead of as burn tensor ops, on the Flex CPU device without autodiff
-//! (how DF-RNN forecasts; [`super::fused::applies`] decides).
+//! (how DF-RNN forecasts; [`crate::dfrnn::engine::Engine`] decides).
 //!
 //! Why: an inference of one scene (32 agents, K = 6, 30 steps) is ~1800
 //! small burn ops, most of them on `[32, 128]` tensors, and each op's
@@ -10,7 +10,7 @@
 //! arithmetic. Here a decoder step is six matrix products (`gemm`, the
 //! crate burn's Flex backend multiplies with, accumulating into column
 //! blocks of one gate buffer rather than adding tensors), the fused gate
-//! arithmetic of [`super::fused`], and loops over buffers that are reused
+//! arithmetic of [`cell`], and loops over buffers that are reused
 //! from step to step. Map fusion (three times per forecast) and the
 //! one-off layers (convolutions, polylines, lane attention) stay burn
 //! ops, except that their linear layers and temporal convolutions take the
@@ -18,8 +18,12 @@
 //!
 //! Training (autodiff) and other devices run the burn modules unchanged;
 //! both paths give the same forecasts to ~1e-5 (`tests/dfrnn_model.rs`).
+//!
+//! Nothing here knows the layers: the engine copies their weights into the
+//! host structs here and hands the loops what they need.
 
 pub mod attention;
+pub mod cell;
 pub mod decoder;
 pub mod dense;
 pub mod lstm;

@@ -1,10 +1,10 @@
 //! One Triple Recurrent Cell step on host buffers.
 
+use super::cell::trc_cell;
 use super::dense::{Dense, Layout};
-use crate::dfrnn::fused::trc_cell;
-use crate::dfrnn::trc::Trc;
+use burn::nn::Linear;
 
-/// Host weights of a [`Trc`].
+/// Host weights of a `Trc` (`nn::trc`).
 #[derive(Debug, Clone)]
 pub struct HostTrc {
     h_proj: Dense,
@@ -14,13 +14,14 @@ pub struct HostTrc {
 }
 
 impl HostTrc {
-    /// Copies the cell's weights to the host.
-    pub fn new(trc: &Trc) -> Self {
+    /// Copies the cell's weights (its `h_proj`, `s_proj` and `p_proj` and
+    /// hidden size) to the host.
+    pub fn new(h_proj: &Linear, s_proj: &Linear, p_proj: &Linear, hidden: usize) -> Self {
         Self {
-            h_proj: Dense::from_linear(&trc.h_proj),
-            s_proj: Dense::from_linear(&trc.s_proj),
-            p_proj: Dense::from_linear(&trc.p_proj),
-            hidden: trc.hidden,
+            h_proj: Dense::from_linear(h_proj),
+            s_proj: Dense::from_linear(s_proj),
+            p_proj: Dense::from_linear(p_proj),
+            hidden,
         }
     }
 
@@ -30,7 +31,7 @@ impl HostTrc {
     }
 
     /// `(h [N,H], s [N,S] or None, p [N,P])` with `c` `[N,H]` updated in
-    /// place -> `h_new` `[N,H]`, the equations of [`Trc::forward`]. `gates`
+    /// place -> `h_new` `[N,H]`, the equations of `Trc::forward`. `gates`
     /// (`[N, 5H]`) is scratch: `H1..H5 h` + biases, `S1..S3 s` added into
     /// its first 3H columns and `P1 P2 p` into its last 2H.
     pub fn step(

@@ -1,3 +1,8 @@
+//! Training DF-RNN: this module runs the training loop; [`loss`] holds the
+//! mixture losses (and [`loss::scalar`]), [`offroad`] the off-road penalty and
+//! rate, [`validation`] the per-epoch validation. They sit together because
+//! only training reads them; inference needs none of them.
+//!
 //! Training: explicit training of the full, social-only and map-only nets
 //! (shared weights, losses summed), soft winner-takes-all with alpha
 //! annealed linearly from 1 to 0 over all steps (ours: linear), random
@@ -7,6 +12,10 @@
 //! Determinism: the weights come from the seeded device RNG, the shuffling
 //! and augmentation of epoch `e` from a ChaCha8 stream seeded by `(seed, e)`,
 //! so a resumed run continues exactly as an uninterrupted one would.
+
+pub mod loss;
+pub mod offroad;
+pub mod validation;
 
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::optim::{AdamConfig, GradientsParams};
@@ -18,14 +27,16 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use trafficloop_core::Scene;
 
-use super::batch::Batch;
-use super::checkpoint::{Checkpoint, CheckpointError, canonical_optimizer_record};
-use super::config::DfRnnConfig;
-use super::features::{FeatureError, SceneInputs, scene_inputs, supervise_within, transform};
-use super::loss::{SoftWta, mixture_loss, mode_regression};
-use super::model::{DfRnnModel, Net};
-use super::offroad::{OffroadTargets, offroad_loss};
-use super::oversample::epoch_pool;
+use crate::dfrnn::checkpoint::{Checkpoint, CheckpointError, canonical_optimizer_record};
+use crate::dfrnn::config::DfRnnConfig;
+use crate::dfrnn::data::batch::Batch;
+use crate::dfrnn::data::features::{
+    FeatureError, SceneInputs, scene_inputs, supervise_within, transform,
+};
+use crate::dfrnn::data::oversample::epoch_pool;
+use crate::dfrnn::nn::model::{DfRnnModel, Net};
+use loss::{SoftWta, mixture_loss, mode_regression, scalar};
+use offroad::{OffroadTargets, offroad_loss};
 
 /// How to run a training.
 #[derive(Debug, Clone)]
@@ -93,7 +104,7 @@ pub enum TrainError {
     Checkpoint(#[from] CheckpointError),
     /// Configuration out of range.
     #[error(transparent)]
-    Config(#[from] super::config::ConfigError),
+    Config(#[from] crate::dfrnn::config::ConfigError),
     /// Anything else (file system, backend).
     #[error("training: {0}")]
     Other(String),
@@ -123,8 +134,8 @@ pub fn cosine_lr(lr: f64, lr_min: f64, step: u64, total: u64) -> f64 {
     lr_min + 0.5 * (lr - lr_min) * (1.0 + (std::f64::consts::PI * x).cos())
 }
 
-pub use super::init::init_model;
-pub use super::validation::{ValMetrics, validate};
+pub use crate::dfrnn::nn::init::init_model;
+pub use validation::{ValMetrics, validate};
 
 struct SquaredNorm<'a> {
     grads: &'a GradientsParams,
@@ -175,14 +186,6 @@ pub fn clip_global_norm(
         return (model.map(&mut m), norm);
     }
     (model, norm)
-}
-
-/// The value of a one-element tensor.
-pub fn scalar(t: Tensor<1>) -> f64 {
-    t.into_data()
-        .try_to_vec::<f32>()
-        .map(|v| v[0] as f64)
-        .unwrap_or(f64::NAN)
 }
 
 /// One training step's loss: explicit training sums the three nets.
@@ -268,10 +271,10 @@ pub fn train(
     cfg.validate()?;
     let other = |e: String| TrainError::Other(e);
     let epochs = opts.epochs.unwrap_or(cfg.train.epochs);
-    if !(1..=super::config::MAX_EPOCHS).contains(&epochs) {
+    if !(1..=crate::dfrnn::config::MAX_EPOCHS).contains(&epochs) {
         return Err(other(format!(
             "--epochs {epochs}: must be 1 to {} (each epoch writes a checkpoint; 0 would train and write nothing)",
-            super::config::MAX_EPOCHS
+            crate::dfrnn::config::MAX_EPOCHS
         )));
     }
     std::fs::create_dir_all(&opts.out_dir)

@@ -4,9 +4,7 @@
 use burn::tensor::Tensor;
 use burn::tensor::activation::softmax;
 
-/// Additive logit bias that masks padding: 0 where `mask` is 1, -1e9 where
-/// it is 0 (`exp` of it is exactly 0 in f32, so padding contributes nothing).
-pub const MASKED: f32 = -1e9;
+use crate::dfrnn::data::batch::MASKED;
 
 /// `[B, N]` 0/1 key mask -> `[B, 1, 1, N]` additive bias.
 pub fn key_bias(mask: Tensor<2>) -> Tensor<4> {

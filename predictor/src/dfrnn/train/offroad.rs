@@ -27,9 +27,9 @@ use burn::prelude::*;
 use burn::tensor::TensorData;
 use burn::tensor::activation::relu;
 
-use super::batch::Batch;
-use super::decoder::Prediction;
-use super::train::scalar;
+use super::loss::scalar;
+use crate::dfrnn::data::batch::Batch;
+use crate::dfrnn::nn::decoder::Prediction;
 
 /// Every how many future steps the loss looks at (ours: 3, the last step
 /// always included); the paths are smooth at 10 Hz, and the pairwise

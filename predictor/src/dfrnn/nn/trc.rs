@@ -12,12 +12,11 @@
 //! parameters. H1..H5 (with the biases k) are one `H -> 5H` matmul, S1..S3
 //! one `S -> 3H`, P1..P2 one `P -> 2H`. Without autodiff on the Flex
 //! device the step runs on host buffers (`host::trc`, fused gates); with
-//! autodiff there, as one fused differentiable op (`fused::op`).
+//! autodiff there, as one fused differentiable op (`fused::op`): the
+//! engine's [`TrcOps::trc_step`] chooses, [`Trc::step_ops`] is the step as
+//! burn ops.
 
-use super::fused;
-use super::fused::linear;
-use super::host::trc::HostTrc;
-use super::host::{to_host, to_tensor};
+use super::ops::Ops;
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::{sigmoid, tanh};
@@ -46,6 +45,20 @@ pub struct Trc {
     pub hidden: usize,
 }
 
+/// How an engine runs one TRC step (on top of the layer [`Ops`]).
+pub trait TrcOps: Ops {
+    /// One step of `trc`: `(h [N,H], s [N,S] or None, p [N,P], c_prev [N,H])`
+    /// -> `(h_new, c)`.
+    fn trc_step(
+        &self,
+        trc: &Trc,
+        h: Tensor<2>,
+        s: Option<Tensor<2>>,
+        p: Tensor<2>,
+        c_prev: Tensor<2>,
+    ) -> (Tensor<2>, Tensor<2>);
+}
+
 impl TrcConfig {
     /// Builds the cell.
     pub fn init(&self, device: &Device) -> Trc {
@@ -63,43 +76,35 @@ impl TrcConfig {
 }
 
 impl Trc {
-    /// One step: `(h [N,H], s [N,S] or None = no social input, p [N,P], c_prev [N,H])` -> `(h_new, c)`.
+    /// One step: `(h [N,H], s [N,S] or None = no social input, p [N,P], c_prev [N,H])` -> `(h_new, c)`,
+    /// as `ops` runs it.
     pub fn forward(
         &self,
+        ops: &impl TrcOps,
+        h: Tensor<2>,
+        s: Option<Tensor<2>>,
+        p: Tensor<2>,
+        c_prev: Tensor<2>,
+    ) -> (Tensor<2>, Tensor<2>) {
+        ops.trc_step(self, h, s, p, c_prev)
+    }
+
+    /// [`Self::forward`] as burn tensor ops, the projections through `ops`.
+    pub fn step_ops(
+        &self,
+        ops: &impl Ops,
         h: Tensor<2>,
         s: Option<Tensor<2>>,
         p: Tensor<2>,
         c_prev: Tensor<2>,
     ) -> (Tensor<2>, Tensor<2>) {
         let n = self.hidden;
-        if fused::applies(&h) {
-            let device = h.device();
-            let [rows, _] = c_prev.dims();
-            let mut c = to_host(c_prev);
-            let mut h_new = vec![0.0; rows * n];
-            HostTrc::new(self).step(
-                &to_host(h),
-                s.map(to_host).as_deref(),
-                &to_host(p),
-                &mut c,
-                &mut Vec::new(),
-                &mut h_new,
-            );
-            return (
-                to_tensor(h_new, [rows, n], &device),
-                to_tensor(c, [rows, n], &device),
-            );
-        }
-        let hh = linear::forward(&self.h_proj, h);
-        if fused::trains(&hh) {
-            let s = s.map(|s| linear::forward(&self.s_proj, s));
-            return fused::op::trc_step(hh, s, linear::forward(&self.p_proj, p), c_prev);
-        }
+        let hh = ops.linear(&self.h_proj, h);
         let mut cell_gates = hh.clone().narrow(1, 0, 3 * n);
         if let Some(s) = s {
-            cell_gates = cell_gates + linear::forward(&self.s_proj, s);
+            cell_gates = cell_gates + ops.linear(&self.s_proj, s);
         }
-        let out_gates = hh.narrow(1, 3 * n, 2 * n) + linear::forward(&self.p_proj, p);
+        let out_gates = hh.narrow(1, 3 * n, 2 * n) + ops.linear(&self.p_proj, p);
         let mut g = cell_gates.chunk(3, 1);
         let f = sigmoid(g.pop().expect("3 chunks"));
         let cand = tanh(g.pop().expect("3 chunks"));

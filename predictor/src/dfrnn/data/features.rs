@@ -10,7 +10,7 @@ use sim::{AgentId, LaneKind, P2, Scene, V2};
 use std::collections::HashMap;
 use trafficloop_core as sim;
 
-use super::config::ModelConfig;
+use crate::dfrnn::config::ModelConfig;
 
 /// Features per agent per observed step: x, y, vx, vy, ax, ay, time-step value (s, 0 = present), validity.
 pub const AGENT_FEATURES: usize = 8;

@@ -2,11 +2,11 @@
 //! (hand-written cell: the input projection of all steps in one matmul, one
 //! `H -> 4H` matmul per step), whose last hidden state is the embedding.
 //! Inference on the Flex CPU device runs the recurrence on host buffers
-//! ([`super::host::lstm`]); training there runs the whole recurrence as
-//! one fused, differentiable op ([`super::fused::op::lstm_sequence`]).
+//! (`host::lstm`); training there runs the whole recurrence as one fused,
+//! differentiable op (`fused::op::lstm_sequence`): [`Ops::lstm`], as the
+//! engine chooses.
 
-use super::fused::{conv, linear};
-use super::{fused, host};
+use super::ops::Ops;
 use burn::nn::conv::{Conv1d, Conv1dConfig};
 use burn::nn::{Linear, LinearConfig, PaddingConfig1d};
 use burn::prelude::*;
@@ -62,34 +62,31 @@ impl EncoderConfig {
 
 impl Encoder {
     /// `history`: `[N, T, F]` -> embedding `[N, hidden]`.
-    pub fn forward(&self, history: Tensor<3>) -> Tensor<2> {
-        let [n, t, _] = history.dims();
-        let x = relu(conv::forward(&self.conv1, history));
-        let x = relu(conv::forward(&self.conv2, x));
-        let gates_x = linear::forward(&self.lstm_x, x);
-        if fused::applies(&gates_x) {
-            return host::lstm::last_hidden(gates_x, &self.lstm_h, self.hidden);
-        }
-        if fused::trains(&gates_x) {
-            return fused::op::lstm_sequence(gates_x, self.lstm_h.weight.val());
-        }
-        let device = gates_x.device();
-        let mut h = Tensor::<2>::zeros([n, self.hidden], &device);
-        let mut c = Tensor::<2>::zeros([n, self.hidden], &device);
-        for k in 0..t {
-            let g = gates_x
-                .clone()
-                .narrow(1, k, 1)
-                .reshape([n, 4 * self.hidden])
-                + self.lstm_h.forward(h);
-            let mut g = g.chunk(4, 1);
-            let o = sigmoid(g.pop().expect("4 gates"));
-            let cand = tanh(g.pop().expect("4 gates"));
-            let f = sigmoid(g.pop().expect("4 gates"));
-            let i = sigmoid(g.pop().expect("4 gates"));
-            c = f * c + i * cand;
-            h = o * tanh(c.clone());
-        }
-        h
+    pub fn forward(&self, ops: &impl Ops, history: Tensor<3>) -> Tensor<2> {
+        let x = relu(ops.conv1d(&self.conv1, history));
+        let x = relu(ops.conv1d(&self.conv2, x));
+        let gates_x = ops.linear(&self.lstm_x, x);
+        ops.lstm(gates_x, &self.lstm_h, self.hidden)
     }
+}
+
+/// The LSTM recurrence of [`Encoder::forward`] as burn ops: the last hidden
+/// state `[N, H]` from the input projections `gates_x` `[N, T, 4H]` and the
+/// recurrent projection `recurrent`, from zero states (see [`Ops::lstm`]).
+pub fn lstm_burn(gates_x: Tensor<3>, recurrent: &Linear, hidden: usize) -> Tensor<2> {
+    let [n, t, _] = gates_x.dims();
+    let device = gates_x.device();
+    let mut h = Tensor::<2>::zeros([n, hidden], &device);
+    let mut c = Tensor::<2>::zeros([n, hidden], &device);
+    for k in 0..t {
+        let g = gates_x.clone().narrow(1, k, 1).reshape([n, 4 * hidden]) + recurrent.forward(h);
+        let mut g = g.chunk(4, 1);
+        let o = sigmoid(g.pop().expect("4 gates"));
+        let cand = tanh(g.pop().expect("4 gates"));
+        let f = sigmoid(g.pop().expect("4 gates"));
+        let i = sigmoid(g.pop().expect("4 gates"));
+        c = f * c + i * cand;
+        h = o * tanh(c.clone());
+    }
+    h
 }

@@ -1,24 +1,31 @@
-//! The fused paths of DF-RNN against burn's ops: the host inference loops
-//! (`dfrnn::host`) against the burn-op forward, and the fused training ops
-//! (`dfrnn::fused::{op, linear, conv}`: the recurrent cells, the linear
+//! The engines of DF-RNN against burn's ops: the host inference loops
+//! (`host`) against the burn-op forward, and the fused training ops
+//! (`fused::{op, linear, conv}`: the recurrent cells, the linear
 //! layers and the temporal convolutions, with handwritten backwards) against burn's autodiff of burn's
-//! ops, loss and every parameter's gradient.
+//! ops, loss and every parameter's gradient; and the host social block
+//! against burn's `InteractionBlock` (from `tests/dfrnn_fused.rs` and
+//! `tests/dfrnn_host.rs`).
 //!
-//! The fused paths are switched per process, so each test holds one lock
-//! while it sets the switches it needs.
+//! The fused paths are switched per process, so each test that reads the
+//! switches holds one lock while it sets the switches it needs.
 
-mod dfrnn_support;
-
+use super::{Engine, host_block, set_enabled, set_training_enabled};
+use crate::dfrnn::DfRnnConfig;
+use crate::dfrnn::data::batch::Batch;
+use crate::dfrnn::data::features::scene_inputs;
+use crate::dfrnn::host::attention::AttentionScratch;
+use crate::dfrnn::nn::attention::key_bias;
+use crate::dfrnn::nn::model::Net;
+use crate::dfrnn::nn::social::InteractionBlockConfig;
+use crate::dfrnn::test_support::{max_abs_diff, scene, tiny_config, to_vec};
+use crate::dfrnn::train::{init_model, training_loss};
 use burn::module::{Module, ModuleVisitor, Param};
-use burn::tensor::{Device, Gradients, Tensor};
-use dfrnn_support::{max_abs_diff, scene, tiny_config, to_vec};
+use burn::tensor::{Device, Gradients, Tensor, TensorData};
 use std::sync::{Mutex, MutexGuard};
-use trafficloop_predictor::dfrnn::batch::Batch;
-use trafficloop_predictor::dfrnn::features::scene_inputs;
-use trafficloop_predictor::dfrnn::fused::train::{self as cells, CellKind};
-use trafficloop_predictor::dfrnn::fused::{applies, set_enabled, set_training_enabled, trains};
-use trafficloop_predictor::dfrnn::train::{init_model, training_loss};
-use trafficloop_predictor::dfrnn::{DfRnnConfig, Net};
+
+fn wave(n: usize, k: f32) -> Vec<f32> {
+    (0..n).map(|i| (i as f32 * k).sin()).collect()
+}
 
 static SWITCHES: Mutex<()> = Mutex::new(());
 
@@ -49,7 +56,7 @@ impl ModuleVisitor for AllGrads<'_> {
 fn loss_and_grads(cfg: &DfRnnConfig, fused: bool) -> (f32, Vec<Option<Vec<f32>>>) {
     let _switches = switches(true, fused);
     let device = Device::flex().autodiff();
-    assert_eq!(trains(&Tensor::<2>::zeros([1, 1], &device)), fused);
+    assert_eq!(Engine::for_device(&device) == Engine::Fused, fused);
     let model = init_model(&cfg.model, &device, 11);
     let inputs: Vec<_> = [scene(3, 4), scene(4, 2)]
         .iter()
@@ -115,7 +122,7 @@ fn the_fused_training_ops_give_the_loss_and_gradients_of_burns_autodiff() {
 
 #[test]
 fn the_host_inference_path_gives_the_forecasts_of_burns_ops() {
-    // Every net on the Flex device (the host loops of `dfrnn::host` with
+    // Every net on the Flex device (the host loops of `host` with
     // the fused cells) against the same weights on the autodiff device
     // with the fused training ops off (burn's ops), for the configurations that change the decoder's
     // work: relation features, the map in the encoder, no social layers,
@@ -124,8 +131,8 @@ fn the_host_inference_path_gives_the_forecasts_of_burns_ops() {
     let _switches = switches(true, false);
     let plain = Device::flex();
     let autodiff = plain.clone().autodiff();
-    assert!(applies(&Tensor::<2>::zeros([1, 1], &plain)));
-    assert!(!applies(&Tensor::<2>::zeros([1, 1], &autodiff)));
+    assert_eq!(Engine::for_device(&plain), Engine::Host);
+    assert_ne!(Engine::for_device(&autodiff), Engine::Host);
     let base = tiny_config();
     let mut configs = vec![("tiny", base.clone(), 30)];
     let mut relation = base.clone();
@@ -175,64 +182,44 @@ fn the_host_inference_path_gives_the_forecasts_of_burns_ops() {
 }
 
 #[test]
-fn the_cell_steps_in_row_blocks_on_two_threads_give_the_bits_of_one_pass() {
-    // 150 rows (blocks of 64 and a short last one), a hidden size that is
-    // not a multiple of the 8 vector lanes.
-    let (rows, hidden) = (150, 12);
-    let wave =
-        |n: usize, k: f32| -> Vec<f32> { (0..n).map(|i| (i as f32 * k).sin() * 2.0).collect() };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
+fn the_host_social_block_matches_burns_with_padding_keys() {
+    let device = Device::flex();
+    let (scenes, agents, d) = (2, 5, 16);
+    let block = InteractionBlockConfig::new(d, 4).init(&device);
+    let x = wave(scenes * agents * d, 0.29);
+    // Scene 0 has all five agents, scene 1 the first three.
+    let mask: Vec<bool> = (0..scenes * agents).map(|r| r < 8).collect();
+    let mask_t = Tensor::<2>::from_data(
+        TensorData::new(
+            mask.iter().map(|&m| m as u8 as f32).collect::<Vec<_>>(),
+            [scenes, agents],
+        ),
+        &device,
+    );
+    let xt = Tensor::<3>::from_data(TensorData::new(x.clone(), [scenes, agents, d]), &device);
+    let want: Vec<f32> = block
+        .forward(&Engine::Host, xt, key_bias(mask_t))
+        .into_data()
+        .try_to_vec::<f32>()
         .unwrap();
-    for kind in [CellKind::Lstm, CellKind::Trc] {
-        let width = kind.groups() * hidden;
-        let (gates, c_prev) = (wave(rows * width, 0.37), wave(rows * hidden, 0.11));
-        let forward = |blocked: bool| {
-            let mut out = vec![vec![0.0f32; rows * hidden]; 3];
-            let mut acts = vec![0.0f32; rows * width];
-            let [h, c, tc] = &mut out[..] else {
-                unreachable!()
-            };
-            let step = if blocked {
-                cells::forward_rows
-            } else {
-                cells::forward
-            };
-            pool.install(|| step(kind, hidden, &gates, &c_prev, h, c, &mut acts, tc));
-            (out, acts)
-        };
-        let (one, blocks) = (forward(false), forward(true));
-        assert!(
-            one.0.iter().flatten().any(|v| v.abs() > 0.1),
-            "{kind:?}: all zero"
-        );
-        assert_eq!(one, blocks, "{kind:?}: forward in row blocks differs");
-        let (dh, dc) = (wave(rows * hidden, 0.23), wave(rows * hidden, 0.05));
-        let (acts, tanh_c) = (&one.1, &one.0[2]);
-        let backward = |blocked: bool| {
-            let (mut d_gates, mut d_c) = (vec![0.0f32; rows * width], vec![0.0f32; rows * hidden]);
-            let step = if blocked {
-                cells::backward_rows
-            } else {
-                cells::backward
-            };
-            pool.install(|| {
-                step(
-                    kind,
-                    hidden,
-                    (&dh, &dc),
-                    acts,
-                    &c_prev,
-                    tanh_c,
-                    &mut d_gates,
-                    &mut d_c,
-                )
-            });
-            (d_gates, d_c)
-        };
-        let (one, blocks) = (backward(false), backward(true));
-        assert!(one.0.iter().any(|v| v.abs() > 0.01), "{kind:?}: all zero");
-        assert_eq!(one, blocks, "{kind:?}: backward in row blocks differs");
-    }
+    let host = host_block(&block);
+    let run = |x: &[f32]| {
+        let mut out = vec![0.0; x.len()];
+        host.forward(x, agents, &mask, &mut out, &mut AttentionScratch::default());
+        out
+    };
+    let got = run(&x);
+    let worst = want
+        .iter()
+        .zip(&got)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-5, "host and burn blocks differ by {worst}");
+    // The padding agents are keys of nothing: changing them changes no
+    // real agent's output.
+    let mut moved = x.clone();
+    moved[9 * d..10 * d].iter_mut().for_each(|v| *v += 5.0);
+    let again = run(&moved);
+    assert_eq!(got[..8 * d], again[..8 * d]);
+    assert_ne!(got[9 * d..], again[9 * d..]);
 }

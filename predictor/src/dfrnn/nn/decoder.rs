@@ -4,21 +4,20 @@
 //! social input `s` and feeds the output head), velocity integration
 //! `p_t = p_{t-1} + T v_t` per mode, and all mixture parameters fed back as `p`.
 //! Inference on the Flex CPU device runs the same loop on host buffers
-//! ([`super::host::decoder`]).
+//! (`host::decoder`), as the engine chooses ([`DecoderOps::decode`]).
 
 use burn::prelude::*;
 use burn::tensor::TensorData;
 use burn::tensor::activation::softmax;
 
 use super::agent_lane::{AgentLaneAttention, LaneKeys};
-use super::attention::MASKED;
-use super::batch::BatchGeometry;
-use super::config::ModelConfig;
-use super::features::{RELATION_FEATURES, discount, lane_relation};
 use super::mixture::MixtureHead;
+use super::ops::Ops;
 use super::social::InteractionBlock;
-use super::trc::Trc;
-use super::{fused, host};
+use super::trc::{Trc, TrcOps};
+use crate::dfrnn::config::ModelConfig;
+use crate::dfrnn::data::batch::{BatchGeometry, MASKED};
+use crate::dfrnn::data::features::{RELATION_FEATURES, discount, lane_relation};
 
 /// Decoder layers.
 #[derive(Module, Debug)]
@@ -71,6 +70,20 @@ pub struct Prediction {
     pub logits: Tensor<3>,
 }
 
+/// How an engine runs the whole decoder (on top of the TRC and layer ops):
+/// [`Decoder::run`] as tensor ops, or a loop of its own (the host loop).
+pub trait DecoderOps: TrcOps {
+    /// Runs `decoder` from `start` for `horizon` steps.
+    fn decode(
+        &self,
+        decoder: &Decoder,
+        start: DecoderStart,
+        geo: &BatchGeometry,
+        horizon: usize,
+        cfg: &ModelConfig,
+    ) -> Prediction;
+}
+
 /// The discount bias `[B, A, P]` for agents at `pos` moving with `vel`
 /// (row-major `[B*A]` CPU vectors), -1e9 on padding polylines, and with
 /// `relations` the relation features `[B, A, P, RELATION_FEATURES]` (zero
@@ -103,14 +116,21 @@ pub fn discount_bias(
     (out, rel)
 }
 
+/// Row-major `[N, 2]` values as `N` pairs.
 fn pairs(t: Tensor<2>) -> Vec<[f32; 2]> {
-    host::pairs(&host::to_host(t))
+    let v = t
+        .into_data()
+        .try_into_vec::<f32>()
+        .expect("DF-RNN runs in f32");
+    v.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
 }
 
 impl Decoder {
     /// Fuses the map into `h` `[N, H]` for agents at `pos`/`vel` (detached).
+    #[allow(clippy::too_many_arguments)]
     pub fn fuse_map(
         &self,
+        ops: &impl Ops,
         h: Tensor<2>,
         pos: Tensor<2>,
         vel: Tensor<2>,
@@ -120,7 +140,7 @@ impl Decoder {
         cfg: &ModelConfig,
     ) -> Tensor<2> {
         let (pos, vel) = (pairs(pos.detach()), pairs(vel.detach()));
-        self.fuse_map_at(h, &pos, &vel, lanes, geo, shape, cfg)
+        self.fuse_map_at(ops, h, &pos, &vel, lanes, geo, shape, cfg)
     }
 
     /// [`Self::fuse_map`] for agents at host positions and velocities
@@ -128,6 +148,7 @@ impl Decoder {
     #[allow(clippy::too_many_arguments)]
     pub fn fuse_map_at(
         &self,
+        ops: &impl Ops,
         h: Tensor<2>,
         pos: &[[f32; 2]],
         vel: &[[f32; 2]],
@@ -149,21 +170,21 @@ impl Decoder {
         let rel = rel.map(|r| {
             Tensor::<4>::from_data(TensorData::new(r, [b, a, p, RELATION_FEATURES]), &device)
         });
-        attn.forward(h.reshape([b, a, d]), lanes, bias, rel)
+        attn.forward(ops, h.reshape([b, a, d]), lanes, bias, rel)
             .reshape([n, d])
     }
 
-    /// Runs the decoder for `horizon` steps.
+    /// Runs the decoder for `horizon` steps as tensor ops through `ops`
+    /// (how [`DecoderOps::decode`] runs it unless the engine has a loop of
+    /// its own).
     pub fn run(
         &self,
+        ops: &impl TrcOps,
         start: DecoderStart,
         geo: &BatchGeometry,
         horizon: usize,
         cfg: &ModelConfig,
     ) -> Prediction {
-        if fused::applies(&start.h) {
-            return host::decoder::run(self, start, geo, horizon, cfg);
-        }
         let (b, a) = start.shape;
         let modes = cfg.modes;
         let (ps, vs) = (cfg.position_scale_m, cfg.velocity_scale);
@@ -200,6 +221,7 @@ impl Decoder {
                 && t % cfg.map_every == 0
             {
                 h = self.fuse_map(
+                    ops,
                     h,
                     mean_pos.clone(),
                     mean_vel.clone(),
@@ -209,12 +231,16 @@ impl Decoder {
                     cfg,
                 );
             }
-            let (h_new, c_new) = self.trc.forward(h, s.clone(), p, c);
+            let (h_new, c_new) = self.trc.forward(ops, h, s.clone(), p, c);
             c = c_new;
             let q = match &self.social {
                 Some(block) if start.social => {
                     let q = block
-                        .forward(h_new.clone().reshape([b, a, d]), start.agent_bias.clone())
+                        .forward(
+                            ops,
+                            h_new.clone().reshape([b, a, d]),
+                            start.agent_bias.clone(),
+                        )
                         .reshape([n, d]);
                     s = Some(q.clone());
                     q
@@ -222,7 +248,7 @@ impl Decoder {
                 _ => h_new.clone(),
             };
             h = h_new;
-            let m = self.head.forward(q, vs, cfg.log_std_limit);
+            let m = self.head.forward(ops, q, vs, cfg.log_std_limit);
             pos = pos + m.vel_mean.clone().mul_scalar(cfg.dt);
             let w = softmax(m.logits.clone(), 1);
             if start.lanes.is_some() && (t + 1) % cfg.map_every == 0 && t + 1 < horizon {

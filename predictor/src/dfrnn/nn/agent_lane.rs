@@ -3,15 +3,16 @@
 //! direction-aware distance discount `-d/lambda - beta (1 - cos dpsi)`,
 //! computed outside the graph (no gradient) from the current positions.
 //! With `model.lane_relation` the attention-weighted relation of the agent
-//! to the lanes ([`super::features::lane_relation`]) is projected and
+//! to the lanes ([`crate::dfrnn::data::features::lane_relation`]) is projected and
 //! added to the context.
 
-use super::fused::linear;
 use burn::nn::{Initializer, Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::softmax;
 
-use super::features::RELATION_FEATURES;
+use super::ops::Ops;
+
+use crate::dfrnn::data::features::RELATION_FEATURES;
 
 /// Configuration of an [`AgentLaneAttention`].
 #[derive(Config, Debug)]
@@ -72,8 +73,8 @@ pub fn zero_relation(hidden: usize, device: &Device) -> Linear {
 
 impl AgentLaneAttention {
     /// Projects the polylines `[B, P, M]` (mask `[B, P]`) to keys and values.
-    pub fn keys(&self, lanes: Tensor<3>, poly_mask: Tensor<2>) -> LaneKeys {
-        let mut kv = linear::forward(&self.key_value, lanes).chunk(2, 2);
+    pub fn keys(&self, ops: &impl Ops, lanes: Tensor<3>, poly_mask: Tensor<2>) -> LaneKeys {
+        let mut kv = ops.linear(&self.key_value, lanes).chunk(2, 2);
         let values = kv.pop().expect("2 chunks");
         let keys = kv.pop().expect("2 chunks");
         let b = poly_mask.dims()[0];
@@ -90,13 +91,14 @@ impl AgentLaneAttention {
     /// relation projection -> `h + out(attn)`.
     pub fn forward(
         &self,
+        ops: &impl Ops,
         h: Tensor<3>,
         lanes: &LaneKeys,
         bias: Tensor<3>,
         relation: Option<Tensor<4>>,
     ) -> Tensor<3> {
         let [b, a, d] = h.dims();
-        let q = linear::forward(&self.query, h.clone());
+        let q = ops.linear(&self.query, h.clone());
         let logits = q
             .matmul(lanes.keys.clone().swap_dims(1, 2))
             .mul_scalar(1.0 / (d as f64).sqrt())
@@ -109,8 +111,8 @@ impl AgentLaneAttention {
                 (rel * weights.reshape([b, a, p, 1]))
                     .sum_dim(2)
                     .reshape([b, a, RELATION_FEATURES]);
-            ctx = ctx + linear::forward(proj, weighted);
+            ctx = ctx + ops.linear(proj, weighted);
         }
-        h + linear::forward(&self.out, ctx) * lanes.has_lane.clone()
+        h + ops.linear(&self.out, ctx) * lanes.has_lane.clone()
     }
 }

@@ -17,8 +17,8 @@
 use burn::prelude::*;
 use burn::tensor::activation::log_softmax;
 
-use super::batch::Targets;
-use super::model::Prediction;
+use crate::dfrnn::data::batch::Targets;
+use crate::dfrnn::nn::model::Prediction;
 
 /// Soft-WTA settings for one step of training.
 #[derive(Debug, Clone, Copy)]
@@ -138,4 +138,12 @@ pub fn mode_regression(pred: &Prediction, targets: &Targets) -> Tensor<1> {
         targets.step_mask.clone().narrow(1, 0, t) * targets.agent_mask.clone().reshape([n, 1]);
     let count = mask.clone().sum().clamp_min(1.0);
     (huber * mask).sum() / count
+}
+
+/// The value of a one-element tensor.
+pub fn scalar(t: Tensor<1>) -> f64 {
+    t.into_data()
+        .try_to_vec::<f32>()
+        .map(|v| v[0] as f64)
+        .unwrap_or(f64::NAN)
 }

@@ -4,6 +4,7 @@
 use burn::prelude::*;
 
 use super::attention::key_bias;
+use super::ops::Ops;
 use super::social::{InteractionBlock, InteractionBlockConfig};
 
 /// Configuration of a [`LaneAttention`].
@@ -33,7 +34,7 @@ impl LaneAttentionConfig {
 
 impl LaneAttention {
     /// `lanes`: `[B, P, M]`, `poly_mask`: `[B, P]` -> `[B, P, M]`.
-    pub fn forward(&self, lanes: Tensor<3>, poly_mask: Tensor<2>) -> Tensor<3> {
-        self.block.forward(lanes, key_bias(poly_mask))
+    pub fn forward(&self, ops: &impl Ops, lanes: Tensor<3>, poly_mask: Tensor<2>) -> Tensor<3> {
+        self.block.forward(ops, lanes, key_bias(poly_mask))
     }
 }

@@ -2,11 +2,11 @@
 //! H = 8), its output linearly fused and added to the input with a skip.
 //! The same block type serves lane-to-lane attention.
 
-use super::fused::linear;
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 
 use super::attention::{attend, merge_heads, split_heads};
+use super::ops::Ops;
 
 /// Configuration of an [`InteractionBlock`].
 #[derive(Config, Debug)]
@@ -41,11 +41,11 @@ impl InteractionBlockConfig {
 
 impl InteractionBlock {
     /// `x`: `[B, N, D]`; `bias`: `[B, 1, 1, N]` key mask from [`super::attention::key_bias`].
-    pub fn forward(&self, x: Tensor<3>, bias: Tensor<4>) -> Tensor<3> {
-        let mut qkv = linear::forward(&self.qkv, x.clone()).chunk(3, 2);
+    pub fn forward(&self, ops: &impl Ops, x: Tensor<3>, bias: Tensor<4>) -> Tensor<3> {
+        let mut qkv = ops.linear(&self.qkv, x.clone()).chunk(3, 2);
         let v = split_heads(qkv.pop().expect("3 chunks"), self.heads);
         let k = split_heads(qkv.pop().expect("3 chunks"), self.heads);
         let q = split_heads(qkv.pop().expect("3 chunks"), self.heads);
-        x + linear::forward(&self.fuse, merge_heads(attend(q, k, v, bias)))
+        x + ops.linear(&self.fuse, merge_heads(attend(q, k, v, bias)))
     }
 }

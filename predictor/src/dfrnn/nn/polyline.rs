@@ -1,13 +1,13 @@
 //! Polyline encoder: two 1-D convolutions along the points of a lane
 //! segment, then a learned weighted average of the points -> one 64-d vector.
 
-use super::fused::{conv, linear};
 use burn::nn::conv::{Conv1d, Conv1dConfig};
 use burn::nn::{Linear, LinearConfig, PaddingConfig1d};
 use burn::prelude::*;
 use burn::tensor::activation::{relu, softmax};
 
-use super::attention::MASKED;
+use super::ops::Ops;
+use crate::dfrnn::data::batch::MASKED;
 
 /// Configuration of a [`PolylineEncoder`].
 #[derive(Config, Debug)]
@@ -49,11 +49,11 @@ impl PolylineEncoderConfig {
 
 impl PolylineEncoder {
     /// `points`: `[N, L, F]`, `mask`: `[N, L]` -> `[N, hidden]`.
-    pub fn forward(&self, points: Tensor<3>, mask: Tensor<2>) -> Tensor<2> {
+    pub fn forward(&self, ops: &impl Ops, points: Tensor<3>, mask: Tensor<2>) -> Tensor<2> {
         let [n, l, _] = points.dims();
-        let x = relu(conv::forward(&self.conv1, points));
-        let x = relu(conv::forward(&self.conv2, x));
-        let score = linear::forward(&self.score, x.clone()).reshape([n, l])
+        let x = relu(ops.conv1d(&self.conv1, points));
+        let x = relu(ops.conv1d(&self.conv2, x));
+        let score = ops.linear(&self.score, x.clone()).reshape([n, l])
             + mask.sub_scalar(1.0).mul_scalar(-MASKED);
         let w = softmax(score, 1).unsqueeze_dim::<3>(2);
         let d = x.dims()[2];

@@ -6,13 +6,13 @@ use burn::tensor::Device;
 use trafficloop_core::{AgentId, Forecast, P2};
 use trafficloop_metrics::{ScoreContext, score_forecast};
 
-use super::batch::Batch;
-use super::config::DfRnnConfig;
-use super::features::SceneInputs;
 use super::loss::mixture_loss;
-use super::model::{DfRnnModel, Net};
+use super::loss::scalar;
 use super::offroad::{OffroadRate, OffroadTargets};
-use super::train::scalar;
+use crate::dfrnn::config::DfRnnConfig;
+use crate::dfrnn::data::batch::Batch;
+use crate::dfrnn::data::features::SceneInputs;
+use crate::dfrnn::nn::model::{DfRnnModel, Net};
 
 /// Validation metrics of one epoch (K = 1 and K = 6, defined in README,
 /// Metrics, via `trafficloop-metrics`).

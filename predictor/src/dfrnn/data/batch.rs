@@ -3,8 +3,12 @@
 
 use burn::tensor::{Device, Tensor, TensorData};
 
-use super::config::ModelConfig;
 use super::features::{AGENT_FEATURES, LaneCoverage, POINT_FEATURES, SceneInputs, point_features};
+use crate::dfrnn::config::ModelConfig;
+
+/// Additive logit bias that masks padding: 0 where `mask` is 1, -1e9 where
+/// it is 0 (`exp` of it is exactly 0 in f32, so padding contributes nothing).
+pub const MASKED: f32 = -1e9;
 
 /// CPU copies of what the decoder needs between steps (no gradient flows
 /// through them): polyline geometry for the discount and present kinematics.

@@ -3,10 +3,11 @@
 //! (I modes): velocity means and log-stds, position log-stds, mode logits.
 //! Position means come from integrating the velocities (see `decoder`).
 
-use super::fused::linear;
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::relu;
+
+use super::ops::Ops;
 
 /// Configuration of a [`MixtureHead`].
 #[derive(Config, Debug)]
@@ -60,14 +61,17 @@ impl MixtureHeadConfig {
 impl MixtureHead {
     /// `x`: `[N, D]`. Velocities are scaled by `velocity_scale`; log-stds are
     /// squashed smoothly into `(-limit, limit)` by `limit * tanh(x / limit)`.
-    pub fn forward(&self, x: Tensor<2>, velocity_scale: f64, limit: f64) -> StepMixture {
+    pub fn forward(
+        &self,
+        ops: &impl Ops,
+        x: Tensor<2>,
+        velocity_scale: f64,
+        limit: f64,
+    ) -> StepMixture {
         let n = x.dims()[0];
-        let out = linear::forward(
+        let out = ops.linear(
             &self.fc3,
-            relu(linear::forward(
-                &self.fc2,
-                relu(linear::forward(&self.fc1, x)),
-            )),
+            relu(ops.linear(&self.fc2, relu(ops.linear(&self.fc1, x)))),
         );
         let out = out.reshape([n, self.modes, 7]);
         let squash = |t: Tensor<3>| t.div_scalar(limit).tanh().mul_scalar(limit);

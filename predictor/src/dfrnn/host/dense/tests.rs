@@ -1,14 +1,10 @@
-//! The building blocks of DF-RNN's host inference path against plain
-//! references: the matrix product on row-major views (column blocks of a
-//! wider buffer, accumulation) against a triple loop, the blocked product
-//! of training the same on one thread and two, and the host social block
-//! against burn's `InteractionBlock` with padding keys.
+//! The matrix product of DF-RNN's host inference path against plain
+//! references: the product on row-major views (column blocks of a
+//! wider buffer, accumulation) against a triple loop, and the blocked product
+//! of training the same on one thread and two (from `tests/dfrnn_host.rs`;
+//! its host social block test is in the engine's tests).
 
-use burn::tensor::{Device, Tensor, TensorData};
-use trafficloop_predictor::dfrnn::attention::key_bias;
-use trafficloop_predictor::dfrnn::host::attention::{AttentionScratch, HostBlock};
-use trafficloop_predictor::dfrnn::host::dense::{Layout, matmul, matmul_rows};
-use trafficloop_predictor::dfrnn::social::InteractionBlockConfig;
+use super::{Layout, matmul, matmul_rows};
 
 fn wave(n: usize, k: f32) -> Vec<f32> {
     (0..n).map(|i| (i as f32 * k).sin()).collect()
@@ -97,47 +93,4 @@ fn matmul_refuses_a_view_larger_than_its_buffer() {
         (&mut dst, Layout::dense(3, 3)),
         false,
     );
-}
-
-#[test]
-fn the_host_social_block_matches_burns_with_padding_keys() {
-    let device = Device::flex();
-    let (scenes, agents, d) = (2, 5, 16);
-    let block = InteractionBlockConfig::new(d, 4).init(&device);
-    let x = wave(scenes * agents * d, 0.29);
-    // Scene 0 has all five agents, scene 1 the first three.
-    let mask: Vec<bool> = (0..scenes * agents).map(|r| r < 8).collect();
-    let mask_t = Tensor::<2>::from_data(
-        TensorData::new(
-            mask.iter().map(|&m| m as u8 as f32).collect::<Vec<_>>(),
-            [scenes, agents],
-        ),
-        &device,
-    );
-    let xt = Tensor::<3>::from_data(TensorData::new(x.clone(), [scenes, agents, d]), &device);
-    let want: Vec<f32> = block
-        .forward(xt, key_bias(mask_t))
-        .into_data()
-        .try_to_vec::<f32>()
-        .unwrap();
-    let host = HostBlock::new(&block);
-    let run = |x: &[f32]| {
-        let mut out = vec![0.0; x.len()];
-        host.forward(x, agents, &mask, &mut out, &mut AttentionScratch::default());
-        out
-    };
-    let got = run(&x);
-    let worst = want
-        .iter()
-        .zip(&got)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
-    assert!(worst < 1e-5, "host and burn blocks differ by {worst}");
-    // The padding agents are keys of nothing: changing them changes no
-    // real agent's output.
-    let mut moved = x.clone();
-    moved[9 * d..10 * d].iter_mut().for_each(|v| *v += 5.0);
-    let again = run(&moved);
-    assert_eq!(got[..8 * d], again[..8 * d]);
-    assert_ne!(got[9 * d..], again[9 * d..]);
 }

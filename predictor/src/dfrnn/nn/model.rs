@@ -2,22 +2,21 @@
 //! map encoder (polylines, lane-to-lane attention) and the interactive
 //! decoder, and the three nets of explicit training that share its weights.
 
-use super::fused::linear;
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 
 use super::agent_lane::AgentLaneAttentionConfig;
 use super::attention::key_bias;
-use super::batch::Batch;
-use super::config::ModelConfig;
-use super::decoder::{Decoder, DecoderStart};
+use super::decoder::{Decoder, DecoderOps, DecoderStart};
 use super::encoder::{Encoder, EncoderConfig};
-use super::features::{AGENT_FEATURES, POINT_FEATURES};
 use super::lane_attn::{LaneAttention, LaneAttentionConfig};
 use super::mixture::MixtureHeadConfig;
 use super::polyline::{PolylineEncoder, PolylineEncoderConfig};
 use super::social::{InteractionBlock, InteractionBlockConfig};
 use super::trc::TrcConfig;
+use crate::dfrnn::config::ModelConfig;
+use crate::dfrnn::data::batch::Batch;
+use crate::dfrnn::data::features::{AGENT_FEATURES, POINT_FEATURES};
 
 pub use super::decoder::Prediction;
 
@@ -104,8 +103,16 @@ impl ModelConfig {
 }
 
 impl DfRnnModel {
-    /// Runs one net over a batch for `horizon` future steps.
-    pub fn forward(&self, batch: &Batch, net: Net, horizon: usize) -> Prediction {
+    /// Runs one net over a batch for `horizon` future steps through `ops`.
+    /// `DfRnnModel::forward` (in [`crate::dfrnn::engine`]) picks the engine
+    /// for the batch's device and calls this.
+    pub fn forward_with(
+        &self,
+        ops: &impl DecoderOps,
+        batch: &Batch,
+        net: Net,
+        horizon: usize,
+    ) -> Prediction {
         let cfg = &self.cfg;
         let (b, a, p) = (batch.scenes, batch.agents, batch.polylines);
         let (n, d) = (b * a, cfg.hidden);
@@ -115,18 +122,18 @@ impl DfRnnModel {
 
         let (mut h0, s0) = if net == Net::MapOnly {
             (
-                linear::forward(
+                ops.linear(
                     &self.init_fc,
                     batch.last_pos.clone().div_scalar(cfg.position_scale_m),
                 ),
                 None,
             )
         } else {
-            let e = self.encoder.forward(batch.history.clone());
+            let e = self.encoder.forward(ops, batch.history.clone());
             match &self.enc_social {
                 Some(block) if social => {
                     let e = block
-                        .forward(e.reshape([b, a, d]), agent_bias.clone())
+                        .forward(ops, e.reshape([b, a, d]), agent_bias.clone())
                         .reshape([n, d]);
                     (e.clone(), Some(e))
                 }
@@ -137,10 +144,10 @@ impl DfRnnModel {
         let lanes = match (&self.polyline, &self.lane_attn, &self.decoder.agent_lane) {
             (Some(poly), Some(lane_attn), Some(agent_lane)) if map => {
                 let m = poly
-                    .forward(batch.points.clone(), batch.point_mask.clone())
+                    .forward(ops, batch.points.clone(), batch.point_mask.clone())
                     .reshape([b, p, cfg.map_hidden]);
-                let m = lane_attn.forward(m, batch.poly_mask.clone());
-                Some(agent_lane.keys(m, batch.poly_mask.clone()))
+                let m = lane_attn.forward(ops, m, batch.poly_mask.clone());
+                Some(agent_lane.keys(ops, m, batch.poly_mask.clone()))
             }
             _ => None,
         };
@@ -148,6 +155,7 @@ impl DfRnnModel {
         let lanes = match lanes {
             Some(l) if !cfg.ablation.decoder_map => {
                 h0 = self.decoder.fuse_map(
+                    ops,
                     h0,
                     batch.last_pos.clone(),
                     batch.last_vel.clone(),
@@ -171,6 +179,6 @@ impl DfRnnModel {
             lanes,
             social,
         };
-        self.decoder.run(start, &batch.geometry, horizon, cfg)
+        ops.decode(&self.decoder, start, &batch.geometry, horizon, cfg)
     }
 }

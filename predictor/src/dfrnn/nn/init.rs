@@ -18,8 +18,8 @@ use burn::tensor::{Tensor, TensorData};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::config::ModelConfig;
 use super::model::DfRnnModel;
+use crate::dfrnn::config::ModelConfig;
 
 struct SeededInit {
     rng: ChaCha8Rng,
