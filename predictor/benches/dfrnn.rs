@@ -2,9 +2,9 @@
 //! agents, up to 128 polylines, K = 6, 30 steps) and training throughput
 //! (scenes/s, batch 32, the three explicit-training nets + backward + Adam),
 //! with one rayon thread and with all threads. Inference is timed on the
-//! host inference path (`dfrnn::host`: the recurrent loops on host buffers
+//! host inference path (the host engine of `dfrnn::engine`: the recurrent loops on host buffers
 //! with fused cells) and, in turns, with burn's ops in its place; training
-//! with the fused differentiable ops (`dfrnn::fused`: the recurrent cells,
+//! with the fused differentiable ops (the fused engine of `dfrnn::engine`: the recurrent cells,
 //! linear layers and temporal convolutions) and, in turns, with burn's ops
 //! throughout; the ratios are printed. Prints a table and one
 //! `RESULT {json}` line per measurement for `benches/reference/bench.sh`.
