@@ -45,28 +45,6 @@ impl RunId {
     pub fn scene(&self, first_step: u64) -> String {
         format!("{self}_{first_step:06}")
     }
-
-    /// Reads a run name back, with or without a predictor; `None` for names
-    /// made elsewhere.
-    pub fn parse(name: &str) -> Option<RunId> {
-        let (scenario, rest) = name.split_once(SEED)?;
-        if scenario.is_empty() {
-            return None;
-        }
-        let (seed, predictor) = match rest.split_once("__") {
-            Some((seed, p)) if !p.is_empty() => (seed, Some(p.to_string())),
-            Some(_) => return None,
-            None => (rest, None),
-        };
-        if seed.is_empty() || !seed.bytes().all(|b| b.is_ascii_digit()) {
-            return None;
-        }
-        Some(RunId {
-            scenario: scenario.to_string(),
-            seed: seed.parse().ok()?,
-            predictor,
-        })
-    }
 }
 
 impl fmt::Display for RunId {
@@ -93,24 +71,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn run_names_are_spelled_one_way_and_read_back() {
+    fn run_names_are_spelled_one_way() {
         let shared = RunId::new("urban_road", 9);
         assert_eq!(shared.to_string(), "urban_road__seed9");
-        assert_eq!(RunId::parse("urban_road__seed9"), Some(shared.clone()));
         let owned = shared.clone().for_predictor("lane-follow");
         assert_eq!(owned.to_string(), "urban_road__seed9__lane-follow");
-        assert_eq!(RunId::parse(&owned.to_string()), Some(owned));
         assert_eq!(shared.scene(200), "urban_road__seed9_000200");
-        assert_eq!(RunId::parse("a_b__c__seed3"), Some(RunId::new("a_b__c", 3)));
-        for bad in [
-            "__seed3",
-            "road__seed",
-            "road__seedx",
-            "road__seed3__",
-            "log-0a1b",
-        ] {
-            assert_eq!(RunId::parse(bad), None, "{bad}");
-        }
+        assert_eq!(scenario_of(&owned.scene(7)), Some("urban_road"));
     }
 
     #[test]

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::sync::Arc;
 use trafficloop_core::traffic::{AgentMix, Flow};
 use trafficloop_core::{
-    AgentId, Forecast, LaneKind, Map, Scene, Simulator, TrackRecorder, TrafficConfig, V2,
+    AgentId, Forecast, LaneKind, Map, RunId, Scene, Simulator, TrackRecorder, TrafficConfig, V2,
 };
 use trafficloop_predictor::dfrnn::DfRnn;
 use trafficloop_predictor::dfrnn::data::features::scene_inputs_around;
@@ -67,7 +67,7 @@ fn town_scene(steps: u64) -> Scene {
     assert!(tracks.len() > 20, "{} tracks", tracks.len());
     let scored: Vec<_> = tracks.iter().map(|t| t.id).collect();
     Scene {
-        id: format!("town__seed3__step{steps}"),
+        id: RunId::new("town", 3).scene(start),
         map,
         dt: sim.dt(),
         obs_steps: OBS,

@@ -11,7 +11,7 @@
 //!   modes, events, `scenario.json`), read back bit-exact.
 //! - [`log`]: [`ScenarioLog`], a run's data in memory, what recordings and
 //!   snapshots are drawn from.
-//! - [`concat`]: the suite-level tables from the runs' tables.
+//! - [`concat`](mod@concat): the suite-level tables from the runs' tables.
 #![warn(missing_docs)]
 
 pub mod concat;

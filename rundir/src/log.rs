@@ -2,8 +2,9 @@
 //!
 //! The runner fills a [`ScenarioLog`] from what it simulated (live, `--rrd`);
 //! `trafficloop viz` fills the same struct from the run directory
-//! ([`crate::rundata`]). Both then call [`crate::write_recording`], so a live
-//! and an offline recording are identical by construction.
+//! ([`crate::scenario::read_scenario_dir`]). Both then hand it to
+//! `trafficloop_viz::write_recording`, so a live and an offline recording
+//! are identical by construction.
 
 use serde::{Deserialize, Serialize};
 use trafficloop_core::map::{SignalId, SignalState};

@@ -5,7 +5,7 @@
 use anyhow::{Context as _, bail};
 use std::path::PathBuf;
 use trafficloop_rundir::layout;
-use trafficloop_rundir::scenario as rundata;
+use trafficloop_rundir::scenario;
 
 /// Arguments of `trafficloop viz`.
 #[derive(clap::Args, Debug)]
@@ -31,7 +31,7 @@ pub fn run(args: VizArgs) -> anyhow::Result<()> {
     let data = dirs
         .iter()
         .map(|d| {
-            rundata::read_scenario_dir(d)
+            scenario::read_scenario_dir(d)
                 .with_context(|| format!("reading scenario run {}", d.display()))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
@@ -109,7 +109,7 @@ fn scenario_dirs(args: &VizArgs) -> anyhow::Result<Vec<PathBuf>> {
             layout::SCENARIO
         );
     }
-    let all = rundata::scenario_dirs(input)?;
+    let all = scenario::scenario_dirs(input)?;
     match &args.scenario {
         None if all.is_empty() => {
             bail!("{} has no scenario runs under scenarios/", input.display())

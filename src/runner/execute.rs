@@ -2,7 +2,7 @@
 //! metrics, forecasting and scoring), and what they produced.
 
 use super::closed_loop::ClosedLoop;
-use super::observers::{EventLog, Forecasting};
+use super::observers::{EventLog, Forecasting, Schedule};
 use super::progress::Progress;
 use anyhow::Result;
 use std::sync::Arc;
@@ -13,8 +13,6 @@ use trafficloop_metrics::ScoreContext;
 use trafficloop_metrics::closed_loop::{ClosedLoopConfig, ClosedLoopRecorder, ClosedLoopStats};
 use trafficloop_rundir::{Latency, ScoredForecast};
 use trafficloop_scenarios::Scenario;
-
-pub use super::observers::forecasting::Schedule;
 
 /// Everything a finished run produced.
 pub struct RunOutput {

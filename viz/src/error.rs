@@ -6,18 +6,8 @@ use std::path::PathBuf;
 /// Errors writing recordings and snapshots.
 #[derive(Debug, thiserror::Error)]
 pub enum VizError {
-    /// Input data that cannot be drawn (inconsistent lengths, bad numbers).
-    #[error("bad visualisation input: {0}")]
-    BadInput(String),
-    /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// What the OS said.
-        source: std::io::Error,
-    },
-    /// Reading or writing the run folder failed.
+    /// Input data that cannot be drawn, or a file of the run folder
+    /// (the `.rrd` included) that cannot be read or written.
     #[error(transparent)]
     RunDir(#[from] trafficloop_rundir::RunDirError),
     /// The rerun SDK refused to build or encode a chunk.
@@ -31,14 +21,4 @@ pub enum VizError {
         /// What failed.
         reason: String,
     },
-}
-
-impl VizError {
-    /// An I/O error on `path`.
-    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Self::Io {
-            path: path.into(),
-            source,
-        }
-    }
 }

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 use trafficloop_core::traffic::{AgentMix, Flow};
-use trafficloop_core::{LaneKind, Map, Scene, Simulator, TrackRecorder, TrafficConfig};
+use trafficloop_core::{LaneKind, Map, RunId, Scene, Simulator, TrackRecorder, TrafficConfig};
 use trafficloop_scenarios::generators::{MapParams, town};
 use trafficloop_sim::RapierSim;
 
@@ -58,7 +58,7 @@ pub fn scene_with(target: usize) -> Scene {
     tracks.truncate(target);
     let scored: Vec<_> = tracks.iter().map(|t| t.id).collect();
     Scene {
-        id: format!("bench__seed1__step{step}"),
+        id: RunId::new("bench", 1).scene(start),
         map,
         dt: sim.dt(),
         obs_steps: OBS,

@@ -8,8 +8,8 @@
 //!   forecast once the simulation reaches its horizon.
 
 mod events;
-pub mod forecasting;
+mod forecasting;
 mod traffic;
 
 pub use events::EventLog;
-pub use forecasting::Forecasting;
+pub use forecasting::{Forecasting, Schedule};

@@ -19,6 +19,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use trafficloop_core::P2;
+use trafficloop_rundir::RunDirError;
 use trafficloop_rundir::log::ScenarioLog;
 
 /// World point to rerun's f32 position.
@@ -78,7 +79,10 @@ pub struct RecordingWriter {
 impl RecordingWriter {
     /// Creates (or replaces) the file `path`.
     pub fn create(path: &Path, app_id: &str) -> Result<Self, VizError> {
-        let file = File::create(path).map_err(|e| VizError::io(path, e))?;
+        let file = File::create(path).map_err(|source| RunDirError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let encoder = crate::rrd::encoder(BufWriter::new(file)).map_err(|e| at(path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
