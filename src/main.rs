@@ -25,6 +25,8 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Generate training data from a suite (Argoverse 2, Argoverse 1 or native shards).
     Generate(cmd::generate::GenerateArgs),
+    /// Join the shard folders of a suite or dataset (`--shard I/N`) into one.
+    Merge(cmd::merge::MergeArgs),
     /// Train DF-RNN on a dataset.
     Train(cmd::train::TrainArgs),
     /// Draw one training curve from the metrics logs of a model's training stages.
@@ -55,6 +57,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Run(a) => cmd::run::run(a),
         Command::Generate(a) => cmd::generate::run(a),
+        Command::Merge(a) => cmd::merge::run(a),
         Command::Train(a) => cmd::train::run(a),
         Command::Curve(a) => cmd::curve::run(a),
         Command::Eval(a) => cmd::eval::run(a),

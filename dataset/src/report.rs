@@ -11,9 +11,11 @@ use trafficloop_core::{AgentKind, Maneuver, Scene};
 
 /// A fixed-bin histogram with running mean and maximum (values past the last
 /// bin land in it, so nothing is dropped).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Histogram {
-    /// What is measured, with unit (axis label).
+    /// What is measured, with unit (axis label; not stored: a stored
+    /// histogram is read back into [`DatasetStats::default`]'s).
+    #[serde(skip, default)]
     pub label: &'static str,
     /// Upper end of the binned range (the lower end is 0).
     pub max_range: f64,
@@ -60,6 +62,15 @@ impl Histogram {
         if c == 0 { 0.0 } else { self.sum / c as f64 }
     }
 
+    /// Adds the values of `other`, a histogram of the same bins.
+    pub fn merge(&mut self, other: &Histogram) {
+        for (a, b) in self.bins.iter_mut().zip(&other.bins) {
+            *a += b;
+        }
+        self.sum += other.sum;
+        self.max = self.max.max(other.max);
+    }
+
     /// Value below which fraction `q` of the values lie (upper bin edge).
     pub fn quantile(&self, q: f64) -> f64 {
         let target = (self.count() as f64 * q).ceil() as u64;
@@ -75,8 +86,10 @@ impl Histogram {
     }
 }
 
-/// Everything the report shows, accumulated scene by scene.
-#[derive(Debug, Clone)]
+/// Everything the report shows, accumulated scene by scene. A dataset's
+/// stats are its runs' stats merged in run order, so a dataset generated in
+/// shards reports the same numbers as one generated at once.
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct DatasetStats {
     /// Scenes per split.
     pub scenes: BTreeMap<Split, usize>,
@@ -111,7 +124,75 @@ impl Default for DatasetStats {
     }
 }
 
+impl<'de> serde::Deserialize<'de> for DatasetStats {
+    /// Reads stats written by `Serialize`, with the labels and bins of
+    /// [`DatasetStats::default`]; other bin counts are an error.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        #[derive(serde::Deserialize)]
+        struct Stored {
+            scenes: BTreeMap<Split, usize>,
+            agents: BTreeMap<AgentKind, usize>,
+            scored: usize,
+            maneuvers: BTreeMap<Maneuver, u64>,
+            focal_maneuvers: BTreeMap<Maneuver, u64>,
+            speed: Histogram,
+            accel: Histogram,
+            curvature: Histogram,
+        }
+        let s = Stored::deserialize(d)?;
+        let mut out = DatasetStats {
+            scenes: s.scenes,
+            agents: s.agents,
+            scored: s.scored,
+            maneuvers: s.maneuvers,
+            focal_maneuvers: s.focal_maneuvers,
+            ..DatasetStats::default()
+        };
+        for (slot, stored) in [
+            (&mut out.speed, s.speed),
+            (&mut out.accel, s.accel),
+            (&mut out.curvature, s.curvature),
+        ] {
+            if stored.bins.len() != slot.bins.len() || stored.max_range != slot.max_range {
+                return Err(serde::de::Error::custom(format!(
+                    "histogram `{}` has {} bins over [0, {}), this trafficloop uses {} over [0, {})",
+                    slot.label,
+                    stored.bins.len(),
+                    stored.max_range,
+                    slot.bins.len(),
+                    slot.max_range
+                )));
+            }
+            *slot = Histogram {
+                label: slot.label,
+                ..stored
+            };
+        }
+        Ok(out)
+    }
+}
+
 impl DatasetStats {
+    /// Adds the stats of `other` (the next run's, in run order).
+    pub fn merge(&mut self, other: &DatasetStats) {
+        for (k, v) in &other.scenes {
+            *self.scenes.entry(*k).or_default() += v;
+        }
+        for (k, v) in &other.agents {
+            *self.agents.entry(*k).or_default() += v;
+        }
+        self.scored += other.scored;
+        for (k, v) in &other.maneuvers {
+            *self.maneuvers.entry(*k).or_default() += v;
+        }
+        for (k, v) in &other.focal_maneuvers {
+            *self.focal_maneuvers.entry(*k).or_default() += v;
+        }
+        self.speed.merge(&other.speed);
+        self.accel.merge(&other.accel);
+        self.curvature.merge(&other.curvature);
+    }
+
     /// Adds one scene of a split.
     pub fn add(&mut self, split: Split, scene: &Scene) {
         *self.scenes.entry(split).or_default() += 1;

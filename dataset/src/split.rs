@@ -8,7 +8,10 @@
 //! pick seeds to fill a split on purpose.
 
 /// One of the three dataset splits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Split {
     /// Training data.
     Train,

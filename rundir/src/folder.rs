@@ -10,12 +10,30 @@ use std::path::{Path, PathBuf};
 /// An output directory of `trafficloop run`.
 pub struct RunDir {
     root: PathBuf,
+    /// The folder itself, locked while this process writes it (`prepare`).
+    _lock: Option<std::fs::File>,
+}
+
+/// Locks `root` for this process, or says who cannot have it.
+fn lock(root: &Path) -> Result<std::fs::File> {
+    let f = std::fs::File::open(root).with_context(|| format!("opening {}", root.display()))?;
+    match f.try_lock() {
+        Ok(()) => Ok(f),
+        Err(std::fs::TryLockError::WouldBlock) => bail!(
+            "{} is being written by another trafficloop process; wait for it to finish, or choose another --out",
+            root.display()
+        ),
+        Err(std::fs::TryLockError::Error(e)) => {
+            Err(e).with_context(|| format!("locking {}", root.display()))
+        }
+    }
 }
 
 impl RunDir {
-    /// Opens `root` for a run. Without `resume`, a directory that already
-    /// holds finished runs is refused (unless `overwrite`), so results are
-    /// never mixed or lost by accident.
+    /// Opens `root` for a run and locks it, so that two processes never
+    /// write one folder. Without `resume`, a directory that already holds
+    /// finished runs is refused (unless `overwrite`), so results are never
+    /// mixed or lost by accident.
     pub fn prepare(root: &Path, resume: bool, overwrite: bool) -> Result<Self> {
         let scenarios = root.join(layout::SCENARIOS_DIR);
         if scenarios.exists() && !resume {
@@ -25,6 +43,7 @@ impl RunDir {
                     root.display()
                 );
             }
+            drop(lock(root)?);
             std::fs::remove_dir_all(root)
                 .with_context(|| format!("removing {}", root.display()))?;
         }
@@ -32,6 +51,7 @@ impl RunDir {
             .with_context(|| format!("creating {}", scenarios.display()))?;
         Ok(Self {
             root: root.to_path_buf(),
+            _lock: Some(lock(root)?),
         })
     }
 
@@ -45,6 +65,7 @@ impl RunDir {
         }
         Ok(Self {
             root: root.to_path_buf(),
+            _lock: None,
         })
     }
 
@@ -129,6 +150,53 @@ impl RunDir {
         Ok(())
     }
 
+    /// Copies the finished run `run` from the folder `from` (another run
+    /// folder's `scenarios/<run>/`) into this one, whole or not at all.
+    /// Files are hard-linked where the file system allows (run files are
+    /// never changed in place), else copied.
+    pub fn adopt(&self, run: &str, from: &Path) -> Result<()> {
+        let final_path = self.run_path(run);
+        let tmp = self
+            .root
+            .join(layout::SCENARIOS_DIR)
+            .join(format!(".partial-{run}-{}", std::process::id()));
+        if tmp.exists() {
+            std::fs::remove_dir_all(&tmp).ok();
+        }
+        if let Err(e) = copy_tree(from, &tmp) {
+            std::fs::remove_dir_all(&tmp).ok();
+            return Err(e);
+        }
+        if final_path.exists() {
+            std::fs::remove_dir_all(&final_path)
+                .with_context(|| format!("removing {}", final_path.display()))?;
+        }
+        std::fs::rename(&tmp, &final_path)
+            .with_context(|| format!("moving {} into place", final_path.display()))
+    }
+
+    /// Removes every finished run and suite-level file (a merge with
+    /// `--overwrite`), keeping anything else in the folder.
+    pub fn clear_results(&self) -> Result<()> {
+        for run in self.finished_runs() {
+            let p = self.run_path(&run);
+            std::fs::remove_dir_all(&p).with_context(|| format!("removing {}", p.display()))?;
+        }
+        for name in [
+            layout::SUMMARY_JSON,
+            layout::SUMMARY_MD,
+            layout::FORECASTS,
+            layout::TRACKS,
+            layout::RECORDING,
+        ] {
+            let p = self.root.join(name);
+            if p.exists() {
+                std::fs::remove_file(&p).with_context(|| format!("removing {}", p.display()))?;
+            }
+        }
+        Ok(())
+    }
+
     /// Removes leftovers of runs that were interrupted while being written.
     pub fn clean_partial(&self) {
         for e in std::fs::read_dir(self.root.join(layout::SCENARIOS_DIR))
@@ -151,6 +219,22 @@ impl RunDir {
             bytes,
         )?)
     }
+}
+
+/// Copies the folder `from` to `to` (created), hard-linking files where possible.
+fn copy_tree(from: &Path, to: &Path) -> Result<()> {
+    std::fs::create_dir_all(to).with_context(|| format!("creating {}", to.display()))?;
+    for e in std::fs::read_dir(from).with_context(|| format!("reading {}", from.display()))? {
+        let e = e.with_context(|| format!("reading {}", from.display()))?;
+        let (src, dst) = (e.path(), to.join(e.file_name()));
+        if e.file_type()?.is_dir() {
+            copy_tree(&src, &dst)?;
+        } else if std::fs::hard_link(&src, &dst).is_err() {
+            std::fs::copy(&src, &dst)
+                .with_context(|| format!("copying {} to {}", src.display(), dst.display()))?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

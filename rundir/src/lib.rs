@@ -12,6 +12,8 @@
 //! - [`log`]: [`ScenarioLog`], a run's data in memory, what recordings and
 //!   snapshots are drawn from.
 //! - [`concat`](mod@concat): the suite-level tables from the runs' tables.
+//! - [`shard`]: splitting a suite over machines, `shard.json`, and the
+//!   checks that a set of shard folders is whole before a merge.
 #![warn(missing_docs)]
 
 pub mod concat;
@@ -22,6 +24,7 @@ pub mod log;
 pub mod result;
 pub mod scenario;
 pub mod scores;
+pub mod shard;
 
 pub use error::RunDirError;
 pub use folder::RunDir;

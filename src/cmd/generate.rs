@@ -18,7 +18,10 @@ use trafficloop_core::{Scene, TrackRecorder};
 use trafficloop_dataset::{
     DatasetStats, DatasetWriter, ExtractConfig, Format, Split, Window, extract_scenes,
 };
+use trafficloop_rundir::shard::Shard;
 use trafficloop_scenarios::RunSpec;
+
+use super::dataset_shards;
 
 /// Arguments of `trafficloop generate`.
 #[derive(clap::Args, Debug)]
@@ -41,6 +44,11 @@ pub struct GenerateArgs {
     /// Scenes per native shard.
     #[arg(long, default_value_t = trafficloop_dataset::DEFAULT_SHARD_SIZE)]
     pub shard_size: usize,
+    /// Generate only shard I of N (0-based) of the suite's runs, `I/N`, or
+    /// `auto` to read it from the scheduler's environment (as `run
+    /// --shard`); join the shard folders with `trafficloop merge`.
+    #[arg(long, value_name = "I/N|auto")]
+    pub shard: Option<String>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -62,18 +70,29 @@ pub fn run(args: GenerateArgs) -> Result<()> {
     if args.scenes == Some(0) {
         bail!("--scenes must be at least 1");
     }
-    check_out_dir(&args.out)?;
+    let shard = args.shard.as_deref().map(Shard::from_arg).transpose()?;
+    if shard.is_some() && args.scenes.is_some() {
+        bail!(
+            "--scenes with --shard: a scene count cuts the suite's scene sequence, which one shard cannot see; drop --scenes (each shard writes whole runs) or generate on one machine"
+        );
+    }
     let suite = trafficloop_scenarios::load_suite(&args.suite)
         .with_context(|| format!("loading suite {}", args.suite.display()))?;
-    let runs = suite.runs();
-    if runs.is_empty() {
+    let all = suite.runs();
+    if all.is_empty() {
         bail!("suite {} lists no runs", args.suite.display());
     }
+    let plan = shard.map(|s| dataset_shards::Plan::new(&suite, &all, &args, &window_name, s));
+    let runs: Vec<RunSpec> = match &plan {
+        Some(p) => p.runs_of_shard(&all),
+        None => all,
+    };
+    check_out_dir(&args.out)?;
+    let started = std::time::Instant::now();
     let bar = progress(&args, runs.len());
     let mut writer = DatasetWriter::new(&args.out, format);
     writer.shard_size = args.shard_size.max(1);
-    let mut stats = DatasetStats::default();
-    let mut seeds: Vec<(Split, u64)> = Vec::new();
+    let mut per_run: Vec<RunScenes> = Vec::new();
     let target = args.scenes.unwrap_or(usize::MAX);
     let mut written = 0usize;
     let sequential = runs.iter().any(|r| r.scenario.backend.name() == "sumo");
@@ -90,38 +109,51 @@ pub fn run(args: GenerateArgs) -> Result<()> {
         };
         for (run, scenes) in chunk.iter().zip(results) {
             let scenes = scenes?;
-            let split = Split::of_seed(run.seed);
-            if !seeds.contains(&(split, run.seed)) {
-                seeds.push((split, run.seed));
-            }
+            let mut done = RunScenes::new(run);
             for scene in scenes {
-                stats.add(split, &scene);
-                writer.push(split, scene).context("writing the dataset")?;
+                done.stats.add(done.split, &scene);
+                done.scenes += 1;
+                writer
+                    .push(done.split, scene)
+                    .context("writing the dataset")?;
                 written += 1;
                 if written >= target {
+                    per_run.push(done);
                     bar.inc(1);
                     break 'runs;
                 }
             }
+            per_run.push(done);
             bar.inc(1);
             bar.set_message(format!("{written} scenes"));
         }
     }
     writer.finish().context("writing the dataset")?;
     bar.finish_and_clear();
-    let notes = report_notes(&args, format, &window_name, &seeds, written);
-    stats
-        .write_report(
-            &args.out,
-            &format!("Dataset from suite `{}`", suite.name),
-            &notes,
-        )
-        .context("writing the dataset report")?;
+    let title = format!("Dataset from suite `{}`", suite.name);
+    let suite_arg = args.suite.display().to_string();
+    let about = ReportNotes {
+        suite: &suite_arg,
+        format: format.as_str(),
+        window: &window_name,
+        scenes: args.scenes,
+    };
+    write_report(&args.out, &title, &about, &per_run)?;
+    if let Some(plan) = plan {
+        let shard = plan.shard();
+        plan.write_manifest(&args.out, &per_run, started.elapsed().as_secs_f64())?;
+        if !args.quiet {
+            eprintln!(
+                "shard {}: {written} scenes ({}) written to {}",
+                shard,
+                format.as_str(),
+                args.out.display()
+            );
+        }
+        return Ok(());
+    }
     if written == 0 {
-        bail!(
-            "the suite gave no scene: no agent was valid over a whole {}-step window after warm-up; lengthen the scenario durations or raise the demand",
-            window.len()
-        );
+        bail!("{}", no_scene_message(window));
     }
     if !args.quiet {
         eprintln!(
@@ -132,6 +164,71 @@ pub fn run(args: GenerateArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Why a dataset can have no scene, and what to change.
+pub fn no_scene_message(window: Window) -> String {
+    format!(
+        "the suite gave no scene: no agent was valid over a whole {}-step window after warm-up; lengthen the scenario durations or raise the demand",
+        window.len()
+    )
+}
+
+/// The scenes one run gave: how many, to which split, and their stats.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct RunScenes {
+    /// The run.
+    pub run: String,
+    /// Its seed (which decides the split).
+    pub seed: u64,
+    /// The split its scenes went to.
+    pub split: Split,
+    /// Scenes written.
+    pub scenes: usize,
+    /// Their stats.
+    pub stats: DatasetStats,
+}
+
+impl RunScenes {
+    fn new(run: &RunSpec) -> RunScenes {
+        RunScenes {
+            run: run.run_id().to_string(),
+            seed: run.seed,
+            split: Split::of_seed(run.seed),
+            scenes: 0,
+            stats: DatasetStats::default(),
+        }
+    }
+}
+
+/// What the report's notes say besides the runs.
+pub struct ReportNotes<'a> {
+    /// The suite file as given.
+    pub suite: &'a str,
+    /// Output format name.
+    pub format: &'a str,
+    /// Window name.
+    pub window: &'a str,
+    /// `--scenes`, if given.
+    pub scenes: Option<usize>,
+}
+
+/// Writes the dataset report of `runs` (in suite order) into `out`.
+pub fn write_report(
+    out: &Path,
+    title: &str,
+    about: &ReportNotes,
+    runs: &[RunScenes],
+) -> Result<()> {
+    let mut stats = DatasetStats::default();
+    for r in runs {
+        stats.merge(&r.stats);
+    }
+    let written = runs.iter().map(|r| r.scenes).sum();
+    let notes = report_notes(about, runs, written);
+    stats
+        .write_report(out, title, &notes)
+        .context("writing the dataset report")
 }
 
 /// Simulates one run and cuts its scenes.
@@ -165,7 +262,8 @@ fn simulate(run: &RunSpec, window: Window) -> Result<Vec<Scene>> {
     ))
 }
 
-fn check_out_dir(out: &Path) -> Result<()> {
+/// Refuses an `--out` that is not empty, and creates it.
+pub fn check_out_dir(out: &Path) -> Result<()> {
     if out.exists() {
         let mut entries =
             std::fs::read_dir(out).with_context(|| format!("reading --out {}", out.display()))?;
@@ -193,18 +291,18 @@ fn progress(args: &GenerateArgs, runs: usize) -> ProgressBar {
     bar
 }
 
-fn report_notes(
-    args: &GenerateArgs,
-    format: Format,
-    window: &str,
-    seeds: &[(Split, u64)],
-    written: usize,
-) -> Vec<String> {
+fn report_notes(about: &ReportNotes, runs: &[RunScenes], written: usize) -> Vec<String> {
     let mut notes = vec![
-        format!("suite: `{}`", args.suite.display()),
-        format!("format: `{}`, window: `{window}`", format.as_str()),
+        format!("suite: `{}`", about.suite),
+        format!("format: `{}`, window: `{}`", about.format, about.window),
         "split by simulation seed: seed % 10 == 8 -> val, == 9 -> test, else train".to_string(),
     ];
+    let mut seeds: Vec<(Split, u64)> = Vec::new();
+    for r in runs {
+        if !seeds.contains(&(r.split, r.seed)) {
+            seeds.push((r.split, r.seed));
+        }
+    }
     for split in Split::ALL {
         let s: Vec<String> = seeds
             .iter()
@@ -220,7 +318,7 @@ fn report_notes(
             notes.push(format!("{} seeds: {}", split.as_str(), s.join(", ")));
         }
     }
-    if let Some(n) = args.scenes {
+    if let Some(n) = about.scenes {
         if written < n {
             notes.push(format!("asked for {n} scenes, the suite gave {written}: add seeds or lengthen the scenarios"));
         }

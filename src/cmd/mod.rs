@@ -2,9 +2,11 @@
 
 pub mod ablate;
 pub mod curve;
+pub mod dataset_shards;
 pub mod eval;
 pub mod export;
 pub mod generate;
+pub mod merge;
 pub mod run;
 pub mod train;
 pub mod viz;
@@ -138,4 +140,21 @@ mod tests {
         assert_eq!(pick(7, Some(9)).len(), 7);
         assert_eq!(pick(7, None).len(), 7);
     }
+}
+
+/// A progress bar over `n` items on stderr, `what` after the count
+/// (hidden when quiet).
+pub fn bar(n: u64, what: &str, quiet: bool) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(n);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "[{{bar:30}}] {{pos}}/{{len}} {what} ({{elapsed}}<{{eta}})"
+        ))
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar
 }

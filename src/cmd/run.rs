@@ -3,6 +3,7 @@
 use crate::runner::{self, RunRequest, SuiteOptions};
 use std::path::PathBuf;
 use trafficloop_predictor::registry;
+use trafficloop_rundir::shard::Shard;
 
 /// The predictors `trafficloop run` scores when none is named: DF-RNN with
 /// the shipped checkpoint, and the lane-following baseline beside it for
@@ -35,6 +36,13 @@ pub struct RunArgs {
     /// Scenario runs in parallel (default: the number of cores).
     #[arg(long, short = 'j')]
     pub jobs: Option<usize>,
+    /// Run only shard I of N (0-based) of the suite's runs, `I/N`, or
+    /// `auto` to read it from the scheduler's environment
+    /// (TRAFFICLOOP_SHARD, SLURM_ARRAY_TASK_ID + SLURM_ARRAY_TASK_COUNT,
+    /// JOB_COMPLETION_INDEX + TRAFFICLOOP_SHARD_COUNT); join the shard
+    /// folders with `trafficloop merge` (docs/scaling.md).
+    #[arg(long, value_name = "I/N|auto")]
+    pub shard: Option<String>,
     /// Finish an interrupted run in --out, skipping its finished scenarios.
     #[arg(long, conflicts_with = "overwrite")]
     pub resume: bool,
@@ -57,6 +65,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         }
         return Ok(());
     }
+    let shard = args.shard.as_deref().map(Shard::from_arg).transpose()?;
     let suite = match args.suite {
         Some(s) => s,
         None => crate::shipped::path(crate::shipped::DEFAULT_SUITE)?,
@@ -92,6 +101,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         suite,
         out,
         options,
+        shard,
         resume: args.resume,
         overwrite: args.overwrite,
         quiet: args.quiet,

@@ -5,7 +5,9 @@ pub mod backend;
 mod closed_loop;
 mod ego;
 pub mod execute;
+pub mod merge;
 mod observers;
+mod outputs;
 pub mod progress;
 mod report;
 pub mod scenes;
@@ -13,13 +15,13 @@ pub mod suite;
 pub mod summary;
 pub mod worker;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
-use trafficloop_rundir::concat::concat_parquet;
-use trafficloop_rundir::{RunDir, layout};
+use trafficloop_rundir::RunDir;
+use trafficloop_rundir::shard::Shard;
 
 pub use suite::SuiteOptions;
 
@@ -31,6 +33,8 @@ pub struct RunRequest {
     pub out: PathBuf,
     /// How to run it.
     pub options: SuiteOptions,
+    /// Only this shard of the suite's runs (`--shard I/N`).
+    pub shard: Option<Shard>,
     /// Skip runs already finished in `out`.
     pub resume: bool,
     /// Replace an existing output directory.
@@ -39,7 +43,8 @@ pub struct RunRequest {
     pub quiet: bool,
 }
 
-/// Runs a suite and writes every output; returns the summary path.
+/// Runs a suite (or one shard of it) and writes every output; returns the
+/// summary path.
 pub fn run(req: RunRequest) -> Result<PathBuf> {
     let started = Instant::now();
     let suite = trafficloop_scenarios::load_suite(&req.suite)?;
@@ -47,9 +52,19 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
     for name in &req.options.predictors {
         trafficloop_predictor::registry::by_name(name, &req.options.predictor_options)?;
     }
+    let all = suite::jobs(&suite, &req.options.predictors);
+    let split = req.shard.map(|s| merge::split(&all, s.count));
+    let runs: Vec<suite::Job> = match (split, req.shard) {
+        (Some(split), Some(shard)) => all
+            .into_iter()
+            .zip(split)
+            .filter(|(_, s)| *s == shard.index)
+            .map(|(j, _)| j)
+            .collect(),
+        _ => all,
+    };
     let dir = RunDir::prepare(&req.out, req.resume, req.overwrite)?;
     dir.clean_partial();
-    let runs = suite::jobs(&suite, &req.options.predictors);
     if req.resume {
         suite::check_resumable(&runs, &dir, &req.options.predictor_options)?;
     }
@@ -63,9 +78,15 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
     let display = progress::Display::new(runs.len(), req.quiet);
     let counters = progress::Progress::default();
     let outcome = display.watch(&counters, || {
-        suite::run_suite(&suite, &dir, &req.options, &counters, &cancel, &|_| {
-            display.finished_one()
-        })
+        suite::run_suite(
+            &suite,
+            &runs,
+            &dir,
+            &req.options,
+            &counters,
+            &cancel,
+            &|_| display.finished_one(),
+        )
     })?;
     if cancel.load(Ordering::SeqCst) {
         anyhow::bail!(
@@ -75,49 +96,18 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
             dir.root().display()
         );
     }
-    let summary = summary::build(
-        &suite.name,
-        &req.options.predictors,
-        &outcome.results,
-        &outcome.failed,
-        started.elapsed().as_secs_f64(),
-    );
-    let finished: Vec<String> = outcome.results.iter().map(|r| r.run.clone()).collect();
-    concat_parquet(
-        &finished
-            .iter()
-            .map(|r| dir.run_path(r).join(layout::FORECASTS))
-            .collect::<Vec<_>>(),
-        &dir.root().join(layout::FORECASTS),
-    )?;
-    concat_parquet(
-        &finished
-            .iter()
-            .map(|r| dir.run_path(r).join(layout::TRACKS))
-            .collect::<Vec<_>>(),
-        &dir.root().join(layout::TRACKS),
-    )?;
-    if req.options.rrd {
-        let dirs: Vec<PathBuf> = finished.iter().map(|r| dir.run_path(r)).collect();
-        artifacts::write_suite_recording(dir.root(), &dirs)?;
+    let outputs = outputs::SuiteOutputs {
+        suite: &suite.name,
+        predictors: &req.options.predictors,
+        results: &outcome.results,
+        failed: &outcome.failed,
+        wall_s: started.elapsed().as_secs_f64(),
+        rrd: req.options.rrd,
+    };
+    let path = outputs.write(&dir)?;
+    if let Some(shard) = req.shard {
+        merge::write_manifest(&dir, &suite, &req.options, shard, &outcome, started)?;
     }
-    let snapshots: Vec<(String, String)> = finished
-        .iter()
-        .filter(|r| dir.run_path(r).join(layout::SNAPSHOT).is_file())
-        .map(|r| {
-            (
-                r.clone(),
-                format!("{}/{r}/{}", layout::SCENARIOS_DIR, layout::SNAPSHOT),
-            )
-        })
-        .collect();
-    let json = serde_json::to_string_pretty(&summary).context("encoding summary.json")?;
-    dir.write_atomic(
-        layout::SUMMARY_MD,
-        report::render(&summary, &snapshots).as_bytes(),
-    )?;
-    dir.write_atomic(layout::SUMMARY_JSON, json.as_bytes())?;
-    let path = dir.root().join(layout::SUMMARY_JSON);
     if !req.quiet {
         eprintln!(
             "trafficloop: {} scenario runs ({} resumed, {} failed) -> {}",

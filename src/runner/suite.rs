@@ -30,7 +30,7 @@ pub struct SuiteOptions {
 }
 
 /// A run that failed, reported in the summary while the suite goes on.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct FailedRun {
     /// Run name.
     pub run: String,
@@ -86,6 +86,37 @@ impl Job {
         }
         Ok(format!("{:016x}", fnv1a(text.as_bytes())))
     }
+}
+
+impl Job {
+    /// The job's estimated cost, for balancing shards: its simulation's
+    /// [`simulation_cost`] x its predictors.
+    pub fn cost(&self) -> f64 {
+        simulation_cost(&self.spec) * self.predictors.len() as f64
+    }
+}
+
+/// A run's estimated simulation cost, for balancing shards: simulated
+/// steps x (1 + requested agents per hour / 1000). Only its ratios to other
+/// runs' costs matter.
+pub fn simulation_cost(spec: &RunSpec) -> f64 {
+    let s = &spec.scenario;
+    let steps = (s.warmup_s + s.duration_s) / s.dt;
+    let d = &s.demand;
+    let per_hour =
+        d.default_per_hour + d.flows.iter().map(|(_, v)| v).sum::<f64>() + d.pedestrians_per_hour;
+    steps * (1.0 + per_hour.max(0.0) / 1000.0)
+}
+
+/// The fingerprint of a whole suite run: every job's id and fingerprint in
+/// suite order, and this trafficloop's version. Shards of one suite share
+/// it; anything that changes a result changes it.
+pub fn suite_fingerprint(suite: &str, jobs: &[Job], opts: &PredictorOptions) -> Result<String> {
+    let mut text = format!("{}|{suite}|", env!("CARGO_PKG_VERSION"));
+    for j in jobs {
+        text.push_str(&format!("{}={}|", j.id, j.fingerprint(opts)?));
+    }
+    Ok(format!("{:016x}", fnv1a(text.as_bytes())))
 }
 
 /// The file predictor `name` loads, whose content is part of a fingerprint.
@@ -187,16 +218,17 @@ pub fn file_safe(name: &str) -> String {
     format!("{}-{hash:016x}", tail.trim_start_matches('.'))
 }
 
-/// Runs the suite into `dir`; `done` reports each finished run to the progress display.
+/// Runs `runs` (jobs of `suite`) into `dir`; `done` reports each finished
+/// run to the progress display.
 pub fn run_suite(
     suite: &Suite,
+    runs: &[Job],
     dir: &RunDir,
     opts: &SuiteOptions,
     progress: &Progress,
     cancel: &AtomicBool,
     done: &(dyn Fn(&str) + Sync),
 ) -> Result<SuiteOutcome> {
-    let runs = jobs(suite, &opts.predictors);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
         .build()

@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# Sharded suite runs on Ray, in one run (benches/ray/README.md):
+#   1. the wall time of one suite (8 runs of a short road scenario, cv +
+#      lane-follow) through `python -m trafficloop.ray --shards 4` on a local
+#      Ray cluster with 1 and with 2 worker nodes of 1 CPU each (the head
+#      node has no CPUs: it only schedules), the ratio, and the same suite as
+#      one `trafficloop run -j 1` without Ray for reference;
+#   2. `trafficloop merge` per 1,000 scenario runs: RAY_BENCH_MERGE_RUNS tiny
+#      runs (default 400) are run in 4 shards without Ray, and only the merge
+#      is timed (best of 3), scaled to 1,000 runs.
+# Binary: $TRAFFICLOOP_BIN, else the release build if it has --shard, else the
+# debug build. Python: .venv-ref (scripts/bootstrap; needs ray).
+set -euo pipefail
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+cd "$root"
+target="${CARGO_TARGET_DIR:-$HOME/.cache/trafficloop/target}"
+bin="${TRAFFICLOOP_BIN:-}"
+if [ -z "$bin" ]; then
+  if "$target/release/trafficloop" run --help 2>/dev/null | grep -q -- '--shard'; then
+    bin="$target/release/trafficloop"
+  else
+    bin="$target/debug/trafficloop"
+  fi
+fi
+[ -x "$bin" ] || { echo "bench: no trafficloop binary at $bin (cargo build, or set TRAFFICLOOP_BIN)" >&2; exit 1; }
+py="$root/.venv-ref/bin/python"
+"$py" -c 'import ray' 2>/dev/null || { echo "bench: no ray in .venv-ref (scripts/bootstrap)" >&2; exit 1; }
+work="$(mktemp -d /tmp/tlraybench.XXXXXX)"
+trap 'rm -rf "$work"' EXIT
+
+exec "$py" - "$bin" "$work" "${RAY_BENCH_MERGE_RUNS:-400}" <<'PY'
+import os, subprocess, sys, time
+from pathlib import Path
+
+from ray.cluster_utils import Cluster
+
+from trafficloop.ray import run_suite
+
+binary, work, merge_runs = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3])
+ROAD = """name = "{name}"
+duration_s = {duration}
+warmup_s = {warmup}
+seeds = [0]
+[map]
+generator = "road"
+length = 300
+lanes = 2
+[demand]
+default_per_hour = 600
+"""
+
+
+def suite(folder, name, seeds, duration, warmup):
+    folder.mkdir(parents=True)
+    (folder / "road.toml").write_text(ROAD.format(name=name, duration=duration, warmup=warmup))
+    s = folder / "suite.toml"
+    s.write_text(f'name = "{name}"\nseeds = {list(range(seeds))}\nscenario_files = ["{folder / "road.toml"}"]\n')
+    return s
+
+
+def cli(*args):
+    t = time.monotonic()
+    o = subprocess.run([binary, *map(str, args)], capture_output=True, text=True)
+    if o.returncode != 0:
+        sys.exit(f"bench: trafficloop {' '.join(map(str, args))} failed:\n{o.stderr}")
+    return time.monotonic() - t
+
+
+print(f"binary: {binary} ({'release' if '/release/' in binary else 'debug' if '/debug/' in binary else 'given'})")
+print(f"cores: {os.cpu_count()}")
+bench = suite(work / "suite", "ray-bench", 8, 20, 5)
+single = cli("run", bench, "-p", "cv,lane-follow", "--out", work / "single", "-q", "-j", 1)
+
+times = {}
+for nodes in (1, 2):
+    temp = Path(f"/tmp/tlrb{nodes}-{os.getpid()}")
+    c = Cluster(initialize_head=True, head_node_args={"num_cpus": 0, "temp_dir": str(temp)})
+    try:
+        for _ in range(nodes):
+            c.add_node(num_cpus=1, temp_dir=str(temp))
+        c.wait_for_nodes()
+        t = time.monotonic()
+        run_suite(bench, 4, work / f"ray{nodes}", c.address, binary=binary, predictors="cv,lane-follow", quiet=True)
+        times[nodes] = time.monotonic() - t
+    finally:
+        c.shutdown()
+        subprocess.run(["rm", "-rf", str(temp)])
+    for name in ("forecasts.parquet", "tracks.parquet"):
+        if (work / f"ray{nodes}" / name).read_bytes() != (work / "single" / name).read_bytes():
+            sys.exit(f"bench: {name} of the {nodes}-node run differs from the single-machine run")
+
+print()
+print("== one suite: 8 scenario runs (road, 20 s + 5 s warm-up, cv + lane-follow), --shards 4 ==")
+print(f"trafficloop run -j 1, no Ray          {single:7.1f} s")
+print(f"Ray, 1 worker node  (1 CPU)           {times[1]:7.1f} s")
+print(f"Ray, 2 worker nodes (1 CPU each)      {times[2]:7.1f} s")
+print(f"ratio 1 node / 2 nodes                {times[1] / times[2]:7.2f}x")
+
+tiny = suite(work / "tiny", "merge-bench", merge_runs, 6, 0)
+shard_dirs = [work / "tiny-shards" / str(i) for i in range(4)]
+t = time.monotonic()
+for i, d in enumerate(shard_dirs):
+    cli("run", tiny, "-p", "cv", "--shard", f"{i}/4", "--out", d, "-q")
+made = time.monotonic() - t
+merges = [cli("merge", work / "merged", *shard_dirs, "-q", *(["--overwrite"] if k else [])) for k in range(3)]
+best = min(merges)
+runs = len(list((work / "merged" / "scenarios").iterdir()))
+assert runs == merge_runs, (runs, merge_runs)
+print()
+print(f"== trafficloop merge: {runs} tiny scenario runs (road, 6 s, cv) in 4 shards (made in {made:.0f} s) ==")
+print(f"merge, best of 3                      {best:7.2f} s  (all: {', '.join(f'{m:.2f}' for m in merges)})")
+print(f"merge per 1,000 scenario runs         {best * 1000 / runs:7.2f} s")
+PY
