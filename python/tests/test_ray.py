@@ -25,13 +25,16 @@ BIN = os.environ.get("TRAFFICLOOP_BIN") or os.path.join(TARGET, "debug", "traffi
 PREDICTORS = "cv,lane-follow"
 SEEDS = 8
 TIMING = {"wall_s", "latency_ms_per_scene"}
+# A run's result.json also times its predictors (`latency.seconds`).
+RUN_TIMING = TIMING | {"seconds"}
 
-# A short single-road scenario (rapier backend); the suite runs it for SEEDS seeds.
+# A short single-road scenario (rapier backend), about a second a run with
+# the debug build; the suite runs it for SEEDS seeds.
 ROAD = """\
 name = "ray_road"
-description = "short straight road for the Ray tests"
+description = "short busy straight road for the Ray tests"
 duration_s = {duration}
-warmup_s = 2
+warmup_s = 10
 seeds = [0]
 
 [map]
@@ -40,11 +43,11 @@ length = 300
 lanes = 2
 
 [demand]
-default_per_hour = 600
+default_per_hour = 2400
 """
 
 
-def write_suite(folder: Path, duration: int = 12, seeds: int = SEEDS) -> Path:
+def write_suite(folder: Path, duration: int = 90, seeds: int = SEEDS) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     road = folder / "road.toml"
     road.write_text(ROAD.format(duration=duration))
@@ -55,12 +58,42 @@ def write_suite(folder: Path, duration: int = 12, seeds: int = SEEDS) -> Path:
     return suite
 
 
-def without_timing(x):
+def without_timing(x, timing=TIMING):
     if isinstance(x, dict):
-        return {k: without_timing(v) for k, v in x.items() if k not in TIMING}
+        return {k: without_timing(v, timing) for k, v in x.items() if k not in timing}
     if isinstance(x, list):
-        return [without_timing(v) for v in x]
+        return [without_timing(v, timing) for v in x]
     return x
+
+
+def first_difference(a, b, path="$"):
+    """Where two JSON values first differ (None if they do not)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        if list(a) != list(b):
+            return f"{path}: keys {list(a)} != {list(b)}"
+        for k in a:
+            d = first_difference(a[k], b[k], f"{path}.{k}")
+            if d:
+                return d
+        return None
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return f"{path}: {len(a)} items != {len(b)}"
+        for i, (x, y) in enumerate(zip(a, b)):
+            d = first_difference(x, y, f"{path}[{i}]")
+            if d:
+                return d
+        return None
+    return None if a == b else f"{path}: {a!r} != {b!r}"
+
+
+def scenario_order(table_path: Path):
+    """The scenario runs of a joined table in the order they appear."""
+    import pyarrow.compute as pc
+    import pyarrow.parquet as pq
+
+    t = pq.read_table(table_path, columns=["scenario"])
+    return pc.unique(t["scenario"]).to_pylist()
 
 
 def finished(shard: Path) -> dict:
@@ -73,17 +106,30 @@ def finished(shard: Path) -> dict:
 
 
 def assert_same_run(merged: Path, reference: Path) -> None:
-    """``merged`` is what the single-machine run ``reference`` wrote,
-    timings aside."""
-    ref = json.loads((reference / "summary.json").read_text())
-    got = json.loads((merged / "summary.json").read_text())
-    assert without_timing(got) == without_timing(ref)
+    """``merged`` holds what the single-machine run ``reference`` wrote,
+    timings aside: summary.json, the joined tables, and every file of every
+    scenario run."""
+    ref = without_timing(json.loads((reference / "summary.json").read_text()))
+    got = without_timing(json.loads((merged / "summary.json").read_text()))
+    assert got == ref, f"{merged}/summary.json differs from the single-machine one at {first_difference(got, ref)}"
     for name in ("forecasts.parquet", "tracks.parquet"):
         a, b = (merged / name).read_bytes(), (reference / name).read_bytes()
+        if name == "tracks.parquet" and a != b:
+            assert scenario_order(merged / name) == scenario_order(reference / name), f"{merged / name}: runs out of order"
         assert a == b, f"{merged / name} ({len(a)} bytes) differs from the single-machine {name} ({len(b)} bytes)"
-    assert sorted(p.name for p in (merged / "scenarios").iterdir()) == sorted(
-        p.name for p in (reference / "scenarios").iterdir()
-    )
+    runs = sorted(p.name for p in (reference / "scenarios").iterdir())
+    assert sorted(p.name for p in (merged / "scenarios").iterdir()) == runs
+    for run in runs:
+        files = sorted(p.name for p in (reference / "scenarios" / run).iterdir())
+        assert sorted(p.name for p in (merged / "scenarios" / run).iterdir()) == files, run
+        for f in files:
+            a, b = merged / "scenarios" / run / f, reference / "scenarios" / run / f
+            if f == "result.json":
+                x = without_timing(json.loads(a.read_text()), RUN_TIMING)
+                y = without_timing(json.loads(b.read_text()), RUN_TIMING)
+                assert x == y, f"{a} differs from the single-machine one at {first_difference(x, y)}"
+            else:
+                assert a.read_bytes() == b.read_bytes(), f"{a} differs from the single-machine run's"
 
 
 def launcher(suite: Path, shards: int, out: Path, cluster, *extra: str, wait: bool = True):
@@ -222,7 +268,7 @@ def test_a_killed_worker_is_retried_and_keeps_the_finished_runs(binary, suite, r
                     victim = i
                     break
             else:
-                time.sleep(0.05)
+                time.sleep(0.01)
         child = shard_child(binary, dirs[victim], victim, 2)
         assert child is not None, f"no `trafficloop run --shard {victim}/2` process"
         worker = parent_of(child)

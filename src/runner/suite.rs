@@ -78,10 +78,7 @@ impl Job {
             text.push_str(p);
             text.push('|');
             if let Some(path) = loaded_file(p, opts) {
-                let bytes = std::fs::read(&path).with_context(|| {
-                    format!("reading {} (for the run fingerprint)", path.display())
-                })?;
-                text.push_str(&format!("{:016x}|", fnv1a(&bytes)));
+                text.push_str(&format!("{:016x}|", file_hash(&path)?));
             }
         }
         Ok(format!("{:016x}", fnv1a(text.as_bytes())))
@@ -117,6 +114,22 @@ pub fn suite_fingerprint(suite: &str, jobs: &[Job], opts: &PredictorOptions) -> 
         text.push_str(&format!("{}={}|", j.id, j.fingerprint(opts)?));
     }
     Ok(format!("{:016x}", fnv1a(text.as_bytes())))
+}
+
+/// The FNV-1a hash of a file's bytes, read once per process and path (a
+/// suite of many runs names the same checkpoint in every fingerprint).
+fn file_hash(path: &std::path::Path) -> Result<u64> {
+    static HASHES: std::sync::Mutex<Vec<(std::path::PathBuf, u64)>> =
+        std::sync::Mutex::new(Vec::new());
+    let mut known = HASHES.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, h)) = known.iter().find(|(p, _)| p == path) {
+        return Ok(*h);
+    }
+    let bytes = std::fs::read(path)
+        .with_context(|| format!("reading {} (for the run fingerprint)", path.display()))?;
+    let h = fnv1a(&bytes);
+    known.push((path.to_path_buf(), h));
+    Ok(h)
 }
 
 /// The file predictor `name` loads, whose content is part of a fingerprint.
