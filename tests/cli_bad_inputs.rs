@@ -13,6 +13,20 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// What a failed command left in its `--out {tmp}/out`: a summary or a
+/// finished run (a refused input must not start writing results).
+fn results_left(out: &Path) -> Option<String> {
+    if out.join("summary.json").exists() {
+        return Some("summary.json".into());
+    }
+    let runs = std::fs::read_dir(out.join("scenarios")).ok()?;
+    let names: Vec<String> = runs
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    (!names.is_empty()).then(|| format!("scenarios/{}", names.join(", scenarios/")))
+}
+
 /// The shipped checkpoint with the given `table.field` values in its header
 /// config and the checksum recomputed.
 fn tampered_checkpoint(edits: &serde_json::Map<String, Value>, out: &Path) {
@@ -74,6 +88,8 @@ fn every_bad_input_of_the_corpus_is_a_clear_error() {
             failures.push(format!("{what}: panicked\n{stderr}"));
         } else if !stderr.contains(expect) {
             failures.push(format!("{what}: `{expect}` not in stderr:\n{stderr}"));
+        } else if let Some(left) = results_left(&tmp.path().join("out")) {
+            failures.push(format!("{what}: failed but left {left}"));
         }
     }
     assert!(

@@ -52,6 +52,44 @@ pub struct ForecastRequest<'a> {
     pub modes: usize,
 }
 
+/// What a scenario or dataset will ask of a predictor, known before anything
+/// runs, so that a predictor that cannot serve it says so at once instead of
+/// failing a run halfway.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForecastSetting {
+    /// Time step of the scenes (s).
+    pub dt: f64,
+    /// Observed history steps of the scenes.
+    pub obs_steps: usize,
+    /// Future steps asked.
+    pub horizon: usize,
+    /// Modes asked.
+    pub modes: usize,
+}
+
+/// The part of a [`ForecastSetting`] a predictor refuses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SettingField {
+    /// [`ForecastSetting::dt`].
+    Dt,
+    /// [`ForecastSetting::obs_steps`].
+    ObsSteps,
+    /// [`ForecastSetting::horizon`].
+    Horizon,
+    /// [`ForecastSetting::modes`].
+    Modes,
+}
+
+/// Why a predictor cannot serve a setting: the field, and what to change.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{message}")]
+pub struct SettingMismatch {
+    /// The field at fault.
+    pub field: SettingField,
+    /// What is wrong and the fix.
+    pub message: String,
+}
+
 /// Errors a forecaster can report.
 #[derive(Debug, thiserror::Error)]
 pub enum ForecastError {
@@ -72,6 +110,13 @@ pub trait Forecaster: Send {
     /// Whether it reads the ground-truth future (only the oracle).
     fn needs_future(&self) -> bool {
         false
+    }
+
+    /// Refuses a setting it cannot serve (a shorter history than it reads,
+    /// another time step, a longer horizon than it forecasts). The runner
+    /// asks before simulating; the default accepts every setting.
+    fn check_setting(&self, _setting: &ForecastSetting) -> Result<(), SettingMismatch> {
+        Ok(())
     }
 
     /// Forecasts every target of the request, in the order given.

@@ -24,7 +24,10 @@ pub mod traffic;
 pub mod window;
 
 pub use agent::{AgentId, AgentKind, AgentState, Maneuver, Track};
-pub use forecast::{Forecast, ForecastError, ForecastRequest, Forecaster};
+pub use forecast::{
+    Forecast, ForecastError, ForecastRequest, ForecastSetting, Forecaster, SettingField,
+    SettingMismatch,
+};
 pub use geom::{P2, Polyline, V2};
 pub use map::{Lane, LaneId, LaneKind, Map, MapSpec};
 pub use run_id::RunId;

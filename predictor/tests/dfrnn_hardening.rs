@@ -313,3 +313,47 @@ fn a_validation_that_scores_nothing_has_no_metrics_not_perfect_ones() {
     let v = validate(&model, &inputs, &cfg, &device);
     assert!(v.forecasts > 0 && v.min_ade_k6.is_finite(), "{v:?}");
 }
+
+#[test]
+fn a_setting_the_checkpoint_cannot_serve_is_refused_before_any_forecast() {
+    use trafficloop_core::{ForecastSetting, Forecaster, SettingField};
+    let model = DfRnn::from_checkpoint(&shipped()).unwrap();
+    let cfg = model.model().cfg.clone();
+    let fits = ForecastSetting {
+        dt: cfg.dt,
+        obs_steps: cfg.obs_steps,
+        horizon: cfg.fut_steps,
+        modes: 6,
+    };
+    model.check_setting(&fits).unwrap();
+    // A longer history than the model reads is fine (it reads the last steps).
+    model
+        .check_setting(&ForecastSetting {
+            obs_steps: cfg.obs_steps + 30,
+            horizon: 1,
+            ..fits
+        })
+        .unwrap();
+    let refused = |s: ForecastSetting| model.check_setting(&s).unwrap_err();
+    let e = refused(ForecastSetting {
+        obs_steps: 2,
+        ..fits
+    });
+    assert_eq!(e.field, SettingField::ObsSteps);
+    assert!(
+        e.message
+            .contains(&format!("reads {} observed steps", cfg.obs_steps)),
+        "{e}"
+    );
+    let e = refused(ForecastSetting {
+        horizon: cfg.fut_steps + 1,
+        ..fits
+    });
+    assert_eq!(e.field, SettingField::Horizon);
+    let e = refused(ForecastSetting {
+        dt: cfg.dt / 2.0,
+        ..fits
+    });
+    assert_eq!(e.field, SettingField::Dt);
+    assert!(e.message.contains("model.dt"), "{e}");
+}

@@ -122,6 +122,41 @@ pub fn scene_bar(n: usize, quiet: bool, what: &str) -> ProgressBar {
     bar
 }
 
+/// Refuses a predictor that cannot serve the scenes (their time step, their
+/// history, the horizon) before any scene is forecast.
+fn check_settings(
+    scenes: &[trafficloop_core::Scene],
+    predictors: &[Box<dyn trafficloop_core::Forecaster>],
+    horizon: usize,
+    dir: &Path,
+) -> Result<()> {
+    let mut settings: Vec<trafficloop_core::ForecastSetting> = Vec::new();
+    for s in scenes {
+        let setting = trafficloop_core::ForecastSetting {
+            dt: s.dt,
+            obs_steps: s.obs_steps,
+            horizon,
+            modes: 6,
+        };
+        if !settings.contains(&setting) {
+            settings.push(setting);
+        }
+    }
+    for p in predictors {
+        for st in &settings {
+            p.check_setting(st).map_err(|m| {
+                anyhow::anyhow!(
+                    "{}: scenes of {} s steps with {} observed steps: {m}",
+                    dir.display(),
+                    st.dt,
+                    st.obs_steps
+                )
+            })?;
+        }
+    }
+    Ok(())
+}
+
 /// Runs the subcommand.
 pub fn run(mut args: EvalArgs) -> Result<()> {
     let dir = split_folder(&args.data, &args.split);
@@ -163,6 +198,7 @@ pub fn run(mut args: EvalArgs) -> Result<()> {
         .iter()
         .map(|n| registry::by_name(n, &opts))
         .collect::<Result<Vec<_>, _>>()?;
+    check_settings(&scenes, &predictors, horizon.steps, &dir)?;
     let mut scores = Vec::new();
     if let Some((name, matched)) = submission {
         let bar = scene_bar(scenes.len(), args.quiet, "submission");

@@ -48,9 +48,13 @@ pub struct RunRequest {
 pub fn run(req: RunRequest) -> Result<PathBuf> {
     let started = Instant::now();
     let suite = trafficloop_scenarios::load_suite(&req.suite)?;
-    // Unknown predictor names fail before anything is simulated or written.
+    // Unknown predictor names, and predictors that cannot serve a scenario's
+    // forecasting setting, fail before anything is simulated or written.
     for name in &req.options.predictors {
-        trafficloop_predictor::registry::by_name(name, &req.options.predictor_options)?;
+        let p = trafficloop_predictor::registry::by_name(name, &req.options.predictor_options)?;
+        for spec in &suite.scenarios {
+            suite::check_setting(p.as_ref(), spec)?;
+        }
     }
     let all = suite::jobs(&suite, &req.options.predictors);
     let split = req.shard.map(|s| merge::split(&all, s.count));

@@ -8,12 +8,12 @@ use anyhow::{Context, Result};
 use rayon::prelude::*;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
-use trafficloop_core::RunId;
+use trafficloop_core::{ForecastSetting, Forecaster, RunId, SettingField};
 use trafficloop_metrics::PredictionAccumulator;
 use trafficloop_predictor::registry::{self, PredictorOptions};
 use trafficloop_rundir::{PredictorResult, RunDir, RunKeys, RunResult, layout};
 use trafficloop_scenarios::spec::fnv1a;
-use trafficloop_scenarios::{Backend, RunSpec, Suite};
+use trafficloop_scenarios::{Backend, RunSpec, ScenarioSpec, Suite};
 
 /// How to run a suite.
 pub struct SuiteOptions {
@@ -177,6 +177,27 @@ pub fn check_resumable(jobs: &[Job], dir: &RunDir, opts: &PredictorOptions) -> R
         }
     }
     Ok(())
+}
+
+/// Refuses a scenario whose forecasting setting `predictor` cannot serve,
+/// naming the scenario's file, line and field.
+pub fn check_setting(predictor: &dyn Forecaster, spec: &ScenarioSpec) -> Result<()> {
+    let f = &spec.forecasting;
+    let setting = ForecastSetting {
+        dt: spec.dt,
+        obs_steps: f.obs_steps,
+        horizon: f.fut_steps,
+        modes: f.modes,
+    };
+    predictor.check_setting(&setting).map_err(|m| {
+        let field = match m.field {
+            SettingField::Dt => "dt",
+            SettingField::ObsSteps => "forecasting.obs_steps",
+            SettingField::Horizon => "forecasting.fut_steps",
+            SettingField::Modes => "forecasting.modes",
+        };
+        anyhow::Error::from(spec.error(field, m.message))
+    })
 }
 
 /// The jobs of a suite, in suite order.

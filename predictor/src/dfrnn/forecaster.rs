@@ -22,7 +22,10 @@ use burn::tensor::activation::softmax;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use trafficloop_core::{AgentId, Forecast, ForecastError, ForecastRequest, Forecaster, Scene};
+use trafficloop_core::{
+    AgentId, Forecast, ForecastError, ForecastRequest, ForecastSetting, Forecaster, Scene,
+    SettingField, SettingMismatch,
+};
 
 use super::checkpoint::{Checkpoint, CheckpointError};
 use super::data::batch::Batch;
@@ -165,21 +168,10 @@ impl DfRnn {
                 "dfrnn: asked for {modes} modes and {horizon} steps; both must be >= 1"
             )));
         }
-        let cfg = &self.model.cfg;
-        if horizon > cfg.fut_steps {
-            let model = match &self.checkpoint {
-                Some(p) => format!("the checkpoint {}", p.display()),
-                None => "this model".to_string(),
-            };
-            return Err(ForecastError::BadInput(format!(
-                "dfrnn: {model} was trained to forecast {} future steps ({:.1} s), not the {horizon} steps ({:.1} s) asked: ask for at most {} steps (`trafficloop eval --horizon {}`; in a scenario file `forecasting.fut_steps`) or use a checkpoint trained on {horizon}-step futures (`trafficloop train` with `model.fut_steps = {horizon}` on data of that window, e.g. `trafficloop generate --window av2`)",
-                cfg.fut_steps,
-                cfg.fut_steps as f64 * cfg.dt,
-                horizon as f64 * cfg.dt,
-                cfg.fut_steps,
-                cfg.fut_steps
-            )));
+        if horizon > self.model.cfg.fut_steps {
+            return Err(ForecastError::BadInput(self.horizon_refusal(horizon)));
         }
+        let cfg = &self.model.cfg;
         let bad = |e: super::data::features::FeatureError| ForecastError::BadInput(e.to_string());
         let failed = |e| ForecastError::Failed(format!("{e:?}"));
         // One input scene per group of nearby targets, centred on its first.
@@ -316,9 +308,69 @@ struct Outputs {
     std: Vec<f32>,
 }
 
+impl DfRnn {
+    /// How messages name the model.
+    fn what(&self) -> String {
+        match &self.checkpoint {
+            Some(p) => format!("the checkpoint {}", p.display()),
+            None => "this model".to_string(),
+        }
+    }
+
+    /// Why `horizon` future steps cannot be forecast, and what to do.
+    fn horizon_refusal(&self, horizon: usize) -> String {
+        let cfg = &self.model.cfg;
+        format!(
+            "dfrnn: {} was trained to forecast {} future steps ({:.1} s), not the {horizon} steps ({:.1} s) asked: ask for at most {} steps (`trafficloop eval --horizon {}`; in a scenario file `forecasting.fut_steps`) or use a checkpoint trained on {horizon}-step futures (`trafficloop train` with `model.fut_steps = {horizon}` on data of that window, e.g. `trafficloop generate --window av2`)",
+            self.what(),
+            cfg.fut_steps,
+            cfg.fut_steps as f64 * cfg.dt,
+            horizon as f64 * cfg.dt,
+            cfg.fut_steps,
+            cfg.fut_steps
+        )
+    }
+}
+
 impl Forecaster for DfRnn {
     fn name(&self) -> &str {
         "dfrnn"
+    }
+
+    fn check_setting(&self, s: &ForecastSetting) -> Result<(), SettingMismatch> {
+        let cfg = &self.model.cfg;
+        let refuse = |field, message| Err(SettingMismatch { field, message });
+        if s.obs_steps < cfg.obs_steps {
+            return refuse(
+                SettingField::ObsSteps,
+                format!(
+                    "dfrnn: {} reads {} observed steps (model.obs_steps), the scenes have {}: observe at least {} steps, or use a checkpoint trained with model.obs_steps <= {}",
+                    self.what(),
+                    cfg.obs_steps,
+                    s.obs_steps,
+                    cfg.obs_steps,
+                    s.obs_steps
+                ),
+            );
+        }
+        if s.horizon > cfg.fut_steps {
+            return refuse(SettingField::Horizon, self.horizon_refusal(s.horizon));
+        }
+        if (s.dt - cfg.dt).abs() > 1e-9 * cfg.dt.abs().max(1.0) {
+            return refuse(
+                SettingField::Dt,
+                format!(
+                    "dfrnn: {} was trained on {} s steps (model.dt), the scenes step {} s: its velocities and horizons would be off by {:.2}x; use scenes at {} s, or a checkpoint trained on data at {} s",
+                    self.what(),
+                    cfg.dt,
+                    s.dt,
+                    s.dt / cfg.dt,
+                    cfg.dt,
+                    s.dt
+                ),
+            );
+        }
+        Ok(())
     }
 
     fn forecast(&mut self, request: &ForecastRequest<'_>) -> Result<Vec<Forecast>, ForecastError> {
