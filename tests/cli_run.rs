@@ -107,6 +107,27 @@ fn summary_has_every_field_with_sane_values() {
 }
 
 #[test]
+fn the_oracle_is_perfectly_stable_and_the_baselines_are_not() {
+    let (_, s) = reference_run();
+    let st = |p: &str, f: &str| s["predictors"][p]["stability"][f].clone();
+    for p in ["oracle", "cv", "lane-follow"] {
+        let pairs = st(p, "pairs").as_u64().unwrap();
+        assert!(pairs > 100, "{p}: {pairs} pairs");
+    }
+    // The oracle forecasts the one future there is, whenever it is asked.
+    assert_eq!(st("oracle", "top_mode_change_m").as_f64(), Some(0.0));
+    assert_eq!(st("oracle", "best_match_change_m").as_f64(), Some(0.0));
+    assert_eq!(st("oracle", "top_mode_switch_rate").as_f64(), Some(0.0));
+    // Constant velocity follows each new velocity estimate; lane following
+    // can re-rank its branches.
+    let cv = st("cv", "top_mode_change_m").as_f64().unwrap();
+    assert!(cv > 0.0 && cv < 5.0, "cv top-mode change {cv}");
+    let lf = st("lane-follow", "best_match_change_m").as_f64().unwrap();
+    let lf_top = st("lane-follow", "top_mode_change_m").as_f64().unwrap();
+    assert!(lf <= lf_top, "best match {lf} <= top mode {lf_top}");
+}
+
+#[test]
 fn oracle_is_perfect_and_baselines_behave() {
     let (_, s) = reference_run();
     assert_eq!(metric(s, "oracle", "min_ade_k6"), 0.0);

@@ -8,7 +8,8 @@
 //! the [`Simulator`] trait every backend implements ([`simulator`]), traffic
 //! demand ([`traffic`]), the recorder that turns a running simulation into
 //! tracks ([`track_recorder`]), and the identities every output shares: run
-//! and scene names ([`run_id`]) and forecasting windows ([`window`]). No physics engine: the backends live in
+//! and scene names ([`run_id`]), forecasting windows ([`window`]) and
+//! sweep points ([`sweep`]). No physics engine: the backends live in
 //! `trafficloop-sim`, and everything else depends on this crate alone.
 #![warn(missing_docs)]
 
@@ -19,6 +20,7 @@ pub mod map;
 pub mod run_id;
 pub mod scene;
 pub mod simulator;
+pub mod sweep;
 pub mod track_recorder;
 pub mod traffic;
 pub mod window;
@@ -33,6 +35,7 @@ pub use map::{Lane, LaneId, LaneKind, Map, MapSpec};
 pub use run_id::RunId;
 pub use scene::Scene;
 pub use simulator::{EgoCommand, SimError, SimEvent, Simulator};
+pub use sweep::SweepValue;
 pub use track_recorder::TrackRecorder;
 pub use traffic::{TrafficConfig, Uniform};
 pub use window::Window;

@@ -26,6 +26,7 @@ pub mod excursion;
 pub mod modes;
 pub mod prune;
 pub mod score;
+pub mod stability;
 pub mod summary;
 pub mod truth;
 pub mod validate;
@@ -47,5 +48,6 @@ pub use score::{
     ForecastEvaluation, ForecastScore, HORIZONS_S, HorizonScore, K_VALUES, LOW_PROB_THRESHOLD,
     MISS_THRESHOLD_M, ScoreContext, evaluate_forecast, score_forecast,
 };
+pub use stability::{Manoeuvre, StabilityPair, StabilityStats, StabilitySummary};
 pub use summary::{GroupSummary, MetricBlock, PredictionSummary};
 pub use truth::ground_truth;

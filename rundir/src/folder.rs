@@ -254,6 +254,7 @@ mod tests {
             has_ego: false,
             closed_loop: Default::default(),
             fingerprint: "f".into(),
+            sweep: Vec::new(),
         }
     }
 

@@ -2,8 +2,8 @@
 //! rebuild the suite summary on `--resume` without re-simulating.
 
 use serde::{Deserialize, Serialize};
-use trafficloop_metrics::PredictionAccumulator;
 use trafficloop_metrics::closed_loop::ClosedLoopStats;
+use trafficloop_metrics::{PredictionAccumulator, StabilityStats};
 
 /// Time a predictor spent forecasting during a run.
 #[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
@@ -23,6 +23,10 @@ pub struct PredictorResult {
     pub accumulator: PredictionAccumulator,
     /// Forecasting time.
     pub latency: Latency,
+    /// How its forecasts of an agent changed between consecutive forecast
+    /// steps (exact sums). Absent in results written before it existed.
+    #[serde(default)]
+    pub stability: StabilityStats,
 }
 
 /// The `result.json` of one finished run.
@@ -54,4 +58,8 @@ pub struct RunResult {
     /// results written before fingerprints existed.
     #[serde(default)]
     pub fingerprint: String,
+    /// The values of the suite's `[sweep]` this run is a point of (absent
+    /// outside sweeps).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sweep: Vec<trafficloop_core::SweepValue>,
 }

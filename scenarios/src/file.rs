@@ -6,7 +6,7 @@ use trafficloop_core::Uniform;
 use trafficloop_core::traffic::DriverDistributions;
 
 /// `[lo, hi]` or a single number (a constant) in a scenario file.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(untagged)]
 pub enum RangeValue {
     /// A constant.
@@ -83,7 +83,7 @@ pub struct ScenarioFile {
 }
 
 /// `[demand]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, serde::Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DemandFile {
     pub default_per_hour: f64,
@@ -104,7 +104,7 @@ impl Default for DemandFile {
 }
 
 /// `[[demand.flows]]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlowFile {
     pub entry: String,
@@ -112,7 +112,7 @@ pub struct FlowFile {
 }
 
 /// `[mix]`: relative weights of motorised kinds.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, serde::Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MixFile {
     pub vehicle: f64,
@@ -132,7 +132,7 @@ impl Default for MixFile {
 
 /// `[drivers]`: one range per driver-model parameter (defaults from
 /// `DriverDistributions::default`, listed in scenarios/README.md).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, serde::Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DriversFile {
     pub desire_factor: RangeValue,

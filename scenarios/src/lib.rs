@@ -20,6 +20,7 @@ pub mod scenario;
 pub mod spec;
 pub mod suite;
 pub mod sumo;
+mod sweep;
 
 pub use error::ScenarioError;
 pub use file::RouteFile as EgoRoute;

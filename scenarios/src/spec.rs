@@ -113,6 +113,9 @@ pub struct ScenarioSpec {
     pub forecasting: ForecastSettings,
     /// Optional ego vehicle.
     pub ego: Option<EgoSettings>,
+    /// The values of a suite's `[sweep]` this scenario is a point of
+    /// (empty outside sweeps).
+    pub sweep: Vec<trafficloop_core::SweepValue>,
     pub(crate) origin: Origin,
 }
 
@@ -244,6 +247,7 @@ pub(crate) fn parse_scenario(
             desired_speed: e.desired_speed,
             start_time: e.start_time,
         }),
+        sweep: Vec::new(),
         origin,
     };
     crate::check::check_spec(&spec)?;

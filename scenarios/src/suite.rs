@@ -4,6 +4,7 @@
 use crate::error::{ScenarioError, Source};
 use crate::scenario::Scenario;
 use crate::spec::{ScenarioSpec, load_scenario, parse_scenario};
+use crate::sweep::Sweep;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -78,6 +79,15 @@ impl Suite {
     }
 }
 
+/// Whether `sweep` varies `[drivers]` of a scenario that runs on SUMO.
+fn sweeps_drivers_on_sumo(sweep: &Sweep, table: &Spanned<DeValue<'_>>) -> bool {
+    let backend = table
+        .get_ref()
+        .get("backend")
+        .and_then(|b| b.get_ref().as_str());
+    backend == Some("sumo") && sweep.parameters().any(|p| p.starts_with("drivers."))
+}
+
 /// Reads a suite and every scenario it lists; the first problem found is
 /// returned with its file, line and field.
 pub fn load_suite(path: &Path) -> Result<Suite, ScenarioError> {
@@ -86,6 +96,10 @@ pub fn load_suite(path: &Path) -> Result<Suite, ScenarioError> {
     let span = doc.span();
     let mut table = doc.into_inner();
     let inline = table.remove("scenarios");
+    let sweep = table
+        .remove("sweep")
+        .map(|v| Sweep::parse(&source, v.get_ref()))
+        .transpose()?;
     let file = SuiteFile::deserialize(ValueDeserializer::from(Spanned::new(
         span,
         DeValue::Table(table),
@@ -106,18 +120,33 @@ pub fn load_suite(path: &Path) -> Result<Suite, ScenarioError> {
             };
             return Err(source.error(&format!("scenario_files[{i}]"), message));
         }
-        scenarios.push(load_scenario(&p)?);
+        match &sweep {
+            None => scenarios.push(load_scenario(&p)?),
+            Some(sw) => {
+                let scenario = Source::read(&p)?;
+                let doc = scenario.document();
+                let span = doc.span();
+                let t = Spanned::new(span, DeValue::Table(doc.into_inner()));
+                if sweeps_drivers_on_sumo(sw, &t) {
+                    return Err(source.error(
+                        "sweep",
+                        format!("sweeps [drivers] but `{}` runs on SUMO, whose drivers do not read [drivers] yet; sweep demand or forecasting there, or sweep rapier scenarios", p.display()),
+                    ));
+                }
+                scenarios.extend(sw.expand(&source, &scenario, "", &t)?);
+            }
+        }
     }
     if let Some(v) = inline {
         let DeValue::Array(items) = v.into_inner() else {
             return Err(source.error("scenarios", "must be an array of tables: [[scenarios]]"));
         };
         for (i, item) in items.iter().enumerate() {
-            scenarios.push(parse_scenario(
-                &source,
-                &format!("scenarios[{i}]"),
-                item.clone(),
-            )?);
+            let prefix = format!("scenarios[{i}]");
+            match &sweep {
+                None => scenarios.push(parse_scenario(&source, &prefix, item.clone())?),
+                Some(sw) => scenarios.extend(sw.expand(&source, &source, &prefix, item)?),
+            }
         }
     }
     if scenarios.is_empty() {

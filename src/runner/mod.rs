@@ -11,8 +11,10 @@ mod outputs;
 pub mod progress;
 mod report;
 pub mod scenes;
+mod stability;
 pub mod suite;
 pub mod summary;
+pub mod sweep;
 pub mod worker;
 
 use anyhow::Result;

@@ -159,6 +159,38 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
         rows,
     );
 
+    if s.predictors.values().any(|p| p.stability.pairs > 0) {
+        let _ = writeln!(
+            out,
+            "## Forecast stability (consecutive forecasts of an agent, on their overlap)\n"
+        );
+        let rows = s
+            .predictors
+            .iter()
+            .map(|(n, p)| {
+                let st = &p.stability;
+                vec![
+                    n.clone(),
+                    st.pairs.to_string(),
+                    num(st.top_mode_change_m),
+                    num(st.best_match_change_m),
+                    num(st.top_mode_switch_rate),
+                ]
+            })
+            .collect();
+        table(
+            &mut out,
+            &[
+                "",
+                "pairs",
+                "top-mode change (m)",
+                "best-match change (m)",
+                "manoeuvre switches",
+            ],
+            rows,
+        );
+    }
+
     let _ = writeln!(out, "## Per scenario (K = 6)\n");
     let mut header = vec!["scenario".to_string(), "seed".to_string()];
     for name in s.predictors.keys() {
@@ -250,6 +282,9 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
             ],
             rows,
         );
+    }
+    if let Some(sweep) = &s.sweep {
+        super::sweep::render(&mut out, sweep);
     }
     let t = &s.traffic;
     let _ = writeln!(out, "## Traffic\n");

@@ -340,6 +340,8 @@ pub fn run_one(
     for f in &out.forecasts {
         per[f.predictor].add(&f.evaluation);
     }
+    let every = sc.forecasting.every.max(1) as u64;
+    let stability = super::stability::of_run(&out.forecasts, &out.tracks, every, names.len());
     let result = RunResult {
         run: job.id.to_string(),
         scenario: sc.name.clone(),
@@ -352,15 +354,20 @@ pub fn run_one(
             .iter()
             .zip(per)
             .zip(&out.latency)
-            .map(|((name, accumulator), latency)| PredictorResult {
-                name: name.clone(),
-                accumulator,
-                latency: *latency,
-            })
+            .zip(stability)
+            .map(
+                |(((name, accumulator), latency), stability)| PredictorResult {
+                    name: name.clone(),
+                    accumulator,
+                    latency: *latency,
+                    stability,
+                },
+            )
             .collect(),
         has_ego: sc.traffic.ego.is_some(),
         closed_loop: out.closed_loop.clone(),
         fingerprint: job.fingerprint(&opts.predictor_options)?,
+        sweep: job.spec.scenario.sweep.clone(),
     };
     dir.save_finished(&result, |tmp| {
         let keys = RunKeys {

@@ -7,7 +7,9 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use trafficloop_metrics::closed_loop::ClosedLoopStats;
 use trafficloop_metrics::closed_loop::summary::{ClosedLoopSummary, TrafficSummary};
-use trafficloop_metrics::{PredictionAccumulator, PredictionSummary};
+use trafficloop_metrics::{
+    PredictionAccumulator, PredictionSummary, StabilityStats, StabilitySummary,
+};
 use trafficloop_rundir::RunResult;
 
 /// One scenario run's metrics for one predictor.
@@ -28,6 +30,8 @@ pub struct PredictorSummary {
     pub metrics: PredictionSummary,
     /// Closed-loop metrics of the ego over the runs with one (`episodes` = 0 without).
     pub closed_loop: ClosedLoopSummary,
+    /// How its forecasts change between consecutive forecast steps (README, Metrics).
+    pub stability: StabilitySummary,
     /// Mean forecasting time per scene (ms; timing, not deterministic).
     pub latency_ms_per_scene: f64,
     /// Per scenario run.
@@ -58,6 +62,9 @@ pub struct Summary {
     pub traffic: TrafficSummary,
     /// Runs that failed (the rest of the suite still ran).
     pub failed: Vec<FailedRun>,
+    /// With a `[sweep]`: each metric as a function of each swept parameter.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<Vec<super::sweep::SweepParameter>>,
 }
 
 /// Builds the summary from runs in suite order.
@@ -82,6 +89,7 @@ pub fn build(
     for name in predictors {
         let mut total = PredictionAccumulator::new();
         let mut ego = ClosedLoopStats::default();
+        let mut stability = StabilityStats::default();
         let mut per_scenario = Vec::new();
         let (mut scenes, mut seconds) = (0u64, 0.0f64);
         for r in runs {
@@ -89,6 +97,7 @@ pub fn build(
                 continue;
             };
             total.merge(&p.accumulator);
+            stability.merge(&p.stability);
             if r.has_ego {
                 ego.merge(&r.closed_loop);
             }
@@ -105,6 +114,7 @@ pub fn build(
             PredictorSummary {
                 metrics: total.summary(),
                 closed_loop: ego.summary().0,
+                stability: stability.summary(),
                 latency_ms_per_scene: if scenes > 0 {
                     seconds * 1000.0 / scenes as f64
                 } else {
@@ -131,6 +141,7 @@ pub fn build(
         predictors: blocks.into_iter().collect(),
         traffic: traffic.summary().1,
         failed: failed.to_vec(),
+        sweep: super::sweep::build(predictors, runs),
     }
 }
 
