@@ -115,6 +115,13 @@ fn a_grid_expands_into_named_runs_and_reports_each_parameter() {
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("## Sweep: `demand.default_per_hour`"), "{md}");
     assert!(md.contains("| 600 * | 2 |"), "{md}");
+    // One plot per parameter, linked from summary.md.
+    for p in ["demand_default_per_hour", "drivers_time_headway"] {
+        let png = out.join(format!("sweep_{p}.png"));
+        let bytes = std::fs::read(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+        assert_eq!(&bytes[1..4], b"PNG", "{}", png.display());
+        assert!(md.contains(&format!("(sweep_{p}.png)")), "{md}");
+    }
 }
 
 #[test]

@@ -53,18 +53,19 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
-/// A chart of lines sharing one x axis, in two stacked panels so series of
-/// different units each get their own y axis: `top` and `bottom`.
+/// A chart of lines sharing one x axis, in stacked panels so series of
+/// different units each get their own y axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LineChart {
     /// Title above the chart.
     pub title: String,
     /// x-axis label.
     pub x_label: String,
-    /// Upper panel: y label and series.
-    pub top: (String, Vec<Series>),
-    /// Lower panel: y label and series.
-    pub bottom: (String, Vec<Series>),
+    /// Panels, top to bottom: y label and series.
+    pub panels: Vec<(String, Vec<Series>)>,
+    /// A vertical line across every panel at this x, with its legend label
+    /// (e.g. the in-distribution value of a swept parameter).
+    pub marker: Option<(f64, String)>,
 }
 
 /// Draws a line chart to `path` (written beside it, then renamed into place).
@@ -92,20 +93,21 @@ fn write_png(
 const COLORS: [RGBColor; 4] = [BLUE, RED, GREEN, MAGENTA];
 
 fn draw_lines(path: &Path, c: &LineChart) -> std::result::Result<(), Box<dyn std::error::Error>> {
-    let root = BitMapBackend::new(path, (900, 760)).into_drawing_area();
+    let height = 40 + 360 * c.panels.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (900, height)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(&c.title, ("sans-serif", 24))?;
-    let (upper, lower) = root.split_vertically(360);
+    let areas = root.split_evenly((c.panels.len().max(1), 1));
     let all = || {
-        c.top
-            .1
+        c.panels
             .iter()
-            .chain(&c.bottom.1)
+            .flat_map(|(_, s)| s.iter())
             .flat_map(|s| s.points.iter())
     };
     let x_max = all().map(|p| p.0).fold(1.0_f64, f64::max);
     let x_min = all().map(|p| p.0).fold(x_max, f64::min).min(x_max - 1.0);
-    for (area, (y_label, series)) in [(upper, &c.top), (lower, &c.bottom)] {
+    let x_pad = (x_max - x_min) * 0.04;
+    for (area, (y_label, series)) in areas.iter().zip(&c.panels) {
         let ys = || {
             series
                 .iter()
@@ -118,16 +120,28 @@ fn draw_lines(path: &Path, c: &LineChart) -> std::result::Result<(), Box<dyn std
         );
         let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
         let pad = ((hi - lo) * 0.08).max(1e-6);
-        let mut chart = ChartBuilder::on(&area)
+        let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(70)
-            .build_cartesian_2d(x_min..x_max, (lo - pad)..(hi + pad))?;
+            .build_cartesian_2d((x_min - x_pad)..(x_max + x_pad), (lo - pad)..(hi + pad))?;
         chart
             .configure_mesh()
             .x_desc(c.x_label.as_str())
             .y_desc(y_label.as_str())
             .draw()?;
+        if let Some((x, label)) = &c.marker {
+            let grey = RGBColor(120, 120, 120);
+            chart
+                .draw_series(LineSeries::new(
+                    [(*x, lo - pad), (*x, hi + pad)],
+                    grey.stroke_width(2),
+                ))?
+                .label(label.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], grey.stroke_width(2))
+                });
+        }
         for (i, s) in series.iter().enumerate() {
             let color = COLORS[i % COLORS.len()];
             chart

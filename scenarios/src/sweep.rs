@@ -365,3 +365,33 @@ mod tests {
         assert!(default_of("drivers.time_headway").is_some());
     }
 }
+
+#[cfg(test)]
+mod suite_tests {
+    use std::path::Path;
+
+    #[test]
+    fn the_shipped_behaviour_shift_suite_is_its_grid_with_the_scenarios_values_marked() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("suites/behaviour-shift.toml");
+        let suite = crate::load_suite(&path).unwrap();
+        assert_eq!(suite.scenarios.len(), 27);
+        let names: Vec<&str> = suite.scenarios.iter().map(|s| s.name.as_str()).collect();
+        assert!(names.contains(
+            &"smoke_intersection-default_per_hour_300-desire_factor_0.9_1.1-time_headway_1.0_1.8"
+        ));
+        // The middle value of each parameter is the scenario's own.
+        for s in &suite.scenarios {
+            assert_eq!(s.sweep.len(), 3);
+            for v in &s.sweep {
+                let middle = matches!(v.value.as_str(), "300" | "[0.9, 1.1]" | "[1.0, 1.8]");
+                assert_eq!(v.in_distribution, middle, "{}: {v:?}", s.name);
+            }
+        }
+        let point = &suite.scenarios[0];
+        assert_eq!(point.demand.default_per_hour, 150.0);
+        assert_eq!(
+            point.drivers.time_headway,
+            trafficloop_core::Uniform::new(0.6, 1.0)
+        );
+    }
+}

@@ -149,21 +149,24 @@ pub(crate) fn curve_chart(
     LineChart {
         title,
         x_label: "epoch".into(),
-        top: (
-            "mixture NLL".into(),
-            vec![
-                series("train NLL", &|r| r["train_nll"].as_f64()),
-                series("val NLL", &|r| r["val"]["nll"].as_f64()),
-            ],
-        ),
-        bottom: (
-            "metres".into(),
-            vec![
-                series("val minFDE6", &|r| r["val"]["min_fde_k6"].as_f64()),
-                series("val minADE6", &|r| r["val"]["min_ade_k6"].as_f64()),
-                series("val minFDE1", &|r| r["val"]["min_fde_k1"].as_f64()),
-            ],
-        ),
+        marker: None,
+        panels: vec![
+            (
+                "mixture NLL".into(),
+                vec![
+                    series("train NLL", &|r| r["train_nll"].as_f64()),
+                    series("val NLL", &|r| r["val"]["nll"].as_f64()),
+                ],
+            ),
+            (
+                "metres".into(),
+                vec![
+                    series("val minFDE6", &|r| r["val"]["min_fde_k6"].as_f64()),
+                    series("val minADE6", &|r| r["val"]["min_ade_k6"].as_f64()),
+                    series("val minFDE1", &|r| r["val"]["min_fde_k1"].as_f64()),
+                ],
+            ),
+        ],
     }
 }
 

@@ -52,10 +52,14 @@ impl SuiteOutputs<'_> {
                 (r.run.clone(), png)
             })
             .collect();
+        let plots = match &summary.sweep {
+            Some(sweep) => super::sweep::write_plots(dir.root(), sweep),
+            None => Ok(Vec::new()),
+        };
         let json = serde_json::to_string_pretty(&summary).context("encoding summary.json")?;
         dir.write_atomic(
             layout::SUMMARY_MD,
-            report::render(&summary, &snapshots).as_bytes(),
+            report::render(&summary, &snapshots, &plots).as_bytes(),
         )?;
         dir.write_atomic(layout::SUMMARY_JSON, json.as_bytes())?;
         Ok(dir.root().join(layout::SUMMARY_JSON))

@@ -93,7 +93,12 @@ fn breakdown(
 }
 
 /// Renders summary.md. `snapshots` maps run names to PNG paths relative to the run dir.
-pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
+/// `sweep_plots` are the sweep's PNGs (file, parameter), or why none was drawn.
+pub fn render(
+    s: &Summary,
+    snapshots: &[(String, String)],
+    sweep_plots: &Result<Vec<(String, String)>, String>,
+) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# trafficloop run: suite `{}`\n", s.suite);
     let _ = writeln!(
@@ -284,7 +289,7 @@ pub fn render(s: &Summary, snapshots: &[(String, String)]) -> String {
         );
     }
     if let Some(sweep) = &s.sweep {
-        super::sweep::render(&mut out, sweep);
+        super::sweep::render(&mut out, sweep, sweep_plots);
     }
     let t = &s.traffic;
     let _ = writeln!(out, "## Traffic\n");

@@ -129,9 +129,91 @@ fn metrics_of(predictor: &str, runs: &[&RunResult]) -> SweepMetrics {
     }
 }
 
+/// The PNG of each parameter (`sweep_<parameter>.png` in `dir`): a panel
+/// per metric, a line per predictor, the in-distribution value marked.
+/// Returns (file, parameter) per picture, or why none was drawn.
+pub fn write_plots(
+    dir: &std::path::Path,
+    sweep: &[SweepParameter],
+) -> Result<Vec<(String, String)>, String> {
+    use trafficloop_dataset::plot::{LineChart, Series, font_ready, line_chart_png};
+    font_ready()?;
+    let mut files = Vec::new();
+    for p in sweep {
+        let numeric: Option<Vec<f64>> = p.points.iter().map(|x| x.value.parse().ok()).collect();
+        let xs: Vec<f64> = numeric
+            .clone()
+            .unwrap_or_else(|| (0..p.points.len()).map(|i| i as f64).collect());
+        let names: Vec<String> = p
+            .points
+            .first()
+            .map(|x| x.predictors.keys().cloned().collect())
+            .unwrap_or_default();
+        let panel = |label: &str, get: fn(&SweepMetrics) -> Option<f64>| {
+            let series: Vec<Series> = names
+                .iter()
+                .map(|n| Series {
+                    label: n.clone(),
+                    points: xs
+                        .iter()
+                        .zip(&p.points)
+                        .filter_map(|(x, pt)| Some((*x, get(&pt.predictors[n])?)))
+                        .collect(),
+                })
+                .collect();
+            (label.to_string(), series)
+        };
+        let mut panels = vec![
+            panel("minFDE6 (m)", |m| m.min_fde_k6),
+            panel("MR6", |m| m.miss_rate_k6),
+            panel("DAC6", |m| m.dac_k6),
+            panel("brier-minFDE6 (m)", |m| m.brier_min_fde_k6),
+        ];
+        let collisions = panel("ego collisions per km", |m| m.collision_rate_per_km);
+        if collisions.1.iter().any(|s| !s.points.is_empty()) {
+            panels.push(collisions);
+        }
+        let marker = p
+            .points
+            .iter()
+            .zip(&xs)
+            .find(|(pt, _)| pt.in_distribution)
+            .map(|(pt, x)| (*x, format!("scenarios' own value ({})", pt.value)));
+        let x_label = if numeric.is_some() {
+            p.parameter.clone()
+        } else {
+            let values: Vec<&str> = p.points.iter().map(|x| x.value.as_str()).collect();
+            format!(
+                "{}: point 0..{} = {}",
+                p.parameter,
+                values.len() - 1,
+                values.join(", ")
+            )
+        };
+        let file = format!("sweep_{}.png", p.parameter.replace('.', "_"));
+        line_chart_png(
+            &dir.join(&file),
+            &LineChart {
+                title: format!("Metrics against {}", p.parameter),
+                x_label,
+                panels,
+                marker,
+            },
+        )
+        .map_err(|e| e.to_string())?;
+        files.push((file, p.parameter.clone()));
+    }
+    Ok(files)
+}
+
 /// The sweep tables of summary.md: one per parameter, a row per value (the
-/// in-distribution one marked `*`), each predictor's metrics side by side.
-pub fn render(out: &mut String, sweep: &[SweepParameter]) {
+/// in-distribution one marked `*`), each predictor's metrics side by side,
+/// and the parameter's plot (`plots`: from [`write_plots`]).
+pub fn render(
+    out: &mut String,
+    sweep: &[SweepParameter],
+    plots: &Result<Vec<(String, String)>, String>,
+) {
     use std::fmt::Write;
     let num = |v: Option<f64>| v.map(|x| format!("{x:.3}")).unwrap_or_else(|| "–".into());
     for p in sweep {
@@ -181,5 +263,15 @@ pub fn render(out: &mut String, sweep: &[SweepParameter]) {
             let _ = writeln!(out, "| {} |", row.join(" | "));
         }
         out.push('\n');
+        match plots {
+            Ok(files) => {
+                for (file, _) in files.iter().filter(|(_, q)| *q == p.parameter) {
+                    let _ = writeln!(out, "![metrics against {}]({file})\n", p.parameter);
+                }
+            }
+            Err(why) => {
+                let _ = writeln!(out, "(plot not drawn: {why})\n");
+            }
+        }
     }
 }
