@@ -185,7 +185,8 @@ pub fn load_suite(path: &Path) -> Result<Suite, ScenarioError> {
         if let Some(v) = v
             && !(v.is_finite() && (0.0..=hi).contains(&v) && (field == "warmup_s" || v > 0.0))
         {
-            return Err(source.error(field, format!("must be > 0 and <= {hi} s, got {v}")));
+            let low = if field == "warmup_s" { ">= 0" } else { "> 0" };
+            return Err(source.error(field, format!("must be {low} and <= {hi} s, got {v}")));
         }
     }
     for s in &mut scenarios {

@@ -20,6 +20,7 @@ pub use recording::{
     RecordingWriter, arrow_length, encode_scenario, footprint, recording_id, write_recording,
 };
 pub use rrd::{SIM_TIME_TIMELINE, STEP_TIMELINE};
+mod annotate;
 pub use snapshot::{Snapshot, snapshot_png, snapshot_scenario};
 pub use trafficloop_rundir::log::{
     EgoPlan, MetricSeries, PredictorForecasts, ScenarioLog, ScoreLabel, SignalSample,

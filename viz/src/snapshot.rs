@@ -11,7 +11,7 @@ use trafficloop_core::{Forecast, Map, P2, Track};
 use trafficloop_rundir::log::rank_modes;
 
 /// What to draw and how big.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Snapshot<'a> {
     /// The map.
     pub map: &'a Map,
@@ -32,6 +32,10 @@ pub struct Snapshot<'a> {
     /// World rectangle to show (min, max corner); `None` fits the agents at
     /// `step`, their trails and forecasts (or the whole map when none is present).
     pub view: Option<(P2, P2)>,
+    /// Title drawn at the top (scenario, seed, time); none when `None`.
+    pub title: Option<String>,
+    /// The predictor whose forecasts are drawn, for the legend.
+    pub predictor: Option<String>,
 }
 
 /// Pixel transform: uniform metres-per-pixel, +y up in the world = up in the image.
@@ -68,6 +72,8 @@ impl<'a> Snapshot<'a> {
             width: 800,
             height: 800,
             view: None,
+            title: None,
+            predictor: None,
         }
     }
 
@@ -255,6 +261,7 @@ pub fn snapshot_png(path: &Path, snapshot: &Snapshot<'_>) -> Result<(), VizError
                 .map_err(|e| draw_err(&e))?;
         }
     }
+    crate::annotate::annotate(&root, snapshot, frame.m_per_px).map_err(fail)?;
     root.present().map_err(|e| draw_err(&e))?;
     Ok(())
 }
@@ -292,6 +299,13 @@ pub fn snapshot_scenario(
     let mut snap = Snapshot::new(log.map, log.tracks, step, forecasts);
     snap.history_steps = log.history_steps;
     snap.future_steps = log.future_steps;
+    snap.title = Some(format!(
+        "{}, seed {}, t = {:.1} s (step {step})",
+        log.name,
+        log.seed,
+        step as f64 * log.dt
+    ));
+    snap.predictor = if forecasts.is_empty() { None } else { chosen };
     snapshot_png(path, &snap)?;
     Ok(step)
 }

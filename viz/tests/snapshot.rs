@@ -84,3 +84,42 @@ fn scenario_snapshot_picks_a_forecast_step_and_bad_paths_fail() {
         .to_string();
     assert!(err.contains(".png"), "{err}");
 }
+
+#[test]
+fn scenario_snapshots_have_a_title_a_legend_and_a_scale_bar() {
+    let fx = fixture(0);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.png");
+    snapshot_scenario(&path, &fx.log(), None).unwrap();
+    let (w, h, px, color) = decode(&path);
+    let channels = if color == png::ColorType::Rgba { 4 } else { 3 };
+    let at = |x: u32, y: u32| {
+        let i = ((y * w + x) as usize) * channels;
+        [px[i], px[i + 1], px[i + 2]]
+    };
+    let bg = [
+        style::BACKGROUND[0],
+        style::BACKGROUND[1],
+        style::BACKGROUND[2],
+    ];
+    let dark = |x0: u32, y0: u32, x1: u32, y1: u32| {
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| at(x, y).iter().all(|&c| c < 80))
+            .count()
+    };
+    // Without the annotations these corners are 8 m beyond everything drawn.
+    assert!(dark(0, 0, 400, 34) > 100, "no title text top left");
+    assert!(dark(w - 320, 40, w, 160) > 100, "no legend top right");
+    // The scale bar: a black line 16 px above the bottom, from x = 16.
+    assert!((16..48).all(|x| at(x, h - 16) == [0, 0, 0]), "no scale bar");
+    assert!(dark(0, h - 50, 200, h - 20) > 20, "no scale label");
+    // A plain snapshot of the same step has none of them.
+    let mut plain = trafficloop_viz::Snapshot::new(&fx.map, &fx.tracks, 20, &[]);
+    plain.title = None;
+    let p2 = dir.path().join("plain.png");
+    snapshot_png(&p2, &plain).unwrap();
+    let (w2, _, px2, _) = decode(&p2);
+    let i = (2 * w2 as usize + 2) * channels;
+    assert_eq!([px2[i], px2[i + 1], px2[i + 2]], bg);
+}
