@@ -155,3 +155,63 @@ warmup_s = 0\nseeds = [0]\n[scenarios.sumo]\nnet = \"broken.net.xml\"\n\
             .is_file()
     );
 }
+
+/// `[drivers]` reaches SUMO's vehicle types, so a sweep over it changes
+/// SUMO's traffic, and a sweep point equals the plain scenario with that
+/// `[drivers]`.
+#[test]
+fn a_drivers_sweep_sets_sumo_vehicle_types() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &str| {
+        let d = dir.path().join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        let suite = two_seed_suite(&d, extra);
+        let out = d.join("out");
+        let o = trafficloop(&[
+            "run",
+            suite.to_str().unwrap(),
+            "-p",
+            "cv",
+            "-q",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        out
+    };
+    let result = |out: &Path, run: &str| {
+        let v: Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("scenarios").join(run).join("result.json")).unwrap(),
+        )
+        .unwrap();
+        (
+            v["agent_steps"].clone(),
+            v["predictors"][0]["accumulator"].clone(),
+        )
+    };
+    let swept = run("swept", "[sweep]\ndrivers.time_headway = [0.5, 3.0]\n");
+    let plain = run("plain", "[scenarios.drivers]\ntime_headway = 3.0\n");
+    for seed in [0, 1] {
+        let short = result(
+            &swept,
+            &format!("sumo_grid3_smoke-time_headway_0.5__seed{seed}"),
+        );
+        let long = result(
+            &swept,
+            &format!("sumo_grid3_smoke-time_headway_3.0__seed{seed}"),
+        );
+        assert_ne!(
+            short, long,
+            "seed {seed}: tau 0.5 s and 3.0 s gave the same traffic"
+        );
+        assert_eq!(
+            long,
+            result(&plain, &format!("sumo_grid3_smoke__seed{seed}")),
+            "seed {seed}"
+        );
+    }
+}

@@ -184,6 +184,7 @@ pub(crate) fn parse_scenario(
         return Err(source.error(prefix, "must be a table describing a scenario"));
     };
     let map_value = t.remove("map");
+    let drivers_written = t.get("drivers").is_some();
     let rest = Spanned::new(span, DeValue::Table(t));
     let file = ScenarioFile::deserialize(ValueDeserializer::from(rest))
         .map_err(|e| source.serde_error(prefix, &e))?;
@@ -210,7 +211,11 @@ pub(crate) fn parse_scenario(
             }
             Backend::Rapier
         }
-        BackendName::Sumo => Backend::Sumo(sumo_settings(&origin, file.sumo.as_ref())?),
+        BackendName::Sumo => {
+            let mut settings = sumo_settings(&origin, file.sumo.as_ref())?;
+            settings.drivers = drivers_written.then(|| drivers(&file));
+            Backend::Sumo(settings)
+        }
     };
     let spec = ScenarioSpec {
         name: file.name.clone(),
@@ -370,5 +375,6 @@ fn sumo_settings(
         net,
         routes,
         random_trips: s.random_trips.clone(),
+        drivers: None,
     })
 }

@@ -79,15 +79,6 @@ impl Suite {
     }
 }
 
-/// Whether `sweep` varies `[drivers]` of a scenario that runs on SUMO.
-fn sweeps_drivers_on_sumo(sweep: &Sweep, table: &Spanned<DeValue<'_>>) -> bool {
-    let backend = table
-        .get_ref()
-        .get("backend")
-        .and_then(|b| b.get_ref().as_str());
-    backend == Some("sumo") && sweep.parameters().any(|p| p.starts_with("drivers."))
-}
-
 /// Reads a suite and every scenario it lists; the first problem found is
 /// returned with its file, line and field.
 pub fn load_suite(path: &Path) -> Result<Suite, ScenarioError> {
@@ -127,12 +118,6 @@ pub fn load_suite(path: &Path) -> Result<Suite, ScenarioError> {
                 let doc = scenario.document();
                 let span = doc.span();
                 let t = Spanned::new(span, DeValue::Table(doc.into_inner()));
-                if sweeps_drivers_on_sumo(sw, &t) {
-                    return Err(source.error(
-                        "sweep",
-                        format!("sweeps [drivers] but `{}` runs on SUMO, whose drivers do not read [drivers] yet; sweep demand or forecasting there, or sweep rapier scenarios", p.display()),
-                    ));
-                }
                 scenarios.extend(sw.expand(&source, &scenario, "", &t)?);
             }
         }

@@ -88,4 +88,8 @@ pub struct SumoSettings {
     pub routes: Vec<PathBuf>,
     /// randomTrips demand (seeded per run).
     pub random_trips: Option<RandomTrips>,
+    /// The scenario's `[drivers]` when it has one: applied to SUMO's
+    /// vehicle types (`tau`, `minGap`, `accel`, `decel`, `speedFactor`,
+    /// `speedDev`, `lcCooperative`); without one SUMO's own types stay.
+    pub drivers: Option<trafficloop_core::traffic::DriverDistributions>,
 }

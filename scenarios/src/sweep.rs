@@ -124,11 +124,6 @@ impl Sweep {
         Ok(sweep)
     }
 
-    /// The swept parameters' dotted paths.
-    pub(crate) fn parameters(&self) -> impl Iterator<Item = &str> {
-        self.parameters.iter().map(|(p, _)| p.as_str())
-    }
-
     fn points_len(&self) -> usize {
         match self.mode {
             Mode::List => self.parameters[0].1.len(),

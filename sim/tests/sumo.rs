@@ -38,6 +38,7 @@ fn grid(dir: &Path, sidewalks: bool) -> SumoConfig {
         pedestrian_period_s: sidewalks.then_some(4.0),
     };
     SumoConfig {
+        vtypes: None,
         work_dir: Some(dir.to_path_buf()),
         ..SumoConfig::generated(net, trips)
     }

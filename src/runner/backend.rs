@@ -75,6 +75,7 @@ pub fn sumo_config(
         net,
         routes: s.routes.clone(),
         random_trips,
+        vtypes: s.drivers.as_ref().map(backend::VTypeParams::from_drivers),
         ..backend::SumoConfig::generated(Default::default(), Default::default())
     }
 }

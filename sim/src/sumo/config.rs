@@ -115,6 +115,47 @@ pub struct SumoConfig {
     pub time_to_teleport_s: f64,
     /// More `sumo` command-line options, appended as given.
     pub extra_args: Vec<String>,
+    /// Driver parameters set on every non-pedestrian vehicle type after
+    /// SUMO starts; `None` keeps the types as the network and routes define them.
+    #[serde(default)]
+    pub vtypes: Option<VTypeParams>,
+}
+
+/// SUMO vehicle-type attributes (`vType`), from a scenario's `[drivers]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VTypeParams {
+    /// Desired time headway `tau` (s).
+    pub tau: f64,
+    /// Standstill gap `minGap` (m).
+    pub min_gap: f64,
+    /// Maximum acceleration `accel` (m/s^2).
+    pub accel: f64,
+    /// Comfortable deceleration `decel` (m/s^2).
+    pub decel: f64,
+    /// Mean desired speed over the limit, `speedFactor`.
+    pub speed_factor: f64,
+    /// Its spread, `speedDev` (standard deviation, as a factor).
+    pub speed_dev: f64,
+    /// Lane-change cooperation `lcCooperative` (0..1).
+    pub lc_cooperative: f64,
+}
+
+impl VTypeParams {
+    /// SUMO's single values for our sampled ranges: each range's midpoint,
+    /// and for the desired speed the standard deviation of the uniform range.
+    pub fn from_drivers(d: &trafficloop_core::traffic::DriverDistributions) -> VTypeParams {
+        let mid = |u: trafficloop_core::Uniform| (u.lo + u.hi) / 2.0;
+        let f = d.desire_factor;
+        VTypeParams {
+            tau: mid(d.time_headway),
+            min_gap: mid(d.min_gap),
+            accel: mid(d.max_accel),
+            decel: mid(d.comfort_decel),
+            speed_factor: mid(f),
+            speed_dev: (f.hi - f.lo).abs() / 12f64.sqrt(),
+            lc_cooperative: mid(d.politeness).clamp(0.0, 1.0),
+        }
+    }
 }
 
 impl SumoConfig {
@@ -138,6 +179,7 @@ impl SumoConfig {
             work_dir: None,
             time_to_teleport_s: 300.0,
             extra_args: Vec::new(),
+            vtypes: None,
         }
     }
 }

@@ -9,6 +9,21 @@ def start(args):
     ls.start(args)
 
 
+def set_vtypes(tau, min_gap, accel, decel, speed_factor, speed_dev, lc_cooperative):
+    # Every vehicle type but pedestrians': those of the network and route
+    # files and SUMO's defaults, before any vehicle departs.
+    for t in ls.vehicletype.getIDList():
+        if ls.vehicletype.getVehicleClass(t) == "pedestrian":
+            continue
+        ls.vehicletype.setTau(t, tau)
+        ls.vehicletype.setMinGap(t, min_gap)
+        ls.vehicletype.setAccel(t, accel)
+        ls.vehicletype.setDecel(t, decel)
+        ls.vehicletype.setSpeedFactor(t, speed_factor)
+        ls.vehicletype.setSpeedDeviation(t, speed_dev)
+        ls.vehicletype.setParameter(t, "laneChangeModel.lcCooperative", str(lc_cooperative))
+
+
 def add_ego(vid, edges, depart, depart_pos, depart_lane, max_speed):
     ls.route.add(vid + "_route", edges)
     ls.vehicle.add(vid, vid + "_route", depart=str(depart), departPos=str(depart_pos),

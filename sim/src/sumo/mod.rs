@@ -25,7 +25,7 @@ pub mod generate;
 pub mod net;
 pub mod state;
 
-pub use config::{NetGenerate, NetKind, RandomTrips, SumoConfig, SumoNet};
+pub use config::{NetGenerate, NetKind, RandomTrips, SumoConfig, SumoNet, VTypeParams};
 pub use env::SumoEnv;
 pub use net::NetIndex;
 
@@ -317,6 +317,24 @@ impl SumoSim {
                 .map(|_| ())
         })
         .map_err(|e| py_err(None, "libsumo.start", e))?;
+        if let Some(v) = self.config.vtypes {
+            let args = (
+                v.tau,
+                v.min_gap,
+                v.accel,
+                v.decel,
+                v.speed_factor,
+                v.speed_dev,
+                v.lc_cooperative,
+            );
+            Python::attach(|py| {
+                self.driver
+                    .bind(py)
+                    .call_method1("set_vtypes", args)
+                    .map(|_| ())
+            })
+            .map_err(|e| py_err(None, "setting the vehicle types from [drivers]", e))?;
+        }
         self.reader
             .reset(&self.index.lane_ids)
             .map_err(|e| SimError::Setup(format!("SUMO reader: {e}")))?;
