@@ -5,9 +5,9 @@
 
 use arrow::array::{
     Array, ArrayRef, DictionaryArray, Float32Array, Float64Array, Int32Array, Int64Array,
-    LargeStringArray, RecordBatch, StringArray,
+    LargeStringArray, ListArray, RecordBatch, StringArray,
 };
-use arrow::datatypes::{Field, Int32Type, Schema};
+use arrow::datatypes::{Field, Float64Type, Int32Type, Schema};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use trafficloop_dataset::{DatasetError, Window, av2, synthetic};
@@ -480,4 +480,104 @@ fn a_small_file_that_decodes_to_gigabytes_is_an_error() {
         msg.contains("scenario_bomb.parquet") && msg.contains("decode to more than 1024 MiB"),
         "{msg}"
     );
+}
+
+/// `ARROW:schema` values `cargo fuzz` made from our own exports (flipped
+/// bytes in the base64 flatbuffer) on which arrow-ipc panics while the
+/// parquet reader decodes them: "Int type with bit width of 822083648 and
+/// signed of true not supported" (target av2_scenario) and "Type NONE not
+/// supported" (target av2_submission).
+const BAD_ARROW_SCHEMAS: [&str; 2] = [
+    concat!(
+        "/////6ADAAAQAAAAAAAKAAwABgAFAAgACgAAAAABBAAMAAAACAAIAAAABAAIAAAABAAAABAAAAA8AwAA/AIAAMwC",
+        "AACIAgAAUAIAABQCAADgAQAAsAEAAHwBAABIAQAAGAEAANwAAACgAAAAZAAAADAAAAAEAAAAFP3//wAAAQUQAAAA",
+        "GAAAAAQAAAAAAAAABAAAAGNpdHkAAAAAAP3//zz9//8AAAEFEAAAACAAAAAEAAAAAAAAAA4AAABmb2NhbF90cmFj",
+        "a19pZAAAMP3//2z9//8AAAECEAAAACAAAAAEAAAAAAAAAA4AAABudW1fdGltZXN0YW1wcwAABP7//wAAAAFAAAAx",
+        "pP3//wAAAQIQAAAAIAAAAAQAAAAAAAAADQAAAGVuZF90aW1lc3RhbXAAAAA8/v//AAAAAUAAAADc/f//AAABAhAA",
+        "AAAgAAAABAAAAAAAAAAPAAAAc3RhcnRfdGltZXN0YW1wAHT+//8AAAABQAAAABT+//8AAAEFEAAAABwAAAAEAAAA",
+        "AAAAAAsAAABzY2VuYXJpb19pZAAE/v//QP7//wAAAQMQAAAAHAAAAAQAAAAAAAAACgAAAHZlbG9jaXR5X3kAAEL/",
+        "//8AAAIAcP7//wAAAQMQAAAAHAAAAAQAAAAAAAAACgAAAHZlbG9jaXR5X3gAAHL///8AAAIAoP7//wAAAQMQAAAA",
+        "GAAAAAQAAAAAAAAABwAAAGhlYWRpbmcAnv///wAAAgDM/v//AAABAxAAAAAcAAAABAAAAAAAAAAKAAAAcG9zaXRp",
+        "b25feQAAzv///wAAAgD8/v//AAABAxAAAAAkAAAABAAAAAAAAAAKAAAAcG9zaXRpb25feAAAAAAGAAgABgAGAAAA",
+        "AAACADT///8AAAECEAAAABwAAAAEAAAAAAAAAAgAAAB0aW1lc3RlcAAAAADI////AAAAAUAAAABo////AAABAhAA",
+        "AAAoAAAABAAAAAAAAAAPAAAAb2JqZWN0X2NhdGVnb3J5AAgADAAIAAcACAAAAAAAAAFAAAAAqP///wAAAQUQAAAA",
+        "HAAAAAQAAAAAAAAACwAAAG9iamVjdF90eXBlAJj////U////AAABBRAAAAAcAAAABAAAAAAAAAAIAAAAdHJhY2tf",
+        "aWQAAAAAxP///xAAFAAIAAYABwAMAAAAEAAQAAAAAAABBhAAAAAgAAAABAAAAAAAAAAIAAAAb2JzZXJ2ZWQAAAAA",
+        "BAAEAAQAAAAAAAAA",
+    ),
+    concat!(
+        "/////9gBAAAQAAAAAAAKAAwACgAJAAQACgAAABAAAAAAAQQACAAIAAAABAAIAAAABAAAAAUAAAB8AQAAOAEAAPwA",
+        "AABwAAAABAAAAKz+//8YAAAADAAAAAAAAAw8AAAAAQAAAAgAAACg/v//mP///xAAAAAUAAAAAAABAxAAAAAu////",
+        "AAACAAAAAAAEAAAAaXRlbQAAAAAWAAAAcHJlZGljdGVkX3RyYWplY3RvcnlfeQAAFP///xgAAAAMAAAAAAAADEwA",
+        "AAABAAAAGAAAAAj///8QABQAEAAOAA8ABAAAAAgAEAAAABAAAAAUAAAAAAABAxAAAACm////AAACAAAAAAAEAAAA",
+        "aXRlbQAAAAAWAAAAcHJlZGljdGVkX3RyYWplY3RvcnlfeAAAEAAWABAAAAAPAAQAAAAIABAAAAAYAAAAHAAAAAAA",
+        "AAMYAAAAAAAGAAgABgAGAAAAAAACAAAAAAALAAAAcHJvYmFiaWxpdHkA1P///xQAAAAMAAAAAAAABQwAAAAAAAAA",
+        "xP///wgAAAB0cmFja19pZAAAAAAQABQAEAAAAA8ABAAAAAgAEAAAABgAAAAMAAAAAAAABRAAAAAAAAAABAAEAAQA",
+        "AAALAAAAc2NlbmFyaW9faWQA",
+    ),
+];
+
+/// `batch` written to `path` with `ARROW:schema` set to `schema`.
+fn write_with_arrow_schema(path: &Path, batch: &RecordBatch, schema: &str) {
+    let props = parquet::file::properties::WriterProperties::builder()
+        .set_key_value_metadata(Some(vec![parquet::file::metadata::KeyValue::new(
+            "ARROW:schema".to_string(),
+            schema.to_string(),
+        )]))
+        .build();
+    let opts = parquet::arrow::arrow_writer::ArrowWriterOptions::new()
+        .with_properties(props)
+        .with_skip_arrow_metadata(true);
+    let file = std::fs::File::create(path).unwrap();
+    let mut w =
+        parquet::arrow::ArrowWriter::try_new_with_options(file, batch.schema(), opts).unwrap();
+    w.write(batch).unwrap();
+    w.close().unwrap();
+}
+
+#[test]
+fn a_malformed_embedded_arrow_schema_is_ignored_not_a_panic() {
+    let scene = scene();
+    let dir = tempfile::tempdir().unwrap();
+    for (i, schema) in BAD_ARROW_SCHEMAS.iter().enumerate() {
+        // The columns are read from the parquet schema, as from files without the hint.
+        let path = dir.path().join(format!("scenario_bad_schema_{i}.parquet"));
+        write_with_arrow_schema(&path, &valid_batch(), schema);
+        let tracks = av2::read_scenario(&path).unwrap();
+        assert_eq!(tracks.scenario_id, scene.id);
+        assert_eq!(tracks.tracks.len(), scene.tracks.len());
+        let path = dir
+            .path()
+            .join(format!("submission_bad_schema_{i}.parquet"));
+        let forecast = |x: f64| Some(vec![Some(x); scene.fut_steps]);
+        let columns: Vec<(&str, ArrayRef)> = vec![
+            (
+                "scenario_id",
+                Arc::new(StringArray::from(vec![scene.id.as_str()])),
+            ),
+            (
+                "track_id",
+                Arc::new(StringArray::from(vec![av2::track_id_of(
+                    &scene,
+                    scene.focal,
+                )])),
+            ),
+            ("probability", Arc::new(Float64Array::from(vec![1.0]))),
+            (
+                "predicted_trajectory_x",
+                Arc::new(ListArray::from_iter_primitive::<Float64Type, _, _>([
+                    forecast(1.0),
+                ])),
+            ),
+            (
+                "predicted_trajectory_y",
+                Arc::new(ListArray::from_iter_primitive::<Float64Type, _, _>([
+                    forecast(2.0),
+                ])),
+            ),
+        ];
+        write_with_arrow_schema(&path, &RecordBatch::try_from_iter(columns).unwrap(), schema);
+        let sub = av2::read_submission(&path).unwrap();
+        assert_eq!(sub.rows, 1);
+    }
 }

@@ -440,13 +440,27 @@ fn content_crc32(c: &Columns) -> u32 {
     h.finalize()
 }
 
+/// Options of the parquet readers of this crate: the `ARROW:schema` the
+/// writer may embed (a flatbuffer, base64, in the file metadata) is not
+/// decoded. It is only a hint of the arrow types, every column is checked
+/// and converted from the parquet schema anyway, and arrow-ipc panics on a
+/// malformed one ("Int type with bit width of 822083648", "Type NONE not
+/// supported": found by `cargo fuzz`) instead of returning an error.
+pub(crate) fn reader_options() -> parquet::arrow::arrow_reader::ArrowReaderOptions {
+    parquet::arrow::arrow_reader::ArrowReaderOptions::new().with_skip_arrow_metadata(true)
+}
+
 fn read_columns(path: &Path) -> Result<Columns> {
     let file = std::fs::File::open(path).map_err(|e| DatasetError::io(path, e))?;
     let pq = |e: parquet::errors::ParquetError| {
         DatasetError::format(path, format!("not a readable parquet file: {e}"))
     };
     let builder =
-        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
+        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new_with_options(
+            file,
+            reader_options(),
+        )
+        .map_err(pq)?;
     let stored_crc = builder
         .metadata()
         .file_metadata()

@@ -173,7 +173,11 @@ fn read_batch(path: &Path) -> Result<RecordBatch> {
             ),
         )
     };
-    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+    let reader =
+        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new_with_options(
+            file,
+            super::scenario::reader_options(),
+        )
         .map_err(pq)?
         .build()
         .map_err(pq)?;
