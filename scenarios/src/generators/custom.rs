@@ -78,6 +78,13 @@ fn default_name() -> String {
     "custom".into()
 }
 
+/// Largest |x| and |y| (m) of a custom lane's centreline point.
+pub const MAX_ABS_COORDINATE_M: f64 = 1e5;
+/// Longest custom lane (m): the map checks sample every lane once a metre,
+/// so a lane 1e9 m long took minutes to load (the generators' longest
+/// lanes are a few kilometres).
+pub const MAX_LANE_LENGTH_M: f64 = 1e4;
+
 impl CustomMap {
     /// Builds the map and checks it: references, geometry and every
     /// `validate::check` invariant. Errors name the lane (`lanes[i]`).
@@ -89,6 +96,33 @@ impl CustomMap {
             ));
         }
         let n = self.lanes.len() as u32;
+        for (i, l) in self.lanes.iter().enumerate() {
+            let field = format!("lanes[{i}].centerline");
+            for (j, p) in l.centerline.iter().enumerate() {
+                if !(p[0].abs() <= MAX_ABS_COORDINATE_M && p[1].abs() <= MAX_ABS_COORDINATE_M) {
+                    return Err(ParamError::new(
+                        &field,
+                        format!(
+                            "point {j} is [{:e}, {:e}]; coordinates must be finite and at most {MAX_ABS_COORDINATE_M:e} m in magnitude",
+                            p[0], p[1]
+                        ),
+                    ));
+                }
+            }
+            let length: f64 = l
+                .centerline
+                .windows(2)
+                .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                .sum();
+            if length > MAX_LANE_LENGTH_M {
+                return Err(ParamError::new(
+                    &field,
+                    format!(
+                        "the lane is {length:.0} m long; a custom lane may be at most {MAX_LANE_LENGTH_M:e} m long (split it into successive lanes)"
+                    ),
+                ));
+            }
+        }
         let mut b = MapBuilder::new(&self.name);
         for l in &self.lanes {
             let pts = l.centerline.iter().map(|p| P2::new(p[0], p[1])).collect();
@@ -156,5 +190,59 @@ impl CustomMap {
             ));
         }
         Ok(generated)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lane(centerline: Vec<[f64; 2]>) -> CustomLane {
+        CustomLane {
+            centerline,
+            width: default_width(),
+            speed_limit: default_speed(),
+            kind: default_kind(),
+            is_intersection: false,
+            successors: vec![],
+            left: None,
+            right: None,
+        }
+    }
+
+    /// `generate` on a one-lane map, given 10 s: the map checks used to
+    /// sample a lane once a metre, so a lane 1e9 m long (found by `cargo
+    /// fuzz`, target scenario_toml) ran for minutes, and 1e300 m forever.
+    fn generate_one(centerline: Vec<[f64; 2]>) -> Result<GeneratedMap, ParamError> {
+        let group = |name: &str| CustomGroup {
+            name: name.into(),
+            lanes: vec![0],
+        };
+        let map = CustomMap {
+            name: default_name(),
+            lanes: vec![lane(centerline)],
+            entries: vec![group("a")],
+            exits: vec![group("b")],
+        };
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || tx.send(map.generate()));
+        rx.recv_timeout(std::time::Duration::from_secs(10))
+            .expect("generate answers within 10 s")
+    }
+
+    #[test]
+    fn a_lane_too_long_is_an_error_naming_it_not_a_hang() {
+        let e = generate_one(vec![[0.0, 0.0], [9e4, 0.0], [9e4, 9e4]]).unwrap_err();
+        assert_eq!(e.field, "lanes[0].centerline");
+        assert!(e.message.contains("at most 1e4 m long"), "{}", e.message);
+        let e = generate_one(vec![[0.0, 0.0], [1e300, 0.0]]).unwrap_err();
+        assert_eq!(e.field, "lanes[0].centerline");
+        assert!(
+            e.message.contains("point 1 is [1e300, 0e0]"),
+            "{}",
+            e.message
+        );
+        // Long but allowed: loads.
+        generate_one(vec![[0.0, 0.0], [9e3, 0.0]]).unwrap();
     }
 }
