@@ -581,3 +581,90 @@ fn a_malformed_embedded_arrow_schema_is_ignored_not_a_panic() {
         assert_eq!(sub.rows, 1);
     }
 }
+
+/// The parquet file at `path` with its footer rewritten so the first
+/// column chunk of the first row group starts at byte -1, as a flipped
+/// footer byte can make it.
+fn with_negative_chunk_offset(path: &Path) {
+    use parquet::file::metadata::{ParquetMetaDataReader, ParquetMetaDataWriter};
+    let bytes = std::fs::read(path).unwrap();
+    let meta = ParquetMetaDataReader::new()
+        .parse_and_finish(&std::fs::File::open(path).unwrap())
+        .unwrap();
+    let n = bytes.len();
+    let footer = u32::from_le_bytes(bytes[n - 8..n - 4].try_into().unwrap()) as usize;
+    let mut groups = meta.row_groups().to_vec();
+    let mut columns = groups[0].columns().to_vec();
+    columns[0] = columns[0]
+        .clone()
+        .into_builder()
+        .set_dictionary_page_offset(None)
+        .set_data_page_offset(-1)
+        .build()
+        .unwrap();
+    groups[0] = groups[0]
+        .clone()
+        .into_builder()
+        .set_column_metadata(columns)
+        .build()
+        .unwrap();
+    let meta = meta.into_builder().set_row_groups(groups).build();
+    let mut out = bytes[..n - 8 - footer].to_vec();
+    ParquetMetaDataWriter::new(&mut out, &meta)
+        .finish()
+        .unwrap();
+    std::fs::write(path, out).unwrap();
+}
+
+#[test]
+fn a_negative_column_chunk_offset_is_an_error_not_a_panic() {
+    // parquet's reader asserts offsets >= 0 ("column start and length
+    // should not be negative"); found by `cargo fuzz` (target av2_scenario_dir).
+    let scene = scene();
+    let dir = tempfile::tempdir().unwrap();
+    let path = write(dir.path(), "negative_offset", &valid_batch());
+    with_negative_chunk_offset(&path);
+    let msg = av2::read_scenario(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("scenario_negative_offset.parquet")
+            && msg.contains("row group 0, column `observed`: the footer puts its data at byte -1"),
+        "{msg}"
+    );
+    let path = dir.path().join("submission_negative_offset.parquet");
+    let columns: Vec<(&str, ArrayRef)> = vec![
+        (
+            "scenario_id",
+            Arc::new(StringArray::from(vec![scene.id.as_str()])),
+        ),
+        ("track_id", Arc::new(StringArray::from(vec!["1"]))),
+        ("probability", Arc::new(Float64Array::from(vec![1.0]))),
+        (
+            "predicted_trajectory_x",
+            Arc::new(ListArray::from_iter_primitive::<Float64Type, _, _>([Some(
+                vec![Some(1.0)],
+            )])),
+        ),
+        (
+            "predicted_trajectory_y",
+            Arc::new(ListArray::from_iter_primitive::<Float64Type, _, _>([Some(
+                vec![Some(2.0)],
+            )])),
+        ),
+    ];
+    let batch = RecordBatch::try_from_iter(columns).unwrap();
+    let mut w = parquet::arrow::ArrowWriter::try_new(
+        std::fs::File::create(&path).unwrap(),
+        batch.schema(),
+        None,
+    )
+    .unwrap();
+    w.write(&batch).unwrap();
+    w.close().unwrap();
+    with_negative_chunk_offset(&path);
+    let msg = av2::read_submission(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("submission_negative_offset.parquet")
+            && msg.contains("column `scenario_id`: the footer puts its data at byte -1"),
+        "{msg}"
+    );
+}

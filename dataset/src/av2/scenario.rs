@@ -450,6 +450,31 @@ pub(crate) fn reader_options() -> parquet::arrow::arrow_reader::ArrowReaderOptio
     parquet::arrow::arrow_reader::ArrowReaderOptions::new().with_skip_arrow_metadata(true)
 }
 
+/// Checks what parquet's reader asserts about the footer (it panics on
+/// it: "column start and length should not be negative", found by `cargo
+/// fuzz`): every column chunk starts at an offset >= 0 and is >= 0 bytes.
+pub(crate) fn check_column_chunks(
+    path: &Path,
+    meta: &parquet::file::metadata::ParquetMetaData,
+) -> Result<()> {
+    for (g, group) in meta.row_groups().iter().enumerate() {
+        for c in group.columns() {
+            let start = c.dictionary_page_offset().unwrap_or(c.data_page_offset());
+            let len = c.compressed_size();
+            if start < 0 || len < 0 {
+                return Err(DatasetError::format(
+                    path,
+                    format!(
+                        "row group {g}, column `{}`: the footer puts its data at byte {start}, {len} bytes long; expected an offset and a length >= 0 (the file is corrupt)",
+                        c.column_path().string()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn read_columns(path: &Path) -> Result<Columns> {
     let file = std::fs::File::open(path).map_err(|e| DatasetError::io(path, e))?;
     let pq = |e: parquet::errors::ParquetError| {
@@ -461,6 +486,7 @@ fn read_columns(path: &Path) -> Result<Columns> {
             reader_options(),
         )
         .map_err(pq)?;
+    check_column_chunks(path, builder.metadata())?;
     let stored_crc = builder
         .metadata()
         .file_metadata()

@@ -178,9 +178,9 @@ fn read_batch(path: &Path) -> Result<RecordBatch> {
             file,
             super::scenario::reader_options(),
         )
-        .map_err(pq)?
-        .build()
         .map_err(pq)?;
+    super::scenario::check_column_chunks(path, reader.metadata())?;
+    let reader = reader.build().map_err(pq)?;
     let schema = reader.schema();
     let batches: Vec<RecordBatch> = reader
         .collect::<std::result::Result<_, _>>()
