@@ -216,6 +216,24 @@ fn merge_refuses_missing_doubled_foreign_and_unfinished_shards() {
         "foreign shard",
     );
     assert!(e.contains("b1 is a shard of other work"), "{e}");
+    let no_rrd = dir.path().join("a2-no-rrd");
+    let args = [
+        "run",
+        suite_a.to_str().unwrap(),
+        "-p",
+        PREDICTORS,
+        "-q",
+        "--shard",
+        "2/3",
+        "--out",
+        no_rrd.to_str().unwrap(),
+    ];
+    ok(&run(&args, &[]), "shard without --rrd");
+    let e = fails(
+        &merge(&out, &[a0.clone(), a1.clone(), no_rrd]),
+        "mixed --rrd",
+    );
+    assert!(e.contains("a2-no-rrd was run without --rrd"), "{e}");
     let plain = dir.path().join("plain");
     ok(&run_suite(&suite_a, &plain, &[]), "unsharded run");
     let e = fails(

@@ -3,8 +3,8 @@
 #   1. the wall time of one suite (8 runs of a road scenario, RAY_BENCH_DURATION
 #      simulated seconds each, default 600, cv + lane-follow) through `python -m trafficloop.ray --shards 4` on a local
 #      Ray cluster with 1 and with 2 worker nodes of 1 CPU each (the head
-#      node has no CPUs: it only schedules), the ratio, and the same suite as
-#      one `trafficloop run -j 1` without Ray for reference;
+#      node has no CPUs: it only schedules), the ratio, and for reference the
+#      same suite as one `trafficloop run` without Ray, -j 1 and -j <cores>;
 #   2. `trafficloop merge` per 1,000 scenario runs: RAY_BENCH_MERGE_RUNS tiny
 #      runs (default 500) are run in 4 shards without Ray, and only the merge
 #      is timed (best of 3), scaled to 1,000 runs.
@@ -28,7 +28,7 @@ py="$root/.venv-ref/bin/python"
 work="$(mktemp -d /tmp/tlraybench.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
 
-exec "$py" - "$bin" "$work" "${RAY_BENCH_MERGE_RUNS:-500}" "${RAY_BENCH_DURATION:-600}" <<'PY'
+"$py" - "$bin" "$work" "${RAY_BENCH_MERGE_RUNS:-500}" "${RAY_BENCH_DURATION:-600}" <<'PY'
 import os, subprocess, sys, time
 from pathlib import Path
 
@@ -66,10 +66,12 @@ def cli(*args):
     return time.monotonic() - t
 
 
-print(f"binary: {binary} ({'release' if '/release/' in binary else 'debug' if '/debug/' in binary else 'given'})")
-print(f"cores: {os.cpu_count()}")
+print(f"binary: {binary} ({'release' if '/release/' in binary else 'debug' if '/debug/' in binary else 'given'}), "
+      f"{os.cpu_count()} cores")
 bench = suite(work / "suite", "ray-bench", 8, duration, 10)
 single = cli("run", bench, "-p", "cv,lane-follow", "--out", work / "single", "-q", "-j", 1)
+cores = os.cpu_count() or 1
+single_all = cli("run", bench, "-p", "cv,lane-follow", "--out", work / "single-all", "-q", "-j", cores)
 
 times, same = {}, {}
 for nodes in (1, 2):
@@ -91,9 +93,12 @@ for nodes in (1, 2):
 print()
 print(f"== one suite: 8 scenario runs (road, {duration} s + 10 s warm-up, cv + lane-follow), --shards 4 ==")
 print(f"trafficloop run -j 1, no Ray          {single:7.1f} s")
+print(f"trafficloop run -j {cores}, no Ray          {single_all:7.1f} s")
 print(f"Ray, 1 worker node  (1 CPU)           {times[1]:7.1f} s")
 print(f"Ray, 2 worker nodes (1 CPU each)      {times[2]:7.1f} s")
 print(f"ratio 1 node / 2 nodes                {times[1] / times[2]:7.2f}x")
+merge8 = cli("merge", work / "ray2", *[work / "ray2" / "shards" / str(i) for i in range(4)], "-q", "--overwrite")
+print(f"(of a Ray time: the merge of its 4 shards {merge8:5.2f} s)")
 for nodes in (1, 2):
     if not same[nodes]:
         print(f"WARNING: the merged tables of the {nodes}-node run differ from the single-machine run's")

@@ -173,16 +173,28 @@ def reference(binary, suite, tmp_path_factory):
 @pytest.fixture(scope="module")
 def cluster():
     """A Ray cluster of two nodes (head + one worker, one CPU each) on this
-    machine, with a private temp dir; shut down at the end."""
+    machine, with a private temp dir; shut down at the end.
+
+    Its raylets do not kill the process group of a dead worker (Ray's own
+    cleanup), so only the launcher's PR_SET_PDEATHSIG keeps a killed
+    worker's trafficloop child from living on."""
     from ray.cluster_utils import Cluster
 
     temp = tempfile.mkdtemp(prefix="tlray-", dir="/tmp")  # short: Ray puts sockets in it
+    saved = os.environ.get("RAY_process_group_cleanup_enabled")
+    os.environ["RAY_process_group_cleanup_enabled"] = "0"  # read by the raylets at start
     c = None
     try:
-        c = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "temp_dir": temp},
-                    shutdown_at_exit=True)
-        c.add_node(num_cpus=1, temp_dir=temp)
-        c.wait_for_nodes()
+        try:
+            c = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "temp_dir": temp},
+                        shutdown_at_exit=True)
+            c.add_node(num_cpus=1, temp_dir=temp)
+            c.wait_for_nodes()
+        finally:
+            if saved is None:
+                os.environ.pop("RAY_process_group_cleanup_enabled", None)
+            else:
+                os.environ["RAY_process_group_cleanup_enabled"] = saved
         yield c
     finally:
         if c is not None:
@@ -197,8 +209,9 @@ def test_two_and_three_shards_merge_to_the_single_machine_run(binary, suite, ref
     assert o.stdout.strip() == str(out2 / "summary.json")
     assert "Traceback" not in o.stderr, o.stderr
     assert f"{SEEDS} scenario runs in 2 shards (0 resumed)" in o.stderr, o.stderr
-    # Both nodes ran a shard (SPREAD over two one-CPU nodes).
-    assert len(set(re.findall(r"shard \d/2 done on \S+", o.stderr))) == 2, o.stderr
+    # Each node ran one shard (SPREAD over two one-CPU nodes).
+    nodes = re.findall(r"shard (\d)/2 done on \S+ \(node (\w+)\)", o.stderr)
+    assert sorted(i for i, _ in nodes) == ["0", "1"] and len({n for _, n in nodes}) == 2, o.stderr
     assert_same_run(out2, reference)
     assert {p.name for p in (out2 / "shards").iterdir()} == {"0", "1"}
 
@@ -274,12 +287,12 @@ def test_a_killed_worker_is_retried_and_keeps_the_finished_runs(binary, suite, r
         worker = parent_of(child)
         assert " ".join(proc_args(str(worker))).startswith("ray::"), proc_args(str(worker))
         os.kill(worker, signal.SIGKILL)
-        # The CLI child dies with its worker (PR_SET_PDEATHSIG), so no orphan
-        # keeps writing the shard while Ray retries it.
+        # The CLI child dies with its worker (PR_SET_PDEATHSIG: at once), so
+        # no orphan keeps writing the shard while Ray retries it.
         t = time.monotonic()
         while not is_dead(child):
-            assert time.monotonic() - t < 5, f"trafficloop {child} outlived its Ray worker {worker}"
-            time.sleep(0.01)
+            assert time.monotonic() - t < 1, f"trafficloop {child} outlived its Ray worker {worker}"
+            time.sleep(0.005)
         kept = finished(dirs[victim])
         stdout, stderr = p.communicate(timeout=240)
     finally:
@@ -291,7 +304,7 @@ def test_a_killed_worker_is_retried_and_keeps_the_finished_runs(binary, suite, r
     after = finished(dirs[victim])
     # Killed mid-shard: it had runs left, and the retry resumed the finished ones...
     assert 0 < len(kept) < len(after), (kept, after)
-    m = re.search(rf"shard {victim}/2 done on \S+: (\d+) scenario runs \((\d+) resumed\)", stderr)
+    m = re.search(rf"shard {victim}/2 done on \S+ \(node \w+\): (\d+) scenario runs \((\d+) resumed\)", stderr)
     assert m, stderr
     assert int(m.group(1)) == len(after) and int(m.group(2)) >= len(kept), stderr
     # ... without recomputing them.

@@ -449,7 +449,8 @@ def run_suite(
                         _unpack(res.pop("archive"), shard_dirs[i])
                     results[i] = res
                     progress.say(
-                        f"trafficloop.ray: shard {i}/{shards} done on {res['host']}: {res['runs']} scenario runs "
+                        f"trafficloop.ray: shard {i}/{shards} done on {res['host']} (node {res['node'][:8]}): "
+                        f"{res['runs']} scenario runs "
                         f"({res['resumed']} resumed) in {res['seconds']:.1f} s"
                     )
                 if not quiet:

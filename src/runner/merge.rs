@@ -89,7 +89,17 @@ pub fn merge_suite(req: &MergeRequest) -> Result<PathBuf> {
     let started = Instant::now();
     let shards = read_set(&req.shards)?;
     let first = &shards[0].manifest;
-    let rrd = shards.iter().all(|s| s.manifest.detail.rrd);
+    let rrd = first.detail.rrd;
+    if let Some(s) = shards.iter().find(|s| s.manifest.detail.rrd != rrd) {
+        let with = |r: bool| if r { "with" } else { "without" };
+        bail!(
+            "{} was run {} --rrd and {} {} it: the merged folder would lack a recording; rerun the shards the same way (a shard's runs are kept with --resume)",
+            s.dir.root().display(),
+            with(s.manifest.detail.rrd),
+            shards[0].dir.root().display(),
+            with(rrd)
+        );
+    }
     let (results, failed) = gather(&shards)?;
     let out = prepare_out(&req.out, &req.shards, req.overwrite)?;
     let bar = crate::cmd::bar(results.len() as u64, "runs copied", req.quiet);

@@ -153,7 +153,7 @@ pub fn check_resumable(jobs: &[Job], dir: &RunDir, opts: &PredictorOptions) -> R
     for run in dir.finished_runs() {
         let Some(job) = jobs.iter().find(|j| j.id.to_string() == run) else {
             anyhow::bail!(
-                "--resume: {} holds run `{run}`, which this suite and predictor set do not make;                  resume with the suite and predictors that wrote it, or use --overwrite or a new --out",
+                "--resume: {} holds run `{run}`, which this suite, predictor set and shard do not make; resume with the suite, predictors and --shard that wrote it, or use --overwrite or a new --out",
                 dir.root().display()
             );
         };
@@ -166,7 +166,7 @@ pub fn check_resumable(jobs: &[Job], dir: &RunDir, opts: &PredictorOptions) -> R
                 "was written by an older trafficloop without a run fingerprint".to_string()
             } else {
                 format!(
-                    "was made by a different scenario spec, seed, predictor set or checkpoint                      (fingerprint {} here, {want} now)",
+                    "was made by a different scenario spec, seed, predictor set or checkpoint (fingerprint {} here, {want} now)",
                     existing.fingerprint
                 )
             };
