@@ -29,7 +29,7 @@ work="$(mktemp -d /tmp/tlraybench.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
 
 "$py" - "$bin" "$work" "${RAY_BENCH_MERGE_RUNS:-500}" "${RAY_BENCH_DURATION:-600}" <<'PY'
-import os, subprocess, sys, time
+import os, subprocess, sys, tempfile, time
 from pathlib import Path
 
 from ray.cluster_utils import Cluster
@@ -76,6 +76,9 @@ single_all = cli("run", bench, "-p", "cv,lane-follow", "--out", work / "single-a
 times, same = {}, {}
 for nodes in (1, 2):
     temp = Path(f"/tmp/tlrb{nodes}-{os.getpid()}")
+    # Ray records the head's address in <tmp>/ray/ray_current_cluster whatever
+    # temp_dir says, and fails when that folder is missing (a fresh machine).
+    os.makedirs(os.path.join(tempfile.gettempdir(), "ray"), exist_ok=True)
     c = Cluster(initialize_head=True, head_node_args={"num_cpus": 0, "temp_dir": str(temp)})
     try:
         for _ in range(nodes):

@@ -186,6 +186,9 @@ def cluster():
     c = None
     try:
         try:
+            # Ray records the head's address in <tmp>/ray/ray_current_cluster whatever
+            # temp_dir says, and fails when that folder is missing (a fresh machine).
+            os.makedirs(os.path.join(tempfile.gettempdir(), "ray"), exist_ok=True)
             c = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "temp_dir": temp},
                         shutdown_at_exit=True)
             c.add_node(num_cpus=1, temp_dir=temp)
