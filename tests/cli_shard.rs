@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{BIN, fails, ok, root, without_timing};
+use common::{BIN, fails, ok, root, smoke_road, without_timing};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -16,15 +16,9 @@ const PREDICTORS: &str = "oracle,lane-follow,cv";
 /// A suite of two short road scenarios of different lengths (so shards
 /// differ in cost), four seeds each.
 fn suite(dir: &Path, seeds: &str) -> PathBuf {
-    let base = std::fs::read_to_string(root().join("scenarios/scenarios/smoke_road.toml")).unwrap();
     let mut files = Vec::new();
     for (name, duration) in [("short_road", 12), ("long_road", 20)] {
-        let text = base
-            .replace("name = \"smoke_road\"", &format!("name = \"{name}\""))
-            .replace("duration_s = 40", &format!("duration_s = {duration}"));
-        assert!(text.contains(&format!("duration_s = {duration}")));
-        let path = dir.join(format!("{name}.toml"));
-        std::fs::write(&path, text).unwrap();
+        let path = smoke_road(dir, name, duration, "");
         files.push(format!("{:?}", path.display().to_string()));
     }
     let path = dir.join(format!("suite-{}.toml", seeds.replace([',', ' '], "")));

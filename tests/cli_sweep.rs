@@ -4,19 +4,13 @@
 
 mod common;
 
-use common::{fails, ok, root, trafficloop};
+use common::{fails, ok, smoke_road, trafficloop};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// The smoke road, 12 s scored, with `extra` appended to its file.
 fn road(dir: &Path, name: &str, extra: &str) -> PathBuf {
-    let base = std::fs::read_to_string(root().join("scenarios/scenarios/smoke_road.toml")).unwrap();
-    let text = base
-        .replace("name = \"smoke_road\"", &format!("name = \"{name}\""))
-        .replace("duration_s = 40", "duration_s = 12");
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, format!("{text}\n{extra}")).unwrap();
-    path
+    smoke_road(dir, name, 12, extra)
 }
 
 fn suite(dir: &Path, scenario: &Path, sweep: &str) -> PathBuf {

@@ -151,9 +151,8 @@ impl RunDir {
     }
 
     /// Copies the finished run `run` from the folder `from` (another run
-    /// folder's `scenarios/<run>/`) into this one, whole or not at all.
-    /// Files are hard-linked where the file system allows (run files are
-    /// never changed in place), else copied.
+    /// folder's `scenarios/<run>/`) into this one, whole or not at all
+    /// ([`link_tree`]).
     pub fn adopt(&self, run: &str, from: &Path) -> Result<()> {
         let final_path = self.run_path(run);
         let tmp = self
@@ -163,7 +162,7 @@ impl RunDir {
         if tmp.exists() {
             std::fs::remove_dir_all(&tmp).ok();
         }
-        if let Err(e) = copy_tree(from, &tmp) {
+        if let Err(e) = link_tree(from, &tmp) {
             std::fs::remove_dir_all(&tmp).ok();
             return Err(e);
         }
@@ -221,15 +220,27 @@ impl RunDir {
     }
 }
 
-/// Copies the folder `from` to `to` (created), hard-linking files where possible.
-fn copy_tree(from: &Path, to: &Path) -> Result<()> {
+/// Copies the folder `from` into `to` (created or merged into), hard-linking
+/// files where the file system allows (run and dataset files are never
+/// changed in place), else copying. A file that already exists in `to` is
+/// an error: two shards wrote the same file.
+pub fn link_tree(from: &Path, to: &Path) -> Result<()> {
     std::fs::create_dir_all(to).with_context(|| format!("creating {}", to.display()))?;
     for e in std::fs::read_dir(from).with_context(|| format!("reading {}", from.display()))? {
         let e = e.with_context(|| format!("reading {}", from.display()))?;
         let (src, dst) = (e.path(), to.join(e.file_name()));
         if e.file_type()?.is_dir() {
-            copy_tree(&src, &dst)?;
-        } else if std::fs::hard_link(&src, &dst).is_err() {
+            link_tree(&src, &dst)?;
+            continue;
+        }
+        if dst.exists() {
+            bail!(
+                "{} is in two shards (also written as {}); merge the shards of one split",
+                src.display(),
+                dst.display()
+            );
+        }
+        if std::fs::hard_link(&src, &dst).is_err() {
             std::fs::copy(&src, &dst)
                 .with_context(|| format!("copying {} to {}", src.display(), dst.display()))?;
         }

@@ -197,19 +197,7 @@ impl<T: Serialize + DeserializeOwned> ShardManifest<T> {
 
     /// Reads `dir/shard.json`, naming the folder when it is not a shard.
     pub fn read(dir: &Path, kind: &str) -> Result<ShardManifest<T>> {
-        let path = dir.join(MANIFEST);
-        if !dir.is_dir() {
-            bail!(
-                "{}: not a folder (merge takes shard folders)",
-                dir.display()
-            );
-        }
-        let text = std::fs::read_to_string(&path).with_context(|| {
-            format!(
-                "{}: no {MANIFEST}; it is not a shard folder (made with --shard I/N) or its shard did not finish",
-                dir.display()
-            )
-        })?;
+        let (path, text) = manifest_text(dir)?;
         let m: ShardManifest<T> = serde_json::from_str(&text)
             .with_context(|| format!("{} is not a trafficloop shard manifest", path.display()))?;
         if m.split.len() != m.units.len() || m.split.iter().any(|&s| s >= m.shard.count) {
@@ -234,6 +222,37 @@ impl<T: Serialize + DeserializeOwned> ShardManifest<T> {
         }
         Ok(m)
     }
+}
+
+/// The path and text of `dir/shard.json`, naming the folder when it has none.
+fn manifest_text(dir: &Path) -> Result<(PathBuf, String)> {
+    let path = dir.join(MANIFEST);
+    if !dir.is_dir() {
+        bail!(
+            "{}: not a folder (merge takes shard folders)",
+            dir.display()
+        );
+    }
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "{}: no {MANIFEST}; it is not a shard folder (made with --shard I/N) or its shard did not finish",
+            dir.display()
+        )
+    })?;
+    Ok((path, text))
+}
+
+/// What a shard folder holds (`kind` of its `shard.json`: `suite` or
+/// `dataset`), so that `merge` can pick its reader.
+pub fn kind_of(dir: &Path) -> Result<String> {
+    #[derive(Deserialize)]
+    struct Kind {
+        kind: String,
+    }
+    let (path, text) = manifest_text(dir)?;
+    let k: Kind = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a trafficloop shard manifest", path.display()))?;
+    Ok(k.kind)
 }
 
 /// Checks that `shards` (folder, manifest) are exactly the shards `0..N` of

@@ -15,6 +15,7 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use trafficloop_core::Scene;
 use trafficloop_dataset::{DatasetWriter, Format, Split, Window, native};
+use trafficloop_rundir::folder::link_tree;
 use trafficloop_rundir::shard::{self, Shard, ShardManifest};
 use trafficloop_scenarios::spec::fnv1a;
 use trafficloop_scenarios::{RunSpec, Suite};
@@ -156,7 +157,7 @@ pub fn merge_datasets(req: &MergeRequest) -> Result<PathBuf> {
                 for split in Split::ALL {
                     let from = dir.join(split.as_str());
                     if from.is_dir() {
-                        copy_new(&from, &req.out.join(split.as_str()))?;
+                        link_tree(&from, &req.out.join(split.as_str()))?;
                     }
                 }
                 bar.inc(1);
@@ -304,32 +305,5 @@ fn repack_native(
     }
     writer.finish().context("writing the merged dataset")?;
     bar.inc(shards.len() as u64);
-    Ok(())
-}
-
-/// Copies the folder `from` into `to`, hard-linking files where possible;
-/// a file that already exists in `to` is an error (two shards wrote the
-/// same scene).
-fn copy_new(from: &Path, to: &Path) -> Result<()> {
-    std::fs::create_dir_all(to).with_context(|| format!("creating {}", to.display()))?;
-    for e in std::fs::read_dir(from).with_context(|| format!("reading {}", from.display()))? {
-        let e = e.with_context(|| format!("reading {}", from.display()))?;
-        let (src, dst) = (e.path(), to.join(e.file_name()));
-        if e.file_type()?.is_dir() {
-            copy_new(&src, &dst)?;
-            continue;
-        }
-        if dst.exists() {
-            bail!(
-                "{} is in two shards (also written as {}); merge the shards of one split",
-                src.display(),
-                dst.display()
-            );
-        }
-        if std::fs::hard_link(&src, &dst).is_err() {
-            std::fs::copy(&src, &dst)
-                .with_context(|| format!("copying {} to {}", src.display(), dst.display()))?;
-        }
-    }
     Ok(())
 }

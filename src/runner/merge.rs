@@ -8,7 +8,7 @@
 //! missing, doubled or foreign shard is found before anything is written.
 
 use super::suite::{self, FailedRun, Job, SuiteOptions, SuiteOutcome};
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -219,28 +219,9 @@ pub fn merge(req: MergeRequest) -> Result<PathBuf> {
     let Some(first) = req.shards.first() else {
         bail!("merge needs shard folders: trafficloop merge OUT SHARD_DIR...");
     };
-    let kind = shard_kind(first)?;
+    let kind = shard::kind_of(first)?;
     if kind == crate::cmd::dataset_shards::SHARD_KIND {
         return crate::cmd::dataset_shards::merge_datasets(&req);
     }
     merge_suite(&req)
-}
-
-/// The `kind` field of a folder's shard manifest.
-fn shard_kind(dir: &Path) -> Result<String> {
-    #[derive(Deserialize)]
-    struct Kind {
-        kind: String,
-    }
-    let path = dir.join(shard::MANIFEST);
-    let text = std::fs::read_to_string(&path).with_context(|| {
-        format!(
-            "{}: no {}; it is not a shard folder (made with --shard I/N) or its shard did not finish",
-            dir.display(),
-            shard::MANIFEST
-        )
-    })?;
-    let k: Kind = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a trafficloop shard manifest", path.display()))?;
-    Ok(k.kind)
 }

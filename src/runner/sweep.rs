@@ -31,6 +31,10 @@ pub struct SweepMetrics {
 pub struct SweepPoint {
     /// The value as written in the suite.
     pub value: String,
+    /// The value as a number, where it is one (orders the points, places
+    /// them in the plots; summary.json has `value`).
+    #[serde(skip)]
+    pub number: Option<f64>,
     /// Whether it is the scenarios' own value (the in-distribution point).
     pub in_distribution: bool,
     /// Scenario runs at this value.
@@ -66,7 +70,7 @@ pub fn build(predictors: &[String], runs: &[RunResult]) -> Option<Vec<SweepParam
         .map(|parameter| {
             let points = values_of(&parameter, runs)
                 .into_iter()
-                .map(|(value, _, in_distribution)| {
+                .map(|(value, number, in_distribution)| {
                     let at: Vec<&RunResult> = runs
                         .iter()
                         .filter(|r| {
@@ -82,6 +86,7 @@ pub fn build(predictors: &[String], runs: &[RunResult]) -> Option<Vec<SweepParam
                             .collect(),
                         runs: at.len(),
                         value,
+                        number,
                         in_distribution,
                     }
                 })
@@ -140,7 +145,7 @@ pub fn write_plots(
     font_ready()?;
     let mut files = Vec::new();
     for p in sweep {
-        let numeric: Option<Vec<f64>> = p.points.iter().map(|x| x.value.parse().ok()).collect();
+        let numeric: Option<Vec<f64>> = p.points.iter().map(|x| x.number).collect();
         let xs: Vec<f64> = numeric
             .clone()
             .unwrap_or_else(|| (0..p.points.len()).map(|i| i as f64).collect());

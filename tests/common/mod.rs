@@ -54,6 +54,20 @@ pub fn reference_python() -> PathBuf {
     py
 }
 
+/// The shipped smoke road (`scenarios/scenarios/smoke_road.toml`) as
+/// `dir/{name}.toml`, renamed, scored for `duration_s`, with `extra` TOML
+/// appended.
+pub fn smoke_road(dir: &Path, name: &str, duration_s: u32, extra: &str) -> PathBuf {
+    let base = std::fs::read_to_string(root().join("scenarios/scenarios/smoke_road.toml")).unwrap();
+    let text = base
+        .replace("name = \"smoke_road\"", &format!("name = \"{name}\""))
+        .replace("duration_s = 40", &format!("duration_s = {duration_s}"));
+    assert!(text.contains(&format!("duration_s = {duration_s}")));
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, format!("{text}\n{extra}")).unwrap();
+    path
+}
+
 /// A summary without its timing fields (`wall_s`, `latency_ms_per_scene`),
 /// the only ones that vary between identical runs.
 pub fn without_timing(mut v: Value) -> Value {
