@@ -30,39 +30,65 @@ pub struct SuiteShard {
     pub failed: Vec<FailedRun>,
 }
 
-/// The shard of each job, balanced by [`Job::cost`].
-pub fn split(jobs: &[Job], count: usize) -> Vec<usize> {
-    let costs: Vec<f64> = jobs.iter().map(Job::cost).collect();
-    shard::assign(&costs, count)
+/// One shard of a suite: its share of the jobs, and the manifest it
+/// writes when finished. The split and the fingerprint are computed once,
+/// from every job of the suite.
+pub struct Plan {
+    shard: Shard,
+    split: Vec<usize>,
+    units: Vec<String>,
+    fingerprint: String,
 }
 
-/// Writes `shard.json` into a finished shard folder.
-pub fn write_manifest(
-    dir: &RunDir,
-    suite: &Suite,
-    opts: &SuiteOptions,
-    shard: Shard,
-    outcome: &SuiteOutcome,
-    started: Instant,
-) -> Result<()> {
-    let all = suite::jobs(suite, &opts.predictors);
-    let manifest = ShardManifest {
-        version: shard::MANIFEST_VERSION,
-        kind: KIND.into(),
-        trafficloop: env!("CARGO_PKG_VERSION").into(),
-        suite: suite.name.clone(),
-        fingerprint: suite::suite_fingerprint(&suite.name, &all, &opts.predictor_options)?,
-        shard,
-        split: split(&all, shard.count),
-        units: all.iter().map(|j| j.id.to_string()).collect(),
-        wall_s: started.elapsed().as_secs_f64(),
-        detail: SuiteShard {
-            predictors: opts.predictors.clone(),
-            rrd: opts.rrd,
-            failed: outcome.failed.clone(),
-        },
-    };
-    manifest.write(dir.root())
+impl Plan {
+    /// The plan of `shard` for `all` the suite's jobs (in suite order),
+    /// balanced by [`Job::cost`].
+    pub fn new(suite: &Suite, all: &[Job], shard: Shard, opts: &SuiteOptions) -> Result<Plan> {
+        let costs: Vec<f64> = all.iter().map(Job::cost).collect();
+        Ok(Plan {
+            shard,
+            split: shard::assign(&costs, shard.count),
+            units: all.iter().map(|j| j.id.to_string()).collect(),
+            fingerprint: suite::suite_fingerprint(&suite.name, all, &opts.predictor_options)?,
+        })
+    }
+
+    /// This shard's jobs of `all` (the same list `new` saw), in suite order.
+    pub fn jobs_of_shard(&self, all: Vec<Job>) -> Vec<Job> {
+        all.into_iter()
+            .zip(&self.split)
+            .filter(|(_, s)| **s == self.shard.index)
+            .map(|(j, _)| j)
+            .collect()
+    }
+
+    /// Writes `shard.json` into the finished shard folder `dir`.
+    pub fn write_manifest(
+        self,
+        dir: &RunDir,
+        suite: &Suite,
+        opts: &SuiteOptions,
+        outcome: &SuiteOutcome,
+        started: Instant,
+    ) -> Result<()> {
+        ShardManifest {
+            version: shard::MANIFEST_VERSION,
+            kind: KIND.into(),
+            trafficloop: env!("CARGO_PKG_VERSION").into(),
+            suite: suite.name.clone(),
+            fingerprint: self.fingerprint,
+            shard: self.shard,
+            split: self.split,
+            units: self.units,
+            wall_s: started.elapsed().as_secs_f64(),
+            detail: SuiteShard {
+                predictors: opts.predictors.clone(),
+                rrd: opts.rrd,
+                failed: outcome.failed.clone(),
+            },
+        }
+        .write(dir.root())
+    }
 }
 
 /// Everything `trafficloop merge` was asked to do.

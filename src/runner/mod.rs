@@ -59,15 +59,13 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
         }
     }
     let all = suite::jobs(&suite, &req.options.predictors);
-    let split = req.shard.map(|s| merge::split(&all, s.count));
-    let runs: Vec<suite::Job> = match (split, req.shard) {
-        (Some(split), Some(shard)) => all
-            .into_iter()
-            .zip(split)
-            .filter(|(_, s)| *s == shard.index)
-            .map(|(j, _)| j)
-            .collect(),
-        _ => all,
+    let plan = req
+        .shard
+        .map(|s| merge::Plan::new(&suite, &all, s, &req.options))
+        .transpose()?;
+    let runs = match &plan {
+        Some(plan) => plan.jobs_of_shard(all),
+        None => all,
     };
     let dir = RunDir::prepare(&req.out, req.resume, req.overwrite)?;
     dir.clean_partial();
@@ -111,8 +109,8 @@ pub fn run(req: RunRequest) -> Result<PathBuf> {
         rrd: req.options.rrd,
     };
     let path = outputs.write(&dir)?;
-    if let Some(shard) = req.shard {
-        merge::write_manifest(&dir, &suite, &req.options, shard, &outcome, started)?;
+    if let Some(plan) = plan {
+        plan.write_manifest(&dir, &suite, &req.options, &outcome, started)?;
     }
     if !req.quiet {
         eprintln!(
