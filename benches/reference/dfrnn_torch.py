@@ -239,37 +239,47 @@ def median(xs):
     return sorted(xs)[len(xs) // 2]
 
 
-def bench(threads, infer_iters, train_iters):
-    torch.set_num_threads(threads)
+def bench(thread_counts, infer_iters, train_iters):
+    """Times each thread count in turns, iteration by iteration, as the Rust
+    bench does; each count trains its own copy of the model."""
     torch.manual_seed(0)
     rng = np.random.default_rng(0)
-    model = DfRnn()
+    models = {}
+    for t in thread_counts:
+        torch.manual_seed(0)
+        models[t] = DfRnn()
     one = random_batch(1, rng)
-    fwd = []
+    big = random_batch(32, rng)
+    fwd = {t: [] for t in thread_counts}
     with torch.no_grad():
         for i in range(infer_iters + 3):
-            t0 = time.perf_counter()
-            model(one, "full", TFUT)
-            if i >= 3:
-                fwd.append((time.perf_counter() - t0) * 1e3)
-    big = random_batch(32, rng)
-    opt = torch.optim.Adam(model.parameters(), lr=1e-3)
-    steps = []
+            for t in thread_counts:
+                torch.set_num_threads(t)
+                t0 = time.perf_counter()
+                models[t](one, "full", TFUT)
+                if i >= 3:
+                    fwd[t].append((time.perf_counter() - t0) * 1e3)
+    opts = {t: torch.optim.Adam(models[t].parameters(), lr=1e-3) for t in thread_counts}
+    steps = {t: [] for t in thread_counts}
     for i in range(train_iters + 1):
-        t0 = time.perf_counter()
-        opt.zero_grad()
-        loss = sum(loss_fn(model(big, net, TFUT), big, 0.5) for net in ("full", "social", "map"))
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 5.0)
-        opt.step()
-        assert math.isfinite(loss.item())
-        if i >= 1:
-            steps.append(time.perf_counter() - t0)
-    f, s = median(fwd), median(steps)
-    params = sum(p.numel() for p in model.parameters())
-    print(f"torch-eager ({threads} thr): forward {f:8.2f} ms/scene | train step {s * 1e3:8.1f} ms/batch32 = {32 / s:7.1f} scenes/s  [{params} params, torch {torch.__version__}]")
-    print("RESULT " + json.dumps({"impl": "torch-eager", "threads": threads, "forward_ms": f, "train_step_ms": s * 1e3,
-                                  "train_scenes_per_s": 32 / s, "agents": A, "polylines": P, "params": params}))
+        for t in thread_counts:
+            torch.set_num_threads(t)
+            model, opt = models[t], opts[t]
+            t0 = time.perf_counter()
+            opt.zero_grad()
+            loss = sum(loss_fn(model(big, net, TFUT), big, 0.5) for net in ("full", "social", "map"))
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), 5.0)
+            opt.step()
+            assert math.isfinite(loss.item())
+            if i >= 1:
+                steps[t].append(time.perf_counter() - t0)
+    for t in thread_counts:
+        f, s = median(fwd[t]), median(steps[t])
+        params = sum(p.numel() for p in models[t].parameters())
+        print(f"torch-eager ({t} thr): forward {f:8.2f} ms/scene | train step {s * 1e3:8.1f} ms/batch32 = {32 / s:7.1f} scenes/s  [{params} params, torch {torch.__version__}]")
+        print("RESULT " + json.dumps({"impl": "torch-eager", "threads": t, "forward_ms": f, "train_step_ms": s * 1e3,
+                                      "train_scenes_per_s": 32 / s, "agents": A, "polylines": P, "params": params}))
 
 
 if __name__ == "__main__":
@@ -281,5 +291,4 @@ if __name__ == "__main__":
                     help="polylines per scene (bench.sh passes the count the Rust bench's scene has)")
     args = ap.parse_args()
     P = args.polylines
-    for t in args.threads:
-        bench(t, args.infer_iters, args.train_iters)
+    bench(args.threads, args.infer_iters, args.train_iters)

@@ -169,30 +169,45 @@ fn the_same_seed_gives_the_same_weights_and_another_seed_does_not() {
 }
 
 #[test]
-fn the_same_seed_writes_the_same_checkpoint_bytes() {
+fn the_same_seed_writes_the_same_checkpoint_bytes_on_any_thread_count() {
     // Parameter ids included (burn draws those at random; init_model
     // numbers them) and the optimizer state (burn writes its tensors in
-    // hash-map order; the checkpoint sorts them).
-    let cfg = tiny_config();
-    let scenes: Vec<_> = (0..3).map(|k| scene(600 + k, 4)).collect();
-    let run = |seed| {
+    // hash-map order; the checkpoint sorts them). Micro-batches of one
+    // scene, so each step's three micro-batches run in parallel and their
+    // gradients are summed; the batches are prepared on their own thread.
+    let mut cfg = tiny_config();
+    cfg.train.micro_batch = 1;
+    let scenes: Vec<_> = (0..7).map(|k| scene(600 + k, 2 + k as usize % 3)).collect();
+    let run = |seed, threads| {
         let dir = tempfile::tempdir().unwrap();
-        train(
-            &cfg,
-            &scenes,
-            &[],
-            &options(dir.path(), 1, seed),
-            &mut Silent,
-        )
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            train(
+                &cfg,
+                &scenes,
+                &[],
+                &options(dir.path(), 2, seed),
+                &mut Silent,
+            )
+        })
         .unwrap();
         std::fs::read(dir.path().join(LAST_CHECKPOINT)).unwrap()
     };
-    let (a, b) = (run(3), run(3));
+    let a = run(3, 1);
     assert!(
-        a == b,
+        a == run(3, 1),
         "two runs of seed 3 wrote different checkpoint bytes"
     );
-    assert!(run(4) != a, "another seed wrote the same checkpoint");
+    for threads in [2, 3] {
+        assert!(
+            a == run(3, threads),
+            "seed 3 on {threads} threads wrote other checkpoint bytes than on one"
+        );
+    }
+    assert!(run(4, 2) != a, "another seed wrote the same checkpoint");
 }
 
 #[test]

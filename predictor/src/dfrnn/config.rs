@@ -218,6 +218,15 @@ pub struct TrainConfig {
     pub epochs: usize,
     /// Scenes per batch (ours: 32).
     pub batch_size: usize,
+    /// Scenes per micro-batch (ours: 8): each optimizer step cuts its batch
+    /// into micro-batches of this many scenes, runs them forward and
+    /// backward in parallel on the rayon pool and sums their gradients in
+    /// order (`dfrnn::train::step`). A fixed size, not one per thread, so
+    /// the checkpoint's bits do not depend on the thread count; a batch of
+    /// `batch_size` scenes keeps at most `batch_size / micro_batch` threads
+    /// busy. The loss is the batch's, whatever the size: each
+    /// micro-batch's is weighted by its share of the supervised agent-steps.
+    pub micro_batch: usize,
     /// Adam learning rate at the start of the cosine decay (ours: 1e-3).
     pub lr: f64,
     /// Learning rate at the end of the cosine decay (ours: 1e-5).
@@ -282,6 +291,7 @@ impl Default for TrainConfig {
         Self {
             epochs: 36,
             batch_size: 32,
+            micro_batch: 8,
             lr: 1e-3,
             lr_min: 1e-5,
             grad_clip_norm: 5.0,
@@ -392,6 +402,13 @@ impl DfRnnConfig {
         let bad = |field, message: String| Err(ConfigError::Invalid { field, message });
         count_in("train.epochs", t.epochs, 1, MAX_EPOCHS, "default 36")?;
         count_in("train.batch_size", t.batch_size, 1, MAX_BATCH, "default 32")?;
+        count_in(
+            "train.micro_batch",
+            t.micro_batch,
+            1,
+            MAX_BATCH,
+            "default 8; scenes per parallel micro-batch",
+        )?;
         if !(t.lr > 0.0 && t.lr.is_finite()) || !(t.lr_min >= 0.0 && t.lr_min <= t.lr) {
             return bad(
                 "train.lr",

@@ -60,6 +60,17 @@ pub fn set_training_enabled(on: bool) {
     TRAINING.store(on, Ordering::Relaxed);
 }
 
+/// The lock of the switches in tests: a test that reads them holds it,
+/// with the host inference path and the fused training ops set as asked.
+#[cfg(test)]
+pub(crate) fn switches(inference: bool, training: bool) -> std::sync::MutexGuard<'static, ()> {
+    static SWITCHES: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let guard = SWITCHES.lock().unwrap_or_else(|e| e.into_inner());
+    set_enabled(inference);
+    set_training_enabled(training);
+    guard
+}
+
 /// How a forward pass runs the layers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Engine {

@@ -9,7 +9,7 @@
 //! The fused paths are switched per process, so each test that reads the
 //! switches holds one lock while it sets the switches it needs.
 
-use super::{Engine, host_block, set_enabled, set_training_enabled};
+use super::{Engine, host_block, switches};
 use crate::dfrnn::DfRnnConfig;
 use crate::dfrnn::data::batch::Batch;
 use crate::dfrnn::data::features::scene_inputs;
@@ -21,21 +21,9 @@ use crate::dfrnn::test_support::{max_abs_diff, scene, tiny_config, to_vec};
 use crate::dfrnn::train::{init_model, training_loss};
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::tensor::{Device, Gradients, Tensor, TensorData};
-use std::sync::{Mutex, MutexGuard};
 
 fn wave(n: usize, k: f32) -> Vec<f32> {
     (0..n).map(|i| (i as f32 * k).sin()).collect()
-}
-
-static SWITCHES: Mutex<()> = Mutex::new(());
-
-/// Holds the switch lock with the host inference path and the fused
-/// training ops set as asked.
-fn switches(inference: bool, training: bool) -> MutexGuard<'static, ()> {
-    let guard = SWITCHES.lock().unwrap_or_else(|e| e.into_inner());
-    set_enabled(inference);
-    set_training_enabled(training);
-    guard
 }
 
 /// Every float parameter's gradient, in visiting order (None: no gradient).

@@ -9,12 +9,20 @@
 //! rotation + translation augmentation, Adam with cosine learning-rate decay
 //! and global gradient-norm clipping, per-epoch validation and checkpoints.
 //!
+//! Each step's gradients come from [`step`]: the batch's micro-batches run
+//! forward and backward in parallel on the rayon pool. The next batches are
+//! augmented and padded on a thread of their own ([`PREFETCH`] ahead), so
+//! a step does not wait for them; the scenes' features are built once, in
+//! parallel, before the first epoch ([`prepare`]).
+//!
 //! Determinism: the weights come from the seeded device RNG, the shuffling
 //! and augmentation of epoch `e` from a ChaCha8 stream seeded by `(seed, e)`,
-//! so a resumed run continues exactly as an uninterrupted one would.
+//! so a resumed run continues exactly as an uninterrupted one would; no
+//! choice depends on the thread count, so neither do the bytes.
 
 pub mod loss;
 pub mod offroad;
+pub mod step;
 pub mod validation;
 
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
@@ -23,6 +31,7 @@ use burn::tensor::{Bytes, Device, Tensor};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use trafficloop_core::Scene;
@@ -37,6 +46,7 @@ use crate::dfrnn::data::oversample::epoch_pool;
 use crate::dfrnn::nn::model::{DfRnnModel, Net};
 use loss::{SoftWta, mixture_loss, mode_regression, scalar};
 use offroad::{OffroadTargets, offroad_loss};
+use step::{MicroBatches, StepLoss, gradients};
 
 /// How to run a training.
 #[derive(Debug, Clone)]
@@ -113,11 +123,15 @@ pub enum TrainError {
 /// Name of the checkpoint `--resume` continues from.
 pub const LAST_CHECKPOINT: &str = "last.dfrnn";
 
+/// Batches the augmenting thread prepares ahead of the step that takes them.
+pub const PREFETCH: usize = 2;
+
 /// Features of every scene (no future needed for inputs; targets come
-/// along), supervised within `train.loss_radius_m` of the anchor when set.
+/// along), supervised within `train.loss_radius_m` of the anchor when set;
+/// the scenes in parallel on the rayon pool, in order.
 pub fn prepare(scenes: &[Scene], cfg: &DfRnnConfig) -> Result<Vec<SceneInputs>, FeatureError> {
     scenes
-        .iter()
+        .par_iter()
         .map(|s| {
             let mut inputs = scene_inputs(s, &cfg.model, &[])?;
             if cfg.train.loss_radius_m > 0.0 {
@@ -339,41 +353,56 @@ pub fn train(
         obs.epoch_start(epoch, epochs, batches);
         let (mut obj_sum, mut nll_sum, mut lr, mut alpha) =
             (0.0, 0.0, cfg.train.lr, cfg.train.wta_alpha_start);
-        for idx in order.chunks(bs) {
-            let scenes: Vec<SceneInputs> = idx
-                .iter()
-                .map(|&k| augmented(&train_inputs[k], cfg, &mut rng))
-                .collect();
-            let batch = Batch::collate(&scenes, &cfg.model, &device, true);
-            alpha = cfg.train.wta_alpha_start
-                * (1.0 - step as f64 / total_steps.max(1) as f64).max(0.0);
-            lr = cosine_lr(cfg.train.lr, cfg.train.lr_min, step, total_steps);
-            let (objective, nll) = training_loss(&model, &batch, cfg, alpha);
-            let (o, n) = (scalar(objective.clone()), scalar(nll));
-            if !(o.is_finite() && n.is_finite()) {
-                return Err(diverged(
-                    epoch,
-                    step,
-                    lr,
-                    &format!("the training loss is {o} (NLL {n})"),
-                ));
+        std::thread::scope(|scope| -> Result<(), TrainError> {
+            let (ready, steps) = std::sync::mpsc::sync_channel::<MicroBatches>(PREFETCH);
+            let (inputs, device) = (&train_inputs, &device);
+            scope.spawn(move || {
+                for idx in order.chunks(bs) {
+                    let scenes: Vec<SceneInputs> = idx
+                        .iter()
+                        .map(|&k| augmented(&inputs[k], cfg, &mut rng))
+                        .collect();
+                    // The receiver is gone when the step loop stopped early.
+                    if ready.send(MicroBatches::cut(&scenes, cfg, device)).is_err() {
+                        break;
+                    }
+                }
+            });
+            for micro in steps {
+                alpha = cfg.train.wta_alpha_start
+                    * (1.0 - step as f64 / total_steps.max(1) as f64).max(0.0);
+                lr = cosine_lr(cfg.train.lr, cfg.train.lr_min, step, total_steps);
+                let (mut grads, loss) = gradients(&model, micro, cfg, alpha);
+                let StepLoss {
+                    objective: o,
+                    nll: n,
+                } = loss;
+                if !(o.is_finite() && n.is_finite()) {
+                    return Err(diverged(
+                        epoch,
+                        step,
+                        lr,
+                        &format!("the training loss is {o} (NLL {n})"),
+                    ));
+                }
+                let (m, norm) =
+                    clip_global_norm(model.clone(), &mut grads, cfg.train.grad_clip_norm);
+                if !norm.is_finite() {
+                    return Err(diverged(
+                        epoch,
+                        step,
+                        lr,
+                        &format!("the gradient norm is {norm}"),
+                    ));
+                }
+                model = optim.step(lr, m, grads);
+                step += 1;
+                obj_sum += o;
+                nll_sum += n;
+                obs.batch_done(o);
             }
-            let mut grads = GradientsParams::from_grads(objective.backward(), &model);
-            let (m, norm) = clip_global_norm(model, &mut grads, cfg.train.grad_clip_norm);
-            if !norm.is_finite() {
-                return Err(diverged(
-                    epoch,
-                    step,
-                    lr,
-                    &format!("the gradient norm is {norm}"),
-                ));
-            }
-            model = optim.step(lr, m, grads);
-            step += 1;
-            obj_sum += o;
-            nll_sum += n;
-            obs.batch_done(o);
-        }
+            Ok(())
+        })?;
         if let Some(name) = first_non_finite_parameter(&model) {
             return Err(diverged(
                 epoch,

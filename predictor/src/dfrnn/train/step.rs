@@ -1,0 +1,256 @@
+//! The gradients of one optimizer step, data-parallel: the batch is cut
+//! into micro-batches of `train.micro_batch` scenes ([`MicroBatches`]),
+//! each runs forward and backward on a replica of the model (the same
+//! parameters under fresh autodiff nodes, so the micro-batches' graphs are
+//! apart and their backward passes run at once) on the rayon pool, and the
+//! gradients are summed in micro-batch order ([`gradients`]).
+//!
+//! The size is fixed, not one per thread: which scenes share a micro-batch,
+//! every product inside it and the order of the sum are the same on any
+//! number of threads, so a seed gives the same checkpoint bytes on 1 or 16
+//! threads. Each micro-batch's loss is weighted by its share of the batch's
+//! supervised agent-steps, so the objective is the batch mean of the loss
+//! (exactly so for the NLL, whose normalisation is that count).
+
+use burn::module::{Module, ModuleVisitor, Param};
+use burn::optim::GradientsParams;
+use burn::tensor::{Device, Tensor};
+use rayon::prelude::*;
+
+use super::loss::scalar;
+use super::training_loss;
+use crate::dfrnn::config::DfRnnConfig;
+use crate::dfrnn::data::batch::Batch;
+use crate::dfrnn::data::features::SceneInputs;
+use crate::dfrnn::nn::model::DfRnnModel;
+
+/// One micro-batch: its scenes padded on their own, and the weight of its
+/// loss in the batch's.
+#[derive(Debug, Clone)]
+struct MicroBatch {
+    batch: Batch,
+    weight: f64,
+}
+
+/// A training batch cut into micro-batches, ready for [`gradients`].
+#[derive(Debug, Clone)]
+pub struct MicroBatches {
+    parts: Vec<MicroBatch>,
+}
+
+/// Supervised agent-steps of `scene`: the known future steps of its agents,
+/// which the loss averages over.
+fn supervised_steps(scene: &SceneInputs) -> usize {
+    scene
+        .future
+        .iter()
+        .map(|f| f.iter().filter(|z| z.is_some()).count())
+        .sum()
+}
+
+impl MicroBatches {
+    /// Cuts `scenes` (in order) into micro-batches of `cfg.train.micro_batch`
+    /// scenes with targets on `device`. A micro-batch without a supervised
+    /// step has weight 0 and is left out of the step.
+    pub fn cut(scenes: &[SceneInputs], cfg: &DfRnnConfig, device: &Device) -> Self {
+        let size = cfg.train.micro_batch.max(1);
+        let counts: Vec<usize> = scenes
+            .chunks(size)
+            .map(|c| c.iter().map(supervised_steps).sum())
+            .collect();
+        let total = counts.iter().sum::<usize>().max(1) as f64;
+        let parts = scenes
+            .chunks(size)
+            .zip(counts)
+            .filter(|&(_, count)| count > 0)
+            .map(|(chunk, count)| MicroBatch {
+                batch: Batch::collate(chunk, &cfg.model, device, true),
+                weight: count as f64 / total,
+            })
+            .collect();
+        Self { parts }
+    }
+
+    /// Micro-batches that enter the step.
+    pub fn len(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// No micro-batch has a supervised step.
+    pub fn is_empty(&self) -> bool {
+        self.parts.is_empty()
+    }
+}
+
+/// The batch's loss of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepLoss {
+    /// The objective (sum over the explicit-training nets).
+    pub objective: f64,
+    /// The plain mixture NLL of the full net.
+    pub nll: f64,
+}
+
+/// The gradients of the training loss of `batches` at `model` (on an
+/// autodiff device), and that loss: the micro-batches run forward and
+/// backward in parallel on the rayon pool, each on a replica of `model`
+/// ([`Module::fork`]: the same parameter ids and values, fresh graph
+/// nodes), and their weighted gradients are summed in micro-batch order.
+pub fn gradients(
+    model: &DfRnnModel,
+    batches: MicroBatches,
+    cfg: &DfRnnConfig,
+    alpha: f64,
+) -> (GradientsParams, StepLoss) {
+    let work: Vec<(DfRnnModel, MicroBatch)> = batches
+        .parts
+        .into_iter()
+        .map(|part| (model.clone().fork(&part.batch.history.device()), part))
+        .collect();
+    let parts: Vec<(GradientsParams, f64, f64)> = work
+        .into_par_iter()
+        .map(|(replica, part)| {
+            let (objective, nll) = training_loss(&replica, &part.batch, cfg, alpha);
+            let (o, n) = (scalar(objective.clone()), scalar(nll));
+            let grads = objective.mul_scalar(part.weight).backward();
+            (
+                GradientsParams::from_grads(grads, &replica),
+                part.weight * o,
+                part.weight * n,
+            )
+        })
+        .collect();
+    let loss = StepLoss {
+        objective: parts.iter().map(|p| p.1).sum(),
+        nll: parts.iter().map(|p| p.2).sum(),
+    };
+    let mut sum = SumInOrder {
+        parts: parts.into_iter().map(|p| p.0).collect(),
+        total: GradientsParams::new(),
+    };
+    model.visit(&mut sum);
+    (sum.total, loss)
+}
+
+/// Sums each parameter's gradient over the micro-batches, in their order.
+struct SumInOrder {
+    parts: Vec<GradientsParams>,
+    total: GradientsParams,
+}
+
+impl ModuleVisitor for SumInOrder {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let mut sum: Option<Tensor<D>> = None;
+        for part in &mut self.parts {
+            if let Some(g) = part.remove::<D>(param.id) {
+                sum = Some(match sum {
+                    Some(s) => s + g,
+                    None => g,
+                });
+            }
+        }
+        if let Some(s) = sum {
+            self.total.register::<D>(param.id, s);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dfrnn::data::features::scene_inputs;
+    use crate::dfrnn::engine::switches;
+    use crate::dfrnn::test_support::{scene, tiny_config, to_vec};
+    use crate::dfrnn::train::init_model;
+
+    /// Every float parameter's summed gradient, in visiting order.
+    struct Collect<'a> {
+        grads: &'a GradientsParams,
+        out: Vec<Option<Vec<f32>>>,
+    }
+
+    impl ModuleVisitor for Collect<'_> {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            self.out.push(self.grads.get::<D>(param.id).map(to_vec));
+        }
+    }
+
+    /// The loss and gradients of one step over five scenes of 1 to 5 agents
+    /// (so every micro-batch pads differently) in micro-batches of `micro`
+    /// scenes, on a rayon pool of `threads`.
+    fn step(micro: usize, threads: usize) -> (StepLoss, Vec<Option<Vec<f32>>>) {
+        let mut cfg = tiny_config();
+        cfg.train.micro_batch = micro;
+        let device = Device::flex().autodiff();
+        let model = init_model(&cfg.model, &device, 5);
+        let inputs: Vec<SceneInputs> = (0..5)
+            .map(|k| scene_inputs(&scene(20 + k, 1 + k as usize), &cfg.model, &[]).unwrap())
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let batches = MicroBatches::cut(&inputs, &cfg, &device);
+            assert_eq!(batches.len(), 5usize.div_ceil(micro));
+            let (grads, loss) = gradients(&model, batches, &cfg, 0.5);
+            let mut c = Collect {
+                grads: &grads,
+                out: Vec::new(),
+            };
+            model.visit(&mut c);
+            (loss, c.out)
+        })
+    }
+
+    #[test]
+    fn micro_batches_give_the_gradients_of_the_whole_batch() {
+        let _switches = switches(true, true);
+        let (whole_loss, whole) = step(5, 1);
+        for micro in [1, 2] {
+            let (loss, parts) = step(micro, 2);
+            assert!(
+                (loss.objective - whole_loss.objective).abs() <= 1e-5 * whole_loss.objective.abs(),
+                "micro-batches of {micro}: objective {} vs {}",
+                loss.objective,
+                whole_loss.objective
+            );
+            assert!((loss.nll - whole_loss.nll).abs() <= 1e-5 * whole_loss.nll.abs());
+            assert_eq!(parts.len(), whole.len());
+            let mut compared = 0;
+            for (k, (p, w)) in parts.iter().zip(&whole).enumerate() {
+                let (Some(p), Some(w)) = (p, w) else {
+                    assert_eq!(
+                        p.is_some(),
+                        w.is_some(),
+                        "parameter {k}: gradient on one side only"
+                    );
+                    continue;
+                };
+                let scale = w.iter().fold(0.0f32, |m, v| m.max(v.abs())).max(1e-3);
+                let worst = p
+                    .iter()
+                    .zip(w)
+                    .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+                assert!(
+                    worst <= 1e-4 * scale,
+                    "micro-batches of {micro}: parameter {k} differs by {worst} (scale {scale})"
+                );
+                compared += usize::from(w.iter().any(|v| v.abs() > 1e-6));
+            }
+            assert!(compared > 20, "only {compared} parameters have gradients");
+        }
+    }
+
+    #[test]
+    fn the_step_has_the_same_bits_on_one_two_and_three_threads() {
+        let _switches = switches(true, true);
+        let one = step(1, 1);
+        for threads in [2, 3] {
+            assert!(
+                step(1, threads) == one,
+                "{threads} threads changed the step's bits"
+            );
+        }
+    }
+}
