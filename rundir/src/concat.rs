@@ -1,34 +1,68 @@
 //! Joins the per-run files of a run directory into the suite-level files.
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, anyhow, bail};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::path::Path;
+use trafficloop_dataset::parquet_input::{check_column_chunks, without_panics};
 
 /// Concatenates parquet files of one schema into `out` (temp + rename).
-/// With no inputs nothing is written.
+/// With no inputs nothing is written; a corrupt input or one of another
+/// schema is an error naming it, and leaves no file behind.
 pub fn concat_parquet(inputs: &[std::path::PathBuf], out: &Path) -> Result<()> {
-    let Some(first) = inputs.first() else {
+    if inputs.is_empty() {
         return Ok(());
-    };
+    }
     let tmp = out.with_extension("parquet.tmp");
-    let schema = ParquetRecordBatchReaderBuilder::try_new(
-        std::fs::File::open(first).with_context(|| format!("opening {}", first.display()))?,
-    )?
-    .schema()
-    .clone();
-    let mut w = ArrowWriter::try_new(std::fs::File::create(&tmp)?, schema, None)?;
+    let written = write_all(inputs, &tmp);
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written?;
+    std::fs::rename(&tmp, out).with_context(|| format!("writing {}", out.display()))?;
+    Ok(())
+}
+
+fn write_all(inputs: &[std::path::PathBuf], tmp: &Path) -> Result<()> {
+    let mut writer: Option<(ArrowWriter<std::fs::File>, arrow::datatypes::SchemaRef)> = None;
     for input in inputs {
+        let reading = || format!("reading {}", input.display());
         let file =
             std::fs::File::open(input).with_context(|| format!("opening {}", input.display()))?;
-        let reader = ParquetRecordBatchReaderBuilder::try_new(file)
-            .with_context(|| format!("reading {}", input.display()))?
-            .build()?;
-        for batch in reader {
-            w.write(&batch.with_context(|| format!("reading {}", input.display()))?)?;
+        // The default options keep the writer's embedded arrow schema, so
+        // the joined file has the run files' exact types.
+        let builder = without_panics(|| ParquetRecordBatchReaderBuilder::try_new(file))
+            .map_err(|e| anyhow!(e))
+            .and_then(|b| b.map_err(anyhow::Error::from))
+            .with_context(reading)?;
+        check_column_chunks(input, builder.metadata())?;
+        let schema = builder.schema().clone();
+        let w = match &mut writer {
+            Some((w, first)) => {
+                if first != &schema {
+                    bail!(
+                        "{}: its columns differ from {}'s; every run folder of one suite has the same tables (was it written by another trafficloop version?)",
+                        input.display(),
+                        inputs[0].display()
+                    );
+                }
+                w
+            }
+            None => {
+                let w = ArrowWriter::try_new(std::fs::File::create(tmp)?, schema.clone(), None)?;
+                &mut writer.insert((w, schema)).0
+            }
+        };
+        let mut reader = builder.build().with_context(reading)?;
+        while let Some(batch) = without_panics(|| reader.next())
+            .map_err(|e| anyhow!(e))
+            .with_context(reading)?
+        {
+            w.write(&batch.with_context(reading)?)?;
         }
     }
-    w.close()?;
-    std::fs::rename(&tmp, out).with_context(|| format!("writing {}", out.display()))?;
+    if let Some((w, _)) = writer {
+        w.close()?;
+    }
     Ok(())
 }

@@ -203,6 +203,12 @@ pub const MAX_TIMESTAMPS: i64 = 100_000;
 pub const MAX_STATES: usize = 2_000_000;
 /// Most bytes the columns of one scenario file may decode to (1 GiB).
 pub const MAX_DECODED_BYTES: usize = 1 << 30;
+/// What a scenario file may hold: one row per agent state.
+const SCENARIO_FILE: crate::parquet_input::Limits = crate::parquet_input::Limits {
+    max_rows: MAX_STATES as u64,
+    max_decoded_bytes: MAX_DECODED_BYTES,
+    row: "one row per agent state",
+};
 /// Shortest and longest step (ns) the timestamps may give: 1 ms and 60 s
 /// (Argoverse 2: 100 ms).
 pub const STEP_NS_RANGE: (i64, i64) = (1_000_000, 60_000_000_000);
@@ -440,100 +446,14 @@ fn content_crc32(c: &Columns) -> u32 {
     h.finalize()
 }
 
-/// Options of the parquet readers of this crate: the `ARROW:schema` the
-/// writer may embed (a flatbuffer, base64, in the file metadata) is not
-/// decoded. It is only a hint of the arrow types, every column is checked
-/// and converted from the parquet schema anyway, and arrow-ipc panics on a
-/// malformed one ("Int type with bit width of 822083648", "Type NONE not
-/// supported": found by `cargo fuzz`) instead of returning an error.
-pub(crate) fn reader_options() -> parquet::arrow::arrow_reader::ArrowReaderOptions {
-    parquet::arrow::arrow_reader::ArrowReaderOptions::new().with_skip_arrow_metadata(true)
-}
-
-/// Checks what parquet's reader asserts about the footer (it panics on
-/// it: "column start and length should not be negative", found by `cargo
-/// fuzz`): every column chunk starts at an offset >= 0 and is >= 0 bytes.
-pub(crate) fn check_column_chunks(
-    path: &Path,
-    meta: &parquet::file::metadata::ParquetMetaData,
-) -> Result<()> {
-    for (g, group) in meta.row_groups().iter().enumerate() {
-        for c in group.columns() {
-            let start = c.dictionary_page_offset().unwrap_or(c.data_page_offset());
-            let len = c.compressed_size();
-            if start < 0 || len < 0 {
-                return Err(DatasetError::format(
-                    path,
-                    format!(
-                        "row group {g}, column `{}`: the footer puts its data at byte {start}, {len} bytes long; expected an offset and a length >= 0 (the file is corrupt)",
-                        c.column_path().string()
-                    ),
-                ));
-            }
-        }
-    }
-    Ok(())
-}
-
 fn read_columns(path: &Path) -> Result<Columns> {
-    let file = std::fs::File::open(path).map_err(|e| DatasetError::io(path, e))?;
-    let pq = |e: parquet::errors::ParquetError| {
-        DatasetError::format(path, format!("not a readable parquet file: {e}"))
-    };
-    let builder =
-        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new_with_options(
-            file,
-            reader_options(),
-        )
-        .map_err(pq)?;
-    check_column_chunks(path, builder.metadata())?;
-    let stored_crc = builder
-        .metadata()
-        .file_metadata()
-        .key_value_metadata()
-        .and_then(|kv| kv.iter().find(|k| k.key == CONTENT_CRC_KEY))
-        .map(|k| k.value.clone().unwrap_or_default());
-    // Parquet's run-length and dictionary encodings let a few kilobytes
-    // declare billions of rows or repeat a long string in every row: the
-    // rows (one per agent state) are bounded before decoding and the
-    // decoded bytes while decoding.
-    let declared = builder.metadata().file_metadata().num_rows();
-    if declared < 0 || declared as u64 > MAX_STATES as u64 {
-        return Err(DatasetError::format(
-            path,
-            format!(
-                "the file declares {declared} rows; a scenario holds one row per agent state, at most {MAX_STATES}"
-            ),
-        ));
-    }
-    // Small batches: the bound below is checked after each.
-    let reader = builder.with_batch_size(256).build().map_err(pq)?;
-    let mut batches: Vec<RecordBatch> = Vec::new();
-    let mut decoded = 0usize;
-    for batch in reader {
-        let batch = batch
-            .map_err(|e| DatasetError::format(path, format!("parquet data is corrupt: {e}")))?;
-        decoded += batch.get_array_memory_size();
-        if decoded > MAX_DECODED_BYTES {
-            return Err(DatasetError::format(
-                path,
-                format!(
-                    "the columns decode to more than {} MiB; a scenario of {MAX_STATES} states needs far less (are its strings megabytes long?)",
-                    MAX_DECODED_BYTES >> 20
-                ),
-            ));
-        }
-        batches.push(batch);
-    }
-    let schema = batches
-        .first()
-        .map(|b| b.schema())
-        .ok_or_else(|| DatasetError::format(path, "the file has no rows"))?;
-    let batch = arrow::compute::concat_batches(&schema, &batches)
-        .map_err(|e| DatasetError::format(path, format!("parquet data: {e}")))?;
-    if batch.num_rows() == 0 {
-        return Err(DatasetError::format(path, "the file has no rows"));
-    }
+    let decoded = crate::parquet_input::read_bounded(
+        path,
+        &SCENARIO_FILE,
+        "expected an Argoverse 2 scenario (scenario_<id>.parquet)",
+    )?;
+    let stored_crc = decoded.value_of(CONTENT_CRC_KEY).map(str::to_string);
+    let batch = decoded.batch;
     let columns = columns_of(path, &batch)?;
     if let Some(stored) = stored_crc {
         let computed = content_crc32(&columns);

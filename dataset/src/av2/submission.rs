@@ -16,7 +16,6 @@
 use crate::error::{DatasetError, Result};
 use arrow::array::{Array, Float64Array, ListArray, RecordBatch, StringArray};
 use arrow::datatypes::{DataType, Field};
-use arrow::record_batch::RecordBatchReader;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -163,37 +162,25 @@ fn column<T: Array + Clone + 'static>(path: &Path, batch: &RecordBatch, name: &s
         .clone())
 }
 
+/// Most rows a submission file may hold: one per (scenario, track, mode);
+/// av2's test split is 24,984 scenarios of 6 modes.
+pub const MAX_SUBMISSION_ROWS: u64 = 10_000_000;
+/// Most bytes a submission's columns may decode to (2 GiB: 10^7 rows of
+/// two 60-step lists are about 9.6 GB, a real one about 150 MB).
+pub const MAX_SUBMISSION_BYTES: usize = 2 << 30;
+
 fn read_batch(path: &Path) -> Result<RecordBatch> {
-    let file = std::fs::File::open(path).map_err(|e| DatasetError::io(path, e))?;
-    let pq = |e: parquet::errors::ParquetError| {
-        DatasetError::format(
-            path,
-            format!(
-                "not a readable parquet file ({e}); expected an Argoverse 2 submission written by av2's ChallengeSubmission.to_parquet"
-            ),
-        )
+    let limits = crate::parquet_input::Limits {
+        max_rows: MAX_SUBMISSION_ROWS,
+        max_decoded_bytes: MAX_SUBMISSION_BYTES,
+        row: "one row per (scenario, track, mode)",
     };
-    let reader =
-        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new_with_options(
-            file,
-            super::scenario::reader_options(),
-        )
-        .map_err(pq)?;
-    super::scenario::check_column_chunks(path, reader.metadata())?;
-    let reader = reader.build().map_err(pq)?;
-    let schema = reader.schema();
-    let batches: Vec<RecordBatch> = reader
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|e| DatasetError::format(path, format!("parquet data: {e}")))?;
-    let batch = arrow::compute::concat_batches(&schema, &batches)
-        .map_err(|e| DatasetError::format(path, format!("parquet data: {e}")))?;
-    if batch.num_rows() == 0 {
-        return Err(DatasetError::format(
-            path,
-            "the submission has no rows; expected one row per (scenario, track, mode)",
-        ));
-    }
-    Ok(batch)
+    let decoded = crate::parquet_input::read_bounded(
+        path,
+        &limits,
+        "expected an Argoverse 2 submission written by av2's ChallengeSubmission.to_parquet",
+    )?;
+    Ok(decoded.batch)
 }
 
 /// Reads and validates a submission file on its own: the five columns with

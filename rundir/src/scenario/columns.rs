@@ -30,17 +30,25 @@ pub(super) fn write_parquet(
     Ok(())
 }
 
-/// Reads every record batch of the parquet file `path`.
+/// Reads every record batch of the parquet file `path`; a corrupt file is
+/// an error naming it, never a panic
+/// ([`trafficloop_dataset::parquet_input`]).
 pub(super) fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>, RunDirError> {
+    use trafficloop_dataset::parquet_input::{check_column_chunks, without_panics};
     let file = std::fs::File::open(path).map_err(|e| RunDirError::io(path, e))?;
     let bad = |e: &dyn std::fmt::Display| {
         RunDirError::bad_file(path, format!("not a readable parquet file: {e}"))
     };
-    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+    let builder = without_panics(|| ParquetRecordBatchReaderBuilder::try_new(file))
         .map_err(|e| bad(&e))?
-        .build()
         .map_err(|e| bad(&e))?;
-    reader.map(|b| b.map_err(|e| bad(&e))).collect()
+    check_column_chunks(path, builder.metadata()).map_err(|e| bad(&e))?;
+    let mut reader = builder.build().map_err(|e| bad(&e))?;
+    let mut batches = Vec::new();
+    while let Some(batch) = without_panics(|| reader.next()).map_err(|e| bad(&e))? {
+        batches.push(batch.map_err(|e| bad(&e))?);
+    }
+    Ok(batches)
 }
 
 /// Column `name` of `batch` as array type `T`, or an error naming the file,
