@@ -13,6 +13,12 @@
 //! velocity (held from the neighbour when slower than 0.5 m/s), and
 //! accelerations from the velocities; every agent is a `Vehicle` (AV1 has
 //! no types); the scored agent is the `AGENT`.
+//!
+//! Every real Argoverse 1 sequence has an `AV` track, the recording
+//! vehicle, and common preprocessing code indexes it (for example
+//! `df[df.OBJECT_TYPE == "AV"].iloc[0]`), so a scene without an ego is
+//! written with a stand-in: [`av_track`]. Reading such a file back gives
+//! that track as the scene's ego.
 
 use crate::atomic::write_atomic;
 use crate::av2;
@@ -39,9 +45,49 @@ fn parse_uuid(s: &str) -> Option<u32> {
     (format!("{n:012}") == digits).then_some(n)
 }
 
-/// Writes `scene` as CSV to `path` (atomically).
+/// The track written as `AV`: the scene's ego or, for a scene without
+/// one, a stand-in recording vehicle among the other non-focal tracks: a
+/// vehicle before other kinds, then the most valid observed steps, the
+/// most valid steps in all, the nearest to the focal agent at the present
+/// step and the lowest id. `None` only when the focal agent is alone.
+pub fn av_track(scene: &Scene) -> Option<AgentId> {
+    if scene.ego.is_some() {
+        return scene.ego;
+    }
+    let present = scene.obs_steps.checked_sub(1)?;
+    let focal = scene.track(scene.focal)?.states.get(present)?.position;
+    let valid = |t: &Track, steps: std::ops::Range<usize>| {
+        t.states
+            .get(steps)
+            .map_or(0, |s| s.iter().filter(|x| x.valid).count())
+    };
+    let distance = |t: &Track| {
+        t.states
+            .get(present)
+            .filter(|s| s.valid)
+            .map_or(f64::INFINITY, |s| (s.position - focal).norm())
+    };
+    scene
+        .tracks
+        .iter()
+        .filter(|t| t.id != scene.focal && valid(t, 0..t.states.len()) > 0)
+        .min_by(|a, b| {
+            let vehicle = |t: &Track| t.kind != AgentKind::Vehicle;
+            vehicle(a)
+                .cmp(&vehicle(b))
+                .then(valid(b, 0..scene.obs_steps).cmp(&valid(a, 0..scene.obs_steps)))
+                .then(valid(b, 0..b.states.len()).cmp(&valid(a, 0..a.states.len())))
+                .then(distance(a).total_cmp(&distance(b)))
+                .then(a.id.cmp(&b.id))
+        })
+        .map(|t| t.id)
+}
+
+/// Writes `scene` as CSV to `path` (atomically), its ego or [`av_track`]'s
+/// stand-in as `AV`.
 pub fn write_csv(path: &Path, scene: &Scene) -> Result<()> {
     check_scene(scene).map_err(DatasetError::Invalid)?;
+    let av = av_track(scene);
     let start = scene.tracks.first().map(|t| t.start_step).unwrap_or(0);
     let ids: Vec<String> = scene.tracks.iter().map(|t| track_uuid(t.id)).collect();
     let city = scene.map.name();
@@ -65,7 +111,7 @@ pub fn write_csv(path: &Path, scene: &Scene) -> Result<()> {
                 if !s.valid {
                     continue;
                 }
-                let ty = if Some(t.id) == scene.ego {
+                let ty = if Some(t.id) == av {
                     "AV"
                 } else if t.id == scene.focal {
                     "AGENT"

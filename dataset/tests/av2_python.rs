@@ -217,7 +217,12 @@ for e in cases:
     agent_y = df[df["OBJECT_TYPE"] == "AGENT"]["Y"]
     agent_traj = np.column_stack((agent_x, agent_y))
     assert agent_traj.tolist() == e["agent"], "agent trajectory"
-    assert df[df["OBJECT_TYPE"] == "AV"]["TRACK_ID"].nunique() == e["has_av"]
+    assert df[df["OBJECT_TYPE"] == "AV"]["TRACK_ID"].nunique() == 1, "one AV track"
+    # As HiVT's and LaneGCN-style preprocessing index it:
+    av = df[df["OBJECT_TYPE"] == "AV"].iloc[0]
+    agent_id = df[df["OBJECT_TYPE"] == "AGENT"]["TRACK_ID"].values[0]
+    assert av["TRACK_ID"] != agent_id, "the AV is not the AGENT"
+    assert (df[df["OBJECT_TYPE"] == "AV"]["TIMESTAMP"].nunique()) == e["steps"], "the AV is at every timestamp"
     assert len(np.unique(df["TRACK_ID"].values)) == e["tracks"]
 print(f"pandas read {len(cases)} AV1 files as Argoverse 1 expects")
 "#;
@@ -225,7 +230,12 @@ print(f"pandas read {len(cases)} AV1 files as Argoverse 1 expects")
 #[test]
 fn pandas_reads_our_av1_csv_as_argoverse_1_expects() {
     let dir = tempfile::tempdir().unwrap();
-    let scenes = synthetic::synthetic_scenes(2, Window::AV1);
+    let mut scenes = synthetic::synthetic_scenes(2, Window::AV1);
+    // The second scene without its ego: written with a stand-in AV.
+    scenes[1].ego = None;
+    for t in &mut scenes[1].tracks {
+        t.states.iter_mut().for_each(|s| s.is_ego = false);
+    }
     let cases: Vec<_> = scenes
         .iter()
         .map(|s| {
@@ -234,7 +244,6 @@ fn pandas_reads_our_av1_csv_as_argoverse_1_expects() {
             json!({
                 "csv": csv, "steps": 50, "city": s.map.name(),
                 "agent": focal.states.iter().map(|x| [x.position.x, x.position.y]).collect::<Vec<_>>(),
-                "has_av": s.ego.is_some() as u8,
                 "tracks": s.tracks.iter().filter(|t| t.states.iter().any(|x| x.valid)).count(),
             })
         })

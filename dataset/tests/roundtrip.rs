@@ -1,7 +1,7 @@
 //! Our readers give back what our writers wrote: exactly for the native
 //! shards, and for every field the Argoverse formats store for AV2 / AV1.
 
-use trafficloop_core::{LaneKind, Map, Scene};
+use trafficloop_core::{AgentKind, LaneKind, Map, Scene};
 use trafficloop_dataset::{Format, LoadOptions, Window, av1, av2, load, native, synthetic};
 
 fn scenes() -> Vec<Scene> {
@@ -190,6 +190,44 @@ fn av1_round_trips_positions_and_estimates_motion() {
         }
         assert_same_map(&s.map, &r.map);
     }
+}
+
+#[test]
+fn av1_writes_a_stand_in_av_for_a_scene_without_an_ego() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = synthetic::synthetic_scenes(1, Window::AV1).remove(0);
+    let ego = s.ego.take().expect("the synthetic scene has an ego");
+    for t in s.tracks.iter_mut().filter(|t| t.id == ego) {
+        t.states.iter_mut().for_each(|st| st.is_ego = false);
+    }
+    let present = s.obs_steps - 1;
+    let focal_at = s.track(s.focal).unwrap().states[present].position;
+    // The rule by hand: vehicles valid at every step, nearest the focal.
+    let expected = s
+        .tracks
+        .iter()
+        .filter(|t| t.id != s.focal && t.kind == AgentKind::Vehicle)
+        .filter(|t| t.states.iter().all(|x| x.valid))
+        .min_by(|a, b| {
+            let d = |t: &trafficloop_core::Track| (t.states[present].position - focal_at).norm();
+            d(a).total_cmp(&d(b))
+        })
+        .expect("a fully observed vehicle besides the focal agent")
+        .id;
+    let csv = av1::write_scene(dir.path(), &s).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let av_rows = text.lines().filter(|l| l.contains(",AV,")).count();
+    assert_eq!(av_rows, 50, "the stand-in AV is written at every timestamp");
+    assert_eq!(text.lines().filter(|l| l.contains(",AGENT,")).count(), 50);
+    let back = av1::read_csv(&csv, 20).unwrap();
+    assert_eq!(back.ego, Some(expected));
+    assert_eq!(back.focal, s.focal);
+    // A scene of the focal agent alone has no AV to write.
+    s.tracks.retain(|t| t.id == s.focal);
+    s.scored = vec![s.focal];
+    let csv = av1::write_scene(dir.path(), &s).unwrap();
+    let back = av1::read_csv(&csv, 20).unwrap();
+    assert_eq!(back.ego, None);
 }
 
 #[test]
