@@ -81,7 +81,7 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         hashes: [
-            "75e0ec969d876cdc19b7e719a44d81159b9f9b263a99b081b02cf61c4a166287",
+            "b8321a294cfc1d91511dc9b7b7e71835cfd8f4ee2cd63b805e595909680b15d8",
             "fb985aa2001290eceab8972f69506e31c6c011f8fff47a19c105c1e25be51d92",
             "a9153c274e922ff49221336b44819f196c8552cc0e1bf8c9a0fbabeb9022706d",
             "0565c72a0cb5235426b2dc57052e418743f9fa5bc8d670529f2f220c44cd9e9e",
@@ -95,7 +95,7 @@ fn closed_loop_suite_outputs_are_unchanged() {
         suite: "closed-loop",
         predictors: "oracle,lane-follow,cv",
         hashes: [
-            "b3a1a6e1eef660dd7799247bcf7673f2975d0a4854d9fde50fd97dfe1d6746a2",
+            "26ea53412db2eb7cc92f8a08f236ab8f8032a208f17a1364bc58bb2f9af185dc",
             "e6377b5ae02ccbbd61f763f0535826f5ec1e3ee5e26a9483ac6323083a43bc90",
             "99f7d562c83d8cf50e5d23fc643e4c4a460b26f06c74be1cfeb3f548b83a4685",
             "113568f26a679a0ec758d32dc8b87eb0005159f2e5f5b26a007eef856e91d200",
@@ -109,7 +109,7 @@ fn mixed_suite_outputs_are_unchanged() {
         suite: "mixed",
         predictors: "oracle,lane-follow,cv",
         hashes: [
-            "dd8097c7052a0276a9cb6a6c7ad6c2ec7d74ef45dc83d55a142bdfbea75614d0",
+            "cf1e373ef1bacb47e4f76281b3961b167d50954493a776347c381512ec61c5ca",
             "870e7cc251d817fed2364a6d3932630dd781a987d7d5301523c0f2256c9e2d84",
             "2f70f4946f9e30edff56f6dd77ece874094d3f46408d46812fba614187b16ed8",
             "3a9d4ad790a656e51216446faf7ac32c8ae91845e68b99ca06b384c99d5649b5",

@@ -266,6 +266,7 @@ mod tests {
             closed_loop: Default::default(),
             fingerprint: "f".into(),
             sweep: Vec::new(),
+            demand: Default::default(),
         }
     }
 

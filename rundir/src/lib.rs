@@ -29,5 +29,5 @@ pub mod shard;
 pub use error::RunDirError;
 pub use folder::RunDir;
 pub use log::{EgoPlan, MetricSeries, PredictorForecasts, ScenarioLog, ScoreLabel, SignalSample};
-pub use result::{Latency, PredictorResult, RunResult};
+pub use result::{DemandStats, Latency, PredictorResult, RunResult};
 pub use scores::{RunKeys, ScoredForecast};

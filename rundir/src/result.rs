@@ -29,6 +29,54 @@ pub struct PredictorResult {
     pub stability: StabilityStats,
 }
 
+/// The demand a run asked for and what its backend let in (the ego not
+/// counted). A backend admits a queued arrival only when its spawn place is
+/// free, so a saturated entry admits less than was requested.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DemandStats {
+    /// Seconds simulated, warm-up included (arrivals run the whole time).
+    pub simulated_s: f64,
+    /// Requested vehicle arrivals per hour (every on-road kind, cyclists
+    /// included) over all entry lanes; `None` when the backend's own files
+    /// hold the demand (SUMO routes).
+    pub requested_vehicles_per_hour: Option<f64>,
+    /// Requested pedestrian arrivals per hour over all sidewalk entries;
+    /// `None` as above.
+    pub requested_pedestrians_per_hour: Option<f64>,
+    /// Vehicles (every on-road kind) that entered the map.
+    pub admitted_vehicles: u64,
+    /// Pedestrians that entered the map.
+    pub admitted_pedestrians: u64,
+}
+
+impl DemandStats {
+    /// Adds another run's (sums, so a scenario's seeds merge in any order;
+    /// requests add up weighted by simulated time).
+    pub fn merge(&mut self, o: &DemandStats) {
+        let weighted = |a: Option<f64>, sa: f64, b: Option<f64>, sb: f64| match (a, b) {
+            (Some(a), Some(b)) if sa + sb > 0.0 => Some((a * sa + b * sb) / (sa + sb)),
+            (a, None) if sb == 0.0 => a,
+            (None, b) if sa == 0.0 => b,
+            _ => None,
+        };
+        self.requested_vehicles_per_hour = weighted(
+            self.requested_vehicles_per_hour,
+            self.simulated_s,
+            o.requested_vehicles_per_hour,
+            o.simulated_s,
+        );
+        self.requested_pedestrians_per_hour = weighted(
+            self.requested_pedestrians_per_hour,
+            self.simulated_s,
+            o.requested_pedestrians_per_hour,
+            o.simulated_s,
+        );
+        self.simulated_s += o.simulated_s;
+        self.admitted_vehicles += o.admitted_vehicles;
+        self.admitted_pedestrians += o.admitted_pedestrians;
+    }
+}
+
 /// The `result.json` of one finished run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunResult {
@@ -62,4 +110,8 @@ pub struct RunResult {
     /// outside sweeps).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sweep: Vec<trafficloop_core::SweepValue>,
+    /// Demand requested and admitted. Zero in results written before it
+    /// existed.
+    #[serde(default)]
+    pub demand: DemandStats,
 }

@@ -3,6 +3,7 @@
 mod artifacts;
 pub mod backend;
 mod closed_loop;
+mod demand;
 mod ego;
 pub mod execute;
 pub mod merge;

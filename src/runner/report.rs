@@ -313,6 +313,7 @@ pub fn render(
             ],
         ],
     );
+    demand(&mut out, &s.demand);
     if !s.failed.is_empty() {
         let _ = writeln!(out, "## Failed runs\n");
         for f in &s.failed {
@@ -321,4 +322,52 @@ pub fn render(
         out.push('\n');
     }
     out
+}
+
+/// The demand table: requested and admitted per hour, per scenario.
+fn demand(out: &mut String, demand: &[super::summary::ScenarioDemand]) {
+    if demand.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "## Demand (per hour, warm-up included)\n");
+    let rate = |v: Option<f64>| v.map_or("SUMO routes".to_string(), |v| format!("{v:.0}"));
+    let rows = demand
+        .iter()
+        .map(|d| {
+            vec![
+                d.scenario.clone(),
+                rate(d.requested_vehicles_per_hour),
+                format!("{:.0}", d.admitted_vehicles_per_hour),
+                d.vehicle_share()
+                    .map_or("-".into(), |s| format!("{:.0}%", s * 100.0)),
+                rate(d.requested_pedestrians_per_hour),
+                format!("{:.0}", d.admitted_pedestrians_per_hour),
+            ]
+        })
+        .collect();
+    table(
+        out,
+        &[
+            "scenario",
+            "vehicles requested",
+            "admitted",
+            "share",
+            "pedestrians requested",
+            "admitted",
+        ],
+        rows,
+    );
+    let saturated: Vec<&str> = demand
+        .iter()
+        .filter(|d| d.saturated())
+        .map(|d| d.scenario.as_str())
+        .collect();
+    if !saturated.is_empty() {
+        let _ = writeln!(
+            out,
+            "Admitted below {:.0}% of the requested vehicles (beyond the Poisson spread of the arrivals): {}. An arrival enters only when its spawn place on the entry lane is free, so a saturated entry queues the rest: the traffic is as dense as the entries allow, not as the request says.\n",
+            super::summary::SATURATED_SHARE * 100.0,
+            saturated.join(", ")
+        );
+    }
 }

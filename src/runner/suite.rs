@@ -368,6 +368,7 @@ pub fn run_one(
         closed_loop: out.closed_loop.clone(),
         fingerprint: job.fingerprint(&opts.predictor_options)?,
         sweep: job.spec.scenario.sweep.clone(),
+        demand: super::demand::of_run(&sc, &out.map, &out.events, &out.tracks, out.sim_steps),
     };
     dir.save_finished(&result, |tmp| {
         let keys = RunKeys {

@@ -60,11 +60,88 @@ pub struct Summary {
     pub predictors: IndexMap<String, PredictorSummary>,
     /// Background traffic.
     pub traffic: TrafficSummary,
+    /// Per scenario (seeds and closed-loop predictors merged), in suite
+    /// order: the demand requested and admitted.
+    pub demand: Vec<ScenarioDemand>,
     /// Runs that failed (the rest of the suite still ran).
     pub failed: Vec<FailedRun>,
     /// With a `[sweep]`: each metric as a function of each swept parameter.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep: Option<Vec<super::sweep::SweepParameter>>,
+}
+
+/// One scenario's demand over its runs: requested and admitted per hour.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioDemand {
+    /// Scenario name.
+    pub scenario: String,
+    /// Requested vehicles per hour (`None`: SUMO's own routes).
+    pub requested_vehicles_per_hour: Option<f64>,
+    /// Vehicles that entered the map, per simulated hour.
+    pub admitted_vehicles_per_hour: f64,
+    /// Requested pedestrians per hour (`None`: SUMO's own routes).
+    pub requested_pedestrians_per_hour: Option<f64>,
+    /// Pedestrians that entered the map, per simulated hour.
+    pub admitted_pedestrians_per_hour: f64,
+    /// Seconds simulated over its runs (warm-up included).
+    pub simulated_s: f64,
+}
+
+/// Below this share of the requested vehicles admitted (and beyond the
+/// Poisson spread), a scenario's entries count as saturated.
+pub const SATURATED_SHARE: f64 = 0.9;
+
+impl ScenarioDemand {
+    /// Admitted over requested vehicles (`None` without a request).
+    pub fn vehicle_share(&self) -> Option<f64> {
+        self.requested_vehicles_per_hour
+            .filter(|&r| r > 0.0)
+            .map(|r| self.admitted_vehicles_per_hour / r)
+    }
+
+    /// Whether fewer vehicles entered than requested by more than chance:
+    /// below [`SATURATED_SHARE`] of the expected arrivals and more than
+    /// three standard deviations of their Poisson count below them.
+    pub fn saturated(&self) -> bool {
+        let Some(requested) = self.requested_vehicles_per_hour else {
+            return false;
+        };
+        let hours = self.simulated_s / 3600.0;
+        let expected = requested * hours;
+        let admitted = self.admitted_vehicles_per_hour * hours;
+        admitted < SATURATED_SHARE * expected && admitted < expected - 3.0 * expected.sqrt()
+    }
+}
+
+/// Each scenario's runs' demand merged, scenarios in order of first run.
+fn demand_by_scenario(runs: &[RunResult]) -> Vec<ScenarioDemand> {
+    let mut merged: IndexMap<&str, trafficloop_rundir::DemandStats> = IndexMap::new();
+    for r in runs {
+        merged
+            .entry(r.scenario.as_str())
+            .or_default()
+            .merge(&r.demand);
+    }
+    merged
+        .into_iter()
+        .map(|(scenario, d)| {
+            let per_hour = |n: u64| {
+                if d.simulated_s > 0.0 {
+                    n as f64 * 3600.0 / d.simulated_s
+                } else {
+                    0.0
+                }
+            };
+            ScenarioDemand {
+                scenario: scenario.to_string(),
+                requested_vehicles_per_hour: d.requested_vehicles_per_hour,
+                admitted_vehicles_per_hour: per_hour(d.admitted_vehicles),
+                requested_pedestrians_per_hour: d.requested_pedestrians_per_hour,
+                admitted_pedestrians_per_hour: per_hour(d.admitted_pedestrians),
+                simulated_s: d.simulated_s,
+            }
+        })
+        .collect()
 }
 
 /// Builds the summary from runs in suite order.
@@ -140,6 +217,7 @@ pub fn build(
         wall_s,
         predictors: blocks.into_iter().collect(),
         traffic: traffic.summary().1,
+        demand: demand_by_scenario(runs),
         failed: failed.to_vec(),
         sweep: super::sweep::build(predictors, runs),
     }
