@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{ok, reference_python, smoke_road, trafficloop};
+use common::{ok, one_scenario_suite, reference_python, smoke_road, trafficloop};
 use serde_json::Value;
 use std::path::Path;
 
@@ -37,15 +37,13 @@ print(json.dumps(out))
 fn admitted_demand_is_counted_and_a_saturated_entry_is_reported() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = smoke_road(dir.path(), "road", 60, "");
-    let suite = dir.path().join("suite.toml");
-    std::fs::write(
-        &suite,
-        format!(
-            "name = \"demand\"\nseeds = [1]\nscenario_files = [{:?}]\n\n[sweep]\n\"demand.default_per_hour\" = [900, 20000]\n",
-            scenario.display().to_string()
-        ),
-    )
-    .unwrap();
+    let suite = one_scenario_suite(
+        dir.path(),
+        "demand",
+        &[1],
+        &scenario,
+        "[sweep]\n\"demand.default_per_hour\" = [900, 20000]\n",
+    );
     let out = dir.path().join("out");
     ok(
         &trafficloop(&[

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{fails, ok, smoke_road, trafficloop};
+use common::{fails, ok, one_scenario_suite, smoke_road, trafficloop};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -14,16 +14,7 @@ fn road(dir: &Path, name: &str, extra: &str) -> PathBuf {
 }
 
 fn suite(dir: &Path, scenario: &Path, sweep: &str) -> PathBuf {
-    let path = dir.join("suite.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "name = \"sweep\"\nseeds = [3]\nscenario_files = [{:?}]\n\n[sweep]\n{sweep}\n",
-            scenario.display().to_string()
-        ),
-    )
-    .unwrap();
-    path
+    one_scenario_suite(dir, "sweep", &[3], scenario, &format!("[sweep]\n{sweep}\n"))
 }
 
 fn run(suite: &Path, out: &Path) -> std::process::Output {
@@ -136,15 +127,7 @@ fn a_grid_point_equals_the_plain_scenario_with_its_values() {
         "plain",
         "[drivers]\ntime_headway = 2.0\nmin_gap = 3.0\n",
     );
-    let plain_suite = plain_dir.join("suite.toml");
-    std::fs::write(
-        &plain_suite,
-        format!(
-            "name = \"plain\"\nseeds = [3]\nscenario_files = [{:?}]\n",
-            plain.display().to_string()
-        ),
-    )
-    .unwrap();
+    let plain_suite = one_scenario_suite(&plain_dir, "plain", &[3], &plain, "");
     let out_plain = dir.path().join("plain-out");
     ok(&run(&plain_suite, &out_plain), "plain run");
     let point = read(&out.join("scenarios/road-min_gap_3.0-time_headway_2.0__seed3/result.json"));

@@ -18,7 +18,9 @@ use std::path::Path;
 use std::sync::Once;
 
 use arrow::record_batch::{RecordBatch, RecordBatchReader};
-use parquet::arrow::arrow_reader::{ArrowReaderOptions, ParquetRecordBatchReaderBuilder};
+use parquet::arrow::arrow_reader::{
+    ArrowReaderOptions, ParquetRecordBatchReader, ParquetRecordBatchReaderBuilder,
+};
 use parquet::file::metadata::ParquetMetaData;
 
 use crate::DatasetError;
@@ -102,10 +104,9 @@ pub fn read_bounded(path: &Path, limits: &Limits, expected: &str) -> Result<Deco
         .build()
         .map_err(unreadable)?;
     let schema = reader.schema();
-    let mut reader = reader;
     let mut batches: Vec<RecordBatch> = Vec::new();
     let mut decoded = 0usize;
-    while let Some(batch) = without_panics(|| reader.next()).map_err(|e| corrupt(&e))? {
+    for batch in guarded_batches(reader) {
         let batch = batch.map_err(|e| corrupt(&e))?;
         decoded += batch.get_array_memory_size();
         if decoded > limits.max_decoded_bytes {
@@ -161,6 +162,22 @@ pub fn check_column_chunks(path: &Path, meta: &ParquetMetaData) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The batches of `reader`, each decoded under [`without_panics`]: a
+/// decoder panic is an `Err` like a decoding error (with its message) and
+/// ends the batches.
+pub fn guarded_batches(
+    reader: ParquetRecordBatchReader,
+) -> impl Iterator<Item = std::result::Result<RecordBatch, String>> {
+    let mut reader = Some(reader);
+    std::iter::from_fn(move || match without_panics(|| reader.as_mut()?.next()) {
+        Ok(batch) => batch.map(|b| b.map_err(|e| e.to_string())),
+        Err(panic) => {
+            reader = None;
+            Some(Err(panic))
+        }
+    })
 }
 
 thread_local! {

@@ -1,10 +1,10 @@
 //! Joins the per-run files of a run directory into the suite-level files.
 
+use crate::scenario::columns::open_parquet;
 use anyhow::{Context, Result, anyhow, bail};
 use parquet::arrow::ArrowWriter;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::path::Path;
-use trafficloop_dataset::parquet_input::{check_column_chunks, without_panics};
+use trafficloop_dataset::parquet_input::guarded_batches;
 
 /// Concatenates parquet files of one schema into `out` (temp + rename).
 /// With no inputs nothing is written; a corrupt input or one of another
@@ -27,15 +27,7 @@ fn write_all(inputs: &[std::path::PathBuf], tmp: &Path) -> Result<()> {
     let mut writer: Option<(ArrowWriter<std::fs::File>, arrow::datatypes::SchemaRef)> = None;
     for input in inputs {
         let reading = || format!("reading {}", input.display());
-        let file =
-            std::fs::File::open(input).with_context(|| format!("opening {}", input.display()))?;
-        // The default options keep the writer's embedded arrow schema, so
-        // the joined file has the run files' exact types.
-        let builder = without_panics(|| ParquetRecordBatchReaderBuilder::try_new(file))
-            .map_err(|e| anyhow!(e))
-            .and_then(|b| b.map_err(anyhow::Error::from))
-            .with_context(reading)?;
-        check_column_chunks(input, builder.metadata())?;
+        let builder = open_parquet(input)?;
         let schema = builder.schema().clone();
         let w = match &mut writer {
             Some((w, first)) => {
@@ -53,12 +45,9 @@ fn write_all(inputs: &[std::path::PathBuf], tmp: &Path) -> Result<()> {
                 &mut writer.insert((w, schema)).0
             }
         };
-        let mut reader = builder.build().with_context(reading)?;
-        while let Some(batch) = without_panics(|| reader.next())
-            .map_err(|e| anyhow!(e))
-            .with_context(reading)?
-        {
-            w.write(&batch.with_context(reading)?)?;
+        let reader = builder.build().with_context(reading)?;
+        for batch in guarded_batches(reader) {
+            w.write(&batch.map_err(|e| anyhow!(e)).with_context(reading)?)?;
         }
     }
     if let Some((w, _)) = writer {

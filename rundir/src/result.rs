@@ -50,26 +50,25 @@ pub struct DemandStats {
 }
 
 impl DemandStats {
-    /// Adds another run's (sums, so a scenario's seeds merge in any order;
-    /// requests add up weighted by simulated time).
+    /// Adds another run's: counts and seconds add up, requests average
+    /// weighted by simulated time. A side with no simulated time (the
+    /// default, or a result written before demand was recorded) adds
+    /// nothing; otherwise a side without a request (SUMO) makes it `None`.
     pub fn merge(&mut self, o: &DemandStats) {
-        let weighted = |a: Option<f64>, sa: f64, b: Option<f64>, sb: f64| match (a, b) {
-            (Some(a), Some(b)) if sa + sb > 0.0 => Some((a * sa + b * sb) / (sa + sb)),
-            (a, None) if sb == 0.0 => a,
-            (None, b) if sa == 0.0 => b,
+        let (sa, sb) = (self.simulated_s, o.simulated_s);
+        let weighted = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            _ if sb == 0.0 => a,
+            _ if sa == 0.0 => b,
+            (Some(a), Some(b)) => Some((a * sa + b * sb) / (sa + sb)),
             _ => None,
         };
         self.requested_vehicles_per_hour = weighted(
             self.requested_vehicles_per_hour,
-            self.simulated_s,
             o.requested_vehicles_per_hour,
-            o.simulated_s,
         );
         self.requested_pedestrians_per_hour = weighted(
             self.requested_pedestrians_per_hour,
-            self.simulated_s,
             o.requested_pedestrians_per_hour,
-            o.simulated_s,
         );
         self.simulated_s += o.simulated_s;
         self.admitted_vehicles += o.admitted_vehicles;
@@ -114,4 +113,36 @@ pub struct RunResult {
     /// existed.
     #[serde(default)]
     pub demand: DemandStats,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DemandStats;
+
+    fn demand(s: f64, vehicles: Option<f64>, admitted: u64) -> DemandStats {
+        DemandStats {
+            simulated_s: s,
+            requested_vehicles_per_hour: vehicles,
+            requested_pedestrians_per_hour: vehicles.map(|_| 0.0),
+            admitted_vehicles: admitted,
+            admitted_pedestrians: 0,
+        }
+    }
+
+    #[test]
+    fn demand_merges_counts_and_time_weighted_requests() {
+        let mut d = DemandStats::default();
+        d.merge(&demand(10.0, Some(100.0), 3));
+        assert_eq!(d, demand(10.0, Some(100.0), 3), "the default adds nothing");
+        d.merge(&demand(30.0, Some(500.0), 7));
+        assert_eq!(d, demand(40.0, Some(400.0), 10));
+        d.merge(&DemandStats::default());
+        assert_eq!(d, demand(40.0, Some(400.0), 10));
+        d.merge(&demand(10.0, None, 1));
+        assert_eq!(
+            d.requested_vehicles_per_hour, None,
+            "a SUMO run has no request"
+        );
+        assert_eq!((d.simulated_s, d.admitted_vehicles), (50.0, 11));
+    }
 }

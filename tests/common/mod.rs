@@ -54,6 +54,24 @@ pub fn reference_python() -> PathBuf {
     py
 }
 
+/// `dir/suite.toml`: suite `name` of the one scenario file `scenario`,
+/// run for `seeds`, with `extra` TOML (a `[sweep]`, say) after it.
+pub fn one_scenario_suite(
+    dir: &Path,
+    name: &str,
+    seeds: &[u64],
+    scenario: &Path,
+    extra: &str,
+) -> PathBuf {
+    let path = dir.join("suite.toml");
+    let text = format!(
+        "name = {name:?}\nseeds = {seeds:?}\nscenario_files = [{:?}]\n\n{extra}",
+        scenario.display().to_string()
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 /// The shipped smoke road (`scenarios/scenarios/smoke_road.toml`) as
 /// `dir/{name}.toml`, renamed, scored for `duration_s`, with `extra` TOML
 /// appended.

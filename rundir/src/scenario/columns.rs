@@ -8,8 +8,10 @@ use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::basic::Compression;
 use parquet::file::properties::WriterProperties;
+use std::fs::File;
 use std::path::Path;
 use std::sync::Arc;
+use trafficloop_dataset::parquet_input::{check_column_chunks, guarded_batches, without_panics};
 
 /// Writes one record batch of `columns` (matching `schema`) to `path`.
 pub(super) fn write_parquet(
@@ -30,25 +32,32 @@ pub(super) fn write_parquet(
     Ok(())
 }
 
-/// Reads every record batch of the parquet file `path`; a corrupt file is
-/// an error naming it, never a panic
-/// ([`trafficloop_dataset::parquet_input`]).
-pub(super) fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>, RunDirError> {
-    use trafficloop_dataset::parquet_input::{check_column_chunks, without_panics};
-    let file = std::fs::File::open(path).map_err(|e| RunDirError::io(path, e))?;
-    let bad = |e: &dyn std::fmt::Display| {
-        RunDirError::bad_file(path, format!("not a readable parquet file: {e}"))
-    };
+/// Opens the parquet file `path` for reading batches: its footer decoded
+/// under [`without_panics`] and checked by [`check_column_chunks`], so a
+/// corrupt file is an error naming it, never a panic
+/// ([`trafficloop_dataset::parquet_input`]). The default options keep the
+/// writer's embedded arrow schema, so batches have the exact types written.
+pub fn open_parquet(path: &Path) -> Result<ParquetRecordBatchReaderBuilder<File>, RunDirError> {
+    let file = File::open(path).map_err(|e| RunDirError::io(path, e))?;
     let builder = without_panics(|| ParquetRecordBatchReaderBuilder::try_new(file))
-        .map_err(|e| bad(&e))?
-        .map_err(|e| bad(&e))?;
-    check_column_chunks(path, builder.metadata()).map_err(|e| bad(&e))?;
-    let mut reader = builder.build().map_err(|e| bad(&e))?;
-    let mut batches = Vec::new();
-    while let Some(batch) = without_panics(|| reader.next()).map_err(|e| bad(&e))? {
-        batches.push(batch.map_err(|e| bad(&e))?);
-    }
-    Ok(batches)
+        .map_err(|e| unreadable(path, &e))?
+        .map_err(|e| unreadable(path, &e))?;
+    check_column_chunks(path, builder.metadata()).map_err(|e| unreadable(path, &e))?;
+    Ok(builder)
+}
+
+fn unreadable(path: &Path, e: &dyn std::fmt::Display) -> RunDirError {
+    RunDirError::bad_file(path, format!("not a readable parquet file: {e}"))
+}
+
+/// Reads every record batch of the parquet file `path` ([`open_parquet`]).
+pub(super) fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>, RunDirError> {
+    let reader = open_parquet(path)?
+        .build()
+        .map_err(|e| unreadable(path, &e))?;
+    guarded_batches(reader)
+        .map(|b| b.map_err(|e| unreadable(path, &e)))
+        .collect()
 }
 
 /// Column `name` of `batch` as array type `T`, or an error naming the file,
