@@ -96,6 +96,15 @@ impl Source {
             .map(|(p, _, _)| p.as_str())
     }
 
+    /// The deepest field whose value holds `span`.
+    fn value_at(&self, span: &Range<usize>) -> Option<&str> {
+        self.fields
+            .iter()
+            .filter(|(_, _, value)| value.start <= span.start && span.end <= value.end)
+            .max_by_key(|(p, _, _)| p.matches(['.', '[']).count())
+            .map(|(p, _, _)| p.as_str())
+    }
+
     /// An error at `path` (line looked up).
     pub fn error(&self, path: &str, message: impl Into<String>) -> ScenarioError {
         ScenarioError {
@@ -110,9 +119,17 @@ impl Source {
     /// `prefix` is the path of the table that was being deserialized.
     pub fn serde_error(&self, prefix: &str, e: &toml::de::Error) -> ScenarioError {
         let msg = e.message().to_string();
-        let located = e
-            .span()
-            .and_then(|s| self.path_at(&s).map(|p| (p.to_string(), s)));
+        // A missing field's span is its table's: only a table value can
+        // hold it (the root table's span would otherwise match its first key).
+        let missing = msg.starts_with("missing field");
+        let located = e.span().and_then(|s| {
+            let at = if missing {
+                self.value_at(&s)
+            } else {
+                self.path_at(&s)
+            };
+            at.map(|p| (p.to_string(), s))
+        });
         let mut field = located
             .as_ref()
             .map(|(p, _)| p.clone())

@@ -197,11 +197,13 @@ pub struct EgoFile {
     pub start_time: f64,
 }
 
-/// `[sumo]`: a network file or netgenerate settings, and route files or
-/// randomTrips settings.
+/// `[sumo]`: a `.sumocfg`, or a network file or netgenerate settings, and
+/// route files or randomTrips settings.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SumoFile {
+    #[serde(default)]
+    pub sumocfg: Option<String>,
     #[serde(default)]
     pub net: Option<String>,
     #[serde(default)]

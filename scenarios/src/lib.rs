@@ -20,6 +20,8 @@ pub mod scenario;
 pub mod spec;
 pub mod suite;
 pub mod sumo;
+pub mod sumo_time;
+pub mod sumocfg;
 mod sweep;
 
 pub use error::ScenarioError;

@@ -7,8 +7,9 @@ use crate::error::{ScenarioError, Source};
 use crate::file::{BackendName, RangeValue, RouteFile, ScenarioFile};
 use crate::generators::{GENERATORS, MapParams};
 use crate::sumo::{SumoNet, SumoSettings};
+use crate::sumocfg::SumoCfg;
 use serde::Deserialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use toml::Spanned;
 use toml::de::{DeValue, ValueDeserializer};
@@ -333,6 +334,11 @@ fn sumo_settings(
         let full = dir.join(p);
         if full.is_file() {
             Ok(full)
+        } else if full.is_dir() {
+            Err(origin.error(
+                field,
+                format!("`{}` is a folder, not a file", full.display()),
+            ))
         } else {
             Err(origin.error(
                 field,
@@ -343,38 +349,91 @@ fn sumo_settings(
             ))
         }
     };
-    let net = match (&s.net, &s.netgenerate) {
-        (Some(p), None) => SumoNet::File(resolve("sumo.net", p)?),
-        (None, Some(g)) => SumoNet::Generate(g.clone()),
-        (Some(_), Some(_)) => {
+    let cfg = match &s.sumocfg {
+        Some(p) => Some(sumocfg_of(origin, resolve("sumo.sumocfg", p)?)?),
+        None => None,
+    };
+    let net = match (&cfg, &s.net, &s.netgenerate) {
+        (Some(c), None, None) => SumoNet::File(c.net.clone()),
+        (Some(_), _, _) => {
+            return Err(origin.error(
+                if s.net.is_some() {
+                    "sumo.net"
+                } else {
+                    "sumo.netgenerate"
+                },
+                "the .sumocfg names the network (its net-file); remove this field",
+            ));
+        }
+        (None, Some(p), None) => SumoNet::File(resolve("sumo.net", p)?),
+        (None, None, Some(g)) => SumoNet::Generate(g.clone()),
+        (None, Some(_), Some(_)) => {
             return Err(origin.error(
                 "sumo.netgenerate",
                 "give either net or [sumo.netgenerate], not both",
             ));
         }
-        (None, None) => {
+        (None, None, None) => {
             return Err(origin.error(
                 "sumo",
-                "needs net = \"x.net.xml\" or a [sumo.netgenerate] table",
+                "needs sumocfg = \"x.sumocfg\", net = \"x.net.xml\" or a [sumo.netgenerate] table",
             ));
         }
     };
-    let routes = s
-        .routes
-        .iter()
-        .enumerate()
-        .map(|(i, p)| resolve(&format!("sumo.routes[{i}]"), p))
-        .collect::<Result<Vec<_>, _>>()?;
-    if routes.is_empty() && s.random_trips.is_none() {
+    let mut routes: Vec<PathBuf> = cfg.iter().flat_map(|c| c.routes.clone()).collect();
+    for (i, p) in s.routes.iter().enumerate() {
+        routes.push(resolve(&format!("sumo.routes[{i}]"), p)?);
+    }
+    if cfg.is_none() && routes.is_empty() && s.random_trips.is_none() {
         return Err(origin.error(
             "sumo",
             "needs demand: routes = [\"x.rou.xml\"] or a [sumo.random_trips] table",
         ));
     }
+    let start_s = start_time(origin, cfg.as_ref(), &routes, s.random_trips.is_some())?;
     Ok(SumoSettings {
         net,
         routes,
         random_trips: s.random_trips.clone(),
         drivers: None,
+        sumocfg: cfg,
+        start_s,
+    })
+}
+
+/// SUMO's time at a run's step 0: the `.sumocfg`'s begin, or the first
+/// departure of the route and additional files when that is later (random
+/// trips depart from the begin on).
+fn start_time(
+    origin: &Origin,
+    cfg: Option<&SumoCfg>,
+    routes: &[PathBuf],
+    random_trips: bool,
+) -> Result<f64, ScenarioError> {
+    let field = if cfg.is_some() {
+        "sumo.sumocfg"
+    } else {
+        "sumo.routes"
+    };
+    let mut files = routes.to_vec();
+    files.extend(cfg.iter().flat_map(|c| c.additional.iter().cloned()));
+    let first = crate::sumo_time::first_departure(&files)
+        .map_err(|e| origin.error(field, format!("cannot read the demand: {e}")))?;
+    let begin = cfg.map_or(0.0, |c| c.begin_s);
+    let first = if random_trips { None } else { first };
+    Ok(crate::sumo_time::start_time(begin, first, 0.1))
+}
+
+/// Reads the `.sumocfg` at `path` (already resolved from `sumo.sumocfg`):
+/// its own errors name it, and say which scenario field led there.
+fn sumocfg_of(origin: &Origin, path: PathBuf) -> Result<SumoCfg, ScenarioError> {
+    crate::sumocfg::read_sumocfg(&path).map_err(|mut e| {
+        e.message = format!(
+            "{} (the .sumocfg of {}, field `{}`)",
+            e.message,
+            origin.source.path.display(),
+            origin.path("sumo.sumocfg")
+        );
+        e
     })
 }

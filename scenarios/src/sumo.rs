@@ -1,5 +1,6 @@
 //! The `[sumo]` section: where a SUMO scenario's network and demand come
-//! from. Parsed and checked here (paths resolved against the scenario file
+//! from (a `.sumocfg`, a network file or `netgenerate`; route files or
+//! `randomTrips.py`). Parsed and checked here (paths resolved against the scenario file
 //! and required to exist); the SUMO backend runs it.
 
 use serde::Deserialize;
@@ -92,4 +93,11 @@ pub struct SumoSettings {
     /// vehicle types (`tau`, `minGap`, `accel`, `decel`, `speedFactor`,
     /// `speedDev`, `lcCooperative`); without one SUMO's own types stay.
     pub drivers: Option<trafficloop_core::traffic::DriverDistributions>,
+    /// The `.sumocfg` the scenario runs, when it names one: its network is
+    /// `net` and its route files head `routes`; its additional files, time
+    /// window and options are read from here.
+    pub sumocfg: Option<crate::sumocfg::SumoCfg>,
+    /// SUMO's time at step 0 (s): the `.sumocfg`'s `begin`, or the first
+    /// departure when the demand starts later. The warm-up counts from here.
+    pub start_s: f64,
 }

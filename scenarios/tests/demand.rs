@@ -1,7 +1,7 @@
 //! Demand, ego routes, suite overrides and the SUMO section resolve as the
 //! files say. Expected numbers are computed from the loaded files.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use trafficloop_core::{AgentKind, LaneKind};
 use trafficloop_scenarios::sumo::SumoNet;
 use trafficloop_scenarios::{Backend, load_scenario, load_suite};
@@ -217,4 +217,55 @@ fn custom_map_loads_with_its_entries_exits_and_neighbours() {
         "straight on: one lane, then its successor"
     );
     assert!(trafficloop_core::map::validate::check(&sc.map).is_empty());
+}
+
+#[test]
+fn a_sumocfg_brings_its_files_options_and_the_start_of_its_demand() {
+    let dir = tempfile::tempdir().unwrap();
+    let morning = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/sumo/morning");
+    let cfg = morning.join("morning.sumocfg");
+    let write = |extra: &str| {
+        let p = dir.path().join("s.toml");
+        std::fs::write(
+            &p,
+            format!(
+                "name = \"m\"\nbackend = \"sumo\"\nduration_s = 30\n[sumo]\nsumocfg = \"{}\"\n{extra}",
+                cfg.display()
+            ),
+        )
+        .unwrap();
+        p
+    };
+    let spec = load_scenario(&write("")).unwrap();
+    let Backend::Sumo(s) = &spec.backend else {
+        panic!("backend should be sumo")
+    };
+    assert_eq!(s.net, SumoNet::File(morning.join("morning.net.xml")));
+    assert_eq!(s.routes, vec![morning.join("morning.rou.xml")]);
+    let c = s.sumocfg.as_ref().unwrap();
+    assert_eq!(c.additional, vec![morning.join("morning.add.xml")]);
+    assert_eq!(
+        (c.begin_s, c.end_s, c.step_length_s),
+        (21600.0, Some(28800.0), Some(0.5))
+    );
+    assert_eq!(
+        s.start_s, 25200.5,
+        "the demand starts at 7:00:00.5, an hour after begin"
+    );
+    assert_eq!(
+        c.options,
+        vec![
+            ("time-to-teleport".to_string(), "120".to_string()),
+            ("lanechange.duration".to_string(), "0".to_string())
+        ]
+    );
+    assert_eq!(c.left_out, vec!["tripinfo-output", "seed", "verbose"]);
+    let e = load_scenario(&write("net = \"x.net.xml\"\n")).unwrap_err();
+    assert_eq!(e.field, "sumo.net", "{e}");
+    assert!(e.message.contains("the .sumocfg names the network"), "{e}");
+    let e = load_scenario(&write("[sumo.random_trips]\nperiod_s = 2.0\n")).unwrap();
+    let Backend::Sumo(s) = &e.backend else {
+        panic!()
+    };
+    assert_eq!(s.start_s, 21600.0, "random trips depart from the begin");
 }

@@ -201,3 +201,20 @@ fn a_map_without_entries_is_refused_instead_of_running_empty() {
     let line = line_with(&p, "[map]", 0);
     assert_error(e, &p, "map", line, &["has no entries", "[[map.entries]]"]);
 }
+
+#[test]
+fn a_missing_field_is_named_even_when_its_table_starts_with_another_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("s.toml");
+    std::fs::write(&p, "name = \"no_duration\"\n[map]\ngenerator = \"road\"\n").unwrap();
+    let e = load_scenario(&p).unwrap_err();
+    assert_eq!(e.field, "duration_s", "{e}");
+    let suite = dir.path().join("suite.toml");
+    std::fs::write(
+        &suite,
+        "name = \"s\"\n[[scenarios]]\nname = \"x\"\n[scenarios.map]\ngenerator = \"road\"\n",
+    )
+    .unwrap();
+    let e = trafficloop_scenarios::load_suite(&suite).unwrap_err();
+    assert_eq!(e.field, "scenarios[0].duration_s", "{e}");
+}

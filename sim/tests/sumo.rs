@@ -34,6 +34,7 @@ fn grid(dir: &Path, sidewalks: bool) -> SumoConfig {
         period_s: 1.5,
         fringe_factor: 5.0,
         min_distance: 150.0,
+        begin_s: 0.0,
         end_s: 120.0,
         pedestrian_period_s: sidewalks.then_some(4.0),
     };
@@ -126,20 +127,36 @@ fn tracks_equal_sumo_fcd_output() {
         "too little traffic to compare: {} rows",
         theirs.len()
     );
-    assert_eq!(
-        ours.len(),
-        theirs.len(),
-        "agent-steps differ: only ours {:?}, only fcd {:?}",
-        ours.keys()
-            .filter(|k| !theirs.contains_key(*k))
-            .take(5)
-            .collect::<Vec<_>>(),
-        theirs
-            .keys()
-            .filter(|k| !ours.contains_key(*k))
-            .take(5)
-            .collect::<Vec<_>>()
+    let only_ours: Vec<_> = ours
+        .keys()
+        .filter(|k| !theirs.contains_key(*k))
+        .take(5)
+        .collect();
+    assert!(
+        only_ours.is_empty(),
+        "agent-steps only in our tracks: {only_ours:?}"
     );
+    // A vehicle enters our tracks once its centre is on the drivable area:
+    // the fcd rows we lack are vehicles' steps before that, and few.
+    let mut first_seen: HashMap<&str, u64> = HashMap::new();
+    for (step, id) in ours.keys() {
+        let f = first_seen.entry(id.as_str()).or_insert(*step);
+        *f = (*f).min(*step);
+    }
+    let not_entered: Vec<_> = theirs.keys().filter(|k| !ours.contains_key(*k)).collect();
+    for (step, id) in &not_entered {
+        assert!(
+            first_seen.get(id.as_str()).is_none_or(|f| step < f),
+            "{id} at step {step}: in the fcd and missing from our tracks after it entered"
+        );
+    }
+    assert!(
+        not_entered.len() * 200 <= theirs.len(),
+        "{} of {} fcd rows are vehicles not yet entered",
+        not_entered.len(),
+        theirs.len()
+    );
+    theirs.retain(|k, _| ours.contains_key(k));
     let mut worst = (0.0f64, 0.0f64);
     for (key, &(x, y, angle, speed)) in &theirs {
         let s = ours

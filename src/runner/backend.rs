@@ -68,7 +68,8 @@ pub fn sumo_config(
         period_s: t.period_s,
         fringe_factor: t.fringe_factor,
         min_distance: t.min_distance,
-        end_s: sc.warmup_s + sc.duration_s,
+        begin_s: s.start_s,
+        end_s: s.start_s + sc.warmup_s + sc.duration_s,
         pedestrian_period_s: None,
     });
     backend::SumoConfig {
@@ -76,6 +77,44 @@ pub fn sumo_config(
         routes: s.routes.clone(),
         random_trips,
         vtypes: s.drivers.as_ref().map(backend::VTypeParams::from_drivers),
+        additional: s
+            .sumocfg
+            .iter()
+            .flat_map(|c| c.additional.clone())
+            .collect(),
+        start_s: s.start_s,
+        options: s.sumocfg.iter().flat_map(|c| c.options.clone()).collect(),
         ..backend::SumoConfig::generated(Default::default(), Default::default())
+    }
+}
+
+/// Says in the log, once per scenario, what its runs do not take from its
+/// `.sumocfg`: another step length (SUMO runs at trafficloop's 0.1 s, the
+/// rate every run samples traffic at) and the options left out (outputs,
+/// logs, GUI and seed: a run writes only into `--out`).
+pub fn note_sumocfgs(scenarios: &[trafficloop_scenarios::ScenarioSpec]) {
+    for spec in scenarios {
+        let Backend::Sumo(s) = &spec.backend else {
+            continue;
+        };
+        let Some(cfg) = &s.sumocfg else { continue };
+        if let Some(step) = cfg.step_length_s
+            && (step - spec.dt).abs() > 1e-9
+        {
+            tracing::warn!(
+                "{}: {}'s step-length {step} s is replaced by trafficloop's {} s",
+                spec.name,
+                cfg.path.display(),
+                spec.dt
+            );
+        }
+        if !cfg.left_out.is_empty() {
+            tracing::info!(
+                "{}: options of {} a run does not use: {}",
+                spec.name,
+                cfg.path.display(),
+                cfg.left_out.join(", ")
+            );
+        }
     }
 }

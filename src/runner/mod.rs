@@ -51,6 +51,7 @@ pub struct RunRequest {
 pub fn run(req: RunRequest) -> Result<PathBuf> {
     let started = Instant::now();
     let suite = trafficloop_scenarios::load_suite(&req.suite)?;
+    backend::note_sumocfgs(&suite.scenarios);
     // Unknown predictor names, and predictors that cannot serve a scenario's
     // forecasting setting, fail before anything is simulated or written.
     for name in &req.options.predictors {

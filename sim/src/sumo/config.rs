@@ -1,7 +1,8 @@
 //! What a SUMO run is made of: a network (a `.net.xml` file, or one
 //! `netgenerate` builds at load), demand (route files, and/or trips
 //! `randomTrips.py` draws from the seed), the optional ego and a few SUMO
-//! options. The `scenarios` crate's `[sumo]` section maps onto this 1:1.
+//! options, or all of these from a `.sumocfg`. The `scenarios` crate's
+//! `[sumo]` section maps onto this 1:1.
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -65,7 +66,10 @@ pub struct RandomTrips {
     pub fringe_factor: f64,
     /// Minimum straight-line trip distance in m (`--min-distance`).
     pub min_distance: f64,
-    /// Last departure time in s (`--end`); set it to warm-up + duration.
+    /// First departure time in s (`--begin`): the run's start.
+    #[serde(default)]
+    pub begin_s: f64,
+    /// Last departure time in s (`--end`); set it to the run's end.
     pub end_s: f64,
     /// Seconds between pedestrian departures (`--pedestrians`), if any; the
     /// network needs sidewalks.
@@ -78,6 +82,7 @@ impl Default for RandomTrips {
             period_s: 2.0,
             fringe_factor: 5.0,
             min_distance: 200.0,
+            begin_s: 0.0,
             end_s: 3600.0,
             pedestrian_period_s: None,
         }
@@ -115,6 +120,18 @@ pub struct SumoConfig {
     pub time_to_teleport_s: f64,
     /// More `sumo` command-line options, appended as given.
     pub extra_args: Vec<String>,
+    /// Additional files (vehicle types, traffic-light programs, detectors,
+    /// stops), given to SUMO as copies whose outputs stay in the work folder.
+    #[serde(default)]
+    pub additional: Vec<PathBuf>,
+    /// SUMO's time at step 0 (s): `--begin`. The warm-up counts from here.
+    #[serde(default)]
+    pub start_s: f64,
+    /// Options of a `.sumocfg` (`name`, `value`), passed as `--name value`;
+    /// they replace our defaults of the same name (the time window, step
+    /// length, seed and files stay the run's).
+    #[serde(default)]
+    pub options: Vec<(String, String)>,
     /// Driver parameters set on every non-pedestrian vehicle type after
     /// SUMO starts; `None` keeps the types as the network and routes define them.
     #[serde(default)]
@@ -180,6 +197,9 @@ impl SumoConfig {
             time_to_teleport_s: 300.0,
             extra_args: Vec::new(),
             vtypes: None,
+            additional: Vec::new(),
+            start_s: 0.0,
+            options: Vec::new(),
         }
     }
 }

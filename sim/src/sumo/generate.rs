@@ -211,7 +211,12 @@ pub fn random_trips(
         "--seed",
         &s.to_string(),
     ]);
-    c.args(["--begin", "0", "--end", &t.end_s.to_string()]);
+    c.args([
+        "--begin",
+        &t.begin_s.to_string(),
+        "--end",
+        &t.end_s.to_string(),
+    ]);
     run(env, c)?;
     let mut out = vec![routes];
     if let Some(p) = t.pedestrian_period_s {
@@ -235,7 +240,7 @@ pub fn random_trips(
             "--seed",
             &(s ^ 1).to_string(),
             "--begin",
-            "0",
+            &t.begin_s.to_string(),
             "--end",
             &t.end_s.to_string(),
         ]);

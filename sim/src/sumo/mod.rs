@@ -10,17 +10,20 @@
 //!   advances that same simulation through libsumo's C++ API and reads every
 //!   agent back as plain arrays; [`state`] converts the rows (front bumper ->
 //!   centre, compass -> math heading, stable ids, events, maneuver labels).
-//! - Step `k` of ours is SUMO's time `k * 0.1` s: `reset` runs SUMO's first
-//!   step, so step 0 holds what SUMO's `--fcd-output` writes at time 0.
+//! - Step `k` of ours is SUMO's time `start_s + k * 0.1` s: `reset` runs
+//!   SUMO's first step, so step 0 holds what SUMO's `--fcd-output` writes
+//!   at `--begin` (= [`SumoConfig::start_s`]).
 //!
 //! **One simulation per process.** libsumo keeps a single global simulation
 //! and is not thread-safe, so at most one `SumoSim` may exist in a process
 //! at a time: a second `SumoSim::new` while one is alive is an error (not a
 //! silent restart). Run parallel SUMO scenarios in separate processes.
 
+pub mod additional;
 pub mod bulk;
 pub mod config;
 pub mod env;
+pub mod files;
 pub mod generate;
 pub mod net;
 pub mod state;
@@ -109,6 +112,7 @@ pub struct SumoSim {
     work: WorkDir,
     net_path: PathBuf,
     route_paths: Vec<PathBuf>,
+    additional_paths: Vec<PathBuf>,
     seed: u64,
     map: Arc<Map>,
     index: NetIndex,
@@ -168,6 +172,7 @@ impl SumoSim {
             work,
             net_path: PathBuf::new(),
             route_paths: Vec::new(),
+            additional_paths: Vec::new(),
             seed,
             map: placeholder_map,
             index: NetIndex::default(),
@@ -209,42 +214,80 @@ impl SumoSim {
         &self.index
     }
 
+    /// The additional files SUMO reads in the current run (the work
+    /// folder's copies, see [`additional`]).
+    pub fn additional_paths(&self) -> &[PathBuf] {
+        &self.additional_paths
+    }
+
+    /// Runs `f` with libsumo's Python module, for what trafficloop does not
+    /// read itself (a detector's count, a vehicle type's parameters). Do
+    /// not step or close the simulation through it.
+    pub fn with_libsumo<R>(
+        &self,
+        f: impl FnOnce(&Bound<'_, PyModule>) -> PyResult<R>,
+    ) -> Result<R, SimError> {
+        Python::attach(|py| f(&py.import("libsumo")?))
+            .map_err(|e| py_err(Some(self.step), "libsumo query", e))
+    }
+
     /// The `sumo` options of the current run (without the program name):
     /// running `sumo` with these reproduces it exactly (the ego excepted).
+    /// Our defaults come first; a `.sumocfg`'s options replace them, except
+    /// the files, the time window, the step length and the seed.
     pub fn sumo_args(&self) -> Vec<String> {
-        let routes: Vec<String> = self
-            .route_paths
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect();
-        let mut a: Vec<String> = vec!["--net-file".into(), self.net_path.display().to_string()];
-        if !routes.is_empty() {
-            a.extend(["--route-files".into(), routes.join(",")]);
+        let list = |paths: &[PathBuf]| {
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        let mut opts: Vec<(String, String)> =
+            vec![("net-file".into(), self.net_path.display().to_string())];
+        if !self.route_paths.is_empty() {
+            opts.push(("route-files".into(), list(&self.route_paths)));
         }
-        a.extend(
-            [
-                "--step-length",
-                "0.1",
-                "--begin",
-                "0",
-                "--no-step-log",
-                "true",
-                "--duration-log.disable",
-                "true",
-                "--no-warnings",
-                "true",
-                "--collision.action",
-                "warn",
-                "--collision.check-junctions",
-                "true",
-            ]
-            .map(String::from),
-        );
-        a.extend(["--seed".into(), generate::sumo_seed(self.seed).to_string()]);
-        a.extend([
-            "--time-to-teleport".into(),
-            self.config.time_to_teleport_s.to_string(),
-        ]);
+        if !self.additional_paths.is_empty() {
+            opts.push(("additional-files".into(), list(&self.additional_paths)));
+        }
+        let defaults = [
+            ("step-length", DT.to_string()),
+            ("begin", self.config.start_s.to_string()),
+            ("no-step-log", "true".into()),
+            ("duration-log.disable", "true".into()),
+            ("no-warnings", "true".into()),
+            ("collision.action", "warn".into()),
+            ("collision.check-junctions", "true".into()),
+            ("seed", generate::sumo_seed(self.seed).to_string()),
+            (
+                "time-to-teleport",
+                self.config.time_to_teleport_s.to_string(),
+            ),
+        ];
+        opts.extend(defaults.map(|(k, v)| (k.to_string(), v)));
+        const THE_RUNS: [&str; 7] = [
+            "net-file",
+            "route-files",
+            "additional-files",
+            "step-length",
+            "begin",
+            "end",
+            "seed",
+        ];
+        for (name, value) in &self.config.options {
+            if THE_RUNS.contains(&name.as_str()) {
+                continue;
+            }
+            match opts.iter_mut().find(|(n, _)| n == name) {
+                Some(o) => o.1 = value.clone(),
+                None => opts.push((name.clone(), value.clone())),
+            }
+        }
+        let mut a: Vec<String> = opts
+            .into_iter()
+            .flat_map(|(n, v)| [format!("--{n}"), v])
+            .collect();
         a.extend(self.config.extra_args.iter().cloned());
         a
     }
@@ -306,6 +349,14 @@ impl SumoSim {
             )?);
         }
         self.route_paths = routes;
+        self.additional_paths = self
+            .config
+            .additional
+            .iter()
+            .enumerate()
+            .map(|(i, p)| additional::prepare(p, i, &dir))
+            .collect::<Result<_, _>>()
+            .map_err(SimError::Setup)?;
         let mut args = vec![self.env.tool("sumo").display().to_string()];
         args.extend(self.sumo_args());
         // Marked running first: a start that fails half-way is closed too.
@@ -372,7 +423,7 @@ impl SumoSim {
                     (
                         EGO_ID,
                         edges,
-                        ego.start_time,
+                        self.config.start_s + ego.start_time,
                         ego.start_s,
                         lane_index,
                         ego.desired_speed,

@@ -9,7 +9,9 @@
 //!   `front - length/2 * (cos h, sin h)` and the math heading
 //!   `h = (90 - angle)` in radians. Persons are converted the same way.
 //! - Ids: each SUMO vehicle or person id gets the next `AgentId` when it
-//!   first appears. A vehicle that teleports leaves (a `Despawn`) and comes
+//!   first appears; a vehicle appears once its centre is on the drivable
+//!   area (SUMO inserts vehicles with the front at the lane's start, so
+//!   their centre starts behind the network). A vehicle that teleports leaves (a `Despawn`) and comes
 //!   back under a new id, so no track jumps across the map.
 //! - Velocity and acceleration point along the heading (SUMO's lane changes
 //!   are instantaneous, its speed and acceleration longitudinal). The
@@ -224,6 +226,12 @@ impl Tracker {
             if self.teleporting.contains(&h) {
                 continue;
             }
+            let (pos, heading) = centre_and_heading((x, y), angle, st.length);
+            if !st.is_ego && !self.vehicles.contains_key(&h) && !map.in_drivable_area(&pos) {
+                // Not yet entered: SUMO inserts a vehicle with its front at
+                // the lane's start, its centre still behind the network.
+                continue;
+            }
             let live = Self::live(
                 &mut self.vehicles,
                 &mut self.sumo_ids,
@@ -233,7 +241,6 @@ impl Tracker {
                 &mut events,
             );
             let accel = Self::acceleration(live, speed, dt);
-            let (pos, heading) = centre_and_heading((x, y), angle, st.length);
             let mut s = Self::state(
                 live,
                 st,

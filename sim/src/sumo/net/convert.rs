@@ -118,8 +118,10 @@ pub fn to_map_spec(net: &NetFile, name: &str) -> Result<(MapSpec, NetIndex), Str
     let mut raw_ids: HashMap<(&str, usize), &str> = HashMap::new();
     let mut lanes: Vec<LaneSpec> = Vec::new();
     for e in &net.edges {
-        for l in &e.lanes {
-            raw_ids.insert((e.id.as_str(), l.index), l.id.as_str());
+        // A lane's index is its place in the edge, as SUMO loads it: some
+        // real networks repeat `index="0"` on an internal edge's lanes.
+        for (place, l) in e.lanes.iter().enumerate() {
+            raw_ids.insert((e.id.as_str(), place), l.id.as_str());
             if Polyline::new(l.shape.clone()).is_err() {
                 idx.dropped.push(l.id.clone());
                 continue;
@@ -133,7 +135,7 @@ pub fn to_map_spec(net: &NetFile, name: &str) -> Result<(MapSpec, NetIndex), Str
             idx.by_sumo.insert(l.id.clone(), LaneId(lanes.len() as u32));
             idx.lane_ids.push(l.id.clone());
             idx.lane_edges.push(e.id.clone());
-            idx.lane_index.push(l.index);
+            idx.lane_index.push(place);
             idx.sumo_lengths.push(l.length);
             lanes.push(LaneSpec {
                 centerline: l.shape.clone(),
@@ -201,7 +203,7 @@ pub fn to_map_spec(net: &NetFile, name: &str) -> Result<(MapSpec, NetIndex), Str
         .iter()
         .filter(|e| e.function == EdgeFunction::Normal)
     {
-        for l in &e.lanes {
+        for (place, l) in e.lanes.iter().enumerate() {
             let Some(me) = idx.lane(&l.id) else { continue };
             let other = |index: usize| {
                 raw_ids
@@ -209,8 +211,8 @@ pub fn to_map_spec(net: &NetFile, name: &str) -> Result<(MapSpec, NetIndex), Str
                     .and_then(|s| idx.lane(s))
                     .filter(|o| lanes[o.index()].kind == lanes[me.index()].kind)
             };
-            let left = other(l.index + 1);
-            let right = l.index.checked_sub(1).and_then(other);
+            let left = other(place + 1);
+            let right = place.checked_sub(1).and_then(other);
             lanes[me.index()].left = left;
             lanes[me.index()].right = right;
         }

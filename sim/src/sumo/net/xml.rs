@@ -216,10 +216,10 @@ pub fn parse_shape(s: &str) -> Result<Vec<P2>, String> {
         .collect()
 }
 
-/// Reads and parses a `.net.xml` file.
+/// Reads and parses a `.net.xml` file (or a gzipped one, `.net.xml.gz`).
 pub fn read_net(path: &Path) -> Result<NetFile, NetError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| NetError {
+    let text = crate::sumo::files::read_text(path).map_err(|e| NetError {
         file: file.clone(),
         line: 0,
         message: format!("cannot read the network: {e}"),
@@ -330,7 +330,10 @@ pub fn parse_net(file: &str, text: &str) -> Result<NetFile, NetError> {
                     to_lane: a.req_num("connection", "toLane")?,
                     via: a.get("via").map(String::from),
                     tl: a.get("tl").map(String::from),
-                    link_index: a.num("connection", "linkIndex")?,
+                    // `linkIndex="-1"`: a connection no light controls.
+                    link_index: a
+                        .num::<i64>("connection", "linkIndex")?
+                        .and_then(|i| usize::try_from(i).ok()),
                 }),
                 b"tlLogic" => {
                     let t = NetTlLogic {
