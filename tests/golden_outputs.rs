@@ -81,10 +81,10 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         hashes: [
-            "b8321a294cfc1d91511dc9b7b7e71835cfd8f4ee2cd63b805e595909680b15d8",
-            "fb985aa2001290eceab8972f69506e31c6c011f8fff47a19c105c1e25be51d92",
-            "a9153c274e922ff49221336b44819f196c8552cc0e1bf8c9a0fbabeb9022706d",
-            "0565c72a0cb5235426b2dc57052e418743f9fa5bc8d670529f2f220c44cd9e9e",
+            "14771c9f622cb4fdbae64cf3b24aad07f431becd759067a58a60633db78a4ea8",
+            "2a5c855e19757ce3cb276cf046cc3f5bcd43ecf17a9dfd3c481df3809c71e439",
+            "7e8c5aae74ccd6050856fb9ce98e9617a3bfbb1eb3fea809be52115f6075b7cc",
+            "43c00dfc01bf5eea9210c08a9724ccf337a3ca46466d4d178b30279a2e589169",
         ],
     });
 }
@@ -95,10 +95,10 @@ fn closed_loop_suite_outputs_are_unchanged() {
         suite: "closed-loop",
         predictors: "oracle,lane-follow,cv",
         hashes: [
-            "26ea53412db2eb7cc92f8a08f236ab8f8032a208f17a1364bc58bb2f9af185dc",
-            "e6377b5ae02ccbbd61f763f0535826f5ec1e3ee5e26a9483ac6323083a43bc90",
-            "99f7d562c83d8cf50e5d23fc643e4c4a460b26f06c74be1cfeb3f548b83a4685",
-            "113568f26a679a0ec758d32dc8b87eb0005159f2e5f5b26a007eef856e91d200",
+            "06b72ea8551b7cf9332bf7b59a933e0af5363277626d78c922fa41baf37560b0",
+            "6e6dadd528f30573e3c97afdec55aac59a51c32ed3b0462c6f9b2882aa867a9f",
+            "43b1e36d625c1d15d10529210ca5dd9757e40401031b688f2b6017ff7929220a",
+            "ccae605b1b48152304d69ea1626a62a026495461e6873a9362e1efe0a1908cd9",
         ],
     });
 }
@@ -109,10 +109,10 @@ fn mixed_suite_outputs_are_unchanged() {
         suite: "mixed",
         predictors: "oracle,lane-follow,cv",
         hashes: [
-            "cf1e373ef1bacb47e4f76281b3961b167d50954493a776347c381512ec61c5ca",
-            "870e7cc251d817fed2364a6d3932630dd781a987d7d5301523c0f2256c9e2d84",
-            "2f70f4946f9e30edff56f6dd77ece874094d3f46408d46812fba614187b16ed8",
-            "3a9d4ad790a656e51216446faf7ac32c8ae91845e68b99ca06b384c99d5649b5",
+            "978d833cdc71be77b446bb62ad21671bd5e770702f7da246a43b0b4ed225635f",
+            "9987e49617f96e71870136148b2cdcd273bf92c296a9fdab6fbbd2b756695465",
+            "1a4d9046d471e7e9a28b7d4e2868acaf3a7360b496ab1263e14632704b9b27b0",
+            "14c7f6dc67419967df5145046dbbfbd8aed477dd7ec47d851fa171a7b59fb99b",
         ],
     });
 }

@@ -5,6 +5,7 @@
 //! (what connects to what) in [`graph`]; consistency checks in [`validate`].
 
 mod area;
+mod drivable;
 mod graph;
 mod index;
 mod lane;
@@ -16,7 +17,7 @@ pub use graph::{LaneSequence, RouteError};
 pub use lane::{Lane, LaneConflict, LaneId, LaneKind, LanePosition, TurnKind};
 pub use signal::{SignalController, SignalHead, SignalId, SignalPhase, SignalState};
 
-use crate::geom::{P2, Polyline, point_in_polygon, segment_distance, strip_polygon};
+use crate::geom::{P2, Polyline, point_in_polygon, segment_distance};
 use index::SpatialIndex;
 use serde::{Deserialize, Serialize};
 
@@ -118,7 +119,8 @@ pub enum MapError {
 
 impl Map {
     /// Builds the map: lane polylines, junction conflicts, drivable area
-    /// (every non-sidewalk lane strip plus the junction areas) and indices.
+    /// (every non-sidewalk lane strip, the junction areas and the patches
+    /// at kinked lane joints, see [`drivable`]) and indices.
     pub fn build(spec: MapSpec) -> Result<Self, MapError> {
         let count = spec.lanes.len();
         let check = |lane: usize, ids: &[LaneId], field: &'static str| -> Result<(), MapError> {
@@ -160,12 +162,7 @@ impl Map {
             lanes.push(Lane::new(LaneId(i as u32), l, centerline));
         }
         lane::compute_conflicts(&mut lanes);
-        let mut drivable: Vec<Vec<P2>> = lanes
-            .iter()
-            .filter(|l| l.kind.is_drivable())
-            .map(|l| strip_polygon(&l.centerline, l.width / 2.0))
-            .collect();
-        drivable.extend(spec.junction_areas.iter().cloned());
+        let drivable = drivable::drivable_polygons(&lanes, &spec.junction_areas);
         let lane_index = SpatialIndex::from_polylines(lanes.iter().map(|l| l.centerline.points()));
         let drivable_index = SpatialIndex::from_polygons(&drivable);
         Ok(Self {

@@ -84,12 +84,44 @@ pub(crate) fn decide(ctx: &Ctx, i: usize) -> Limit {
     }
     let look = ctx.look(i);
     let me = i as u32;
-    // Still partly in the lane being left: keep the gap to its leader too.
-    if let Some(lc) = m.lc
-        && lc.progress() < 0.6
-        && let Some(e) = ctx.occ.first_after(lc.from, lc.s_from, me)
-    {
-        follow(ctx, m, v0, e.s - lc.s_from, e.agent as usize, &mut lim);
+    // Still partly in the lane being left: keep the gap to its leader too,
+    // until the bodies no longer overlap sideways (where the lane being
+    // left diverges from the new one, that is long after the change).
+    if let Some(lc) = m.lc {
+        let apart = ctx.map.lane(lc.from).position_of(&m.pos).distance;
+        let overlaps = |o: &Mover| {
+            lc.progress() < 0.6 || apart - o.lateral.abs() < (m.width + o.width) / 2.0 + 0.3
+        };
+        // Its leader there, on it or (near its end) on what follows it.
+        let from = ctx.map.lane(lc.from);
+        let rest = from.length() - lc.s_from;
+        let leader = ctx
+            .occ
+            .first_after(lc.from, lc.s_from, me)
+            .map(|e| (e.s - lc.s_from, e.agent))
+            .or_else(|| {
+                from.successors
+                    .iter()
+                    .filter(|_| rest < ctx.look(i))
+                    .filter_map(|&n| ctx.occ.on(n).iter().find(|e| e.agent != me))
+                    .map(|e| (rest + e.s, e.agent))
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+            });
+        if let Some((dist, j)) = leader
+            && overlaps(&ctx.agents[j as usize])
+        {
+            follow(ctx, m, v0, dist, j as usize, &mut lim);
+        }
+        // And the agents on a lane forking off it, where the two still
+        // overlap (a car stopped at the start of a turn pocket).
+        for &(sib, overlap) in &ctx.geo[lc.from.index()].siblings {
+            if let Some(e) = ctx.occ.first_after(sib, lc.s_from, me)
+                && e.s <= overlap + ctx.agents[e.agent as usize].length / 2.0
+                && overlaps(&ctx.agents[e.agent as usize])
+            {
+                follow(ctx, m, v0, e.s - lc.s_from, e.agent as usize, &mut lim);
+            }
+        }
     }
     junction_entry_sweep(ctx, i, v0, &mut lim);
     let mut base = -m.s;
@@ -130,7 +162,11 @@ pub(crate) fn decide(ctx: &Ctx, i: usize) -> Limit {
                 if e.s > overlap + other.length / 2.0 {
                     break;
                 }
-                if e.agent != me && (k > 0 || e.s > m.s) && other.route.current() == sib {
+                // On the sibling, or still in it while changing away (a bus
+                // leaving it just past the fork still blocks the fork).
+                let in_sib =
+                    other.route.current() == sib || other.lc.is_some_and(|lc| lc.from == sib);
+                if e.agent != me && (k > 0 || e.s > m.s) && in_sib {
                     follow(ctx, m, v0, base + e.s, e.agent as usize, &mut lim);
                     break;
                 }

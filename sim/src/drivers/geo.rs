@@ -6,8 +6,11 @@ use trafficloop_core::agent::AgentKind;
 use trafficloop_core::geom::{P2, point_in_polygon, wrap_angle};
 use trafficloop_core::map::{LaneId, LaneKind, Map};
 
-/// Centerlines closer than this (m) are treated as physically overlapping.
-const OVERLAP_DISTANCE: f64 = 2.2;
+/// Centerlines closer than this (m) are treated as physically overlapping:
+/// two buses (2.55 m wide) side by side, with 0.35 m to spare. At 2.2 m a
+/// car in a turn pocket still clipped a bus stopped on the lane it leaves
+/// (2.23 m between their centres).
+const OVERLAP_DISTANCE: f64 = 2.9;
 
 /// Cached facts about one lane.
 #[derive(Debug, Clone, Default)]

@@ -61,8 +61,12 @@ pub(crate) struct KindLimits {
     /// Distance between the axles (m), for the bicycle model.
     pub wheelbase: f64,
     /// Where the steering aims from, as a fraction of the wheelbase ahead of
-    /// the rear axle (1 = front axle). Long vehicles aim from further back so
-    /// their rear does not cut deep into corners.
+    /// the rear axle (1 = front axle, 0.5 = the body's centre). A bus aims
+    /// from a little behind its front axle, as a bus driver swings wide: the
+    /// point at `t wb` on the lane puts the centre `R - sqrt(R^2 - (t^2 -
+    /// 1/4) wb^2)` inside a curve of radius R. With t = 1 that was 1.8 m at
+    /// a roundabout entry, off the road; t = 0.85 gives 1.1 m; t = 0.75 let
+    /// the front swing into waiting traffic and gridlocked a four-way stop.
     pub track: f64,
     /// Largest steering angle (rad).
     pub max_steer: f64,
@@ -91,7 +95,7 @@ impl KindLimits {
             },
             AgentKind::Bus => Self {
                 wheelbase: 0.55 * length,
-                track: 1.0,
+                track: 0.85,
                 max_steer: 0.75,
                 max_steer_rate: 0.8,
                 max_brake: 6.0,

@@ -24,7 +24,7 @@ use rand_chacha::ChaCha8Rng;
 use spawn::Arrivals;
 use std::sync::Arc;
 use trafficloop_core::agent::{AgentId, AgentKind, AgentState};
-use trafficloop_core::map::{LaneKind, Map, SignalId, SignalState};
+use trafficloop_core::map::{Lane, LaneId, LaneKind, Map, SignalId, SignalState};
 use trafficloop_core::simulator::{EgoCommand, SimError, SimEvent, Simulator};
 use trafficloop_core::traffic::TrafficConfig;
 use world::PhysicsWorld;
@@ -75,6 +75,29 @@ pub struct RapierSim {
 }
 
 impl RapierSim {
+    /// The lane `target` means for an ego on `cur` (`Some(None)`: keep the
+    /// lane): the lane itself or a neighbour; or, for a plan made on the
+    /// state of a step that ended on `cur`'s predecessor (a neighbour of
+    /// that predecessor), the neighbour of `cur` continuing it, or no lane
+    /// change when `cur` has none (a junction lane). `None`: `target` is
+    /// nowhere near the ego.
+    fn target_on(&self, cur: &Lane, target: LaneId) -> Option<Option<LaneId>> {
+        if target == cur.id || cur.left == Some(target) || cur.right == Some(target) {
+            return Some(Some(target));
+        }
+        let continuing = [cur.left, cur.right].into_iter().flatten().find(|&n| {
+            let n = self.map.lane(n);
+            n.predecessors.contains(&target) || n.successors.contains(&target)
+        });
+        if continuing.is_some() {
+            return Some(continuing);
+        }
+        let beside_previous = cur.predecessors.iter().any(|&p| {
+            let p = self.map.lane(p);
+            p.left == Some(target) || p.right == Some(target)
+        });
+        beside_previous.then_some(None)
+    }
     /// Sets up a simulation of `traffic` on `map`, seeded with `seed`.
     /// Fails with a message naming the bad field when the traffic does not
     /// fit the map (unknown lanes, sidewalk entries, bad rates or mixes).
@@ -306,11 +329,12 @@ impl Simulator for RapierSim {
                 reason: "ego acceleration is not finite".into(),
             });
         }
+        let mut command = command;
         if let Some(t) = command.target_lane
             && let Some(ego) = self.agents.iter().find(|a| a.is_ego)
         {
             let cur = self.map.lane(ego.route.current());
-            if t != cur.id && cur.left != Some(t) && cur.right != Some(t) {
+            let Some(resolved) = self.target_on(cur, t) else {
                 return Err(SimError::Step {
                     step: self.step,
                     reason: format!(
@@ -318,7 +342,8 @@ impl Simulator for RapierSim {
                         cur.id
                     ),
                 });
-            }
+            };
+            command.target_lane = resolved;
         }
         self.ego_command = Some(command);
         Ok(())

@@ -13,7 +13,7 @@ use crate::drivers::{pedestrian, pursuit};
 use rand::Rng;
 use rand_distr::StandardNormal;
 use trafficloop_core::agent::{AgentId, AgentKind, AgentState};
-use trafficloop_core::geom::{V2, unit};
+use trafficloop_core::geom::{V2, unit, wrap_angle};
 use trafficloop_core::map::LaneId;
 use trafficloop_core::simulator::{SimError, SimEvent};
 
@@ -232,9 +232,13 @@ impl RapierSim {
             if let Some(lc) = m.lc.as_mut() {
                 lc.elapsed += dt;
                 // Done when the time is up and the body has actually arrived
-                // (at low speed the bicycle model may lag the offset schedule);
-                // until then followers in both lanes keep seeing it.
-                if lc.elapsed >= lc.duration && (m.lateral - m.edge_offset).abs() < 0.4 {
+                // (at low speed the bicycle model may lag the offset schedule):
+                // its centre on the new lane and its ends too (a 12 m bus
+                // stopped 8 degrees askew still has its rear 0.8 m in the
+                // lane it left). Until then followers in both lanes see it.
+                let lane_heading = map.lane(m.route.current()).centerline.at(m.s).1;
+                let skew = (m.length / 2.0) * wrap_angle(m.heading - lane_heading).sin().abs();
+                if lc.elapsed >= lc.duration && (m.lateral - m.edge_offset).abs() + skew < 0.4 {
                     let (from, to) = (lc.from, lc.to);
                     m.lc = None;
                     self.events.push(SimEvent::LaneChange {
