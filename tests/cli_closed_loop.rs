@@ -1,7 +1,8 @@
 //! Closed loop end to end: the ego plans with each predictor's forecasts on
 //! the closed-loop suite. With the oracle it drives collision-free; with a
-//! predictor that believes everyone stands still, collisions or TTC
-//! violations appear; the same seed gives the same results.
+//! predictor that believes everyone stands still it drives worse
+//! (collisions, TTC violations and jerk); the same seed gives the same
+//! results.
 
 mod common;
 
@@ -58,11 +59,19 @@ fn oracle_drives_safely_stationary_belief_does_not_and_runs_repeat() {
         0,
         "oracle collisions: {oracle:#}"
     );
-    let trouble =
-        stationary["collisions"].as_u64().unwrap() + stationary["ttc_violations"].as_u64().unwrap();
+    // Believing everyone stands still, the ego brakes hard for leaders that
+    // are driving away: more collisions, TTC violations and jerk than with
+    // the oracle. (Its one collision here used to be a bus side-swiping it,
+    // the bus's fault; the background no longer does that.)
+    let trouble = |c: &Value| {
+        ["collisions", "ttc_violations", "lon_jerk_violations"]
+            .iter()
+            .map(|k| c[k].as_u64().unwrap())
+            .sum::<u64>()
+    };
     assert!(
-        trouble > 0,
-        "a predictor that believes everyone stands still must cause trouble: {stationary:#}"
+        trouble(stationary) > trouble(oracle),
+        "a predictor that believes everyone stands still must drive worse: {stationary:#} vs the oracle's {oracle:#}"
     );
     // Both predictors were also scored as predictors on their own traffic.
     assert_eq!(
