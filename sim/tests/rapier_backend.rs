@@ -290,3 +290,83 @@ fn bad_traffic_is_a_clear_setup_error() {
         .to_string();
     assert!(err.contains("flows[0].per_hour"), "{err}");
 }
+
+/// A plan is made on the state of the last step, so near a lane's end it
+/// can name a neighbour of the lane the ego just left: that means the
+/// neighbour continuing it, not an error that fails the run.
+#[test]
+fn an_ego_lane_change_planned_one_lane_behind_means_the_lane_ahead() {
+    use std::sync::Arc;
+    use trafficloop_core::geom::P2;
+    use trafficloop_core::map::{LaneKind, LaneSpec, Map, MapSpec};
+    use trafficloop_core::traffic::EgoSpec;
+    use trafficloop_core::{EgoCommand, LaneId};
+    let lane = |y: f64, x0: f64, x1: f64| LaneSpec {
+        centerline: vec![P2::new(x0, y), P2::new(x1, y)],
+        width: 3.5,
+        speed_limit: 14.0,
+        kind: LaneKind::Vehicle,
+        is_intersection: false,
+        predecessors: Vec::new(),
+        successors: Vec::new(),
+        left: None,
+        right: None,
+    };
+    // 0, 1: first segment (right, left); 2, 3: the second; 4: a road
+    // elsewhere.
+    let mut spec = MapSpec {
+        name: "two_segments".into(),
+        lanes: vec![
+            lane(0.0, 0.0, 60.0),
+            lane(3.5, 0.0, 60.0),
+            lane(0.0, 60.0, 300.0),
+            lane(3.5, 60.0, 300.0),
+            lane(50.0, 0.0, 300.0),
+        ],
+        ..Default::default()
+    };
+    for (a, b) in [(0u32, 2u32), (1, 3)] {
+        spec.lanes[a as usize].successors.push(LaneId(b));
+        spec.lanes[b as usize].predecessors.push(LaneId(a));
+    }
+    for (r, l) in [(0u32, 1u32), (2, 3)] {
+        spec.lanes[r as usize].left = Some(LaneId(l));
+        spec.lanes[l as usize].right = Some(LaneId(r));
+    }
+    let map = Arc::new(Map::build(spec).unwrap());
+    let mut tr = traffic(&map, 0.0, 0.0);
+    tr.ego = Some(EgoSpec {
+        route: vec![LaneId(0), LaneId(2)],
+        start_s: 40.0,
+        start_time: 0.0,
+        desired_speed: 10.0,
+    });
+    let mut sim = RapierSim::new(map.clone(), tr, 1).unwrap();
+    let ego_lane = |sim: &RapierSim| sim.agents().iter().find(|a| a.is_ego).and_then(|a| a.lane);
+    while ego_lane(&sim) != Some(LaneId(2)) {
+        sim.step().unwrap();
+        assert!(sim.step_index() < 200, "the ego never reached lane 2");
+    }
+    // Lane 1 is the left neighbour of lane 0, which the ego has left.
+    sim.set_ego_command(EgoCommand {
+        acceleration: 0.0,
+        target_lane: Some(LaneId(1)),
+    })
+    .unwrap();
+    for _ in 0..60 {
+        sim.step().unwrap();
+    }
+    assert_eq!(
+        ego_lane(&sim),
+        Some(LaneId(3)),
+        "the ego changed to lane 1's continuation"
+    );
+    // A lane nowhere near the ego is still an error.
+    let err = sim
+        .set_ego_command(EgoCommand {
+            acceleration: 0.0,
+            target_lane: Some(LaneId(4)),
+        })
+        .unwrap_err();
+    assert!(err.to_string().contains("not the current lane"), "{err}");
+}
