@@ -12,8 +12,7 @@
 
 mod common;
 
-use common::{root, trafficloop};
-use serde_json::Value;
+use common::{root, summary, trafficloop};
 
 #[test]
 fn no_shipped_rapier_suite_has_background_collisions_or_off_road_steps() {
@@ -48,9 +47,7 @@ fn no_shipped_rapier_suite_has_background_collisions_or_off_road_steps() {
             "{name}: {}",
             String::from_utf8_lossy(&o.stderr)
         );
-        let s: Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-                .unwrap();
+        let s = summary(&out);
         assert_eq!(s["backend"], "rapier", "{name}");
         let t = &s["traffic"];
         assert_eq!(t["background_collisions"].as_u64(), Some(0), "{name}: {t}");

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::without_timing;
+use common::{summary, without_timing};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -36,7 +36,7 @@ fn run(out: &Path) -> Value {
         "closed-loop run failed: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    summary(out)
 }
 
 #[test]

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{BIN, reference_python as python, root};
+use common::{BIN, reference_python as python, root, summary};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -30,11 +30,6 @@ fn run(suite: &Path, predictors: &str, out: &Path, extra: &[&str]) -> Output {
         .args(extra)
         .output()
         .expect("the trafficloop binary runs")
-}
-
-fn summary(dir: &Path) -> Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json exists");
-    serde_json::from_str(&text).expect("summary.json is JSON")
 }
 
 /// Every number of `a` equals the one at the same place in `b` within `tol`

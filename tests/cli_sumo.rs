@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::without_timing;
+use common::{summary, without_timing};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -25,10 +25,6 @@ fn trafficloop(args: &[&str]) -> Output {
         .current_dir(root())
         .output()
         .expect("the trafficloop binary runs")
-}
-
-fn summary(dir: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
 fn all_predictors() -> Vec<String> {

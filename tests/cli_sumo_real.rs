@@ -9,10 +9,9 @@
 
 mod common;
 
-use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-use common::{root, trafficloop};
+use common::{root, summary, trafficloop};
 
 /// SUMO's bundled scenarios: `<site-packages>/sumo/tools/game`.
 fn sumo_game_dir() -> PathBuf {
@@ -68,10 +67,6 @@ fn run_suite(
         "-q",
     ]);
     (o, out)
-}
-
-fn summary(out: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 
 /// Trains: a 72 m train is one rigid box at SUMO's front pose, so on a

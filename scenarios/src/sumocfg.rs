@@ -99,12 +99,27 @@ fn cfg_error(path: &Path, line: Option<usize>, field: &str, message: String) -> 
     }
 }
 
-fn line_at(text: &str, pos: usize) -> usize {
-    text.as_bytes()[..pos.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
+/// The 1-based line of byte offsets read in increasing order, counting
+/// each byte once (a line count from the start per element would make a
+/// large file quadratic).
+struct LineCounter<'a> {
+    text: &'a [u8],
+    pos: usize,
+    line: usize,
+}
+
+impl LineCounter<'_> {
+    fn at(&mut self, pos: usize) -> usize {
+        let pos = pos.min(self.text.len());
+        if pos > self.pos {
+            self.line += self.text[self.pos..pos]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+            self.pos = pos;
+        }
+        self.line
+    }
 }
 
 /// Reads every option element of the file.
@@ -114,9 +129,13 @@ fn raw_options(path: &Path, text: &str) -> Result<Vec<RawOption>, ScenarioError>
     let mut section: Option<String> = None;
     let mut saw_root = false;
     let mut out = Vec::new();
+    let mut lines = LineCounter {
+        text: text.as_bytes(),
+        pos: 0,
+        line: 1,
+    };
     loop {
-        let pos = reader.buffer_position() as usize;
-        let line = line_at(text, pos);
+        let line = lines.at(reader.buffer_position() as usize);
         let ev = reader
             .read_event()
             .map_err(|e| cfg_error(path, Some(line), "(syntax)", format!("not valid XML: {e}")))?;

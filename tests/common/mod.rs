@@ -21,6 +21,12 @@ pub fn trafficloop(args: &[&str]) -> Output {
         .expect("the trafficloop binary runs")
 }
 
+/// The `summary.json` of the run folder `out`.
+pub fn summary(out: &Path) -> Value {
+    let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json exists");
+    serde_json::from_str(&text).expect("summary.json is JSON")
+}
+
 /// Asserts that the command succeeded and returns its stdout.
 pub fn ok(o: &Output, what: &str) -> String {
     assert!(

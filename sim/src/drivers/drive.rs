@@ -84,45 +84,7 @@ pub(crate) fn decide(ctx: &Ctx, i: usize) -> Limit {
     }
     let look = ctx.look(i);
     let me = i as u32;
-    // Still partly in the lane being left: keep the gap to its leader too,
-    // until the bodies no longer overlap sideways (where the lane being
-    // left diverges from the new one, that is long after the change).
-    if let Some(lc) = m.lc {
-        let apart = ctx.map.lane(lc.from).position_of(&m.pos).distance;
-        let overlaps = |o: &Mover| {
-            lc.progress() < 0.6 || apart - o.lateral.abs() < (m.width + o.width) / 2.0 + 0.3
-        };
-        // Its leader there, on it or (near its end) on what follows it.
-        let from = ctx.map.lane(lc.from);
-        let rest = from.length() - lc.s_from;
-        let leader = ctx
-            .occ
-            .first_after(lc.from, lc.s_from, me)
-            .map(|e| (e.s - lc.s_from, e.agent))
-            .or_else(|| {
-                from.successors
-                    .iter()
-                    .filter(|_| rest < ctx.look(i))
-                    .filter_map(|&n| ctx.occ.on(n).iter().find(|e| e.agent != me))
-                    .map(|e| (rest + e.s, e.agent))
-                    .min_by(|a, b| a.0.total_cmp(&b.0))
-            });
-        if let Some((dist, j)) = leader
-            && overlaps(&ctx.agents[j as usize])
-        {
-            follow(ctx, m, v0, dist, j as usize, &mut lim);
-        }
-        // And the agents on a lane forking off it, where the two still
-        // overlap (a car stopped at the start of a turn pocket).
-        for &(sib, overlap) in &ctx.geo[lc.from.index()].siblings {
-            if let Some(e) = ctx.occ.first_after(sib, lc.s_from, me)
-                && e.s <= overlap + ctx.agents[e.agent as usize].length / 2.0
-                && overlaps(&ctx.agents[e.agent as usize])
-            {
-                follow(ctx, m, v0, e.s - lc.s_from, e.agent as usize, &mut lim);
-            }
-        }
-    }
+    lane_being_left(ctx, i, v0, look, &mut lim);
     junction_entry_sweep(ctx, i, v0, &mut lim);
     let mut base = -m.s;
     let mut leader_found = false;
@@ -213,6 +175,50 @@ pub(crate) fn decide(ctx: &Ctx, i: usize) -> Limit {
         k += 1;
     }
     lim
+}
+
+/// Still partly in the lane being left: keep the gap to its leader there
+/// too (on it, or near its end on what follows it), and to agents on a lane
+/// forking off it where the two still overlap (a car stopped at the start
+/// of a turn pocket), until the bodies no longer overlap sideways (where the
+/// lane being left diverges from the new one, that is long after the change).
+fn lane_being_left(ctx: &Ctx, i: usize, v0: f64, look: f64, lim: &mut Limit) {
+    let m = &ctx.agents[i];
+    let Some(lc) = m.lc else { return };
+    let me = i as u32;
+    let from = ctx.map.lane(lc.from);
+    let apart = from.position_of(&m.pos).distance;
+    let overlaps = |o: &Mover| {
+        lc.progress() < 0.6 || apart - o.lateral.abs() < (m.width + o.width) / 2.0 + 0.3
+    };
+    let rest = from.length() - lc.s_from;
+    let leader = ctx
+        .occ
+        .first_after(lc.from, lc.s_from, me)
+        .map(|e| (e.s - lc.s_from, e.agent))
+        .or_else(|| {
+            if rest >= look {
+                return None;
+            }
+            from.successors
+                .iter()
+                .filter_map(|&n| ctx.occ.on(n).iter().find(|e| e.agent != me))
+                .map(|e| (rest + e.s, e.agent))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+        });
+    if let Some((dist, j)) = leader
+        && overlaps(&ctx.agents[j as usize])
+    {
+        follow(ctx, m, v0, dist, j as usize, lim);
+    }
+    for &(sib, overlap) in &ctx.geo[lc.from.index()].siblings {
+        if let Some(e) = ctx.occ.first_after(sib, lc.s_from, me)
+            && e.s <= overlap + ctx.agents[e.agent as usize].length / 2.0
+            && overlaps(&ctx.agents[e.agent as usize])
+        {
+            follow(ctx, m, v0, e.s - lc.s_from, e.agent as usize, lim);
+        }
+    }
 }
 
 /// Just before entering a junction, sweep the entry with rapier for
