@@ -8,7 +8,10 @@
 //! bus stopped on the lane it diverges from; a car changing lanes lost its
 //! leader on a lane forking off, or past the end of, the lane it left; a
 //! bus ended a lane change askew with its rear in the lane it left;
-//! strips meeting at a kinked lane joint left a wedge off the road.)
+//! strips meeting at a kinked lane joint left a wedge off the road; a car
+//! that passed onto the next lane made the change it had decided for the
+//! lane before, towards a lane that was no neighbour, and stopped askew
+//! across the through lane, unseen there.)
 
 mod common;
 
@@ -55,4 +58,38 @@ fn no_shipped_rapier_suite_has_background_collisions_or_off_road_steps() {
         agent_steps += t["agent_steps"].as_u64().unwrap();
     }
     assert!(agent_steps > 5_000_000, "{agent_steps} agent-steps checked");
+}
+
+/// The ego run where the last collision happened (`intersection_signalised`
+/// seed 18 with an oracle ego: a car decided, on the last metre of its
+/// lane, to change left, passed onto the next lane before the change was
+/// made, changed towards the ended lane's turn pocket two lanes over, and
+/// stopped askew across the through lane, listed on no lane there).
+#[test]
+fn a_lane_change_decided_for_the_lane_before_is_not_made() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = dir.path().join("suite.toml");
+    let scenario = root().join("scenarios/scenarios/intersection_signalised.toml");
+    std::fs::write(
+        &suite,
+        format!(
+            "name = \"pocket\"\nscenario_files = [{:?}]\nseeds = [18]\n",
+            scenario.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = trafficloop(&[
+        "run",
+        suite.to_str().unwrap(),
+        "-p",
+        "oracle",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = &summary(&out)["traffic"];
+    assert_eq!(t["background_collisions"].as_u64(), Some(0), "{t}");
+    assert_eq!(t["offroad_agent_steps"].as_u64(), Some(0), "{t}");
 }

@@ -261,7 +261,15 @@ impl RapierSim {
                         left: cur.left == Some(target),
                     })
                 }
-                _ => self.scratch.changes[i],
+                // A change is decided before the move and made after it: an
+                // agent that has just passed onto the next lane drops a
+                // change meant for the lane it left (towards a lane that is
+                // no neighbour of this one, ended or about to end), and
+                // decides again from here.
+                _ => self.scratch.changes[i].filter(|d| {
+                    let cur = map.lane(m.route.current());
+                    Some(d.to) == if d.left { cur.left } else { cur.right }
+                }),
             };
             if let Some(d) = decision
                 && !m.gone
