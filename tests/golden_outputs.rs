@@ -96,8 +96,8 @@ fn closed_loop_suite_outputs_are_unchanged() {
         predictors: "oracle,lane-follow,cv",
         hashes: [
             "06b72ea8551b7cf9332bf7b59a933e0af5363277626d78c922fa41baf37560b0",
-            "6e6dadd528f30573e3c97afdec55aac59a51c32ed3b0462c6f9b2882aa867a9f",
-            "43b1e36d625c1d15d10529210ca5dd9757e40401031b688f2b6017ff7929220a",
+            "12495cdf1471a38b3414f16201a89b29299b449e25d99772123a9e36396fa664",
+            "050a55c9f2fdf40adce09aed1555ff08c4945477184361976ee93fc8dad232ce",
             "ccae605b1b48152304d69ea1626a62a026495461e6873a9362e1efe0a1908cd9",
         ],
     });
@@ -110,8 +110,8 @@ fn mixed_suite_outputs_are_unchanged() {
         predictors: "oracle,lane-follow,cv",
         hashes: [
             "978d833cdc71be77b446bb62ad21671bd5e770702f7da246a43b0b4ed225635f",
-            "9987e49617f96e71870136148b2cdcd273bf92c296a9fdab6fbbd2b756695465",
-            "1a4d9046d471e7e9a28b7d4e2868acaf3a7360b496ab1263e14632704b9b27b0",
+            "786195d84653ecca7988782ee9c7cb133bea8b88d25150b0d864dcaa2092fce8",
+            "56ae5ef05b5500b05c62dd48374f6901d927beb337a199ec15fff3d40b4fc8c7",
             "14c7f6dc67419967df5145046dbbfbd8aed477dd7ec47d851fa171a7b59fb99b",
         ],
     });

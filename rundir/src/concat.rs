@@ -3,18 +3,24 @@
 use crate::scenario::columns::open_parquet;
 use anyhow::{Context, Result, anyhow, bail};
 use parquet::arrow::ArrowWriter;
+use parquet::file::properties::WriterProperties;
 use std::path::Path;
 use trafficloop_dataset::parquet_input::guarded_batches;
 
-/// Concatenates parquet files of one schema into `out` (temp + rename).
+/// Concatenates parquet files of one schema into `out` (temp + rename),
+/// `rows_per_group` rows to a row group (the writer holds one in memory).
 /// With no inputs nothing is written; a corrupt input or one of another
 /// schema is an error naming it, and leaves no file behind.
-pub fn concat_parquet(inputs: &[std::path::PathBuf], out: &Path) -> Result<()> {
+pub fn concat_parquet(
+    inputs: &[std::path::PathBuf],
+    out: &Path,
+    rows_per_group: usize,
+) -> Result<()> {
     if inputs.is_empty() {
         return Ok(());
     }
     let tmp = out.with_extension("parquet.tmp");
-    let written = write_all(inputs, &tmp);
+    let written = write_all(inputs, &tmp, rows_per_group);
     if written.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
@@ -23,7 +29,7 @@ pub fn concat_parquet(inputs: &[std::path::PathBuf], out: &Path) -> Result<()> {
     Ok(())
 }
 
-fn write_all(inputs: &[std::path::PathBuf], tmp: &Path) -> Result<()> {
+fn write_all(inputs: &[std::path::PathBuf], tmp: &Path, rows_per_group: usize) -> Result<()> {
     let mut writer: Option<(ArrowWriter<std::fs::File>, arrow::datatypes::SchemaRef)> = None;
     for input in inputs {
         let reading = || format!("reading {}", input.display());
@@ -41,7 +47,11 @@ fn write_all(inputs: &[std::path::PathBuf], tmp: &Path) -> Result<()> {
                 w
             }
             None => {
-                let w = ArrowWriter::try_new(std::fs::File::create(tmp)?, schema.clone(), None)?;
+                let props = WriterProperties::builder()
+                    .set_max_row_group_row_count(Some(rows_per_group))
+                    .build();
+                let file = std::fs::File::create(tmp)?;
+                let w = ArrowWriter::try_new(file, schema.clone(), Some(props))?;
                 &mut writer.insert((w, schema)).0
             }
         };

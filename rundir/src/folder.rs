@@ -108,46 +108,37 @@ impl RunDir {
         })
     }
 
-    /// Writes a finished run: `write` fills a temporary directory, then
-    /// `result.json` is added and the directory renamed into place.
+    /// Starts the folder of run `run` aside, as
+    /// `scenarios/.partial-<run>-<pid>/`: the run writes its files there
+    /// while it goes on, and [`PartialRun::finish`] moves it into place.
+    /// Dropped unfinished (an error, a full disk, an interrupt), it is
+    /// removed, so nothing half-written stays behind.
+    pub fn begin(&self, run: &str) -> Result<PartialRun> {
+        let tmp = self
+            .root
+            .join(layout::SCENARIOS_DIR)
+            .join(format!(".partial-{run}-{}", std::process::id()));
+        if tmp.exists() {
+            std::fs::remove_dir_all(&tmp).ok();
+        }
+        std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        Ok(PartialRun {
+            tmp,
+            final_path: self.run_path(run),
+            finished: false,
+        })
+    }
+
+    /// Saves a finished run whose files `write` writes into the folder it
+    /// is given: [`RunDir::begin`], then [`PartialRun::finish`].
     pub fn save_finished(
         &self,
         result: &RunResult,
         write: impl FnOnce(&Path) -> Result<()>,
     ) -> Result<()> {
-        let final_path = self.run_path(&result.run);
-        let tmp = self.root.join(layout::SCENARIOS_DIR).join(format!(
-            ".partial-{}-{}",
-            result.run,
-            std::process::id()
-        ));
-        if tmp.exists() {
-            std::fs::remove_dir_all(&tmp).ok();
-        }
-        let filled = std::fs::create_dir_all(&tmp)
-            .with_context(|| format!("creating {}", tmp.display()))
-            .and_then(|()| write(&tmp))
-            .and_then(|()| {
-                let json = serde_json::to_string_pretty(result)?;
-                std::fs::write(tmp.join(layout::RESULT), json)
-                    .with_context(|| format!("writing result of {}", result.run))
-            });
-        if let Err(e) = filled {
-            // Nothing half-written stays behind (a full disk, a failed artifact).
-            std::fs::remove_dir_all(&tmp).ok();
-            return Err(e);
-        }
-        if final_path.exists() {
-            std::fs::remove_dir_all(&final_path).ok();
-        }
-        std::fs::rename(&tmp, &final_path).with_context(|| {
-            format!(
-                "moving {} into place at {}",
-                tmp.display(),
-                final_path.display()
-            )
-        })?;
-        Ok(())
+        let partial = self.begin(&result.run)?;
+        write(partial.path())?;
+        partial.finish(result)
     }
 
     /// Copies the finished run `run` from the folder `from` (another run
@@ -248,6 +239,48 @@ pub fn link_tree(from: &Path, to: &Path) -> Result<()> {
     Ok(())
 }
 
+/// The folder of a run still going on ([`RunDir::begin`]).
+pub struct PartialRun {
+    tmp: PathBuf,
+    final_path: PathBuf,
+    finished: bool,
+}
+
+impl PartialRun {
+    /// Where the run writes its files.
+    pub fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Writes `result.json` and moves the folder into place, replacing a
+    /// finished folder of the same run.
+    pub fn finish(mut self, result: &RunResult) -> Result<()> {
+        let json = serde_json::to_string_pretty(result)?;
+        std::fs::write(self.tmp.join(layout::RESULT), json)
+            .with_context(|| format!("writing result of {}", result.run))?;
+        if self.final_path.exists() {
+            std::fs::remove_dir_all(&self.final_path).ok();
+        }
+        std::fs::rename(&self.tmp, &self.final_path).with_context(|| {
+            format!(
+                "moving {} into place at {}",
+                self.tmp.display(),
+                self.final_path.display()
+            )
+        })?;
+        self.finished = true;
+        Ok(())
+    }
+}
+
+impl Drop for PartialRun {
+    fn drop(&mut self) {
+        if !self.finished {
+            std::fs::remove_dir_all(&self.tmp).ok();
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -268,6 +301,28 @@ mod tests {
             sweep: Vec::new(),
             demand: Default::default(),
         }
+    }
+
+    /// A run killed half-way leaves its partial folder (with its track
+    /// spill); `clean_partial`, which `trafficloop run` calls once it holds
+    /// the lock, removes it, and a finished run stays.
+    #[test]
+    fn a_killed_runs_partial_folder_is_removed_on_resume() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path().join("out");
+        let rd = RunDir::prepare(&root, false, false).unwrap();
+        rd.save_finished(&result("road__seed0"), |_| Ok(()))
+            .unwrap();
+        let partial = rd.begin("road__seed1").unwrap();
+        let stale = partial.path().to_owned();
+        std::fs::write(stale.join(layout::TRACKS_SPILL), b"half").unwrap();
+        std::mem::forget(partial);
+        drop(rd);
+        assert!(stale.is_dir());
+        let rd = RunDir::prepare(&root, true, false).unwrap();
+        rd.clean_partial();
+        assert!(!stale.exists());
+        assert_eq!(rd.finished_runs(), vec!["road__seed0".to_string()]);
     }
 
     #[test]

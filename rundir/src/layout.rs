@@ -45,3 +45,6 @@ pub const EVENTS: &str = "events.json";
 pub const SCENARIO: &str = "scenario.json";
 /// A run's PNG snapshot.
 pub const SNAPSHOT: &str = "snapshot.png";
+/// A run's tracks on their way to `tracks.parquet`, while the run goes on
+/// (`scenario::track_stream`); gone once it has ended.
+pub const TRACKS_SPILL: &str = ".tracks.spill";

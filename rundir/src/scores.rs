@@ -8,6 +8,7 @@ use arrow::array::{
 };
 use arrow::datatypes::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
+use parquet::file::properties::WriterProperties;
 use std::path::Path;
 use std::sync::Arc;
 use trafficloop_core::Forecast;
@@ -56,53 +57,151 @@ cols! {
     probabilities: ListBuilder<Float64Builder>, modes_x: ListBuilder<Float64Builder>, modes_y: ListBuilder<Float64Builder>,
 }
 
-/// Writes the rows of one or more runs to `path` (complete file or nothing:
-/// the caller writes into a temporary directory that is renamed when done).
-pub fn write(path: &Path, runs: &[(RunKeys<'_>, &[ScoredForecast])]) -> Result<()> {
-    let mut c = Columns::default();
-    for (keys, rows) in runs {
-        for r in rows.iter() {
-            let e = &r.evaluation;
-            c.scenario.append_value(keys.scenario);
-            c.seed.append_value(keys.seed);
-            c.predictor.append_value(&keys.predictors[r.predictor]);
-            c.made_at_step.append_value(r.made_at_step);
-            c.agent_id.append_value(e.agent.0);
-            c.kind.append_value(e.kind.as_str());
-            c.maneuver.append_value(e.maneuver.as_str());
-            c.complete.append_value(e.complete);
-            c.future_steps.append_value(e.future_steps as u32);
-            c.valid_future_steps
-                .append_value(e.valid_future_steps as u32);
-            c.num_modes.append_value(r.forecast.modes.len() as u32);
-            c.min_ade_k1.append_value(e.k1.min_ade);
-            c.min_fde_k1.append_value(e.k1.min_fde);
-            c.miss_k1.append_value(e.k1.miss);
-            c.dac_k1.append_option(e.k1.dac);
-            c.min_ade_k6.append_value(e.k6.min_ade);
-            c.min_fde_k6.append_value(e.k6.min_fde);
-            c.miss_k6.append_value(e.k6.miss);
-            c.dac_k6.append_option(e.k6.dac);
-            c.brier_min_fde_k6.append_value(e.k6.brier_min_fde);
-            c.p_min_ade_k6.append_value(e.k6.p_min_ade);
-            c.p_min_fde_k6.append_value(e.k6.p_min_fde);
-            c.best_mode_k6.append_value(e.k6.best_mode as u32);
-            c.p_best_k6.append_value(e.k6.p_best);
-            let h = &e.k6.horizons;
-            c.ade_1s_k6.append_option(h[0].map(|h| h.min_ade));
-            c.fde_1s_k6.append_option(h[0].map(|h| h.min_fde));
-            c.ade_2s_k6.append_option(h[1].map(|h| h.min_ade));
-            c.fde_2s_k6.append_option(h[1].map(|h| h.min_fde));
-            c.ade_3s_k6.append_option(h[2].map(|h| h.min_ade));
-            c.fde_3s_k6.append_option(h[2].map(|h| h.min_fde));
-            c.probabilities
-                .append_value(r.forecast.probabilities.iter().map(|p| Some(*p)));
-            c.modes_x
-                .append_value(r.forecast.modes.iter().flatten().map(|p| Some(p.x)));
-            c.modes_y
-                .append_value(r.forecast.modes.iter().flatten().map(|p| Some(p.y)));
-        }
+/// Rows per row group of `forecasts.parquet` (a row holds every mode of a
+/// forecast, a few kB): the writer holds one row group in memory.
+pub const FORECAST_ROWS_PER_GROUP: usize = 4096;
+
+/// `forecasts.parquet` written row by row as forecasts are scored,
+/// holding at most one row group in memory.
+pub struct ScoresWriter {
+    path: std::path::PathBuf,
+    writer: ArrowWriter<std::fs::File>,
+    c: Columns,
+    rows: usize,
+}
+
+impl ScoresWriter {
+    /// Creates `path` (the caller writes into a temporary directory that is
+    /// renamed when done, so the file is complete or absent).
+    pub fn create(path: &Path) -> Result<Self> {
+        let file =
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        let props = WriterProperties::builder()
+            .set_max_row_group_row_count(Some(FORECAST_ROWS_PER_GROUP))
+            .build();
+        Ok(Self {
+            path: path.to_owned(),
+            writer: ArrowWriter::try_new(file, scores_schema(), Some(props))?,
+            c: Columns::default(),
+            rows: 0,
+        })
     }
+
+    /// Appends the row of `r`, a forecast of the run `keys`.
+    pub fn push(&mut self, keys: &RunKeys<'_>, r: &ScoredForecast) -> Result<()> {
+        let e = &r.evaluation;
+        self.c.scenario.append_value(keys.scenario);
+        self.c.seed.append_value(keys.seed);
+        self.c.predictor.append_value(&keys.predictors[r.predictor]);
+        self.c.made_at_step.append_value(r.made_at_step);
+        self.c.agent_id.append_value(e.agent.0);
+        self.c.kind.append_value(e.kind.as_str());
+        self.c.maneuver.append_value(e.maneuver.as_str());
+        self.c.complete.append_value(e.complete);
+        self.c.future_steps.append_value(e.future_steps as u32);
+        self.c
+            .valid_future_steps
+            .append_value(e.valid_future_steps as u32);
+        self.c.num_modes.append_value(r.forecast.modes.len() as u32);
+        self.c.min_ade_k1.append_value(e.k1.min_ade);
+        self.c.min_fde_k1.append_value(e.k1.min_fde);
+        self.c.miss_k1.append_value(e.k1.miss);
+        self.c.dac_k1.append_option(e.k1.dac);
+        self.c.min_ade_k6.append_value(e.k6.min_ade);
+        self.c.min_fde_k6.append_value(e.k6.min_fde);
+        self.c.miss_k6.append_value(e.k6.miss);
+        self.c.dac_k6.append_option(e.k6.dac);
+        self.c.brier_min_fde_k6.append_value(e.k6.brier_min_fde);
+        self.c.p_min_ade_k6.append_value(e.k6.p_min_ade);
+        self.c.p_min_fde_k6.append_value(e.k6.p_min_fde);
+        self.c.best_mode_k6.append_value(e.k6.best_mode as u32);
+        self.c.p_best_k6.append_value(e.k6.p_best);
+        let h = &e.k6.horizons;
+        self.c.ade_1s_k6.append_option(h[0].map(|h| h.min_ade));
+        self.c.fde_1s_k6.append_option(h[0].map(|h| h.min_fde));
+        self.c.ade_2s_k6.append_option(h[1].map(|h| h.min_ade));
+        self.c.fde_2s_k6.append_option(h[1].map(|h| h.min_fde));
+        self.c.ade_3s_k6.append_option(h[2].map(|h| h.min_ade));
+        self.c.fde_3s_k6.append_option(h[2].map(|h| h.min_fde));
+        self.c
+            .probabilities
+            .append_value(r.forecast.probabilities.iter().map(|p| Some(*p)));
+        self.c
+            .modes_x
+            .append_value(r.forecast.modes.iter().flatten().map(|p| Some(p.x)));
+        self.c
+            .modes_y
+            .append_value(r.forecast.modes.iter().flatten().map(|p| Some(p.y)));
+        self.rows += 1;
+        if self.rows == FORECAST_ROWS_PER_GROUP {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Writes the last rows and the footer.
+    pub fn close(mut self) -> Result<()> {
+        if self.rows > 0 {
+            self.flush()?;
+        }
+        self.writer
+            .close()
+            .with_context(|| format!("writing {}", self.path.display()))?;
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        let batch = RecordBatch::try_new(scores_schema(), self.columns())
+            .context("building the forecasts table")?;
+        self.writer
+            .write(&batch)
+            .with_context(|| format!("writing {}", self.path.display()))?;
+        self.rows = 0;
+        Ok(())
+    }
+
+    /// The rows so far as columns; the builders start empty again.
+    fn columns(&mut self) -> Vec<ArrayRef> {
+        vec![
+            Arc::new(self.c.scenario.finish()),
+            Arc::new(self.c.seed.finish()),
+            Arc::new(self.c.predictor.finish()),
+            Arc::new(self.c.made_at_step.finish()),
+            Arc::new(self.c.agent_id.finish()),
+            Arc::new(self.c.kind.finish()),
+            Arc::new(self.c.maneuver.finish()),
+            Arc::new(self.c.complete.finish()),
+            Arc::new(self.c.future_steps.finish()),
+            Arc::new(self.c.valid_future_steps.finish()),
+            Arc::new(self.c.num_modes.finish()),
+            Arc::new(self.c.min_ade_k1.finish()),
+            Arc::new(self.c.min_fde_k1.finish()),
+            Arc::new(self.c.miss_k1.finish()),
+            Arc::new(self.c.dac_k1.finish()),
+            Arc::new(self.c.min_ade_k6.finish()),
+            Arc::new(self.c.min_fde_k6.finish()),
+            Arc::new(self.c.miss_k6.finish()),
+            Arc::new(self.c.dac_k6.finish()),
+            Arc::new(self.c.brier_min_fde_k6.finish()),
+            Arc::new(self.c.p_min_ade_k6.finish()),
+            Arc::new(self.c.p_min_fde_k6.finish()),
+            Arc::new(self.c.best_mode_k6.finish()),
+            Arc::new(self.c.p_best_k6.finish()),
+            Arc::new(self.c.ade_1s_k6.finish()),
+            Arc::new(self.c.fde_1s_k6.finish()),
+            Arc::new(self.c.ade_2s_k6.finish()),
+            Arc::new(self.c.fde_2s_k6.finish()),
+            Arc::new(self.c.ade_3s_k6.finish()),
+            Arc::new(self.c.fde_3s_k6.finish()),
+            Arc::new(self.c.probabilities.finish()),
+            Arc::new(self.c.modes_x.finish()),
+            Arc::new(self.c.modes_y.finish()),
+        ]
+    }
+}
+
+/// The arrow schema of `forecasts.parquet`.
+pub fn scores_schema() -> Arc<Schema> {
     let list = |n: &str| {
         Field::new(
             n,
@@ -151,49 +250,5 @@ pub fn write(path: &Path, runs: &[(RunKeys<'_>, &[ScoredForecast])]) -> Result<(
     fields.push(list("probabilities"));
     fields.push(list("modes_x"));
     fields.push(list("modes_y"));
-    let schema = Arc::new(Schema::new(fields));
-    let arrays: Vec<ArrayRef> = vec![
-        Arc::new(c.scenario.finish()),
-        Arc::new(c.seed.finish()),
-        Arc::new(c.predictor.finish()),
-        Arc::new(c.made_at_step.finish()),
-        Arc::new(c.agent_id.finish()),
-        Arc::new(c.kind.finish()),
-        Arc::new(c.maneuver.finish()),
-        Arc::new(c.complete.finish()),
-        Arc::new(c.future_steps.finish()),
-        Arc::new(c.valid_future_steps.finish()),
-        Arc::new(c.num_modes.finish()),
-        Arc::new(c.min_ade_k1.finish()),
-        Arc::new(c.min_fde_k1.finish()),
-        Arc::new(c.miss_k1.finish()),
-        Arc::new(c.dac_k1.finish()),
-        Arc::new(c.min_ade_k6.finish()),
-        Arc::new(c.min_fde_k6.finish()),
-        Arc::new(c.miss_k6.finish()),
-        Arc::new(c.dac_k6.finish()),
-        Arc::new(c.brier_min_fde_k6.finish()),
-        Arc::new(c.p_min_ade_k6.finish()),
-        Arc::new(c.p_min_fde_k6.finish()),
-        Arc::new(c.best_mode_k6.finish()),
-        Arc::new(c.p_best_k6.finish()),
-        Arc::new(c.ade_1s_k6.finish()),
-        Arc::new(c.fde_1s_k6.finish()),
-        Arc::new(c.ade_2s_k6.finish()),
-        Arc::new(c.fde_2s_k6.finish()),
-        Arc::new(c.ade_3s_k6.finish()),
-        Arc::new(c.fde_3s_k6.finish()),
-        Arc::new(c.probabilities.finish()),
-        Arc::new(c.modes_x.finish()),
-        Arc::new(c.modes_y.finish()),
-    ];
-    let batch =
-        RecordBatch::try_new(schema.clone(), arrays).context("building the forecasts table")?;
-    let file =
-        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    let mut w = ArrowWriter::try_new(file, schema, None)?;
-    w.write(&batch)?;
-    w.close()
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    Arc::new(Schema::new(fields))
 }

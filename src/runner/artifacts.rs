@@ -1,54 +1,40 @@
-//! The files of one run directory beyond `result.json` and `forecasts.parquet`:
-//! the viz run data (map, tracks, forecasts, events), a PNG snapshot and,
-//! with `--rrd`, the run's rerun recording — all from the in-memory run.
+//! The files of one run folder beside its three tables (which the run
+//! streams as it goes): `map.json`, `events.json`, `scenario.json` and the
+//! PNG snapshot; and, with `--rrd`, the suite's rerun recording.
 
-use super::execute::RunOutput;
 use anyhow::{Context, Result};
 use std::path::Path;
+use trafficloop_core::map::{SignalId, SignalState};
+use trafficloop_core::{Map, P2, SimEvent};
 use trafficloop_rundir::layout;
-use trafficloop_rundir::{EgoPlan, PredictorForecasts, ScenarioLog, ScoreLabel, SignalSample};
+use trafficloop_rundir::{EgoPlan, PredictorForecasts, ScenarioLog, SignalSample};
 use trafficloop_scenarios::Scenario;
 
-/// Name of the per-run snapshot.
-
-/// Groups the scored forecasts by (step, predictor), in the order made.
-fn forecast_sets(out: &RunOutput, names: &[String]) -> Vec<PredictorForecasts> {
-    let mut sets: Vec<PredictorForecasts> = Vec::new();
-    for f in &out.forecasts {
-        let name = &names[f.predictor];
-        let same = sets
-            .last()
-            .is_some_and(|s| s.made_at_step == f.made_at_step && &s.predictor == name);
-        if !same {
-            sets.push(PredictorForecasts {
-                predictor: name.clone(),
-                made_at_step: f.made_at_step,
-                forecasts: Vec::new(),
-                scores: Vec::new(),
-            });
-        }
-        let set = sets.last_mut().expect("pushed above");
-        set.forecasts.push(f.forecast.clone());
-        let k6 = &f.evaluation.k6;
-        set.scores.push(Some(ScoreLabel {
-            min_ade: k6.min_ade,
-            min_fde: k6.min_fde,
-            miss: k6.miss,
-        }));
-    }
-    sets
+/// What a finished run keeps in memory for its folder's other files.
+pub struct RunRecord<'a> {
+    /// The map it ran on.
+    pub map: &'a Map,
+    /// Events of every step.
+    pub events: &'a [SimEvent],
+    /// Signal states whenever they changed (and at step 0).
+    pub signals: &'a [(u64, Vec<(SignalId, SignalState)>)],
+    /// The ego's planned paths every few steps.
+    pub ego_plans: &'a [(u64, Vec<P2>)],
+    /// Per predictor, the forecast set the snapshot may draw
+    /// ([`super::forecast_files::ForecastTotals::fullest`]).
+    pub fullest: &'a [PredictorForecasts],
 }
 
-/// Writes the viz run data and the snapshot.
+/// Writes `map.json`, `events.json`, `scenario.json` and, if the run
+/// scored any forecast, the snapshot into the run folder `dir`, whose
+/// `tracks.parquet` is already written.
 pub fn write_run_artifacts(
     dir: &Path,
     run: &str,
     sc: &Scenario,
-    out: &RunOutput,
-    names: &[String],
+    rec: &RunRecord<'_>,
 ) -> Result<()> {
-    let forecasts = forecast_sets(out, names);
-    let signals: Vec<SignalSample> = out
+    let signals: Vec<SignalSample> = rec
         .signals
         .iter()
         .map(|(step, states)| SignalSample {
@@ -56,7 +42,7 @@ pub fn write_run_artifacts(
             states: states.clone(),
         })
         .collect();
-    let ego_plans: Vec<EgoPlan> = out
+    let ego_plans: Vec<EgoPlan> = rec
         .ego_plans
         .iter()
         .map(|(step, points)| EgoPlan {
@@ -64,23 +50,40 @@ pub fn write_run_artifacts(
             points: points.clone(),
         })
         .collect();
+    let (history_steps, future_steps) = (sc.forecasting.obs_steps, sc.forecasting.fut_steps);
+    // The snapshot draws the fullest set of the first predictor by name
+    // (`viz::snapshot_scenario`), and of the tracks only the steps its
+    // trails reach.
+    let drawn = rec
+        .fullest
+        .iter()
+        .min_by(|a, b| a.predictor.cmp(&b.predictor));
+    let tracks = match drawn {
+        Some(set) => {
+            let s = set.made_at_step;
+            let steps = s.saturating_sub(history_steps as u64)..=s + future_steps as u64;
+            trafficloop_rundir::scenario::read_tracks_in(&dir.join(layout::TRACKS), steps)?
+        }
+        None => Vec::new(),
+    };
     let log = ScenarioLog {
         name: run,
         seed: sc.seed,
         dt: sc.traffic.dt,
-        history_steps: sc.forecasting.obs_steps,
-        future_steps: sc.forecasting.fut_steps,
-        map: &out.map,
-        tracks: &out.tracks,
+        history_steps,
+        future_steps,
+        map: rec.map,
+        tracks: &tracks,
         signals: &signals,
-        forecasts: &forecasts,
-        events: &out.events,
+        forecasts: rec.fullest,
+        events: rec.events,
         ego_plans: &ego_plans,
         metric_series: &[],
     };
-    trafficloop_rundir::scenario::write_scenario_dir(dir, &log)
+    log.validate()?;
+    trafficloop_rundir::scenario::write_scenario_files(dir, &log)
         .with_context(|| format!("writing the run data of {run}"))?;
-    if !forecasts.is_empty() {
+    if drawn.is_some() {
         trafficloop_viz::snapshot_scenario(&dir.join(layout::SNAPSHOT), &log, None)
             .with_context(|| format!("drawing the snapshot of {run}"))?;
     }

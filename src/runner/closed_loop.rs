@@ -10,6 +10,7 @@ use anyhow::{Context, Result};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 use trafficloop_core::{Forecast, Map, Simulator, TrackRecorder};
+use trafficloop_rundir::scenario::TrackStream;
 use trafficloop_scenarios::Scenario;
 
 /// Something that watches a run step by step.
@@ -38,7 +39,8 @@ impl Now<'_> {
         self.sim
     }
 
-    /// Every agent's track up to and including this step.
+    /// Every agent's track up to and including this step, from at least
+    /// the window of steps the loop was told to keep.
     pub fn tracks(&self) -> &TrackRecorder {
         self.tracks
     }
@@ -94,10 +96,12 @@ fn replay_forced() -> bool {
     *REPLAY.get_or_init(|| std::env::var("TRAFFICLOOP_LOOKAHEAD").is_ok_and(|v| v == "replay"))
 }
 
+/// Steps between two hand-overs of aged track states to the run's
+/// [`TrackStream`].
+const HAND_OVER_EVERY: u64 = 64;
+
 /// What the loop itself keeps of a run.
 pub struct LoopOutput {
-    /// Every agent's track.
-    pub tracks: TrackRecorder,
     /// Agent-steps simulated (agents present, summed over steps 0..=total).
     pub agent_steps: u64,
     /// The ego's planned paths every few steps.
@@ -139,11 +143,15 @@ impl<'a> ClosedLoop<'a> {
     }
 
     /// Runs steps 1..=`total`, showing step 0 and every step to each
-    /// observer in order; stops with an error when `cancel` is set.
+    /// observer in order; stops with an error when `cancel` is set. The
+    /// tracks go to `tracks_out` as they age: observers see the last
+    /// `keep` steps at least, never the whole run, so memory stays flat
+    /// however long the run is.
     pub fn run(
         mut self,
         total: u64,
         observers: &mut [&mut dyn Observer],
+        (tracks_out, keep): (&mut TrackStream, u64),
         progress: &Progress,
         cancel: &AtomicBool,
     ) -> Result<LoopOutput> {
@@ -163,9 +171,12 @@ impl<'a> ClosedLoop<'a> {
             })?;
             progress.steps.fetch_add(1, Ordering::Relaxed);
             self.record(step, observers)?;
+            if step % HAND_OVER_EVERY == 0 && step >= keep {
+                tracks_out.push(self.tracks.drain_before(step + 1 - keep))?;
+            }
         }
+        tracks_out.push(self.tracks.drain_before(u64::MAX))?;
         Ok(LoopOutput {
-            tracks: self.tracks,
             agent_steps: self.agent_steps,
             ego_plans: self.ego.map(|e| e.plans).unwrap_or_default(),
         })

@@ -2,24 +2,20 @@
 //! queued arrival only when its spawn place is free, so a saturated entry
 //! lane lets in less than the scenario asked for, and the summary says so.
 
-use trafficloop_core::{AgentKind, LaneKind, Map, SimEvent, Track};
+use trafficloop_core::{AgentId, AgentKind, LaneKind, Map, SimEvent};
 use trafficloop_rundir::DemandStats;
 use trafficloop_scenarios::Scenario;
 use trafficloop_scenarios::spec::Backend;
 
 /// What `sc` requested and what entered `map` during the run (`events`),
-/// the ego (the track with an ego state) not counted.
+/// the ego (if the run had one) not counted.
 pub fn of_run(
     sc: &Scenario,
     map: &Map,
     events: &[SimEvent],
-    tracks: &[Track],
+    ego: Option<AgentId>,
     steps: u64,
 ) -> DemandStats {
-    let ego = tracks
-        .iter()
-        .find(|t| t.states.iter().any(|s| s.valid && s.is_ego))
-        .map(|t| t.id);
     let (mut vehicles, mut pedestrians) = (0u64, 0u64);
     for e in events {
         if let SimEvent::Spawn { agent, kind, .. } = e

@@ -92,8 +92,9 @@ pub fn future_by_replay(
 ) -> Result<TrackRecorder> {
     let mut sim = build_simulator(sc)?;
     sim.reset(sc.seed)?;
+    // Only the future is kept: a replay from step 0 must not hold the
+    // whole run's past.
     let mut rec = TrackRecorder::new();
-    rec.record(0, sim.agents());
     let mut next = 0;
     let mut last: Option<EgoCommand> = None;
     for step in 1..=upto + fut as u64 {
@@ -107,7 +108,9 @@ pub fn future_by_replay(
             sim.set_ego_command(c)?;
         }
         sim.step()?;
-        rec.record(step, sim.agents());
+        if step > upto {
+            rec.record(step, sim.agents());
+        }
     }
     Ok(rec)
 }

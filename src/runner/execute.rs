@@ -1,20 +1,25 @@
 //! One scenario run: the closed loop with its observers (events, closed-loop
-//! metrics, forecasting and scoring), and what they produced.
+//! metrics, forecasting and scoring), its run folder's files written as it
+//! goes, and what it came to.
 
+use super::artifacts::{RunRecord, write_run_artifacts};
 use super::closed_loop::ClosedLoop;
+use super::forecast_files::ForecastFiles;
 use super::observers::{EventLog, Forecasting, Schedule};
 use super::progress::Progress;
 use anyhow::Result;
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
-use trafficloop_core::map::{SignalId, SignalState};
-use trafficloop_core::{Forecaster, Map, RunId, SimEvent, Track};
-use trafficloop_metrics::ScoreContext;
+use trafficloop_core::{AgentId, Forecaster, Map, RunId, SimEvent};
 use trafficloop_metrics::closed_loop::{ClosedLoopConfig, ClosedLoopRecorder, ClosedLoopStats};
-use trafficloop_rundir::{Latency, ScoredForecast};
+use trafficloop_metrics::{PredictionAccumulator, ScoreContext, StabilityStats};
+use trafficloop_rundir::Latency;
+use trafficloop_rundir::scenario::TrackStream;
 use trafficloop_scenarios::Scenario;
 
-/// Everything a finished run produced.
+/// What a finished run came to; its tables and other files are in its
+/// folder already.
 pub struct RunOutput {
     /// The map it ran on.
     pub map: Arc<Map>,
@@ -22,28 +27,27 @@ pub struct RunOutput {
     pub sim_steps: u64,
     /// Agent-steps simulated.
     pub agent_steps: u64,
-    /// Recorded tracks, sorted by agent id.
-    pub tracks: Vec<Track>,
     /// Events of every step.
     pub events: Vec<SimEvent>,
-    /// Signal states whenever they changed (and at step 0).
-    pub signals: Vec<(u64, Vec<(SignalId, SignalState)>)>,
-    /// Scored forecasts, in the order they were made (then predictor order).
-    pub forecasts: Vec<ScoredForecast>,
+    /// The ego, if the run had one.
+    pub ego: Option<AgentId>,
+    /// Per predictor, the exact accumulator of its scored forecasts.
+    pub accumulators: Vec<PredictionAccumulator>,
+    /// Per predictor, its forecast stability.
+    pub stability: Vec<StabilityStats>,
     /// Per predictor forecasting time.
     pub latency: Vec<Latency>,
     /// Closed-loop statistics (ego, if any, and background traffic).
     pub closed_loop: ClosedLoopStats,
-    /// The ego's planned paths every few steps.
-    pub ego_plans: Vec<(u64, Vec<trafficloop_core::P2>)>,
 }
 
-/// Runs scenario run `run` with every predictor on the same simulated
-/// traffic.
+/// Runs scenario run `run` with every predictor (named `names`) on the
+/// same simulated traffic, writing its folder's files into `dir` as it goes.
 pub fn execute(
     sc: &Scenario,
     run: &RunId,
-    predictors: &mut [Box<dyn Forecaster>],
+    (predictors, names): (&mut [Box<dyn Forecaster>], &[String]),
+    dir: &Path,
     progress: &Progress,
     cancel: &AtomicBool,
 ) -> Result<RunOutput> {
@@ -66,25 +70,41 @@ pub fn execute(
             ..Default::default()
         },
     )?;
+    let name = run.to_string();
+    let mut tracks = TrackStream::create(dir, &name)?;
+    let files = ForecastFiles::create(dir, &name, (&sc.name, sc.seed), names, schedule.every)?;
     let mut log = EventLog::default();
-    let mut forecasting = Forecasting::new(run, predictors, schedule, &ctx, progress);
+    let mut forecasting = Forecasting::new(run, predictors, schedule, &ctx, files, progress);
+    // Scenes reach back over the history, scoring forward over the future.
+    let keep = schedule.window.len() as u64 + 1;
     let out = simulation.run(
         schedule.total,
         &mut [&mut log, &mut traffic, &mut forecasting],
+        (&mut tracks, keep),
         progress,
         cancel,
     )?;
     debug_assert!(forecasting.is_done());
+    tracks.finish()?;
+    let latency = forecasting.latency;
+    let totals = forecasting.files.finish()?;
+    let record = RunRecord {
+        map: &map,
+        events: &log.events,
+        signals: &log.signals,
+        ego_plans: &out.ego_plans,
+        fullest: &totals.fullest,
+    };
+    write_run_artifacts(dir, &name, sc, &record)?;
     Ok(RunOutput {
         map: map.clone(),
         sim_steps: schedule.total,
         agent_steps: out.agent_steps,
-        tracks: out.tracks.into_tracks(),
         events: log.events,
-        signals: log.signals,
-        forecasts: forecasting.scored,
-        latency: forecasting.latency,
+        ego: log.ego,
+        accumulators: totals.accumulators,
+        stability: totals.stability,
+        latency,
         closed_loop: traffic.finish(),
-        ego_plans: out.ego_plans,
     })
 }

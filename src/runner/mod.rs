@@ -6,6 +6,7 @@ mod closed_loop;
 mod demand;
 mod ego;
 pub mod execute;
+mod forecast_files;
 pub mod merge;
 mod observers;
 mod outputs;

@@ -7,6 +7,8 @@ use super::{artifacts, report, summary};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 use trafficloop_rundir::concat::concat_parquet;
+use trafficloop_rundir::scenario::columns::TRACK_ROWS_PER_GROUP;
+use trafficloop_rundir::scores::FORECAST_ROWS_PER_GROUP;
 use trafficloop_rundir::{RunDir, RunResult, layout};
 
 /// What the suite-level files are made from.
@@ -36,9 +38,12 @@ impl SuiteOutputs<'_> {
             self.wall_s,
         );
         let finished: Vec<PathBuf> = self.results.iter().map(|r| dir.run_path(&r.run)).collect();
-        for table in [layout::FORECASTS, layout::TRACKS] {
+        for (table, rows_per_group) in [
+            (layout::FORECASTS, FORECAST_ROWS_PER_GROUP),
+            (layout::TRACKS, TRACK_ROWS_PER_GROUP),
+        ] {
             let inputs: Vec<PathBuf> = finished.iter().map(|d| d.join(table)).collect();
-            concat_parquet(&inputs, &dir.root().join(table))?;
+            concat_parquet(&inputs, &dir.root().join(table), rows_per_group)?;
         }
         if self.rrd {
             artifacts::write_suite_recording(dir.root(), &finished)?;

@@ -9,9 +9,8 @@ use rayon::prelude::*;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use trafficloop_core::{ForecastSetting, Forecaster, RunId, SettingField};
-use trafficloop_metrics::PredictionAccumulator;
 use trafficloop_predictor::registry::{self, PredictorOptions};
-use trafficloop_rundir::{PredictorResult, RunDir, RunKeys, RunResult, layout};
+use trafficloop_rundir::{PredictorResult, RunDir, RunResult};
 use trafficloop_scenarios::spec::fnv1a;
 use trafficloop_scenarios::{Backend, RunSpec, ScenarioSpec, Suite};
 
@@ -323,9 +322,19 @@ pub fn run_one(
         .iter()
         .map(|n| registry::by_name(n, &opts.predictor_options).map_err(anyhow::Error::from))
         .collect::<Result<Vec<_>>>()?;
-    // A panic inside a backend or predictor fails this run only.
+    let names: Vec<String> = job.predictors.clone();
+    let partial = dir.begin(&job.id.to_string())?;
+    // A panic inside a backend or predictor fails this run only (and the
+    // partial folder goes with it).
     let out: RunOutput = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        execute(&sc, &job.id, &mut predictors, progress, cancel)
+        execute(
+            &sc,
+            &job.id,
+            (&mut predictors, &names),
+            partial.path(),
+            progress,
+            cancel,
+        )
     }))
     .map_err(|p| {
         let msg = p
@@ -335,13 +344,6 @@ pub fn run_one(
             .unwrap_or_else(|| "unknown panic".into());
         anyhow::anyhow!("panicked: {msg}")
     })??;
-    let names: Vec<String> = job.predictors.clone();
-    let mut per: Vec<PredictionAccumulator> = vec![PredictionAccumulator::new(); names.len()];
-    for f in &out.forecasts {
-        per[f.predictor].add(&f.evaluation);
-    }
-    let every = sc.forecasting.every.max(1) as u64;
-    let stability = super::stability::of_run(&out.forecasts, &out.tracks, every, names.len());
     let result = RunResult {
         run: job.id.to_string(),
         scenario: sc.name.clone(),
@@ -352,9 +354,9 @@ pub fn run_one(
         wall_s: t0.elapsed().as_secs_f64(),
         predictors: names
             .iter()
-            .zip(per)
+            .zip(out.accumulators)
             .zip(&out.latency)
-            .zip(stability)
+            .zip(out.stability)
             .map(
                 |(((name, accumulator), latency), stability)| PredictorResult {
                     name: name.clone(),
@@ -368,17 +370,8 @@ pub fn run_one(
         closed_loop: out.closed_loop.clone(),
         fingerprint: job.fingerprint(&opts.predictor_options)?,
         sweep: job.spec.scenario.sweep.clone(),
-        demand: super::demand::of_run(&sc, &out.map, &out.events, &out.tracks, out.sim_steps),
+        demand: super::demand::of_run(&sc, &out.map, &out.events, out.ego, out.sim_steps),
     };
-    dir.save_finished(&result, |tmp| {
-        let keys = RunKeys {
-            scenario: &sc.name,
-            seed: sc.seed,
-            predictors: &names,
-        };
-        trafficloop_rundir::scores::write(&tmp.join(layout::FORECASTS), &[(keys, &out.forecasts)])?;
-        super::artifacts::write_run_artifacts(tmp, &result.run, &sc, &out, &names)?;
-        Ok(())
-    })?;
+    partial.finish(&result)?;
     Ok(result)
 }

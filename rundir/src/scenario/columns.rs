@@ -13,23 +13,62 @@ use std::path::Path;
 use std::sync::Arc;
 use trafficloop_dataset::parquet_input::{check_column_chunks, guarded_batches, without_panics};
 
-/// Writes one record batch of `columns` (matching `schema`) to `path`.
-pub(super) fn write_parquet(
-    path: &Path,
+/// Rows per row group of the run tables a run writes while it goes on:
+/// the writer holds one row group in memory, so this bounds what a long
+/// run's tables cost in memory. A table this size or smaller is one row
+/// group, as it was before the tables were streamed.
+pub const TRACK_ROWS_PER_GROUP: usize = 1 << 16;
+
+/// A parquet file written batch by batch, each batch at most one row
+/// group, with errors that name the file.
+pub(crate) struct ParquetSink {
+    path: std::path::PathBuf,
     schema: Arc<Schema>,
-    columns: Vec<ArrayRef>,
-) -> Result<(), RunDirError> {
-    let bad =
-        |e: &dyn std::fmt::Display| RunDirError::bad_file(path, format!("writing parquet: {e}"));
-    let batch = RecordBatch::try_new(schema.clone(), columns).map_err(|e| bad(&e))?;
-    let file = std::fs::File::create(path).map_err(|e| RunDirError::io(path, e))?;
-    let props = WriterProperties::builder()
-        .set_compression(Compression::SNAPPY)
-        .build();
-    let mut writer = ArrowWriter::try_new(file, schema, Some(props)).map_err(|e| bad(&e))?;
-    writer.write(&batch).map_err(|e| bad(&e))?;
-    writer.close().map_err(|e| bad(&e))?;
-    Ok(())
+    writer: ArrowWriter<File>,
+}
+
+impl ParquetSink {
+    /// Creates `path` for rows of `schema`, `rows_per_group` rows to a row
+    /// group, snappy-compressed or not.
+    pub(crate) fn create(
+        path: &Path,
+        schema: Arc<Schema>,
+        rows_per_group: usize,
+        snappy: bool,
+    ) -> Result<Self, RunDirError> {
+        let file = File::create(path).map_err(|e| RunDirError::io(path, e))?;
+        let mut props =
+            WriterProperties::builder().set_max_row_group_row_count(Some(rows_per_group));
+        if snappy {
+            props = props.set_compression(Compression::SNAPPY);
+        }
+        let writer = ArrowWriter::try_new(file, schema.clone(), Some(props.build()))
+            .map_err(|e| writing(path, &e))?;
+        Ok(Self {
+            path: path.to_owned(),
+            schema,
+            writer,
+        })
+    }
+
+    /// Appends one batch of `columns`.
+    pub(crate) fn write(&mut self, columns: Vec<ArrayRef>) -> Result<(), RunDirError> {
+        let batch = RecordBatch::try_new(self.schema.clone(), columns)
+            .map_err(|e| writing(&self.path, &e))?;
+        self.writer
+            .write(&batch)
+            .map_err(|e| writing(&self.path, &e))
+    }
+
+    /// Writes the footer.
+    pub(crate) fn close(self) -> Result<(), RunDirError> {
+        self.writer.close().map_err(|e| writing(&self.path, &e))?;
+        Ok(())
+    }
+}
+
+fn writing(path: &Path, e: &dyn std::fmt::Display) -> RunDirError {
+    RunDirError::bad_file(path, format!("writing parquet: {e}"))
 }
 
 /// Opens the parquet file `path` for reading batches: its footer decoded
@@ -52,12 +91,18 @@ fn unreadable(path: &Path, e: &dyn std::fmt::Display) -> RunDirError {
 
 /// Reads every record batch of the parquet file `path` ([`open_parquet`]).
 pub(super) fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>, RunDirError> {
+    batches(path)?.collect()
+}
+
+/// The record batches of the parquet file `path` ([`open_parquet`]), one
+/// at a time: a reader that keeps little of a large file.
+pub(super) fn batches(
+    path: &Path,
+) -> Result<impl Iterator<Item = Result<RecordBatch, RunDirError>> + '_, RunDirError> {
     let reader = open_parquet(path)?
         .build()
         .map_err(|e| unreadable(path, &e))?;
-    guarded_batches(reader)
-        .map(|b| b.map_err(|e| unreadable(path, &e)))
-        .collect()
+    Ok(guarded_batches(reader).map(move |b| b.map_err(|e| unreadable(path, &e))))
 }
 
 /// Column `name` of `batch` as array type `T`, or an error naming the file,

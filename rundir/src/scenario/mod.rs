@@ -17,6 +17,7 @@
 
 pub mod columns;
 pub mod modes;
+pub mod track_stream;
 pub mod tracks;
 
 use crate::RunDirError;
@@ -27,7 +28,8 @@ use std::path::{Path, PathBuf};
 use trafficloop_core::{Map, MapSpec, SimEvent, Track};
 
 pub use modes::{forecasts_schema, read_forecasts, write_forecasts};
-pub use tracks::{read_tracks, tracks_schema, write_tracks};
+pub use track_stream::TrackStream;
+pub use tracks::{TracksWriter, read_tracks, read_tracks_in, tracks_schema, write_tracks};
 
 /// `scenario.json`: what a scenario run needs besides map, tracks, forecasts and events.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -104,9 +106,16 @@ fn read_json<T: for<'de> Deserialize<'de>>(path: &Path, what: &str) -> Result<T,
 pub fn write_scenario_dir(dir: &Path, log: &ScenarioLog<'_>) -> Result<(), RunDirError> {
     log.validate()?;
     std::fs::create_dir_all(dir).map_err(|e| RunDirError::io(dir, e))?;
-    write_json(&dir.join(layout::MAP), log.map.spec())?;
     write_tracks(&dir.join(layout::TRACKS), log.name, log.tracks)?;
     write_forecasts(&dir.join(layout::MODES), log.name, log.forecasts)?;
+    write_scenario_files(dir, log)
+}
+
+/// Writes `map.json`, `events.json` and `scenario.json` of `log` into
+/// `dir`: the files besides the two tables, which a run writes as it goes
+/// ([`TrackStream`], [`modes::ModesWriter`]) and which `log` need not hold.
+pub fn write_scenario_files(dir: &Path, log: &ScenarioLog<'_>) -> Result<(), RunDirError> {
+    write_json(&dir.join(layout::MAP), log.map.spec())?;
     write_json(&dir.join(layout::EVENTS), &log.events)?;
     let meta = ScenarioMeta {
         name: log.name.to_owned(),

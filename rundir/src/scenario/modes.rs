@@ -20,7 +20,7 @@
 //! forecast order within the set, then mode, then `t`. A set with no scored
 //! forecast reads back with empty `scores`.
 
-use super::columns::{column, read_parquet, required, write_parquet};
+use super::columns::{ParquetSink, TRACK_ROWS_PER_GROUP, column, read_parquet, required};
 use crate::RunDirError;
 use crate::log::{PredictorForecasts, ScoreLabel};
 use arrow::array::{
@@ -52,88 +52,113 @@ pub fn forecasts_schema() -> Arc<Schema> {
     ]))
 }
 
-struct Row<'a> {
-    set: &'a PredictorForecasts,
-    f: &'a Forecast,
-    score: Option<ScoreLabel>,
-    mode: usize,
-    t: usize,
-}
-
 /// Writes the forecast sets of scenario `scenario` to `path`.
 pub fn write_forecasts(
     path: &Path,
     scenario: &str,
     sets: &[PredictorForecasts],
 ) -> Result<(), RunDirError> {
-    let mut rows: Vec<Row<'_>> = Vec::new();
+    let mut w = ModesWriter::create(path, scenario)?;
     for set in sets {
+        w.push(set)?;
+    }
+    w.close()
+}
+
+/// `modes.parquet` written one forecast set after another, holding at
+/// most one row group in memory.
+pub struct ModesWriter {
+    sink: ParquetSink,
+    scenario: String,
+    rows: Vec<Point>,
+}
+
+impl ModesWriter {
+    /// Creates `path` for the forecasts of scenario `scenario`.
+    pub fn create(path: &Path, scenario: &str) -> Result<Self, RunDirError> {
+        Ok(Self {
+            sink: ParquetSink::create(path, forecasts_schema(), TRACK_ROWS_PER_GROUP, true)?,
+            scenario: scenario.to_owned(),
+            rows: Vec::new(),
+        })
+    }
+
+    /// Appends every point of every forecast of `set`.
+    pub fn push(&mut self, set: &PredictorForecasts) -> Result<(), RunDirError> {
         for (i, f) in set.forecasts.iter().enumerate() {
             let score = set.scores.get(i).copied().flatten();
             for (mode, traj) in f.modes.iter().enumerate() {
-                for t in 0..traj.len() {
-                    rows.push(Row {
-                        set,
-                        f,
+                for (t, p) in traj.iter().enumerate() {
+                    let sd = f
+                        .std_devs
+                        .as_ref()
+                        .and_then(|s| s.get(mode))
+                        .and_then(|m| m.get(t))
+                        .copied();
+                    self.rows.push(Point {
+                        predictor: set.predictor.clone(),
+                        made_at: set.made_at_step,
+                        agent: f.agent.0,
+                        mode: mode as u32,
+                        prob: f.probabilities[mode],
+                        t: t as u32 + 1,
+                        p: *p,
+                        sd,
                         score,
-                        mode,
-                        t,
                     });
+                    if self.rows.len() == TRACK_ROWS_PER_GROUP {
+                        self.flush()?;
+                    }
                 }
             }
         }
+        Ok(())
     }
-    let pos = |r: &Row<'_>| r.f.modes[r.mode][r.t];
-    let sd = |r: &Row<'_>| {
-        r.f.std_devs
-            .as_ref()
-            .and_then(|s| s.get(r.mode))
-            .and_then(|m| m.get(r.t))
-            .copied()
-    };
-    let columns: Vec<ArrayRef> = vec![
-        Arc::new(StringArray::from_iter_values(rows.iter().map(|_| scenario))),
-        Arc::new(StringArray::from_iter_values(
-            rows.iter().map(|r| r.set.predictor.as_str()),
-        )),
-        Arc::new(UInt64Array::from_iter_values(
-            rows.iter().map(|r| r.set.made_at_step),
-        )),
-        Arc::new(UInt32Array::from_iter_values(
-            rows.iter().map(|r| r.f.agent.0),
-        )),
-        Arc::new(UInt32Array::from_iter_values(
-            rows.iter().map(|r| r.mode as u32),
-        )),
-        Arc::new(Float64Array::from_iter_values(
-            rows.iter().map(|r| r.f.probabilities[r.mode]),
-        )),
-        Arc::new(UInt32Array::from_iter_values(
-            rows.iter().map(|r| r.t as u32 + 1),
-        )),
-        Arc::new(Float64Array::from_iter_values(
-            rows.iter().map(|r| pos(r).x),
-        )),
-        Arc::new(Float64Array::from_iter_values(
-            rows.iter().map(|r| pos(r).y),
-        )),
-        Arc::new(Float64Array::from_iter(
-            rows.iter().map(|r| sd(r).map(|s| s.0)),
-        )),
-        Arc::new(Float64Array::from_iter(
-            rows.iter().map(|r| sd(r).map(|s| s.1)),
-        )),
-        Arc::new(Float64Array::from_iter(
-            rows.iter().map(|r| r.score.map(|s| s.min_ade)),
-        )),
-        Arc::new(Float64Array::from_iter(
-            rows.iter().map(|r| r.score.map(|s| s.min_fde)),
-        )),
-        Arc::new(BooleanArray::from_iter(
-            rows.iter().map(|r| r.score.map(|s| s.miss)),
-        )),
-    ];
-    write_parquet(path, forecasts_schema(), columns)
+
+    /// Writes the last rows and the footer.
+    pub fn close(mut self) -> Result<(), RunDirError> {
+        if !self.rows.is_empty() {
+            self.flush()?;
+        }
+        self.sink.close()
+    }
+
+    fn flush(&mut self) -> Result<(), RunDirError> {
+        let rows = std::mem::take(&mut self.rows);
+        let scenario = self.scenario.as_str();
+        let f64s = |g: &dyn Fn(&Point) -> f64| {
+            Arc::new(Float64Array::from_iter_values(rows.iter().map(g))) as ArrayRef
+        };
+        let opt_f64s = |g: &dyn Fn(&Point) -> Option<f64>| {
+            Arc::new(Float64Array::from_iter(rows.iter().map(g))) as ArrayRef
+        };
+        let u32s = |g: &dyn Fn(&Point) -> u32| {
+            Arc::new(UInt32Array::from_iter_values(rows.iter().map(g))) as ArrayRef
+        };
+        let columns: Vec<ArrayRef> = vec![
+            Arc::new(StringArray::from_iter_values(rows.iter().map(|_| scenario))),
+            Arc::new(StringArray::from_iter_values(
+                rows.iter().map(|r| r.predictor.as_str()),
+            )),
+            Arc::new(UInt64Array::from_iter_values(
+                rows.iter().map(|r| r.made_at),
+            )),
+            u32s(&|r| r.agent),
+            u32s(&|r| r.mode),
+            f64s(&|r| r.prob),
+            u32s(&|r| r.t),
+            f64s(&|r| r.p.x),
+            f64s(&|r| r.p.y),
+            opt_f64s(&|r| r.sd.map(|s| s.0)),
+            opt_f64s(&|r| r.sd.map(|s| s.1)),
+            opt_f64s(&|r| r.score.map(|s| s.min_ade)),
+            opt_f64s(&|r| r.score.map(|s| s.min_fde)),
+            Arc::new(BooleanArray::from_iter(
+                rows.iter().map(|r| r.score.map(|s| s.miss)),
+            )),
+        ];
+        self.sink.write(columns)
+    }
 }
 
 /// One decoded row.

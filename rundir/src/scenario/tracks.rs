@@ -19,7 +19,7 @@
 //! Rows are sorted by (agent_id, step); each agent's steps are consecutive
 //! from its first step to its last (gaps are rows with `valid = false`).
 
-use super::columns::{column, read_parquet, required, write_parquet};
+use super::columns::{ParquetSink, TRACK_ROWS_PER_GROUP, batches, column, required};
 use crate::RunDirError;
 use arrow::array::{
     Array, ArrayRef, BooleanArray, Float64Array, StringArray, UInt32Array, UInt64Array,
@@ -55,21 +55,65 @@ pub fn tracks_schema() -> Arc<Schema> {
 pub fn write_tracks(path: &Path, scenario: &str, tracks: &[Track]) -> Result<(), RunDirError> {
     let mut sorted: Vec<&Track> = tracks.iter().collect();
     sorted.sort_by_key(|t| t.id);
-    let rows: Vec<(u64, &AgentState)> = sorted
-        .iter()
-        .flat_map(|t| {
-            t.states
-                .iter()
-                .enumerate()
-                .map(|(i, s)| (t.start_step + i as u64, s))
+    let mut w = TracksWriter::create(path, scenario)?;
+    for t in sorted {
+        w.push(t)?;
+    }
+    w.close()
+}
+
+/// `tracks.parquet` written one track after another, in agent id order,
+/// holding at most one row group in memory.
+pub struct TracksWriter {
+    sink: ParquetSink,
+    scenario: String,
+    rows: Vec<(u64, AgentState)>,
+}
+
+impl TracksWriter {
+    /// Creates `path` for the tracks of scenario `scenario`.
+    pub fn create(path: &Path, scenario: &str) -> Result<Self, RunDirError> {
+        Ok(Self {
+            sink: ParquetSink::create(path, tracks_schema(), TRACK_ROWS_PER_GROUP, true)?,
+            scenario: scenario.to_owned(),
+            rows: Vec::new(),
         })
-        .collect();
+    }
+
+    /// Appends the rows of `track`, whose agent id is above every id
+    /// pushed before.
+    pub fn push(&mut self, track: &Track) -> Result<(), RunDirError> {
+        for (i, s) in track.states.iter().enumerate() {
+            self.rows.push((track.start_step + i as u64, *s));
+            if self.rows.len() == TRACK_ROWS_PER_GROUP {
+                self.flush()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the last rows and the footer.
+    pub fn close(mut self) -> Result<(), RunDirError> {
+        if !self.rows.is_empty() {
+            self.flush()?;
+        }
+        self.sink.close()
+    }
+
+    fn flush(&mut self) -> Result<(), RunDirError> {
+        let rows = std::mem::take(&mut self.rows);
+        self.sink.write(track_columns(&self.scenario, &rows))
+    }
+}
+
+/// The columns of `rows` (step, state), in the schema's order.
+fn track_columns(scenario: &str, rows: &[(u64, AgentState)]) -> Vec<ArrayRef> {
     let f64s = |g: fn(&AgentState) -> f64| {
         Arc::new(Float64Array::from_iter_values(
             rows.iter().map(|(_, s)| g(s)),
         )) as ArrayRef
     };
-    let columns: Vec<ArrayRef> = vec![
+    vec![
         Arc::new(StringArray::from_iter_values(rows.iter().map(|_| scenario))),
         Arc::new(UInt64Array::from_iter_values(rows.iter().map(|(k, _)| *k))),
         Arc::new(UInt32Array::from_iter_values(
@@ -99,15 +143,27 @@ pub fn write_tracks(path: &Path, scenario: &str, tracks: &[Track]) -> Result<(),
         Arc::new(BooleanArray::from_iter(
             rows.iter().map(|(_, s)| Some(s.is_ego)),
         )),
-    ];
-    write_parquet(path, tracks_schema(), columns)
+    ]
 }
 
 /// Reads `tracks.parquet` back into tracks sorted by agent id.
 pub fn read_tracks(path: &Path) -> Result<Vec<Track>, RunDirError> {
+    read_tracks_in(path, 0..=u64::MAX)
+}
+
+/// Reads the states of `tracks.parquet` at `steps` (every row is still
+/// checked): a window of a run too long to hold whole, such as the steps
+/// a snapshot draws.
+pub fn read_tracks_in(
+    path: &Path,
+    steps: std::ops::RangeInclusive<u64>,
+) -> Result<Vec<Track>, RunDirError> {
     let mut tracks: Vec<Track> = Vec::new();
+    // The last row read: agent, kind and step, to check the order.
+    let mut last: Option<(AgentId, AgentKind, u64)> = None;
     let mut row_base = 0usize;
-    for batch in read_parquet(path)? {
+    for batch in batches(path)? {
+        let batch = batch?;
         let u64c = |n| column::<UInt64Array>(path, &batch, n, "uint64");
         let u32c = |n| column::<UInt32Array>(path, &batch, n, "uint32");
         let f64c = |n| column::<Float64Array>(path, &batch, n, "float64");
@@ -188,31 +244,13 @@ pub fn read_tracks(path: &Path) -> Result<Vec<Track>, RunDirError> {
                 is_ego: ego.value(r),
             };
             let k = step.value(r);
+            check_order(path, row, last, &state, k)?;
+            last = Some((state.id, state.kind, k));
+            if !steps.contains(&k) {
+                continue;
+            }
             match tracks.last_mut() {
-                Some(t) if t.id == state.id => {
-                    if k != t.start_step + t.states.len() as u64 {
-                        return Err(RunDirError::bad_file(
-                            path,
-                            format!(
-                                "row {row}: agent {} jumps to step {k}; its rows must cover consecutive steps",
-                                t.id
-                            ),
-                        ));
-                    }
-                    if t.kind != state.kind {
-                        return Err(RunDirError::bad_file(
-                            path,
-                            format!("row {row}: agent {} changes kind", t.id),
-                        ));
-                    }
-                    t.states.push(state);
-                }
-                Some(t) if t.id > state.id => {
-                    return Err(RunDirError::bad_file(
-                        path,
-                        format!("row {row}: rows must be sorted by agent_id, then step"),
-                    ));
-                }
+                Some(t) if t.id == state.id => t.states.push(state),
                 _ => tracks.push(Track {
                     id: state.id,
                     kind: state.kind,
@@ -224,4 +262,34 @@ pub fn read_tracks(path: &Path) -> Result<Vec<Track>, RunDirError> {
         row_base += batch.num_rows();
     }
     Ok(tracks)
+}
+
+/// Fails unless the row at step `k` holding `state` follows the row
+/// before it (`last`: agent, kind, step): rows sorted by agent id, then
+/// step, each agent's steps consecutive and its kind fixed.
+fn check_order(
+    path: &Path,
+    row: usize,
+    last: Option<(AgentId, AgentKind, u64)>,
+    state: &AgentState,
+    k: u64,
+) -> Result<(), RunDirError> {
+    let bad = |m: String| Err(RunDirError::bad_file(path, format!("row {row}: {m}")));
+    match last {
+        Some((id, kind, prev)) if id == state.id => {
+            if Some(k) != prev.checked_add(1) {
+                return bad(format!(
+                    "agent {id} jumps to step {k}; its rows must cover consecutive steps"
+                ));
+            }
+            if kind != state.kind {
+                return bad(format!("agent {id} changes kind"));
+            }
+            Ok(())
+        }
+        Some((id, _, _)) if id > state.id => {
+            bad("rows must be sorted by agent_id, then step".to_string())
+        }
+        _ => Ok(()),
+    }
 }

@@ -4,6 +4,7 @@
 //! forecast is scored against the future that happened.
 
 use crate::runner::closed_loop::{Now, Observer};
+use crate::runner::forecast_files::ForecastFiles;
 use crate::runner::progress::Progress;
 use crate::runner::scenes::{evaluate_in_scene, scene_at, with_future};
 use anyhow::{Context, Result};
@@ -84,19 +85,22 @@ pub struct Forecasting<'a> {
     ctx: &'a ScoreContext<'a>,
     progress: &'a Progress,
     pending: VecDeque<Pending>,
-    /// Scored forecasts, in the order they were made (then predictor order).
-    pub scored: Vec<ScoredForecast>,
+    /// Where scored forecasts go, in the order they were made (then
+    /// predictor order).
+    pub files: ForecastFiles,
     /// Per predictor forecasting time.
     pub latency: Vec<Latency>,
 }
 
 impl<'a> Forecasting<'a> {
-    /// Forecasts with `predictors` on `schedule`, scoring with `ctx`.
+    /// Forecasts with `predictors` on `schedule`, scoring with `ctx` into
+    /// `files`.
     pub fn new(
         run: &'a RunId,
         predictors: &'a mut [Box<dyn Forecaster>],
         schedule: Schedule,
         ctx: &'a ScoreContext<'a>,
+        files: ForecastFiles,
         progress: &'a Progress,
     ) -> Self {
         let latency = vec![Latency::default(); predictors.len()];
@@ -107,7 +111,7 @@ impl<'a> Forecasting<'a> {
             ctx,
             progress,
             pending: VecDeque::new(),
-            scored: Vec::new(),
+            files,
             latency,
         }
     }
@@ -163,10 +167,7 @@ impl<'a> Forecasting<'a> {
         let fut = self.schedule.window.fut_steps as u64;
         while self.pending.front().is_some_and(|p| p.step + fut <= step) {
             let due = self.pending.pop_front().expect("checked non-empty");
-            let before = self.scored.len();
             self.score(due, tracks)?;
-            let n = (self.scored.len() - before) as u64;
-            self.progress.scored.fetch_add(n, Ordering::Relaxed);
         }
         Ok(())
     }
@@ -184,6 +185,7 @@ impl<'a> Forecasting<'a> {
                     list
                 }
             };
+            let mut scored = Vec::with_capacity(list.len());
             for f in list {
                 let what = || {
                     format!(
@@ -197,13 +199,16 @@ impl<'a> Forecasting<'a> {
                 else {
                     continue;
                 };
-                self.scored.push(ScoredForecast {
+                scored.push(ScoredForecast {
                     predictor: i,
                     made_at_step: due.step,
                     forecast: f,
                     evaluation,
                 });
             }
+            let n = scored.len() as u64;
+            self.files.add(i, due.step, scored, tracks)?;
+            self.progress.scored.fetch_add(n, Ordering::Relaxed);
         }
         Ok(())
     }
