@@ -16,6 +16,7 @@ mod check;
 pub mod error;
 mod file;
 pub mod generators;
+mod randomize;
 pub mod scenario;
 pub mod spec;
 pub mod suite;

@@ -78,6 +78,9 @@ impl ScenarioSpec {
     /// Builds the map for `seed` and resolves demand and the ego route.
     /// SUMO scenarios have no generated map: their backend reads `[sumo]`.
     pub fn instantiate(&self, seed: u64) -> Result<Scenario, ScenarioError> {
+        if let Some(r) = &self.randomize {
+            return crate::randomize::member_of(self, r, seed)?.instantiate(seed);
+        }
         let Some(params) = &self.map else {
             return self.instantiate_sumo(seed);
         };

@@ -117,6 +117,12 @@ pub struct ScenarioSpec {
     /// The values of a suite's `[sweep]` this scenario is a point of
     /// (empty outside sweeps).
     pub sweep: Vec<trafficloop_core::SweepValue>,
+    /// The values drawn for this member of a `[randomize]` family, as
+    /// (path, TOML text); empty for a scenario that is no member.
+    pub randomized: Vec<(String, String)>,
+    /// The scenario's `[randomize]`: a family, whose runs are one member
+    /// per seed (a suite holds the members, [`crate::load_suite`]).
+    pub(crate) randomize: Option<crate::randomize::Randomize>,
     pub(crate) origin: Origin,
 }
 
@@ -150,6 +156,13 @@ impl ScenarioSpec {
             self.forecasting,
             self.ego
         );
+        // Only members carry drawn values; every other fingerprint stays
+        // what it was before families existed.
+        let text = if self.randomized.is_empty() && self.randomize.is_none() {
+            text
+        } else {
+            format!("{text}|{:?}|{:?}", self.randomized, self.randomize)
+        };
         format!("{:016x}", fnv1a(text.as_bytes()))
     }
 }
@@ -185,6 +198,10 @@ pub(crate) fn parse_scenario(
         return Err(source.error(prefix, "must be a table describing a scenario"));
     };
     let map_value = t.remove("map");
+    let randomize = t
+        .remove("randomize")
+        .map(|v| crate::randomize::Randomize::parse(source, prefix, v.get_ref()))
+        .transpose()?;
     let drivers_written = t.get("drivers").is_some();
     let rest = Spanned::new(span, DeValue::Table(t));
     let file = ScenarioFile::deserialize(ValueDeserializer::from(rest))
@@ -254,6 +271,8 @@ pub(crate) fn parse_scenario(
             start_time: e.start_time,
         }),
         sweep: Vec::new(),
+        randomized: Vec::new(),
+        randomize,
         origin,
     };
     crate::check::check_spec(&spec)?;

@@ -185,10 +185,16 @@ pub fn load_suite(path: &Path) -> Result<Suite, ScenarioError> {
             s.warmup_s = w;
         }
     }
+    // A `[randomize]` family runs one member per seed, each drawn and
+    // checked now, so a bad draw fails the load, not a run.
+    let mut members = Vec::with_capacity(scenarios.len());
+    for s in &scenarios {
+        members.extend(s.members()?);
+    }
     Ok(Suite {
         name: file.name,
         description: file.description,
         path: path.to_path_buf(),
-        scenarios,
+        scenarios: members,
     })
 }

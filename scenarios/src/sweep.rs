@@ -45,7 +45,7 @@ pub(crate) struct Sweep {
 const MAX_POINTS: usize = 10_000;
 
 /// The TOML text of a value.
-fn text(v: &DeValue<'_>) -> String {
+pub(crate) fn text(v: &DeValue<'_>) -> String {
     match v {
         DeValue::String(s) => format!("{s:?}"),
         DeValue::Integer(i) => i.as_str().to_string(),
@@ -299,7 +299,11 @@ fn value_at<'a, 'i>(v: &'a DeValue<'i>, path: &str) -> Option<&'a Spanned<DeValu
 
 /// Writes `value` at `path`, making the tables on the way; false when a
 /// part of the path holds something other than a table.
-fn set_path<'i>(v: &mut Spanned<DeValue<'i>>, path: &str, value: Spanned<DeValue<'i>>) -> bool {
+pub(crate) fn set_path<'i>(
+    v: &mut Spanned<DeValue<'i>>,
+    path: &str,
+    value: Spanned<DeValue<'i>>,
+) -> bool {
     let DeValue::Table(t) = v.get_mut() else {
         return false;
     };
