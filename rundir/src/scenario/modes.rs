@@ -85,6 +85,7 @@ impl ModesWriter {
 
     /// Appends every point of every forecast of `set`.
     pub fn push(&mut self, set: &PredictorForecasts) -> Result<(), RunDirError> {
+        let predictor: Arc<str> = Arc::from(set.predictor.as_str());
         for (i, f) in set.forecasts.iter().enumerate() {
             let score = set.scores.get(i).copied().flatten();
             for (mode, traj) in f.modes.iter().enumerate() {
@@ -96,7 +97,7 @@ impl ModesWriter {
                         .and_then(|m| m.get(t))
                         .copied();
                     self.rows.push(Point {
-                        predictor: set.predictor.clone(),
+                        predictor: predictor.clone(),
                         made_at: set.made_at_step,
                         agent: f.agent.0,
                         mode: mode as u32,
@@ -123,8 +124,10 @@ impl ModesWriter {
         self.sink.close()
     }
 
+    /// Writes the rows as one batch and empties the buffer, keeping its
+    /// capacity for the next row group.
     fn flush(&mut self) -> Result<(), RunDirError> {
-        let rows = std::mem::take(&mut self.rows);
+        let rows = &self.rows;
         let scenario = self.scenario.as_str();
         let f64s = |g: &dyn Fn(&Point) -> f64| {
             Arc::new(Float64Array::from_iter_values(rows.iter().map(g))) as ArrayRef
@@ -138,7 +141,7 @@ impl ModesWriter {
         let columns: Vec<ArrayRef> = vec![
             Arc::new(StringArray::from_iter_values(rows.iter().map(|_| scenario))),
             Arc::new(StringArray::from_iter_values(
-                rows.iter().map(|r| r.predictor.as_str()),
+                rows.iter().map(|r| &*r.predictor),
             )),
             Arc::new(UInt64Array::from_iter_values(
                 rows.iter().map(|r| r.made_at),
@@ -157,13 +160,15 @@ impl ModesWriter {
                 rows.iter().map(|r| r.score.map(|s| s.miss)),
             )),
         ];
-        self.sink.write(columns)
+        self.sink.write(columns)?;
+        self.rows.clear();
+        Ok(())
     }
 }
 
 /// One decoded row.
 struct Point {
-    predictor: String,
+    predictor: Arc<str>,
     made_at: u64,
     agent: u32,
     mode: u32,
@@ -228,7 +233,7 @@ fn read_points(path: &Path) -> Result<Vec<Point>, RunDirError> {
             };
             let sd = (!sx.is_null(r) && !sy.is_null(r)).then(|| (sx.value(r), sy.value(r)));
             out.push(Point {
-                predictor: pred.value(r).to_owned(),
+                predictor: Arc::from(pred.value(r)),
                 made_at: made.value(r),
                 agent: agent.value(r),
                 mode: mode.value(r),
@@ -251,10 +256,10 @@ pub fn read_forecasts(path: &Path) -> Result<Vec<PredictorForecasts>, RunDirErro
     for (row, q) in points.into_iter().enumerate() {
         let new_set = sets
             .last()
-            .is_none_or(|s| s.predictor != q.predictor || s.made_at_step != q.made_at);
+            .is_none_or(|s| *s.predictor != *q.predictor || s.made_at_step != q.made_at);
         if new_set {
             sets.push(PredictorForecasts {
-                predictor: q.predictor.clone(),
+                predictor: q.predictor.to_string(),
                 made_at_step: q.made_at,
                 forecasts: Vec::new(),
                 scores: Vec::new(),

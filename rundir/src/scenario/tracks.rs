@@ -100,9 +100,12 @@ impl TracksWriter {
         self.sink.close()
     }
 
+    /// Writes the rows as one batch and empties the buffer, keeping its
+    /// capacity for the next row group.
     fn flush(&mut self) -> Result<(), RunDirError> {
-        let rows = std::mem::take(&mut self.rows);
-        self.sink.write(track_columns(&self.scenario, &rows))
+        self.sink.write(track_columns(&self.scenario, &self.rows))?;
+        self.rows.clear();
+        Ok(())
     }
 }
 
