@@ -6,9 +6,12 @@
 //! - [`folder`]: the folder itself: preparing `--out`, finished runs, and
 //!   saving a run atomically (written aside, renamed into place).
 //! - [`result`]: `result.json`, a run's exact accumulators and fingerprint.
-//! - [`scores`]: `forecasts.parquet`, one row per scored forecast.
+//! - [`scores`]: `forecasts.parquet`, one row per scored forecast, written
+//!   as forecasts are scored.
 //! - [`scenario`]: the files a recording is rebuilt from (map, tracks,
-//!   modes, events, `scenario.json`), read back bit-exact.
+//!   modes, events, `scenario.json`), read back bit-exact, and the writers
+//!   a run streams its tables with while it goes on (the tracks through a
+//!   spill file, `scenario::track_stream`), each holding one row group.
 //! - [`log`]: [`ScenarioLog`], a run's data in memory, what recordings and
 //!   snapshots are drawn from.
 //! - [`concat`](mod@concat): the suite-level tables from the runs' tables.

@@ -1,5 +1,6 @@
 //! `forecasts.parquet`: one row per scored forecast, with its group keys,
-//! its K = 1 and K = 6 errors, and the forecast itself (modes as lists).
+//! its K = 1 and K = 6 errors, and the forecast itself (modes as lists),
+//! written row by row as a run scores its forecasts ([`ScoresWriter`]).
 
 use anyhow::{Context, Result};
 use arrow::array::{
