@@ -114,6 +114,18 @@ impl RunDir {
     /// Dropped unfinished (an error, a full disk, an interrupt), it is
     /// removed, so nothing half-written stays behind.
     pub fn begin(&self, run: &str) -> Result<PartialRun> {
+        let tmp = self.fresh_partial_path(run);
+        std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        Ok(PartialRun {
+            tmp,
+            final_path: self.run_path(run),
+            finished: false,
+        })
+    }
+
+    /// Where run `run` is written aside by this process
+    /// (`scenarios/.partial-<run>-<pid>`), a stale folder there removed.
+    fn fresh_partial_path(&self, run: &str) -> PathBuf {
         let tmp = self
             .root
             .join(layout::SCENARIOS_DIR)
@@ -121,12 +133,7 @@ impl RunDir {
         if tmp.exists() {
             std::fs::remove_dir_all(&tmp).ok();
         }
-        std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        Ok(PartialRun {
-            tmp,
-            final_path: self.run_path(run),
-            finished: false,
-        })
+        tmp
     }
 
     /// Saves a finished run whose files `write` writes into the folder it
@@ -146,13 +153,7 @@ impl RunDir {
     /// ([`link_tree`]).
     pub fn adopt(&self, run: &str, from: &Path) -> Result<()> {
         let final_path = self.run_path(run);
-        let tmp = self
-            .root
-            .join(layout::SCENARIOS_DIR)
-            .join(format!(".partial-{run}-{}", std::process::id()));
-        if tmp.exists() {
-            std::fs::remove_dir_all(&tmp).ok();
-        }
+        let tmp = self.fresh_partial_path(run);
         if let Err(e) = link_tree(from, &tmp) {
             std::fs::remove_dir_all(&tmp).ok();
             return Err(e);
