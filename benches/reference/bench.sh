@@ -24,7 +24,7 @@ venv="$root/.venv-torch"
 if [ "${SKIP_TORCH:-0}" != 1 ] && ! "$venv/bin/python" -c "import torch, numpy" 2>/dev/null; then
   echo "== installing torch + numpy into $venv (PyPI, several GB, once) =="
   python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet torch numpy
+  "$venv/bin/pip" install --quiet torch==2.15.0 numpy==2.4.6
 fi
 # Each round runs both implementations, one after the other; each
 # implementation times its thread counts in turns, iteration by iteration.

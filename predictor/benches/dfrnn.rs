@@ -13,7 +13,9 @@
 //!
 //! `cargo bench -p trafficloop-predictor --bench dfrnn`; environment:
 //! `DFRNN_BENCH_INFER_ITERS` (default 30), `DFRNN_BENCH_TRAIN_ITERS` (default 5),
-//! `DFRNN_BENCH_MICRO_BATCH` (default `train.micro_batch`'s).
+//! `DFRNN_BENCH_MICRO_BATCH` (default `train.micro_batch`'s),
+//! `DFRNN_BENCH_FUSED_ONLY=1` (no burn-ops comparison: for profiling the
+//! default paths alone; the burn-ops columns then read NaN).
 
 use burn::optim::AdamConfig;
 use burn::tensor::Device;
@@ -113,9 +115,10 @@ fn bench_scene(seed: u64, map: &Arc<Map>) -> Scene {
     }
 }
 
+/// The median of `v`; NaN for none (a measurement that was skipped).
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 fn env(name: &str, default: usize) -> usize {
@@ -174,13 +177,19 @@ fn main() {
     let inputs = scene_inputs(&scene, &cfg.model, &targets).expect("bench scene is valid");
     let polylines = inputs.polylines.len();
     let infer_iters = env("DFRNN_BENCH_INFER_ITERS", 30);
+    // The default (fused) paths, and in turns burn's ops unless skipped.
+    let variants: &[bool] = if env("DFRNN_BENCH_FUSED_ONLY", 0) == 1 {
+        &[true]
+    } else {
+        &[true, false]
+    };
 
     // Model only: a prepared one-scene batch, forward of the full net, on
     // the host inference path (the default) and, in turns, as burn ops.
     let batch = Batch::collate(std::slice::from_ref(&inputs), &cfg.model, &device, false);
     for i in 0..infer_iters + 3 {
         for lane in &mut lanes {
-            for fused in [true, false] {
+            for &fused in variants {
                 dfrnn::engine::set_enabled(fused);
                 let ms = lane.pool.install(|| {
                     let t0 = Instant::now();
@@ -232,7 +241,7 @@ fn main() {
     let mut optims: Vec<_> = lanes.iter().map(|_| AdamConfig::new().init()).collect();
     for i in 0..train_iters + 1 {
         for ((lane, tmodel), optim) in lanes.iter_mut().zip(&mut models).zip(&mut optims) {
-            for fused in [true, false] {
+            for &fused in variants {
                 dfrnn::engine::set_training_enabled(fused);
                 let (total, grads_s, next) = lane.pool.install(|| {
                     let t0 = Instant::now();

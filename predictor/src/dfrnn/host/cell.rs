@@ -47,6 +47,13 @@ pub(crate) fn load(v: &[f32], at: usize, n: usize) -> f32x8 {
 }
 
 pub(crate) fn store(v: &mut [f32], at: usize, n: usize, x: f32x8) {
+    // A whole vector as a fixed-size copy (one 32-byte move; a copy of a
+    // run-time length is a `memmove` call per vector, ~4% of a training step).
+    if n == 8 {
+        let out: &mut [f32; 8] = (&mut v[at..at + 8]).try_into().expect("8 lanes");
+        *out = x.to_array();
+        return;
+    }
     v[at..at + n].copy_from_slice(&x.to_array()[..n]);
 }
 
