@@ -401,6 +401,69 @@ fn eval_map_reliance_tells_map_users_from_extrapolators() {
     );
 }
 
+/// The `training on N scenes, validating on M` line of `train`'s stderr.
+fn scene_counts(stderr: &str) -> (usize, usize) {
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("training on "))
+        .unwrap_or_else(|| panic!("no scene count in {stderr}"));
+    let numbers: Vec<usize> = line
+        .split(' ')
+        .filter_map(|w| w.trim_end_matches(',').parse().ok())
+        .collect();
+    (numbers[0], numbers[1])
+}
+
+#[test]
+fn train_joins_the_scenes_of_every_data_folder() {
+    let (dir, data) = native_dataset();
+    let config = dir.path().join("tiny-join.toml");
+    std::fs::write(&config, TINY).unwrap();
+    let train = |folders: &[&Path], out: &str| {
+        let mut args = vec!["train".to_string()];
+        for f in folders {
+            args.extend(["--data".into(), f.to_str().unwrap().to_string()]);
+        }
+        let out = dir.path().join(out);
+        args.extend(
+            [
+                "--config",
+                config.to_str().unwrap(),
+                "--epochs",
+                "1",
+                "--out",
+            ]
+            .map(String::from),
+        );
+        args.push(out.to_str().unwrap().to_string());
+        let o = trafficloop(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        let stderr = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(o.status.success(), "{stderr}");
+        assert!(out.join("last.dfrnn").is_file(), "{stderr}");
+        scene_counts(&stderr)
+    };
+    let (t1, v1) = train(&[&data], "one");
+    assert!(t1 > 0 && v1 > 0, "{t1} {v1}");
+    assert_eq!(train(&[&data, &data], "two"), (2 * t1, 2 * v1));
+    // A folder that is not there is named, and nothing is trained.
+    let missing = dir.path().join("no-such-corpus");
+    let out = dir.path().join("three");
+    let err = fails(
+        &trafficloop(&[
+            "train",
+            "--data",
+            data.to_str().unwrap(),
+            "--data",
+            missing.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]),
+        "train with a missing second folder",
+    );
+    assert!(err.contains("no-such-corpus"), "{err}");
+    assert!(!out.exists(), "nothing written before the error");
+}
+
 #[test]
 fn train_names_the_config_and_the_scenarios_when_oversample_matches_none() {
     let (dir, data) = native_dataset();

@@ -21,8 +21,11 @@ use trafficloop_predictor::dfrnn::train::{EpochReport, TrainObserver, TrainOptio
 #[derive(clap::Args, Debug)]
 pub struct TrainArgs {
     /// Dataset folder (native shards, Argoverse 2 or Argoverse 1 files).
-    #[arg(long)]
-    pub data: PathBuf,
+    /// Repeat it to train on several corpora at once: their training
+    /// scenes are joined in the order given, and so are their validation
+    /// scenes.
+    #[arg(long, required = true)]
+    pub data: Vec<PathBuf>,
     /// Config file (TOML with `[model]` and `[train]` tables); defaults when absent.
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -63,6 +66,17 @@ fn split_data(data: &Path, val_fraction: f64) -> anyhow::Result<(Vec<Scene>, Vec
     }
     let all = load_dir(if train_dir.is_dir() { &train_dir } else { data })?;
     Ok(split_every(all, val_fraction))
+}
+
+/// The training and validation scenes of every folder, joined in order.
+fn split_all(dirs: &[PathBuf], val_fraction: f64) -> anyhow::Result<(Vec<Scene>, Vec<Scene>)> {
+    let (mut train, mut val) = (Vec::new(), Vec::new());
+    for dir in dirs {
+        let (t, v) = split_data(dir, val_fraction)?;
+        train.extend(t);
+        val.extend(v);
+    }
+    Ok((train, val))
 }
 
 /// Every `round(1 / val_fraction)`-th scene to validation, the rest to training.
@@ -240,12 +254,13 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         Some(path) => DfRnnConfig::load(path)?,
         None => DfRnnConfig::default(),
     };
-    let (train_scenes, val_scenes) = split_data(&args.data, cfg.train.val_fraction)?;
+    let (train_scenes, val_scenes) = split_all(&args.data, cfg.train.val_fraction)?;
     let train_scenes = super::subset(train_scenes, args.train_scenes);
     if train_scenes.is_empty() {
+        let dirs: Vec<String> = args.data.iter().map(|d| d.display().to_string()).collect();
         bail!(
             "no training scenes in {}; write some with `trafficloop generate`",
-            args.data.display()
+            dirs.join(", ")
         );
     }
     let visits = epoch_pool(&train_scenes, &cfg.train.oversample).map_err(|e| {
