@@ -350,6 +350,68 @@ fn ablate_trains_scores_and_resumes_rows() {
 }
 
 #[test]
+fn ablate_resumes_a_half_finished_row_to_the_uninterrupted_result() {
+    let (dir, data) = native_dataset();
+    let config = dir.path().join("tiny-resume.toml");
+    std::fs::write(&config, TINY).unwrap();
+    let ablate = |out: &Path| {
+        ok(
+            &trafficloop(&[
+                "ablate",
+                "--data",
+                data.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--config",
+                config.to_str().unwrap(),
+                "--epochs",
+                "2",
+                "--train-scenes",
+                "4",
+                "--rows",
+                "no-soft-wta",
+                "-q",
+            ]),
+            "ablate",
+        );
+        out.join("no-soft-wta")
+    };
+    let whole = ablate(&dir.path().join("ablation-whole"));
+    // The same row stopped after its first epoch, as a killed process
+    // leaves it: that epoch's checkpoint as the last one, its log line, no
+    // result.
+    let half = dir.path().join("ablation-half").join("no-soft-wta");
+    std::fs::create_dir_all(&half).unwrap();
+    let first = whole.join("epoch_001.dfrnn");
+    std::fs::copy(&first, half.join("epoch_001.dfrnn")).unwrap();
+    std::fs::copy(&first, half.join("last.dfrnn")).unwrap();
+    let log = std::fs::read_to_string(whole.join("metrics.jsonl")).unwrap();
+    let first_line = log.lines().next().unwrap().to_string() + "\n";
+    std::fs::write(half.join("metrics.jsonl"), first_line).unwrap();
+    let resumed = ablate(&dir.path().join("ablation-half"));
+    assert_eq!(
+        std::fs::read(resumed.join("last.dfrnn")).unwrap(),
+        std::fs::read(whole.join("last.dfrnn")).unwrap(),
+        "the resumed row's final checkpoint has the uninterrupted one's bytes"
+    );
+    let metrics = |d: &Path| -> Value {
+        let r: Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("result.json")).unwrap()).unwrap();
+        r["metrics"].clone()
+    };
+    assert!(metrics(&whole)["forecasts"].as_u64().unwrap() > 0);
+    assert_eq!(metrics(&resumed), metrics(&whole));
+    assert_eq!(
+        std::fs::read_to_string(resumed.join("metrics.jsonl"))
+            .unwrap()
+            .lines()
+            .count(),
+        2,
+        "the log holds both epochs once"
+    );
+}
+
+#[test]
 fn eval_map_reliance_tells_map_users_from_extrapolators() {
     let (dir, data) = native_dataset();
     let json = dir.path().join("reliance.json");
