@@ -183,8 +183,9 @@ fn the_loss_is_how_far_the_modes_leave_the_road_and_pushes_them_back() {
                 .try_to_vec::<f32>()
                 .unwrap();
             let t = batch.targets.as_ref().unwrap();
-            let (steps, last) = (cfg.model.fut_steps, cfg.model.fut_steps - 1);
-            let at = |m: usize, c: usize| g[((0 * steps + last) * modes + m) * 2 + c];
+            let last = cfg.model.fut_steps - 1;
+            // Agent 0's rows: index ((agent * steps + step) * modes + mode) * 2 + axis.
+            let at = |m: usize, c: usize| g[(last * modes + m) * 2 + c];
             assert!(t.positions[0][last].is_some());
             assert_eq!(at(0, 1), 0.0, "the mode on the road is left alone");
             assert!(
@@ -195,7 +196,7 @@ fn the_loss_is_how_far_the_modes_leave_the_road_and_pushes_them_back() {
             assert!(at(2, 1) < 0.0, "the mode below is pushed up: {}", at(2, 1));
             assert_eq!(at(1, 0), 0.0, "along the straight lane nothing changes");
             // Steps between the sampled ones get no gradient.
-            let between = g[((0 * steps + last - 1) * modes + 1) * 2 + 1];
+            let between = g[((last - 1) * modes + 1) * 2 + 1];
             assert_eq!(between, 0.0);
         }
     }
