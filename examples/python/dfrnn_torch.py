@@ -639,10 +639,16 @@ class DfRnn(trafficloop.Predictor):
         hist[..., 7] = valid.astype(np.float32)
         hist[np.arange(T)[None, :] < first_obs[:, None]] = 0.0
 
-        # Lane segments around the anchor, nearest first, in its frame.
+        # Lane segments in the map window (around the anchor, or
+        # map_lookahead_s ahead of it), nearest to its centre first, in the
+        # anchor's frame.
         segs = self.segments(scene.world_map)
         origin_world = scene.origin + offset
-        chosen = segs.near(origin_world, cfg["map_radius_m"], cfg["max_polylines"])
+        center = origin_world
+        lookahead = cfg.get("map_lookahead_s", 0.0)
+        if lookahead > 0.0:
+            center = origin_world + sm[anchor, T - 1, 2:4] * lookahead
+        chosen = segs.near(center, cfg["map_radius_m"], cfg["max_polylines"])
         world_frame = Frame(origin_world, rotation)
         L = cfg["polyline_points"]
         n = segs.lengths[chosen]  # points per segment, >= 2

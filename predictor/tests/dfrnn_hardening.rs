@@ -112,6 +112,16 @@ fn out_of_range_training_configs_are_errors_naming_field_and_bounds() {
             "<= 1000",
         ),
         (
+            "[model]\nmap_lookahead_s = -1.0\n",
+            "model.map_lookahead_s",
+            "[0, 10]",
+        ),
+        (
+            "[model]\nmap_lookahead_s = nan\n",
+            "model.map_lookahead_s",
+            "got NaN",
+        ),
+        (
             "[model]\ndiscount_beta = -1.0\n",
             "model.discount_beta",
             "[0, 1000]",

@@ -329,6 +329,51 @@ fn coverage_is_where_the_input_holds_every_lane() {
 }
 
 #[test]
+fn the_map_window_can_sit_ahead_of_the_anchor() {
+    let (_, mut cfg) = inputs();
+    cfg.model.map_radius_m = 10.0;
+    let s = scene(3, 3);
+    let around = scene_inputs(&s, &cfg.model, &[]).unwrap();
+    cfg.model.map_lookahead_s = 2.0;
+    let ahead = scene_inputs(&s, &cfg.model, &[]).unwrap();
+    // The anchor drives along +x at constant speed: its present velocity
+    // (m/s) is its last observed step's, in the unrotated frame.
+    let hist = &ahead.history[0];
+    let v = hist[hist.len() - 1];
+    let want = [2.0 * v[2], 2.0 * v[3]];
+    assert!(v[2] > 3.0, "the anchor moves forward at {} m/s", v[2]);
+    let c = ahead.coverage.center;
+    assert!(
+        (c[0] - want[0]).abs() < 1e-3 && (c[1] - want[1]).abs() < 1e-3,
+        "centre {c:?}, want {want:?}"
+    );
+    assert_eq!(around.coverage.center, [0.0, 0.0]);
+    let xs = |i: &SceneInputs| -> Vec<f32> {
+        i.polylines
+            .iter()
+            .flat_map(|p| p.points.iter().map(|q| q[0]))
+            .collect()
+    };
+    // Every segment comes within the radius of its input's centre ...
+    for (input, centre) in [(&around, [0.0, 0.0]), (&ahead, c)] {
+        assert!(!input.polylines.is_empty());
+        for p in &input.polylines {
+            let near = p
+                .points
+                .iter()
+                .map(|q| (q[0] - centre[0]).hypot(q[1] - centre[1]))
+                .fold(f32::INFINITY, f32::min);
+            assert!(near <= 10.0 + 1e-4, "a segment {near} m from {centre:?}");
+        }
+    }
+    // ... so the window ahead reaches farther ahead and less far behind.
+    let max = |v: Vec<f32>| v.into_iter().fold(f32::NEG_INFINITY, f32::max);
+    let min = |v: Vec<f32>| v.into_iter().fold(f32::INFINITY, f32::min);
+    assert!(max(xs(&ahead)) > max(xs(&around)) + 5.0);
+    assert!(min(xs(&ahead)) > min(xs(&around)) + 5.0);
+}
+
+#[test]
 fn the_rate_counts_the_modes_that_leave_the_road() {
     let (inputs, cfg) = inputs();
     let device = Device::flex().autodiff();

@@ -60,6 +60,7 @@ pub const INPUT_SETTINGS: &[&str] = &[
     "discount_beta",
     "discount_min_speed",
     "map_radius_m",
+    "map_lookahead_s",
     "polyline_spacing_m",
     "max_polylines",
     "max_agents",

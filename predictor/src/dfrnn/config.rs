@@ -122,6 +122,12 @@ pub struct ModelConfig {
     pub discount_min_speed: f64,
     /// Lanes whose centerline comes within this radius (m) of the anchor become polylines (ours: 50 m).
     pub map_radius_m: f64,
+    /// The map's disc is centred this many seconds ahead of the anchor at
+    /// its present velocity instead of on the anchor (ours: 0). At 25 m/s a
+    /// 3 s future runs 75 m, past a 50 m disc around the anchor; 1.5 s
+    /// centres the disc 37.5 m ahead, so it reaches 87.5 m ahead and 12.5 m
+    /// behind (models/README.md, "Map window ahead").
+    pub map_lookahead_s: f64,
     /// Points per polyline segment (paper: at most 10).
     pub polyline_points: usize,
     /// Spacing (m) at which centerlines are resampled before splitting (ours: 2 m).
@@ -172,6 +178,7 @@ impl Default for ModelConfig {
             discount_beta: 2.0,
             discount_min_speed: 0.5,
             map_radius_m: 50.0,
+            map_lookahead_s: 0.0,
             polyline_points: 10,
             polyline_spacing_m: 2.0,
             max_polylines: 128,
@@ -715,6 +722,13 @@ impl ModelConfig {
             "m/s; ours: 0.5",
         )?;
         positive_in("model.map_radius_m", self.map_radius_m, 1e3, "ours: 50 m")?;
+        range_in(
+            "model.map_lookahead_s",
+            self.map_lookahead_s,
+            0.0,
+            10.0,
+            "s; ours: 0, the disc on the anchor",
+        )?;
         range_in(
             "model.polyline_spacing_m",
             self.polyline_spacing_m,

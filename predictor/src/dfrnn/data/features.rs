@@ -48,7 +48,7 @@ pub struct SceneInputs {
     pub history: Vec<Vec<[f32; AGENT_FEATURES]>>,
     /// `[agent][future step]`: `Some([x, y, vx, vy])` where the future is known.
     pub future: Vec<Vec<Option<[f32; 4]>>>,
-    /// Lane segments, nearest to the anchor first.
+    /// Lane segments, nearest to the map window's centre first.
     pub polylines: Vec<PolylineInput>,
     /// Where `polylines` hold every lane of the map.
     pub coverage: LaneCoverage,
@@ -60,7 +60,8 @@ pub struct SceneInputs {
 /// distance to the input's lanes says nothing about the road.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LaneCoverage {
-    /// Centre (m): the anchor's present position.
+    /// Centre (m): the map window's, the anchor's present position unless
+    /// `model.map_lookahead_s` puts it ahead.
     pub center: [f32; 2],
     /// Radius (m).
     pub radius_m: f32,
@@ -222,8 +223,9 @@ pub fn scene_inputs_shared(
         shared.smoothed.insert(id, s);
     }
     let smoothed: Vec<&Smoothed> = agents.iter().map(|id| &shared.smoothed[id]).collect();
+    let smoothed_present_velocity = smoothed[0].velocity[cfg.obs_steps - 1];
     let rotation = if cfg.rotate_to_anchor {
-        let v = smoothed[0].velocity[cfg.obs_steps - 1];
+        let v = smoothed_present_velocity;
         if v.norm() > cfg.discount_min_speed {
             heading_of(&v)
         } else {
@@ -263,7 +265,8 @@ pub fn scene_inputs_shared(
         history.push(steps);
     }
 
-    let (polylines, coverage) = polylines(scene, cfg, &frame, &mut shared.centerlines);
+    let window = MapWindow::ahead_of(origin, smoothed_present_velocity, cfg);
+    let (polylines, coverage) = polylines(scene, cfg, &frame, window, &mut shared.centerlines);
     let future = agents
         .iter()
         .map(|&id| {
@@ -358,18 +361,43 @@ impl Frame {
     }
 }
 
-/// Lane centerlines near the anchor, resampled and split into segments of at
-/// most `polyline_points` points (consecutive segments share an end point),
-/// and the disc they cover completely.
+/// The world disc whose lanes become an input's polylines: `map_radius_m`
+/// around the point `map_lookahead_s` ahead of the anchor at its present
+/// (smoothed) velocity.
+#[derive(Debug, Clone, Copy)]
+struct MapWindow {
+    center: P2,
+    radius: f64,
+}
+
+impl MapWindow {
+    fn ahead_of(anchor: P2, velocity: V2, cfg: &ModelConfig) -> Self {
+        let center = if cfg.map_lookahead_s > 0.0 {
+            anchor + velocity * cfg.map_lookahead_s
+        } else {
+            anchor
+        };
+        Self {
+            center,
+            radius: cfg.map_radius_m,
+        }
+    }
+}
+
+/// Lane centerlines in the map window, resampled and split into segments of
+/// at most `polyline_points` points (consecutive segments share an end
+/// point), nearest to the window's centre first, and the disc they cover
+/// completely.
 fn polylines(
     scene: &Scene,
     cfg: &ModelConfig,
     frame: &Frame,
+    window: MapWindow,
     centerlines: &mut HashMap<sim::LaneId, Vec<P2>>,
 ) -> (Vec<PolylineInput>, LaneCoverage) {
     let mut found: Vec<(f64, u32, usize, PolylineInput)> = Vec::new();
-    let radius = cfg.map_radius_m;
-    for (lane_id, _) in scene.map.lanes_within(&frame.origin, radius) {
+    let MapWindow { center, radius } = window;
+    for (lane_id, _) in scene.map.lanes_within(&center, radius) {
         let lane = scene.map.lane(lane_id);
         let pts = centerlines
             .entry(lane_id)
@@ -382,7 +410,7 @@ fn polylines(
             let seg = &pts[start..end];
             let near = seg
                 .iter()
-                .map(|p| (p - frame.origin).norm())
+                .map(|p| (p - center).norm())
                 .fold(f64::INFINITY, f64::min);
             if near <= radius {
                 found.push((
@@ -406,7 +434,7 @@ fn polylines(
     let radius = found.get(cfg.max_polylines).map_or(radius, |f| f.0);
     found.truncate(cfg.max_polylines);
     let coverage = LaneCoverage {
-        center: [0.0, 0.0],
+        center: frame.point(&center),
         radius_m: radius as f32,
     };
     (found.into_iter().map(|f| f.3).collect(), coverage)
