@@ -6,6 +6,15 @@
 //! and with its cells forced onto SSE halves (`force_sse_lanes`, the same
 //! forecasts, checked), and the ratios to lane-follow.
 //!
+//!
+//! A second table puts each case's DF-RNN time next to the least it could
+//! take with the same arithmetic: the multiply-adds its matrix products run
+//! per forecast (counted), the rate they ran at, and the time they would
+//! take at the best rate this machine's `gemm` reaches on the loop's
+//! commonest product shape with every thread busy (measured here, in the
+//! same run). That floor leaves out all but the products, so it is below
+//! what any implementation of the unchanged model and groups could reach.
+//!
 //! `cargo bench -p trafficloop-predictor --bench dfrnn_loop`; environment:
 //! `DFRNN_LOOP_CALLS` (default 11) calls per predictor and case,
 //! `DFRNN_LOOP_AGENTS` (default `20,50,150,300`).
@@ -18,8 +27,8 @@ use std::time::Instant;
 use town_scene::{FUT, median, scene_with};
 use trafficloop_core::ForecastRequest;
 use trafficloop_predictor::dfrnn::DfRnn;
-use trafficloop_predictor::dfrnn::force_sse_lanes;
 use trafficloop_predictor::dfrnn::forecaster::{GROUP_RADIUS_M, target_groups};
+use trafficloop_predictor::dfrnn::{Layout, force_sse_lanes, matmul, multiply_adds};
 use trafficloop_predictor::registry::{PredictorOptions, by_name};
 
 fn ms(t0: Instant) -> f64 {
@@ -47,6 +56,7 @@ fn main() {
         "| agents | groups | lane-follow (ms/scene) | dfrnn (ms/scene) | dfrnn, SSE cells (ms/scene) | dfrnn / lane-follow | SSE cells / lane-follow | SSE cells / dfrnn |"
     );
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut floors = Vec::new();
     for target in sizes {
         let scene = scene_with(target);
         let req = ForecastRequest {
@@ -84,5 +94,60 @@ fn main() {
             b / l,
             b / a
         );
+        let before = multiply_adds();
+        dfrnn.predict(&scene, &scene.scored, FUT, 6).expect("dfrnn");
+        floors.push((scene.tracks.len(), multiply_adds() - before, l, a));
     }
+    let peak = product_peak_gflops();
+    println!(
+        "\nThe products' arithmetic: `gemm` on [{PEAK_M}x{PEAK_K}]x[{PEAK_K}x{PEAK_N}] (the loop's commonest product) on all {} threads reaches {peak:.1} GFLOP/s here",
+        rayon::current_num_threads()
+    );
+    println!(
+        "| agents | multiply-adds per forecast (G) | dfrnn (ms/scene) | its products' rate (GFLOP/s) | the products alone at {peak:.0} GFLOP/s (ms) | that / lane-follow |"
+    );
+    println!("|---:|---:|---:|---:|---:|---:|");
+    for (agents, macs, l, a) in floors {
+        let gflop = 2.0 * macs as f64 / 1e9;
+        let floor_ms = gflop / peak * 1e3;
+        println!(
+            "| {agents} | {:.2} | {a:.1} | {:.1} | {floor_ms:.1} | {:.1}x |",
+            macs as f64 / 1e9,
+            gflop / (a / 1e3),
+            floor_ms / l
+        );
+    }
+}
+
+/// The loop's commonest product shape at 150 agents: 8 groups of 16 agents
+/// (128 rows) through a 64-wide hidden state into the decoder's 192 gate
+/// columns.
+const PEAK_M: usize = 128;
+const PEAK_K: usize = 64;
+const PEAK_N: usize = 192;
+
+/// GFLOP/s of [`matmul`] on `[PEAK_M, PEAK_K] x [PEAK_K, PEAK_N]`, each
+/// thread of the rayon pool multiplying into its own buffer for ~0.5 s:
+/// the best these products run at on this machine.
+fn product_peak_gflops() -> f64 {
+    use rayon::prelude::*;
+    let lhs = vec![0.5f32; PEAK_M * PEAK_K];
+    let rhs = vec![0.25f32; PEAK_K * PEAK_N];
+    let threads = rayon::current_num_threads();
+    let reps = 20_000;
+    let t0 = Instant::now();
+    (0..threads).into_par_iter().for_each(|_| {
+        let mut out = vec![0.0f32; PEAK_M * PEAK_N];
+        for _ in 0..reps {
+            matmul(
+                (&lhs, Layout::dense(PEAK_M, PEAK_K)),
+                (&rhs, Layout::dense(PEAK_K, PEAK_N)),
+                (&mut out, Layout::dense(PEAK_M, PEAK_N)),
+                false,
+            );
+        }
+        std::hint::black_box(&out);
+    });
+    let flop = 2.0 * (PEAK_M * PEAK_K * PEAK_N * reps * threads) as f64;
+    flop / t0.elapsed().as_secs_f64() / 1e9
 }

@@ -21,6 +21,8 @@ pub mod forecaster;
 pub(crate) mod fused;
 pub(crate) mod host;
 #[doc(hidden)]
+pub use host::dense::{Layout, matmul, multiply_adds};
+#[doc(hidden)]
 pub use host::force_sse_lanes;
 pub mod nn;
 pub mod train;

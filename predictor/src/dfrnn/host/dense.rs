@@ -4,6 +4,7 @@
 use super::to_host;
 use burn::nn::Linear;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A `[rows, cols]` matrix view of a host buffer: element `(r, c)` is at
 /// `r * stride + c * col_stride`. Row-major views (`col_stride` 1,
@@ -61,6 +62,17 @@ impl Layout {
     }
 }
 
+/// Multiply-adds [`matmul`] has run in this process.
+static MULTIPLY_ADDS: AtomicU64 = AtomicU64::new(0);
+
+/// How many multiply-adds the matrix products of DF-RNN's host paths and
+/// fused ops have run in this process so far: the loop bench divides a
+/// forecast's share by its time, to show how near the products run to
+/// what the CPU can do (README, DF-RNN in the loop).
+pub fn multiply_adds() -> u64 {
+    MULTIPLY_ADDS.load(Ordering::Relaxed)
+}
+
 /// `dst (+)= lhs x rhs` for matrix views: `dst` `[m, n]`, `lhs` `[m, k]`,
 /// `rhs` `[k, n]`; with `accumulate` the product is added to `dst`.
 /// Panics when a view does not fit its buffer or the shapes disagree (a bug).
@@ -90,6 +102,7 @@ pub fn matmul(
     if m == 0 || n == 0 {
         return;
     }
+    MULTIPLY_ADDS.fetch_add((m * n * k) as u64, Ordering::Relaxed);
     if k == 0 {
         if !accumulate {
             for r in 0..m {
