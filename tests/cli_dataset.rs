@@ -456,6 +456,20 @@ fn ablate_scores_every_seed_on_the_heldout_set_as_eval_does() {
         table.contains("| w/o social interaction, seed 0 | "),
         "{table}"
     );
+    // The row over both its seeds, with a verdict on each set.
+    let over_seeds = table
+        .lines()
+        .find(|l| l.starts_with("| w/o social interaction | 0, 1 | "))
+        .unwrap_or_else(|| panic!("no row over its seeds: {table}"));
+    assert_eq!(
+        over_seeds
+            .matches(" worse |")
+            .chain(over_seeds.matches(" better |"))
+            .chain(over_seeds.matches(" no difference |"))
+            .count(),
+        2,
+        "{over_seeds}"
+    );
     // Two seeds give two different models.
     let ckpt = |row: &str| std::fs::read(out.join(row).join("last.dfrnn")).unwrap();
     assert_ne!(ckpt("full"), ckpt("full-seed1"));

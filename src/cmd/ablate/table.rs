@@ -1,6 +1,6 @@
 //! The ablation's Markdown table: the paper's columns per (row, seed) on the
 //! test split and on the held-out set, then every row's minFDE6 against the
-//! full model's seeds.
+//! full model's seeds, per seed and over all of a row's seeds.
 
 use super::rows::{AblationRow, FULL, row_dir};
 use crate::evaluate::{PredictorScores, table_header, table_row};
@@ -66,6 +66,7 @@ pub fn ablation_table(results: &[RowResult], ctx: &TableContext) -> String {
         s.push_str(&scores_section(results, |r| r.heldout.as_ref()));
     }
     s.push_str(&against_full(results, ctx.heldout.is_some()));
+    s.push_str(&row_verdicts(results, ctx.heldout.is_some()));
     s
 }
 
@@ -203,6 +204,88 @@ fn against_full(results: &[RowResult], heldout: bool) -> String {
     s
 }
 
+/// How a row's seeds together read against the full model's: different
+/// only where every seed of the row lies on the same side of every full
+/// seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Every seed of the row has a higher minFDE6 than every full seed.
+    Worse,
+    /// Every seed of the row has a lower minFDE6 than every full seed.
+    Better,
+    /// A seed of the row lies within the full seeds, or its seeds disagree.
+    NoDifference,
+}
+
+impl Verdict {
+    /// The verdict on a row's seeds' minFDE6 `values` (`None` without
+    /// values or with fewer than two full seeds: no spread to read against).
+    pub fn of(spread: &SeedSpread, values: &[f64]) -> Option<Self> {
+        if values.is_empty() || spread.seeds < 2 {
+            return None;
+        }
+        Some(if values.iter().all(|v| *v > spread.high) {
+            Self::Worse
+        } else if values.iter().all(|v| *v < spread.low) {
+            Self::Better
+        } else {
+            Self::NoDifference
+        })
+    }
+
+    fn word(self) -> &'static str {
+        match self {
+            Self::Worse => "worse",
+            Self::Better => "better",
+            Self::NoDifference => "no difference",
+        }
+    }
+}
+
+/// Every other row over all its seeds: their mean minFDE6 and the
+/// [`Verdict`], on the test split and (when scored) the held-out set.
+fn row_verdicts(results: &[RowResult], heldout: bool) -> String {
+    let test = full_spread(results, |r| Some(&r.test));
+    let held = full_spread(results, |r| r.heldout.as_ref()).filter(|_| heldout);
+    let Some(test) = test.filter(|t| t.seeds >= 2) else {
+        return String::new();
+    };
+    let mut s = String::from(
+        "\nEach row over its seeds (different only where every seed of the row is \
+         outside every full seed, on the same side)\n\n\
+         | row | seeds | test, mean | test | held out, mean | held out |\n|---|---|---:|---|---:|---|\n",
+    );
+    let mut names: Vec<&'static str> = Vec::new();
+    for r in results.iter().filter(|r| r.row != FULL) {
+        if !names.contains(&r.row) {
+            names.push(r.row);
+        }
+    }
+    for name in names {
+        let of_row: Vec<&RowResult> = results.iter().filter(|r| r.row == name).collect();
+        let seeds: Vec<String> = of_row.iter().map(|r| r.seed.to_string()).collect();
+        let cells = |spread: Option<SeedSpread>, scores: &dyn Fn(&RowResult) -> Option<f64>| {
+            let values: Vec<f64> = of_row.iter().filter_map(|r| scores(r)).collect();
+            match spread.and_then(|sp| Verdict::of(&sp, &values)) {
+                Some(v) => format!(
+                    "{:.3} | {}",
+                    values.iter().sum::<f64>() / values.len() as f64,
+                    v.word()
+                ),
+                None => "- | -".to_string(),
+            }
+        };
+        s.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            of_row[0].label,
+            seeds.join(", "),
+            cells(Some(test), &|r| min_fde6(&r.test)),
+            cells(held, &|r| r.heldout.as_ref().and_then(min_fde6)),
+        ));
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -227,5 +310,25 @@ mod tests {
             "3.000 (+50.0%, one full seed: no spread yet)"
         );
         assert_eq!(SeedSpread::of(&[]), None);
+    }
+
+    #[test]
+    fn a_row_differs_only_where_all_its_seeds_are_outside_the_full_seeds() {
+        let spread = SeedSpread::of(&[1.0, 1.2, 1.1]).unwrap();
+        assert_eq!(Verdict::of(&spread, &[1.25, 1.3]), Some(Verdict::Worse));
+        assert_eq!(Verdict::of(&spread, &[0.9, 0.95]), Some(Verdict::Better));
+        // One seed outside, one within: no difference.
+        assert_eq!(
+            Verdict::of(&spread, &[1.25, 1.15]),
+            Some(Verdict::NoDifference)
+        );
+        // Seeds on both sides: no difference either.
+        assert_eq!(
+            Verdict::of(&spread, &[0.9, 1.3]),
+            Some(Verdict::NoDifference)
+        );
+        assert_eq!(Verdict::of(&spread, &[]), None);
+        let one = SeedSpread::of(&[1.0]).unwrap();
+        assert_eq!(Verdict::of(&one, &[2.0]), None);
     }
 }
