@@ -341,6 +341,8 @@ pub fn train(
             )));
         }
     }
+    // Parameters no net of this training uses stay untracked throughout.
+    model = step::untrack_unused(model, cfg);
 
     let mut reports = Vec::new();
     for epoch in first_epoch..=epochs {

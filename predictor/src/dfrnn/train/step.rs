@@ -132,23 +132,32 @@ pub fn gradients(
     (sum.total, loss)
 }
 
-/// A replica of `model` on `device` for one micro-batch ([`Module::fork`]).
-/// A parameter no net of this training uses is not tracked: without
-/// explicit training the map-only net's `init_fc`, without social
-/// interaction the TRC's social input weights (`s_proj`). Burn's autodiff
-/// keeps every step's unused tracked parameters as orphaned graphs, and
-/// its cleanup of them grows with the steps: epochs of the rows without
-/// explicit training went from 16 s to 100 s over 40 epochs. The gradients
-/// are the same either way (an unused parameter has none).
+/// A replica of `model` on `device` for one micro-batch ([`Module::fork`]),
+/// with the parameters no net of this training uses untracked
+/// ([`untrack_unused`]).
 pub(crate) fn replica(model: &DfRnnModel, device: &Device, cfg: &DfRnnConfig) -> DfRnnModel {
-    let mut replica = model.clone().fork(device);
+    untrack_unused(model.clone().fork(device), cfg)
+}
+
+/// `model` with the parameters no net of this training uses untracked:
+/// without explicit training the map-only net's `init_fc`, without social
+/// interaction the TRC's social input weights (`s_proj`). The training
+/// model itself must hold them untracked, not only its replicas: such a
+/// parameter gets no gradient, so the optimizer never replaces it, and a
+/// tracked tensor that lives through the whole training keeps its autodiff
+/// graph alive, which every step's replica adds to and which burn's cleanup
+/// scans after every backward pass. Epochs of the rows without explicit
+/// training grew from 10 s to 100 s over 40 epochs that way. The gradients
+/// and the checkpoint bytes are the same either way (an unused parameter
+/// has no gradient and keeps its values).
+pub(crate) fn untrack_unused(mut model: DfRnnModel, cfg: &DfRnnConfig) -> DfRnnModel {
     if !cfg.train.explicit_training {
-        replica.init_fc = replica.init_fc.no_grad();
+        model.init_fc = model.init_fc.no_grad();
     }
     if !cfg.model.ablation.social {
-        replica.decoder.trc.s_proj = replica.decoder.trc.s_proj.no_grad();
+        model.decoder.trc.s_proj = model.decoder.trc.s_proj.no_grad();
     }
-    replica
+    model
 }
 
 /// Sums each parameter's gradient over the micro-batches, in their order.
@@ -274,6 +283,68 @@ mod tests {
         let (with, without) = (grads(true), grads(false));
         assert_eq!(with, without);
         assert!(with.iter().filter(|g| g.is_some()).count() > 10);
+    }
+
+    #[test]
+    fn every_tracked_parameter_of_every_table_ii_net_gets_a_gradient() {
+        let device = Device::flex().autodiff();
+        let base = tiny_config();
+        let rows: Vec<(&str, fn(&mut DfRnnConfig))> = vec![
+            ("full", |_| {}),
+            ("no-explicit", |c| c.train.explicit_training = false),
+            ("map-in-encoder", |c| c.model.ablation.decoder_map = false),
+            ("no-map", |c| {
+                c.model.ablation.map = false;
+                c.train.explicit_training = false;
+            }),
+            ("no-social", |c| {
+                c.model.ablation.social = false;
+                c.train.explicit_training = false;
+            }),
+        ];
+        for (row, apply) in rows {
+            let mut cfg = base.clone();
+            apply(&mut cfg);
+            let model = init_model(&cfg.model, &device, 5);
+            let inputs: Vec<SceneInputs> = (0..2)
+                .map(|k| scene_inputs(&scene(30 + k, 3), &cfg.model, &[]).unwrap())
+                .collect();
+            let r = replica(&model, &device, &cfg);
+            let batch = Batch::collate(&inputs, &cfg.model, &device, true);
+            let (objective, _) = training_loss(&r, &batch, &cfg, 0.5);
+            let g = GradientsParams::from_grads(objective.backward(), &r);
+            let mut c = Collect {
+                grads: &g,
+                out: Vec::new(),
+            };
+            r.visit(&mut c);
+            let names = crate::dfrnn::export::parameters(&r);
+            let mut tracked = Tracked(Vec::new());
+            r.visit(&mut tracked);
+            let unused: Vec<&str> = names
+                .iter()
+                .zip(&c.out)
+                .zip(&tracked.0)
+                .filter(|((_, g), t)| **t && g.is_none())
+                .map(|((n, _), _)| n.name.as_str())
+                .collect();
+            assert_eq!(names.len(), c.out.len());
+            assert_eq!(names.len(), tracked.0.len());
+            assert!(tracked.0.iter().filter(|t| **t).count() > 10, "{row}");
+            assert!(
+                unused.is_empty(),
+                "{row}: tracked without a gradient: {unused:?}"
+            );
+        }
+    }
+
+    /// Whether each float parameter is tracked, in visiting order.
+    struct Tracked(Vec<bool>);
+
+    impl ModuleVisitor for Tracked {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            self.0.push(param.val().is_require_grad());
+        }
     }
 
     #[test]
