@@ -12,7 +12,7 @@
 # $TRAFFICLOOP_BIN, else the release build (`cargo build --release`).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
-target="${CARGO_TARGET_DIR:-$HOME/.cache/trafficloop/target}"
+target="${CARGO_TARGET_DIR:-$("$root/scripts/target-dir")}"
 bin="${TRAFFICLOOP_BIN:-$target/release/trafficloop}"
 [ -x "$bin" ] || { echo "bench: no trafficloop binary at $bin (cargo build --release, or set TRAFFICLOOP_BIN)" >&2; exit 1; }
 d="${1:-60}"

@@ -13,7 +13,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
-target="${CARGO_TARGET_DIR:-$HOME/.cache/trafficloop/target}"
+target="${CARGO_TARGET_DIR:-$("$root/scripts/target-dir")}"
 bin="${TRAFFICLOOP_BIN:-}"
 if [ -z "$bin" ]; then
   if "$target/release/trafficloop" run --help 2>/dev/null | grep -q -- '--shard'; then

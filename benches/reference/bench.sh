@@ -12,7 +12,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-/root/.cache/trafficloop/target}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$("$root/scripts/target-dir")}"
 infer="${DFRNN_BENCH_INFER_ITERS:-30}"
 train="${DFRNN_BENCH_TRAIN_ITERS:-5}"
 threads="$(nproc)"

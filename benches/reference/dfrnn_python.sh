@@ -30,7 +30,7 @@ if ! "$venv/bin/python" -c "import torch, numpy, pyarrow, trafficloop" 2>/dev/nu
     "&& .venv-torch/bin/pip install --no-deps -e python"
   exit 0
 fi
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/trafficloop/target}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$("$root/scripts/target-dir")}"
 bin="${TRAFFICLOOP_BIN:-}"
 if [ -z "$bin" ]; then
   cargo build --release --locked -q --bin trafficloop

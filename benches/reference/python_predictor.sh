@@ -8,7 +8,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/trafficloop/target}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$("$root/scripts/target-dir")}"
 echo "== protocol cost: built-in cv vs python cv =="
 cargo bench -q -p trafficloop-predictor --bench python_predictor
 echo
