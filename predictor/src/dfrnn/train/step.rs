@@ -270,15 +270,7 @@ mod tests {
                 r.init_fc = model.init_fc.clone().fork(&device);
                 assert!(r.init_fc.weight.val().is_require_grad());
             }
-            let batch = Batch::collate(&inputs, &cfg.model, &device, true);
-            let (objective, _) = training_loss(&r, &batch, &cfg, 0.5);
-            let g = GradientsParams::from_grads(objective.backward(), &r);
-            let mut c = Collect {
-                grads: &g,
-                out: Vec::new(),
-            };
-            r.visit(&mut c);
-            c.out
+            param_gradients(&r, &inputs, &cfg)
         };
         let (with, without) = (grads(true), grads(false));
         assert_eq!(with, without);
@@ -310,25 +302,18 @@ mod tests {
                 .map(|k| scene_inputs(&scene(30 + k, 3), &cfg.model, &[]).unwrap())
                 .collect();
             let r = replica(&model, &device, &cfg);
-            let batch = Batch::collate(&inputs, &cfg.model, &device, true);
-            let (objective, _) = training_loss(&r, &batch, &cfg, 0.5);
-            let g = GradientsParams::from_grads(objective.backward(), &r);
-            let mut c = Collect {
-                grads: &g,
-                out: Vec::new(),
-            };
-            r.visit(&mut c);
+            let grads = param_gradients(&r, &inputs, &cfg);
             let names = crate::dfrnn::export::parameters(&r);
             let mut tracked = Tracked(Vec::new());
             r.visit(&mut tracked);
             let unused: Vec<&str> = names
                 .iter()
-                .zip(&c.out)
+                .zip(&grads)
                 .zip(&tracked.0)
                 .filter(|((_, g), t)| **t && g.is_none())
                 .map(|((n, _), _)| n.name.as_str())
                 .collect();
-            assert_eq!(names.len(), c.out.len());
+            assert_eq!(names.len(), grads.len());
             assert_eq!(names.len(), tracked.0.len());
             assert!(tracked.0.iter().filter(|t| **t).count() > 10, "{row}");
             assert!(
@@ -336,6 +321,25 @@ mod tests {
                 "{row}: tracked without a gradient: {unused:?}"
             );
         }
+    }
+
+    /// Every float parameter's gradient of the training loss of `inputs` at
+    /// `model`, in visiting order.
+    fn param_gradients(
+        model: &DfRnnModel,
+        inputs: &[SceneInputs],
+        cfg: &DfRnnConfig,
+    ) -> Vec<Option<Vec<f32>>> {
+        let device = model.init_fc.weight.val().device();
+        let batch = Batch::collate(inputs, &cfg.model, &device, true);
+        let (objective, _) = training_loss(model, &batch, cfg, 0.5);
+        let g = GradientsParams::from_grads(objective.backward(), model);
+        let mut c = Collect {
+            grads: &g,
+            out: Vec::new(),
+        };
+        model.visit(&mut c);
+        c.out
     }
 
     /// Whether each float parameter is tracked, in visiting order.
