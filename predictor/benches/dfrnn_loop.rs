@@ -28,7 +28,9 @@ use town_scene::{FUT, median, scene_with};
 use trafficloop_core::ForecastRequest;
 use trafficloop_predictor::dfrnn::DfRnn;
 use trafficloop_predictor::dfrnn::forecaster::{GROUP_RADIUS_M, target_groups};
-use trafficloop_predictor::dfrnn::{Layout, force_sse_lanes, matmul, multiply_adds};
+use trafficloop_predictor::dfrnn::{
+    Layout, count_multiply_adds, force_sse_lanes, matmul, multiply_adds,
+};
 use trafficloop_predictor::registry::{PredictorOptions, by_name};
 
 fn ms(t0: Instant) -> f64 {
@@ -66,9 +68,14 @@ fn main() {
             modes: 6,
         };
         let groups = target_groups(&scene, &scene.scored, GROUP_RADIUS_M).len();
-        // Warm-up (allocations, the rayon pool).
+        // Warm-up (allocations, the rayon pool), DF-RNN's counting its
+        // products' multiply-adds (off while timed).
         lane.forecast(&req).expect("lane-follow");
+        count_multiply_adds(true);
+        let before = multiply_adds();
         dfrnn.predict(&scene, &scene.scored, FUT, 6).expect("dfrnn");
+        let macs = multiply_adds() - before;
+        count_multiply_adds(false);
         let (mut l, mut a, mut b) = (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..calls {
             let t0 = Instant::now();
@@ -94,9 +101,7 @@ fn main() {
             b / l,
             b / a
         );
-        let before = multiply_adds();
-        dfrnn.predict(&scene, &scene.scored, FUT, 6).expect("dfrnn");
-        floors.push((scene.tracks.len(), multiply_adds() - before, l, a));
+        floors.push((scene.tracks.len(), macs, l, a));
     }
     let peak = product_peak_gflops();
     println!(

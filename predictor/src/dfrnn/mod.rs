@@ -21,7 +21,7 @@ pub mod forecaster;
 pub(crate) mod fused;
 pub(crate) mod host;
 #[doc(hidden)]
-pub use host::dense::{Layout, matmul, multiply_adds};
+pub use host::dense::{Layout, count_multiply_adds, matmul, multiply_adds};
 #[doc(hidden)]
 pub use host::force_sse_lanes;
 pub mod nn;

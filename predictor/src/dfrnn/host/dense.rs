@@ -4,7 +4,7 @@
 use super::to_host;
 use burn::nn::Linear;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// A `[rows, cols]` matrix view of a host buffer: element `(r, c)` is at
 /// `r * stride + c * col_stride`. Row-major views (`col_stride` 1,
@@ -62,13 +62,23 @@ impl Layout {
     }
 }
 
-/// Multiply-adds [`matmul`] has run in this process.
+/// Whether [`matmul`] counts its multiply-adds ([`count_multiply_adds`]).
+static COUNTING: AtomicBool = AtomicBool::new(false);
+
+/// Multiply-adds [`matmul`] has counted in this process.
 static MULTIPLY_ADDS: AtomicU64 = AtomicU64::new(0);
 
+/// Makes [`matmul`] count its multiply-adds from now on (`true`), or stop
+/// (`false`, the default: the products' hot path then only reads a flag,
+/// and no thread writes a shared counter).
+pub fn count_multiply_adds(on: bool) {
+    COUNTING.store(on, Ordering::Relaxed);
+}
+
 /// How many multiply-adds the matrix products of DF-RNN's host paths and
-/// fused ops have run in this process so far: the loop bench divides a
-/// forecast's share by its time, to show how near the products run to
-/// what the CPU can do (README, DF-RNN in the loop).
+/// fused ops have run while counting was on ([`count_multiply_adds`]): the
+/// loop bench divides a forecast's share by its time, to show how near the
+/// products run to what the CPU can do (README, DF-RNN in the loop).
 pub fn multiply_adds() -> u64 {
     MULTIPLY_ADDS.load(Ordering::Relaxed)
 }
@@ -102,7 +112,9 @@ pub fn matmul(
     if m == 0 || n == 0 {
         return;
     }
-    MULTIPLY_ADDS.fetch_add((m * n * k) as u64, Ordering::Relaxed);
+    if COUNTING.load(Ordering::Relaxed) {
+        MULTIPLY_ADDS.fetch_add((m * n * k) as u64, Ordering::Relaxed);
+    }
     if k == 0 {
         if !accumulate {
             for r in 0..m {
