@@ -39,6 +39,9 @@ enum Command {
     Viz(cmd::viz::VizArgs),
     /// Write a DF-RNN checkpoint's weights and config as safetensors (for PyTorch and others).
     ExportWeights(cmd::export::ExportArgs),
+    /// Copy a DF-RNN checkpoint with other input settings (e.g. `--set
+    /// model.lane_projection.enabled=true`), the weights unchanged.
+    Reconfigure(cmd::reconfigure::ReconfigureArgs),
     /// Runs one SUMO job of a suite (started by `trafficloop run`; libsumo
     /// holds one simulation per process).
     #[command(hide = true)]
@@ -64,6 +67,7 @@ fn main() -> std::process::ExitCode {
         Command::Ablate(a) => cmd::ablate::run(a),
         Command::Viz(a) => cmd::viz::run(a),
         Command::ExportWeights(a) => cmd::export::run(a),
+        Command::Reconfigure(a) => cmd::reconfigure::run(a),
         Command::Worker(a) => runner::worker::main(a),
     };
     match result {

@@ -392,3 +392,88 @@ fn in_eval_the_python_predictor_scores_as_cv_on_a_generated_dataset() {
     let n = assert_close(&cv, &py, 1e-9, "eval metrics");
     assert!(n > 20);
 }
+
+#[path = "../predictor/benches/common/town_scene.rs"]
+#[allow(dead_code)]
+mod town_scene;
+
+/// Writes the CV example with the class attribute `lane_projection = value`
+/// as `P` in `dir`; returns its predictor name.
+fn projected_cv(dir: &Path, value: &str) -> String {
+    let file = dir.join("projected.py");
+    let cv = root().join("examples/python");
+    std::fs::write(
+        &file,
+        format!(
+            "import sys\nsys.path.insert(0, {cv:?})\nfrom constant_velocity import ConstantVelocity\n\n\
+             class P(ConstantVelocity):\n    lane_projection = {value}\n",
+            cv = cv.display().to_string()
+        ),
+    )
+    .unwrap();
+    format!("python:{}:P", file.display())
+}
+
+#[test]
+fn a_class_that_asks_for_the_lane_projection_gets_its_modes_projected() {
+    use trafficloop_core::{ForecastRequest, Forecaster};
+    use trafficloop_predictor::baselines::ConstantVelocity;
+    use trafficloop_predictor::lane_projection::LaneProjectionConfig;
+    use trafficloop_predictor::{KalmanConfig, PredictorOptions, by_name};
+
+    let dir = tempfile::tempdir().unwrap();
+    let options = PredictorOptions {
+        python: Some(python()),
+        ..PredictorOptions::default()
+    };
+    let mut py = by_name(&projected_cv(dir.path(), "1.5"), &options).unwrap();
+    let scene = town_scene::scene_with(40);
+    let request = ForecastRequest {
+        scene: &scene,
+        targets: &scene.scored,
+        horizon: 30,
+        modes: 6,
+    };
+    let got = py.forecast(&request).unwrap();
+    let mut want = ConstantVelocity::new(KalmanConfig::default())
+        .forecast(&request)
+        .unwrap();
+    let raw = want.clone();
+    let projection = LaneProjectionConfig {
+        enabled: true,
+        max_offset_m: 1.5,
+    };
+    projection
+        .project_all(&scene, &KalmanConfig::default(), &mut want)
+        .unwrap();
+    let moved = raw
+        .iter()
+        .zip(&want)
+        .filter(|(a, b)| a.modes != b.modes)
+        .count();
+    assert!(
+        moved > 0,
+        "the projection moved no CV forecast of the scene"
+    );
+    for (g, w) in got.iter().zip(&want) {
+        for (a, b) in g.modes[0].iter().zip(&w.modes[0]) {
+            assert!((a - b).norm() < 1e-6, "agent {}: {a} against {b}", g.agent);
+        }
+    }
+}
+
+#[test]
+fn a_lane_projection_that_is_not_a_distance_is_refused_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for value in ["'wide'", "-1.0", "float('nan')"] {
+        let spec = projected_cv(dir.path(), value);
+        let out = dir.path().join(format!("run{}", value.len()));
+        let o = run(&small_suite(dir.path()), &spec, &out, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{value}: the run succeeded");
+        assert!(
+            err.contains("lane_projection = ") && err.contains("(0, 10]"),
+            "{value}: {err}"
+        );
+    }
+}

@@ -3,11 +3,16 @@
 //!
 //! A hash may change only with a commit that says which intended change
 //! moved it. To print the current hashes: `GOLDEN_PRINT=1 cargo test --test
-//! golden_outputs -- --nocapture`.
+//! golden_outputs -- --nocapture`. On an AVX-512 machine the AVX2 hashes
+//! come from the same test under an emulated AVX2 CPU:
+//! `GOLDEN_EMULATOR="qemu-x86_64 -cpu Haswell-v4"` runs the binary through
+//! that command and checks the AVX2 hashes, and `GOLDEN_BIN` names the
+//! binary to run instead of the test build's (a release build: the same
+//! bits, fifty times faster under the emulator; `scripts/golden-avx2`).
 
 mod common;
 
-use common::{ok, root, trafficloop, without_timing};
+use common::{BIN, ok, root, without_timing};
 use sha2::{Digest, Sha256};
 use std::path::Path;
 
@@ -52,8 +57,36 @@ fn hash_of(out: &Path, file: &str) -> String {
     sha256(&bytes)
 }
 
-/// Whether `gemm` runs its AVX-512 kernels on this machine.
+/// The emulator command the binary runs under (`GOLDEN_EMULATOR`), if any.
+fn emulator() -> Option<Vec<String>> {
+    let cmd = std::env::var("GOLDEN_EMULATOR").ok()?;
+    let words: Vec<String> = cmd.split_whitespace().map(String::from).collect();
+    (!words.is_empty()).then_some(words)
+}
+
+/// Runs the binary (`GOLDEN_BIN`, else the test build's), under the
+/// emulator when there is one.
+fn trafficloop(args: &[&str]) -> std::process::Output {
+    let bin = std::env::var("GOLDEN_BIN").unwrap_or_else(|_| BIN.to_string());
+    let mut cmd = match emulator() {
+        Some(words) => {
+            let mut c = std::process::Command::new(&words[0]);
+            c.args(&words[1..]).arg(bin);
+            c
+        }
+        None => std::process::Command::new(bin),
+    };
+    cmd.args(args)
+        .output()
+        .expect("the trafficloop binary runs")
+}
+
+/// Whether `gemm` runs its AVX-512 kernels where the binary runs (never
+/// under the emulator, an AVX2 CPU).
 fn has_avx512() -> bool {
+    if emulator().is_some() {
+        return false;
+    }
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx512f")
@@ -107,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "0c468d0f4d3dbe91256b855c4365c182f4d1f4c4db9c52d28e79f5a5c7690511",
-            "9d9972e9a57e91cdc4513d8ec85440b0b88a9a5605fcef98f003c04dece971f2",
-            "7e8c5aae74ccd6050856fb9ce98e9617a3bfbb1eb3fea809be52115f6075b7cc",
-            "deb9fbe4739da80a44430cd889b118e8d2f8cc54d2890d5ed7d670f26b849e5f",
+            "60e318b0d8e754bbcbcf845c183cc0cd4e3cd32585cce3a24b949c3ddff22f1d",
+            "8c0d23e11d74f282a9c93e65d6207bdb1e65eefd803201854fa15706c9afb8c0",
+            "8dd8becf7f837f12b5e91f2e73008fbe1fa7a02d2a0d7c4012f3c32f71d0a68f",
+            "03a6c51afccc0567318cb696944f772a3a5a1d3a782eb1075a0374b24017873d",
         ]),
         hashes: [
-            "14771c9f622cb4fdbae64cf3b24aad07f431becd759067a58a60633db78a4ea8",
-            "2a5c855e19757ce3cb276cf046cc3f5bcd43ecf17a9dfd3c481df3809c71e439",
-            "7e8c5aae74ccd6050856fb9ce98e9617a3bfbb1eb3fea809be52115f6075b7cc",
-            "43c00dfc01bf5eea9210c08a9724ccf337a3ca46466d4d178b30279a2e589169",
+            "02d8949b129bc817db84e5f8ce02b3449a38603bdd4b5529ebf4f9ea664b9d39",
+            "e21b957dc1df6868e83c7fac1bf2082bb8079d452e2050789c0bb6f812f7816e",
+            "8dd8becf7f837f12b5e91f2e73008fbe1fa7a02d2a0d7c4012f3c32f71d0a68f",
+            "1de4e101e42783b793bb432b2ae22562f1f6b6a57f2b62f10d7c6acd7bbba3cd",
         ],
     });
 }

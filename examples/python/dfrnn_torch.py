@@ -559,6 +559,10 @@ class DfRnn(trafficloop.Predictor):
             raise ValueError(f"{weights}: not written by `trafficloop export-weights` (no trafficloop.format metadata)")
         self.cfg = json.loads(meta["trafficloop.config"])
         self.consts = json.loads(meta["trafficloop.features"])
+        # model.lane_projection: trafficloop redraws the modes on the lanes
+        # they follow, as it does for its own DF-RNN (Predictor.lane_projection).
+        projection = self.cfg.get("lane_projection", {})
+        self.lane_projection = projection["max_offset_m"] if projection.get("enabled") else None
         if smoother not in ("auto", "request", "own"):
             raise ValueError(f"smoother={smoother!r}: expected auto, request or own")
         self.smoother = smoother

@@ -4,6 +4,8 @@
 //!   by every predictor's input pipeline.
 //! - [`baselines`]: constant velocity, sampled constant velocity, lane
 //!   following, the oracle and a stationary predictor.
+//! - [`lane_projection`]: a forecast's modes moved onto the centerlines
+//!   they follow (DF-RNN's `model.lane_projection`).
 //! - [`python`]: predictors written in Python, in their own process.
 //! - [`registry`]: predictors by name, for `--predictor NAME`.
 #![warn(missing_docs)]
@@ -16,6 +18,7 @@ extern crate self as trafficloop_predictor;
 pub mod baselines;
 pub mod dfrnn;
 pub mod kalman;
+pub mod lane_projection;
 pub mod python;
 pub mod registry;
 

@@ -19,9 +19,17 @@ class Predictor:
     - ``frame``: ``"translate"`` (default; scene frame axes are the world's,
       origin at the focal agent's present position) or ``"focal-heading"``
       (x axis along the focal agent's heading).
+    - ``lane_projection``: ``None`` (default) or a distance in metres in
+      (0, 10]: trafficloop then redraws each returned mode that stays within
+      that distance of a centerline path the agent can reach from its lane on
+      that path (each point at its own arc length; the agent's present offset
+      from the lane decays as ``lane-follow``'s). Modes farther from every
+      path, pedestrians and agents no lane fits keep their points. DF-RNN's
+      ``model.lane_projection`` is the same step.
     """
 
     frame = "translate"
+    lane_projection = None
 
     def predict(self, batch: Batch) -> Union[Prediction, List[Prediction]]:
         """Forecasts every target of every scene of ``batch``.

@@ -128,8 +128,10 @@ def serve(predictor_target: str, options: Dict[str, str], proto_in, proto_out) -
         send_error(proto_out, e)
         return 1
     frame = getattr(predictor, "frame", "translate")
+    projection = getattr(predictor, "lane_projection", None)
     write_message(proto_out, "ready", {
         "protocol_version": PROTOCOL_VERSION, "frame": frame,
+        "lane_projection_max_offset_m": "" if projection is None else str(projection),
         "name": type(predictor).__name__, "package_version": __version__,
     })
     maps: Dict[int, MapView] = {}

@@ -7,6 +7,7 @@ pub mod eval;
 pub mod export;
 pub mod generate;
 pub mod merge;
+pub mod reconfigure;
 pub mod run;
 pub mod train;
 pub mod viz;

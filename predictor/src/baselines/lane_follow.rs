@@ -76,21 +76,25 @@ pub struct LaneFollow {
     pub config: LaneFollowConfig,
 }
 
+/// A centerline path an agent may follow: a branch from the lane it is on.
+#[derive(Debug, Clone)]
+pub struct LanePath {
+    /// The centerline from the agent's projection onto its lane onwards.
+    pub path: Polyline,
+    /// The agent's present offset from it (m, positive to the left).
+    pub lateral: f64,
+}
+
 /// One candidate branch: the path along it and its unnormalised weight.
 struct Branch {
-    path: Polyline,
-    lateral: f64,
+    lane: LanePath,
     weight: f64,
 }
 
-impl LaneFollow {
-    /// A lane-following forecaster producing up to `modes` modes.
-    pub fn new(kalman: KalmanConfig, modes: usize) -> Self {
-        Self {
-            kalman,
-            modes,
-            config: LaneFollowConfig::default(),
-        }
+impl LaneFollowConfig {
+    /// How far ahead (m) the agent's heading is compared with a branch.
+    fn lookahead_m(&self, now: &Present) -> f64 {
+        (now.speed * self.lookahead_s).max(self.min_lookahead_m)
     }
 
     /// Lanes the agent may be on: the best lane, plus lanes diverging from
@@ -101,11 +105,10 @@ impl LaneFollow {
         map: &Map,
         now: &Present,
     ) -> Vec<(LaneId, trafficloop_core::map::LanePosition)> {
-        let cfg = &self.config;
         let kinds = lane_kinds(now.kind);
-        let fits = |heading: f64| wrap_angle(heading - now.heading).abs() <= cfg.max_heading_diff;
+        let fits = |heading: f64| wrap_angle(heading - now.heading).abs() <= self.max_heading_diff;
         let Some((best, pos)) =
-            map.best_lane_for(&now.position, now.heading, cfg.search_radius, kinds)
+            map.best_lane_for(&now.position, now.heading, self.search_radius, kinds)
         else {
             return Vec::new();
         };
@@ -114,7 +117,7 @@ impl LaneFollow {
         }
         let preds = &map.lane(best).predecessors;
         let mut out = vec![(best, pos)];
-        for (id, p) in map.lanes_within(&now.position, cfg.search_radius) {
+        for (id, p) in map.lanes_within(&now.position, self.search_radius) {
             let lane = map.lane(id);
             let sibling = id != best && lane.predecessors.iter().any(|q| preds.contains(q));
             if sibling
@@ -128,27 +131,56 @@ impl LaneFollow {
         out
     }
 
+    /// Every centerline path reachable from the lanes the agent is on, each
+    /// at least `reach` metres long (or to a dead end), in the lane graph's
+    /// order; empty when no lane fits the agent.
+    pub fn lane_paths(&self, map: &Map, now: &Present, reach: f64) -> Vec<LanePath> {
+        let reach = reach.max(self.lookahead_m(now));
+        self.start_lanes(map, now)
+            .into_iter()
+            .flat_map(|(start, pos)| {
+                map.reachable_sequences(start, pos.s, reach)
+                    .into_iter()
+                    .map(move |seq| LanePath {
+                        path: sequence_path(map, &seq),
+                        lateral: pos.lateral,
+                    })
+            })
+            .collect()
+    }
+
+    /// Rate (1/s) at which the lateral offset decays: `1 / lateral_decay_s`,
+    /// slowed proportionally below 1 m/s so a standing agent does not slide.
+    pub fn lateral_decay_rate(&self, speed: f64) -> f64 {
+        speed.min(1.0) / self.lateral_decay_s
+    }
+}
+
+impl LaneFollow {
+    /// A lane-following forecaster producing up to `modes` modes.
+    pub fn new(kalman: KalmanConfig, modes: usize) -> Self {
+        Self {
+            kalman,
+            modes,
+            config: LaneFollowConfig::default(),
+        }
+    }
+
     fn branches(&self, map: &Map, now: &Present, reach: f64) -> Vec<Branch> {
         let cfg = &self.config;
-        let lookahead = (now.speed * cfg.lookahead_s).max(cfg.min_lookahead_m);
+        let lookahead = cfg.lookahead_m(now);
         let turn = (now.yaw_rate() * cfg.lookahead_s)
             .clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
         let expected = now.heading + turn;
-        let mut out = Vec::new();
-        for (start, pos) in self.start_lanes(map, now) {
-            for seq in map.reachable_sequences(start, pos.s, reach.max(lookahead)) {
-                let path = sequence_path(map, &seq);
-                let (_, ahead) = path.at(lookahead);
+        cfg.lane_paths(map, now, reach)
+            .into_iter()
+            .map(|lane| {
+                let (_, ahead) = lane.path.at(lookahead);
                 let weight =
                     (cfg.heading_concentration * (wrap_angle(ahead - expected).cos() - 1.0)).exp();
-                out.push(Branch {
-                    path,
-                    lateral: pos.lateral,
-                    weight,
-                });
-            }
-        }
-        out
+                Branch { lane, weight }
+            })
+            .collect()
     }
 
     fn forecast_one(&self, request: &ForecastRequest<'_>, k: usize, now: Present) -> Forecast {
@@ -177,15 +209,15 @@ impl LaneFollow {
                 }
             })
             .collect();
-        let decay_rate = (now.speed / 1.0).min(1.0) / self.config.lateral_decay_s;
+        let decay_rate = self.config.lateral_decay_rate(now.speed);
         let modes = branches
             .iter()
             .map(|b| {
                 (1..=horizon)
                     .map(|t| {
                         let time = t as f64 * scene.dt;
-                        let lateral = b.lateral * (-time * decay_rate).exp();
-                        along(&b.path, now.speed * time, lateral)
+                        let lateral = b.lane.lateral * (-time * decay_rate).exp();
+                        along(&b.lane.path, now.speed * time, lateral)
                     })
                     .collect()
             })
@@ -224,7 +256,7 @@ fn sequence_path(map: &Map, seq: &LaneSequence) -> Polyline {
 
 /// The point `s` metres along `path` (straight on past its end), shifted
 /// `lateral` metres to the left of it.
-fn along(path: &Polyline, s: f64, lateral: f64) -> P2 {
+pub fn along(path: &Polyline, s: f64, lateral: f64) -> P2 {
     let len = path.length();
     let (mut point, heading) = path.at(s);
     if s > len {

@@ -53,7 +53,7 @@ pub struct Checkpoint {
     pub optimizer: Vec<u8>,
 }
 
-/// `[model]` fields that shape the inputs but no weight: a checkpoint
+/// `[model]` fields that shape the inputs or outputs but no weight: a checkpoint
 /// fine-tunes (`trafficloop train --init`) under other values of these.
 pub const INPUT_SETTINGS: &[&str] = &[
     "discount_lambda_m",
@@ -64,6 +64,7 @@ pub const INPUT_SETTINGS: &[&str] = &[
     "polyline_spacing_m",
     "max_polylines",
     "max_agents",
+    "lane_projection",
 ];
 
 /// A checkpoint that cannot be written, read or used.

@@ -155,6 +155,10 @@ pub struct ModelConfig {
     pub lane_relation: bool,
     /// Kalman smoother of the observed tracks (constant acceleration + RTS, ours; see `crate::kalman`).
     pub smoother: crate::kalman::KalmanConfig,
+    /// The forecaster moves each mode that follows a lane onto its
+    /// centerline (ours: off; `crate::lane_projection`). No weight depends on
+    /// it; the network is trained on, and outputs, the unprojected modes.
+    pub lane_projection: crate::lane_projection::LaneProjectionConfig,
     /// Table II ablations that change the network.
     pub ablation: Ablation,
 }
@@ -189,6 +193,7 @@ impl Default for ModelConfig {
             rotate_to_anchor: false,
             lane_relation: false,
             smoother: crate::kalman::KalmanConfig::default(),
+            lane_projection: Default::default(),
             ablation: Ablation::default(),
         }
     }
@@ -751,6 +756,12 @@ impl ModelConfig {
             "m/s; ours: 10",
         )?;
         positive_in("model.log_std_limit", self.log_std_limit, 20.0, "ours: 6")?;
+        positive_in(
+            "model.lane_projection.max_offset_m",
+            self.lane_projection.max_offset_m,
+            10.0,
+            "ours: 2 m",
+        )?;
         Ok(())
     }
 

@@ -10,6 +10,9 @@
 //! (all groups one batch; each group alone) for the equivalence test
 //! (`tests/dfrnn_batched.rs`: the same forecasts to 1e-5 m).
 //!
+//! With `model.lane_projection` on, each mode that follows a lane is then
+//! redrawn on the lane's centerline (`crate::lane_projection`).
+//!
 //! A model forecasts at most the horizon it was trained for (its
 //! `ModelConfig::fut_steps`); a longer one is refused (`BadInput`) rather
 //! than extrapolated by a decoder never trained past it. Shorter horizons
@@ -270,6 +273,9 @@ impl DfRnn {
                 ),
             });
         }
+        let cfg = &self.model.cfg;
+        cfg.lane_projection
+            .project_all(scene, &cfg.smoother, &mut out)?;
         Ok(out)
     }
 

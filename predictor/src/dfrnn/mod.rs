@@ -35,7 +35,7 @@ pub(crate) mod test_support;
 
 /// The burn device type (Flex CPU by default; CUDA/wgpu behind burn features).
 pub use burn::tensor::Device;
-pub use checkpoint::{Checkpoint, CheckpointError};
+pub use checkpoint::{Checkpoint, CheckpointError, INPUT_SETTINGS};
 pub use config::{Ablation, DfRnnConfig, ModelConfig, TrainConfig};
 pub use forecaster::DfRnn;
 pub use nn::model::{DfRnnModel, Net, Prediction};

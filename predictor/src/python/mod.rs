@@ -156,8 +156,14 @@ impl Server {
                 )),
                 CallError::Dead(m) => ForecastError::Failed(format!("{DEAD}{}: {m}", s.name())),
             })?;
-            reply::decode_prediction(&reply, &framed)
-                .map_err(|e| ForecastError::Failed(format!("{}: bad prediction: {e}", s.name())))
+            let mut out = reply::decode_prediction(&reply, &framed)
+                .map_err(|e| ForecastError::Failed(format!("{}: bad prediction: {e}", s.name())))?;
+            if s.lane_projection.enabled {
+                for (forecasts, r) in out.iter_mut().zip(requests) {
+                    s.lane_projection.project_all(r.scene, kalman, forecasts)?;
+                }
+            }
+            Ok(out)
         })
     }
 }

@@ -11,6 +11,7 @@ use super::frame::FrameMode;
 use super::request::MapCache;
 use super::spec::PythonSpec;
 use super::wire::{Message, ReadError, read_message, write_bytes};
+use crate::lane_projection::LaneProjectionConfig;
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -41,6 +42,9 @@ pub struct Session {
     pub maps: MapCache,
     /// The frame the predictor asked for.
     pub frame: FrameMode,
+    /// Whether its modes are moved onto the lanes they follow (its class
+    /// attribute `lane_projection`: the largest offset in m, or `None`).
+    pub lane_projection: LaneProjectionConfig,
     /// Call time limit.
     timeout: Duration,
     python: PathBuf,
@@ -90,6 +94,7 @@ impl Session {
             stderr: tail,
             maps: MapCache::default(),
             frame: FrameMode::Translate,
+            lane_projection: LaneProjectionConfig::default(),
             timeout,
             python: python.to_path_buf(),
             name: spec.name.clone(),
@@ -112,6 +117,8 @@ impl Session {
             s.kill();
             return Err(CallError::Dead(msg));
         }
+        s.lane_projection = lane_projection(ready.field("lane_projection_max_offset_m"))
+            .map_err(CallError::Dead)?;
         let frame = ready.field("frame").unwrap_or("translate").to_string();
         s.frame = FrameMode::parse(&frame).ok_or_else(|| {
             CallError::Dead(format!(
@@ -284,4 +291,22 @@ fn missing_module_hint(stderr: &str, python: &Path) -> Option<String> {
         }
     }
     None
+}
+
+/// The projection a predictor's `ready` asks for: none when the field is
+/// absent or empty, else on with that largest offset (m).
+fn lane_projection(field: Option<&str>) -> Result<LaneProjectionConfig, String> {
+    let off = LaneProjectionConfig::default();
+    let Some(text) = field.filter(|t| !t.is_empty()) else {
+        return Ok(off);
+    };
+    match text.parse::<f64>() {
+        Ok(d) if d > 0.0 && d <= 10.0 => Ok(LaneProjectionConfig {
+            enabled: true,
+            max_offset_m: d,
+        }),
+        _ => Err(format!(
+            "its class declares lane_projection = {text}; expected None or the largest offset in metres, a number in (0, 10] (e.g. 2.0)"
+        )),
+    }
 }

@@ -1,0 +1,453 @@
+//! Lane projection: a forecast's modes moved onto the lane centerlines they
+//! follow. A learned predictor decides where along the road an agent gets
+//! to (its speed profile, which branch it takes); the map knows the road's
+//! geometry to the centimetre. Each mode that stays within
+//! [`LaneProjectionConfig::max_offset_m`] of one of the centerline paths the
+//! agent can reach from its lane (`lane-follow`'s branches) is redrawn on
+//! that path: every point at its own arc length along it, at the agent's
+//! present lateral offset decaying as `lane-follow`'s does. A mode that
+//! leaves every path by more (a lane change, a turn into a driveway, an
+//! agent off the lane graph) keeps its points, as do pedestrians and agents
+//! that no lane fits. Probabilities and standard deviations are kept.
+//!
+//! DF-RNN turns it on with `model.lane_projection`; a Python predictor with
+//! its class attribute `lane_projection` (the largest offset in m).
+
+use crate::baselines::LaneFollowConfig;
+use crate::baselines::history::{Present, present_state};
+use crate::kalman::KalmanConfig;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use trafficloop_core::{AgentKind, Forecast, ForecastError, Map, P2, Polyline, Scene, V2};
+
+/// Settings of the lane projection (off by default: a checkpoint turns it on).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LaneProjectionConfig {
+    /// Project the modes (ours: off).
+    pub enabled: bool,
+    /// A mode is projected onto a path only if none of its points is
+    /// farther than this (m) from where the projection puts it (ours: 2 m,
+    /// past half of a 3.5 m lane, short of a lane change's 3.5 m).
+    pub max_offset_m: f64,
+}
+
+impl Default for LaneProjectionConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            max_offset_m: 2.0,
+        }
+    }
+}
+
+/// Where a mode lands on one path, and how far it had to move.
+struct Fit {
+    points: Vec<P2>,
+    largest: f64,
+    total: f64,
+}
+
+impl LaneProjectionConfig {
+    /// Projects every mode of `forecast` (of the agent whose present state
+    /// is `now`, with steps `dt` apart) that fits a path of `map`;
+    /// `lanes` says which lanes the agent is on (`lane-follow`'s rules).
+    pub fn project(
+        &self,
+        map: &Map,
+        lanes: &LaneFollowConfig,
+        now: &Present,
+        dt: f64,
+        forecast: &mut Forecast,
+    ) {
+        if !self.enabled || now.kind == AgentKind::Pedestrian {
+            return;
+        }
+        let reach = forecast
+            .modes
+            .iter()
+            .map(|m| travelled(now.position, m))
+            .fold(0.0, f64::max)
+            + self.max_offset_m;
+        let paths = lanes.lane_paths(map, now, reach);
+        if paths.is_empty() {
+            return;
+        }
+        let decay = lanes.lateral_decay_rate(now.speed);
+        for mode in &mut forecast.modes {
+            let best = paths
+                .iter()
+                .map(|lane| fit(mode, lane, decay, dt))
+                .filter(|f| f.largest <= self.max_offset_m)
+                .min_by(|a, b| a.total.total_cmp(&b.total));
+            if let Some(best) = best {
+                *mode = best.points;
+            }
+        }
+    }
+}
+
+impl LaneProjectionConfig {
+    /// [`LaneProjectionConfig::project`] on every forecast of `scene`'s
+    /// agents (their present state smoothed by `kalman`), in parallel.
+    pub fn project_all(
+        &self,
+        scene: &Scene,
+        kalman: &KalmanConfig,
+        forecasts: &mut [Forecast],
+    ) -> Result<(), ForecastError> {
+        if !self.enabled {
+            return Ok(());
+        }
+        let lanes = LaneFollowConfig::default();
+        forecasts.par_iter_mut().try_for_each(|f| {
+            let now = present_state(scene, f.agent, kalman)?;
+            self.project(&scene.map, &lanes, &now, scene.dt, f);
+            Ok(())
+        })
+    }
+}
+
+/// Where `p` is along `path` (m), measured between the lines that bisect
+/// the path's corners: unlike the closest point's, this arc length moves
+/// continuously with `p` on the inside of a bend too, so forecasts a
+/// hair apart stay a hair apart once projected. Past the path's end the
+/// road is taken to go straight on; before its start, it starts there.
+fn arc_length(path: &Polyline, p: &P2) -> f64 {
+    let hint = path.project(p);
+    let pts = path.points();
+    let last = pts.len() - 2;
+    let lo = hint.segment.saturating_sub(1);
+    let hi = (hint.segment + 1).min(last);
+    let mut best: Option<(f64, f64)> = None;
+    for i in lo..=hi {
+        let Some((t, off)) = between_bisectors(path, i, p) else {
+            continue;
+        };
+        let (start, len) = (
+            path.cumulative()[i],
+            path.cumulative()[i + 1] - path.cumulative()[i],
+        );
+        let s = if (t > 1.0 && i == last) || (t < 0.0 && i == 0) {
+            // Beyond an end, along the straight line the end segment continues.
+            let dir = (pts[i + 1] - pts[i]) / len;
+            start + (p - pts[i]).dot(&dir)
+        } else if (0.0..=1.0).contains(&t) {
+            start + t * len
+        } else {
+            continue;
+        };
+        if best.is_none_or(|(_, d)| off < d) {
+            best = Some((s, off));
+        }
+    }
+    best.map_or(hint.arc_length, |(s, _)| s.max(0.0))
+}
+
+/// On segment `i` of `path`, the parameter `t` (0 at its start, 1 at its
+/// end) of the line through `p` that interpolates the corner bisectors at
+/// the segment's two ends, and `p`'s distance from the segment along it.
+fn between_bisectors(path: &Polyline, i: usize, p: &P2) -> Option<(f64, f64)> {
+    let pts = path.points();
+    let (a, d) = (pts[i], pts[i + 1] - pts[i]);
+    let (na, nb) = (corner_normal(pts, i), corner_normal(pts, i + 1));
+    let cross = |u: V2, v: V2| u.x * v.y - u.y * v.x;
+    let q = p - a;
+    let dn = nb - na;
+    // cross(q - t d, na + t dn) = 0: a quadratic in t.
+    let (qa, qb, qc) = (-cross(d, dn), cross(q, dn) - cross(d, na), cross(q, na));
+    let t = if qa.abs() < 1e-12 * qb.abs().max(1e-300) {
+        -qc / qb
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc < 0.0 {
+            return None;
+        }
+        let r = disc.sqrt();
+        // Of the two roots, the one nearer the segment.
+        let (t1, t2) = ((-qb + r) / (2.0 * qa), (-qb - r) / (2.0 * qa));
+        if (t1 - 0.5).abs() <= (t2 - 0.5).abs() {
+            t1
+        } else {
+            t2
+        }
+    };
+    t.is_finite().then(|| (t, (q - d * t).norm()))
+}
+
+/// Unit normal (to the left) bisecting the corner at vertex `i`; at an
+/// end, or where the path doubles back, the adjacent segment's normal.
+fn corner_normal(pts: &[P2], i: usize) -> V2 {
+    let left = |k: usize| {
+        let d = (pts[k + 1] - pts[k]).normalize();
+        V2::new(-d.y, d.x)
+    };
+    let n = pts.len();
+    if i == 0 {
+        return left(0);
+    }
+    if i == n - 1 {
+        return left(n - 2);
+    }
+    let sum = left(i - 1) + left(i);
+    if sum.norm() < 1e-6 {
+        left(i)
+    } else {
+        sum.normalize()
+    }
+}
+
+/// Length (m) of the polyline from `start` through `mode`'s points.
+fn travelled(start: P2, mode: &[P2]) -> f64 {
+    let mut at = start;
+    let mut sum = 0.0;
+    for p in mode {
+        sum += (p - at).norm();
+        at = *p;
+    }
+    sum
+}
+
+/// `mode` redrawn on `lane`: each point at its projection's arc length, at
+/// the agent's lateral offset decayed to that step.
+fn fit(mode: &[P2], lane: &crate::baselines::LanePath, decay: f64, dt: f64) -> Fit {
+    let mut out = Fit {
+        points: Vec::with_capacity(mode.len()),
+        largest: 0.0,
+        total: 0.0,
+    };
+    for (t, p) in mode.iter().enumerate() {
+        let lateral = lane.lateral * (-((t + 1) as f64) * dt * decay).exp();
+        let s = arc_length(&lane.path, p);
+        let q = crate::baselines::along(&lane.path, s, lateral);
+        let moved = (p - q).norm();
+        out.largest = out.largest.max(moved);
+        out.total += moved;
+        out.points.push(q);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trafficloop_core::geom::unit;
+    use trafficloop_core::map::LaneSpec;
+    use trafficloop_core::{AgentId, LaneId, LaneKind, MapSpec, Polyline};
+
+    const DT: f64 = 0.1;
+
+    fn lane(points: Vec<P2>, successors: Vec<u32>, predecessors: Vec<u32>) -> LaneSpec {
+        LaneSpec {
+            centerline: points,
+            width: 3.5,
+            speed_limit: 15.0,
+            kind: LaneKind::Vehicle,
+            is_intersection: false,
+            predecessors: predecessors.into_iter().map(LaneId).collect(),
+            successors: successors.into_iter().map(LaneId).collect(),
+            left: None,
+            right: None,
+        }
+    }
+
+    /// From (50, 0) eastwards: a 40 m arc turning `sign` * 30 degrees, then 40 m straight.
+    fn branch(sign: f64) -> Vec<P2> {
+        let centre = P2::new(50.0, sign * 40.0);
+        let mut pts: Vec<P2> = (0..=24)
+            .map(|i| {
+                let a = 30f64.to_radians() * i as f64 / 24.0;
+                centre + V2::new(a.sin(), -sign * a.cos()) * 40.0
+            })
+            .collect();
+        let end = *pts.last().unwrap();
+        pts.push(end + unit(sign * 30f64.to_radians()) * 40.0);
+        pts
+    }
+
+    /// Lane 0 from (0, 0) to (50, 0), then lane 1 bending left, lane 2 right.
+    fn y_junction() -> Map {
+        Map::build(MapSpec {
+            name: "y".into(),
+            lanes: vec![
+                lane(
+                    vec![P2::new(0.0, 0.0), P2::new(50.0, 0.0)],
+                    vec![1, 2],
+                    vec![],
+                ),
+                lane(branch(1.0), vec![], vec![0]),
+                lane(branch(-1.0), vec![], vec![0]),
+            ],
+            ..MapSpec::default()
+        })
+        .unwrap()
+    }
+
+    fn present(kind: AgentKind, position: P2, speed: f64) -> Present {
+        Present {
+            id: AgentId(1),
+            kind,
+            position,
+            velocity: V2::new(speed, 0.0),
+            acceleration: V2::zeros(),
+            heading: 0.0,
+            speed,
+        }
+    }
+
+    /// The centerline of lane 0 followed by lane `then`.
+    fn path(map: &Map, then: u32) -> Polyline {
+        let mut pts = map.lane(LaneId(0)).centerline.points().to_vec();
+        pts.extend_from_slice(map.lane(LaneId(then)).centerline.points());
+        Polyline::new(pts).unwrap()
+    }
+
+    /// 30 steps along `path` from arc length `s0` at `speed`, `lateral` to its left.
+    fn along_path(path: &Polyline, s0: f64, speed: f64, lateral: impl Fn(usize) -> f64) -> Vec<P2> {
+        (1..=30)
+            .map(|t| crate::baselines::along(path, s0 + speed * t as f64 * DT, lateral(t)))
+            .collect()
+    }
+
+    fn projected(kind: AgentKind, start: P2, mode: Vec<P2>) -> Vec<P2> {
+        let map = y_junction();
+        let cfg = LaneProjectionConfig {
+            enabled: true,
+            ..Default::default()
+        };
+        let mut f = Forecast::single(AgentId(1), mode);
+        let now = present(kind, start, 12.0);
+        cfg.project(&map, &LaneFollowConfig::default(), &now, DT, &mut f);
+        f.modes.pop().unwrap()
+    }
+
+    fn largest_offset(path: &Polyline, mode: &[P2]) -> f64 {
+        mode.iter()
+            .map(|p| path.project(p).distance)
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_mode_near_a_branch_is_redrawn_on_its_centerline_where_it_was_along_it() {
+        let map = y_junction();
+        for then in [1, 2] {
+            let road = path(&map, then);
+            // Wobbling up to 1.2 m off the branch it takes.
+            let mode = along_path(&road, 30.0, 12.0, |t| 1.2 * (t as f64 * 0.7).sin());
+            let out = projected(AgentKind::Vehicle, P2::new(30.0, 0.0), mode.clone());
+            assert!(largest_offset(&road, &out) < 1e-9, "branch {then}: {out:?}");
+            // Drawn 1.2 m off segments that turn 1.25 degrees at each corner,
+            // a point's arc length moves by at most 1.2 m x 1.25 degrees.
+            for (t, p) in out.iter().enumerate() {
+                let want = 30.0 + 12.0 * (t + 1) as f64 * DT;
+                let got = road.project(p).arc_length;
+                assert!(
+                    (got - want).abs() < 0.03,
+                    "branch {then} step {t}: {got} against {want}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_present_offset_from_the_lane_decays_as_lane_follow_s() {
+        let map = y_junction();
+        let road = path(&map, 1);
+        let mode = along_path(&road, 30.0, 12.0, |_| 0.0);
+        let out = projected(AgentKind::Vehicle, P2::new(30.0, 1.0), mode);
+        let rate = LaneFollowConfig::default().lateral_decay_rate(12.0);
+        for (t, p) in out.iter().enumerate() {
+            let want = (-((t + 1) as f64) * DT * rate).exp();
+            let got = road.project(p).lateral;
+            assert!(
+                (got - want).abs() < 1e-9,
+                "step {t}: lateral {got}, want {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_mode_that_leaves_every_path_keeps_its_points() {
+        let map = y_junction();
+        let road = path(&map, 1);
+        // A lane change: 3.5 m to the left over the horizon.
+        let change = along_path(&road, 30.0, 12.0, |t| 3.5 * t as f64 / 30.0);
+        assert_eq!(
+            projected(AgentKind::Vehicle, P2::new(30.0, 0.0), change.clone()),
+            change
+        );
+        // Straight on between the two branches: 3 m from each at the end.
+        let between: Vec<P2> = (1..=30)
+            .map(|t| P2::new(30.0 + 1.2 * t as f64, 0.0))
+            .collect();
+        assert_eq!(
+            projected(AgentKind::Vehicle, P2::new(30.0, 0.0), between.clone()),
+            between
+        );
+    }
+
+    #[test]
+    fn pedestrians_agents_off_the_lanes_and_a_disabled_projection_change_nothing() {
+        let map = y_junction();
+        let road = path(&map, 1);
+        let mode = along_path(&road, 30.0, 12.0, |_| 0.5);
+        for (kind, at) in [
+            (AgentKind::Pedestrian, P2::new(30.0, 0.0)),
+            (AgentKind::Vehicle, P2::new(30.0, 20.0)),
+        ] {
+            assert_eq!(projected(kind, at, mode.clone()), mode, "{kind:?} at {at}");
+        }
+        let mut f = Forecast::single(AgentId(1), mode.clone());
+        let now = present(AgentKind::Vehicle, P2::new(30.0, 0.0), 12.0);
+        LaneProjectionConfig::default().project(
+            &map,
+            &LaneFollowConfig::default(),
+            &now,
+            DT,
+            &mut f,
+        );
+        assert_eq!(f.modes[0], mode);
+    }
+
+    #[test]
+    fn the_arc_length_moves_continuously_on_the_inside_of_a_corner() {
+        // A right-angle left turn at (10, 0); (9, 1) lies on its bisector.
+        let path = Polyline::new(vec![
+            P2::new(0.0, 0.0),
+            P2::new(5.0, 0.0),
+            P2::new(10.0, 0.0),
+            P2::new(10.0, 10.0),
+        ])
+        .unwrap();
+        let (a, b) = (P2::new(9.0 - 1e-4, 1.0), P2::new(9.0, 1.0 + 1e-4));
+        let closest = (path.project(&a).arc_length - path.project(&b).arc_length).abs();
+        assert!(
+            closest > 1.9,
+            "the closest point jumps across the bisector ({closest} m)"
+        );
+        let (sa, sb) = (arc_length(&path, &a), arc_length(&path, &b));
+        assert!((sa - sb).abs() < 3e-4, "{sa} against {sb}");
+        assert!(
+            (sa - 10.0).abs() < 3e-4,
+            "{sa}: near the bisector, at the corner"
+        );
+        // Mid-segment, on the outside and past either end.
+        assert!((arc_length(&path, &P2::new(3.0, -1.5)) - 3.0).abs() < 1e-9);
+        assert!((arc_length(&path, &P2::new(11.0, 13.0)) - 23.0).abs() < 1e-9);
+        assert_eq!(arc_length(&path, &P2::new(-3.0, 0.5)), 0.0);
+    }
+
+    #[test]
+    fn past_a_dead_end_the_road_goes_straight_on() {
+        let map = y_junction();
+        let road = path(&map, 1);
+        // Starts 20 m before the end of lane 1 and runs 36 m.
+        let s0 = road.length() - 20.0;
+        let (start, heading) = road.at(s0);
+        let mode = along_path(&road, s0, 12.0, |_| 0.6);
+        let out = projected(AgentKind::Vehicle, start, mode);
+        let last = out.last().unwrap();
+        let want = road.at(road.length()).0 + unit(heading) * 16.0;
+        assert!((last - want).norm() < 1e-9, "{last} against {want}");
+    }
+}
