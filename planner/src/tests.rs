@@ -1,20 +1,14 @@
 use super::*;
 use trafficloop_core::agent::{AgentId, AgentKind, Maneuver};
 use trafficloop_core::geom::V2;
-use trafficloop_core::map::{LaneKind, LaneSpec, MapSpec};
+use trafficloop_core::map::{LaneSpec, MapSpec};
 
 /// Two parallel 300 m lanes heading +x; lane 0 right (y = 0), lane 1 left (y = 3.5).
 fn two_lane_road() -> Map {
     let lane = |y: f64, left, right| LaneSpec {
-        centerline: vec![P2::new(0.0, y), P2::new(300.0, y)],
-        width: 3.5,
-        speed_limit: 15.0,
-        kind: LaneKind::Vehicle,
-        is_intersection: false,
-        predecessors: vec![],
-        successors: vec![],
         left,
         right,
+        ..LaneSpec::vehicle(vec![P2::new(0.0, y), P2::new(300.0, y)])
     };
     Map::build(MapSpec {
         name: "road".into(),

@@ -233,21 +233,15 @@ mod tests {
     use super::*;
     use trafficloop_core::geom::unit;
     use trafficloop_core::map::LaneSpec;
-    use trafficloop_core::{AgentId, LaneId, LaneKind, MapSpec, Polyline};
+    use trafficloop_core::{AgentId, LaneId, MapSpec, Polyline};
 
     const DT: f64 = 0.1;
 
     fn lane(points: Vec<P2>, successors: Vec<u32>, predecessors: Vec<u32>) -> LaneSpec {
         LaneSpec {
-            centerline: points,
-            width: 3.5,
-            speed_limit: 15.0,
-            kind: LaneKind::Vehicle,
-            is_intersection: false,
             predecessors: predecessors.into_iter().map(LaneId).collect(),
             successors: successors.into_iter().map(LaneId).collect(),
-            left: None,
-            right: None,
+            ..LaneSpec::vehicle(points)
         }
     }
 

@@ -7,7 +7,7 @@ use trafficloop_core::geom::{heading_of, unit};
 use trafficloop_core::map::LaneSpec;
 use trafficloop_core::{
     AgentId, AgentKind, AgentState, Forecast, ForecastError, ForecastRequest, Forecaster, LaneId,
-    LaneKind, Map, MapSpec, P2, Polyline, Scene, Track, V2,
+    Map, MapSpec, P2, Polyline, Scene, Track, V2,
 };
 use trafficloop_predictor::KalmanConfig;
 use trafficloop_predictor::baselines::{
@@ -21,15 +21,9 @@ const FUT: usize = 30;
 
 fn lane(points: Vec<P2>, predecessors: Vec<u32>, successors: Vec<u32>) -> LaneSpec {
     LaneSpec {
-        centerline: points,
-        width: 3.5,
-        speed_limit: 15.0,
-        kind: LaneKind::Vehicle,
-        is_intersection: false,
         predecessors: predecessors.into_iter().map(LaneId).collect(),
         successors: successors.into_iter().map(LaneId).collect(),
-        left: None,
-        right: None,
+        ..LaneSpec::vehicle(points)
     }
 }
 

@@ -76,6 +76,25 @@ pub struct LaneSpec {
     pub right: Option<LaneId>,
 }
 
+impl LaneSpec {
+    /// A 3.5 m vehicle lane at 15 m/s along `centerline`, outside junctions,
+    /// linked to nothing: the lane hand-built maps start from (set the rest
+    /// with `LaneSpec { successors, ..LaneSpec::vehicle(points) }`).
+    pub fn vehicle(centerline: Vec<P2>) -> Self {
+        Self {
+            centerline,
+            width: 3.5,
+            speed_limit: 15.0,
+            kind: LaneKind::Vehicle,
+            is_intersection: false,
+            predecessors: Vec::new(),
+            successors: Vec::new(),
+            left: None,
+            right: None,
+        }
+    }
+}
+
 /// A queryable lane map. Immutable once built; share it with `Arc`.
 #[derive(Debug, Clone)]
 pub struct Map {
