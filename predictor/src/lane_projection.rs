@@ -16,7 +16,6 @@
 use crate::baselines::LaneFollowConfig;
 use crate::baselines::history::{Present, present_state};
 use crate::kalman::KalmanConfig;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use trafficloop_core::{AgentKind, Forecast, ForecastError, Map, P2, Polyline, Scene, V2};
 
@@ -41,10 +40,9 @@ impl Default for LaneProjectionConfig {
     }
 }
 
-/// Where a mode lands on one path, and how far it had to move.
+/// Where a mode lands on one path, and how far its points moved in all.
 struct Fit {
     points: Vec<P2>,
-    largest: f64,
     total: f64,
 }
 
@@ -77,8 +75,7 @@ impl LaneProjectionConfig {
         for mode in &mut forecast.modes {
             let best = paths
                 .iter()
-                .map(|lane| fit(mode, lane, decay, dt))
-                .filter(|f| f.largest <= self.max_offset_m)
+                .filter_map(|lane| fit(mode, lane, decay, dt, self.max_offset_m))
                 .min_by(|a, b| a.total.total_cmp(&b.total));
             if let Some(best) = best {
                 *mode = best.points;
@@ -89,7 +86,9 @@ impl LaneProjectionConfig {
 
 impl LaneProjectionConfig {
     /// [`LaneProjectionConfig::project`] on every forecast of `scene`'s
-    /// agents (their present state smoothed by `kalman`), in parallel.
+    /// agents (their present state smoothed by `kalman`). On one thread: on
+    /// the rayon pool it was no faster in the loop bench and slowed the
+    /// single-threaded predictor timed after it by 10-20%.
     pub fn project_all(
         &self,
         scene: &Scene,
@@ -100,7 +99,7 @@ impl LaneProjectionConfig {
             return Ok(());
         }
         let lanes = LaneFollowConfig::default();
-        forecasts.par_iter_mut().try_for_each(|f| {
+        forecasts.iter_mut().try_for_each(|f| {
             let now = present_state(scene, f.agent, kalman)?;
             self.project(&scene.map, &lanes, &now, scene.dt, f);
             Ok(())
@@ -209,23 +208,37 @@ fn travelled(start: P2, mode: &[P2]) -> f64 {
 }
 
 /// `mode` redrawn on `lane`: each point at its projection's arc length, at
-/// the agent's lateral offset decayed to that step.
-fn fit(mode: &[P2], lane: &crate::baselines::LanePath, decay: f64, dt: f64) -> Fit {
+/// the agent's lateral offset decayed to that step; `None` when a point
+/// would move by more than `max_offset` (the final point, which tells the
+/// branches apart, is tried first).
+fn fit(
+    mode: &[P2],
+    lane: &crate::baselines::LanePath,
+    decay: f64,
+    dt: f64,
+    max_offset: f64,
+) -> Option<Fit> {
+    let redraw = |t: usize| {
+        let lateral = lane.lateral * (-((t + 1) as f64) * dt * decay).exp();
+        let q = crate::baselines::along(&lane.path, arc_length(&lane.path, &mode[t]), lateral);
+        let moved = (mode[t] - q).norm();
+        (moved <= max_offset).then_some((q, moved))
+    };
+    let last = redraw(mode.len().checked_sub(1)?)?;
     let mut out = Fit {
         points: Vec::with_capacity(mode.len()),
-        largest: 0.0,
         total: 0.0,
     };
-    for (t, p) in mode.iter().enumerate() {
-        let lateral = lane.lateral * (-((t + 1) as f64) * dt * decay).exp();
-        let s = arc_length(&lane.path, p);
-        let q = crate::baselines::along(&lane.path, s, lateral);
-        let moved = (p - q).norm();
-        out.largest = out.largest.max(moved);
+    for t in 0..mode.len() {
+        let (q, moved) = if t + 1 == mode.len() {
+            last
+        } else {
+            redraw(t)?
+        };
         out.total += moved;
         out.points.push(q);
     }
-    out
+    Some(out)
 }
 
 #[cfg(test)]
