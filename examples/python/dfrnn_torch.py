@@ -25,7 +25,12 @@ computation of ``predictor/src/dfrnn`` step for step:
   mixture head, velocity integration);
 - ``forecaster.rs`` again: probabilities are the softmax of the
   time-averaged mode logits, the most probable ``K`` modes are kept and
-  renormalised.
+  renormalised;
+- ``lane_projection.rs``: with ``model.lane_projection`` on (the shipped
+  checkpoint), trafficloop itself redraws the modes that follow a lane on
+  its centerline, as it does for its own DF-RNN: the class sets its
+  ``lane_projection`` attribute from the weights' config, so the port
+  returns the network's modes and the projection is the same code.
 
 All input scenes of a request (every group of every scene) go through one
 forward pass. Only torch and numpy are needed: the weights file is parsed
