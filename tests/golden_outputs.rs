@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "60e318b0d8e754bbcbcf845c183cc0cd4e3cd32585cce3a24b949c3ddff22f1d",
-            "8c0d23e11d74f282a9c93e65d6207bdb1e65eefd803201854fa15706c9afb8c0",
+            "9e6428815f16fca0699b845f840e2ea47b6d1dbb04ecc13ed72349c6b1c2bd73",
+            "5bf657054046d5708ec1e55400b935229aadf934b769c255480307d0eb63fca1",
             "8dd8becf7f837f12b5e91f2e73008fbe1fa7a02d2a0d7c4012f3c32f71d0a68f",
-            "03a6c51afccc0567318cb696944f772a3a5a1d3a782eb1075a0374b24017873d",
+            "288acabae09542c8c425e971d0e9dc7a546ffad5431a98b8200b4e54ad51aa50",
         ]),
         hashes: [
-            "02d8949b129bc817db84e5f8ce02b3449a38603bdd4b5529ebf4f9ea664b9d39",
-            "e21b957dc1df6868e83c7fac1bf2082bb8079d452e2050789c0bb6f812f7816e",
+            "d69cd4ef943aed8325c7b3630316710e8bacb94c4f1c7d173ffbf2dafe1b69d4",
+            "54c8e30d9908d0fe521f008b4c3be7944e2f29d2623e9ce6863b39533f6a1331",
             "8dd8becf7f837f12b5e91f2e73008fbe1fa7a02d2a0d7c4012f3c32f71d0a68f",
-            "1de4e101e42783b793bb432b2ae22562f1f6b6a57f2b62f10d7c6acd7bbba3cd",
+            "b8e4ff27579c0743cb2e4501e91c2ba659bdd943ee5cd0d3d8de41e718d3553a",
         ],
     });
 }

@@ -278,13 +278,9 @@ fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() 
         }
     }
     assert!(loaded >= 5, "{loaded} configs");
-    // models/README.md's recipe ends with dfrnn-h64r-w160-margin.toml's
-    // training, then `trafficloop reconfigure` turns the lane projection on.
-    let mut last = trafficloop_predictor::dfrnn::DfRnnConfig::load(
-        &models.join("dfrnn-h64r-w160-margin.toml"),
-    )
-    .unwrap();
-    last.model.lane_projection.enabled = true;
+    // models/README.md's recipe ends with dfrnn-h64r-a8.toml.
+    let last = trafficloop_predictor::dfrnn::DfRnnConfig::load(&models.join("dfrnn-h64r-a8.toml"))
+        .unwrap();
     let ckpt = Checkpoint::load(&models.join("dfrnn-h64r.dfrnn")).unwrap();
     assert_eq!(ckpt.header.config, last);
 }
