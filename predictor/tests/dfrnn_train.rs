@@ -283,6 +283,13 @@ fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() 
         .unwrap();
     let ckpt = Checkpoint::load(&models.join("dfrnn-h64r.dfrnn")).unwrap();
     assert_eq!(ckpt.header.config, last);
+    // The fast checkpoint is that recipe's 4-agent, 32-segment stage.
+    let fast =
+        trafficloop_predictor::dfrnn::DfRnnConfig::load(&models.join("dfrnn-h64r-a4p32.toml"))
+            .unwrap();
+    let ckpt = Checkpoint::load(&models.join("dfrnn-h64r-fast.dfrnn")).unwrap();
+    assert_eq!(ckpt.header.config, fast);
+    assert_eq!((fast.model.max_agents, fast.model.max_polylines), (4, 32));
 }
 
 #[test]
