@@ -166,4 +166,14 @@ fn weight_shaping_unknown_and_bad_settings_are_refused() {
     }
     let o = reconfigure(&shipped(), &["model.max_agents=8"], &shipped());
     assert!(!o.status.success(), "overwrote the checkpoint it read");
+    let missing = dir.path().join("missing.dfrnn");
+    let o = reconfigure(&missing, &["model.max_agents=8"], &out);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("cannot read the checkpoint")
+            && err.contains("missing.dfrnn"),
+        "{err}"
+    );
+    assert!(!out.exists());
 }

@@ -82,9 +82,7 @@ impl LaneProjectionConfig {
             }
         }
     }
-}
 
-impl LaneProjectionConfig {
     /// [`LaneProjectionConfig::project`] on every forecast of `scene`'s
     /// agents (their present state smoothed by `kalman`). On one thread: on
     /// the rayon pool it was no faster in the loop bench and slowed the

@@ -26,7 +26,9 @@ pub struct ReconfigureArgs {
 /// Writes the reconfigured copy to `--out`.
 pub fn run(args: ReconfigureArgs) -> anyhow::Result<()> {
     let src = args.checkpoint.map_or_else(super::default_checkpoint, Ok)?;
-    if src.canonicalize().ok() == args.out.canonicalize().ok() {
+    if let (Ok(a), Ok(b)) = (src.canonicalize(), args.out.canonicalize())
+        && a == b
+    {
         bail!(
             "reconfigure: --out {} is the checkpoint read; write the copy elsewhere",
             args.out.display()
