@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "9e6428815f16fca0699b845f840e2ea47b6d1dbb04ecc13ed72349c6b1c2bd73",
-            "5bf657054046d5708ec1e55400b935229aadf934b769c255480307d0eb63fca1",
-            "8dd8becf7f837f12b5e91f2e73008fbe1fa7a02d2a0d7c4012f3c32f71d0a68f",
-            "288acabae09542c8c425e971d0e9dc7a546ffad5431a98b8200b4e54ad51aa50",
+            "0c7905cba97132bd6a81865f3a6344b839e135a700ce881a7a1895c97ef6bef9",
+            "18331a90200c96b8ceb2b9e3a214add7d0ea6e603281584d227db57c4e1c8dbd",
+            "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
+            "61822f6e0e0b50761f06c9a3bae2697182ce91b5af0df54319090407fe9263a2",
         ]),
         hashes: [
-            "d69cd4ef943aed8325c7b3630316710e8bacb94c4f1c7d173ffbf2dafe1b69d4",
-            "54c8e30d9908d0fe521f008b4c3be7944e2f29d2623e9ce6863b39533f6a1331",
-            "8dd8becf7f837f12b5e91f2e73008fbe1fa7a02d2a0d7c4012f3c32f71d0a68f",
-            "b8e4ff27579c0743cb2e4501e91c2ba659bdd943ee5cd0d3d8de41e718d3553a",
+            "4c638f85efb159d33945d19b8a0c17fe1e0109918f566a110e72fe1d8095ad5e",
+            "1e13afcbfb4a5442485a767d232bcdf81efe9b4b8c5a87ac683c6a8acc00f08e",
+            "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
+            "96458a358041329430c0a7488d60140864f49bb7ff1076f9f7ee090872fe665c",
         ],
     });
 }

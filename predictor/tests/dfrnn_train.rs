@@ -278,18 +278,15 @@ fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() 
         }
     }
     assert!(loaded >= 5, "{loaded} configs");
-    // models/README.md's recipe ends with dfrnn-h64r-a8.toml.
-    let last = trafficloop_predictor::dfrnn::DfRnnConfig::load(&models.join("dfrnn-h64r-a8.toml"))
-        .unwrap();
-    let ckpt = Checkpoint::load(&models.join("dfrnn-h64r.dfrnn")).unwrap();
-    assert_eq!(ckpt.header.config, last);
-    // The fast checkpoint is that recipe's 4-agent, 32-segment stage.
-    let fast =
+    // models/README.md's recipe ends with dfrnn-h64r-a4p32.toml's training,
+    // then `trafficloop reconfigure` widens the lane projection to 3 m.
+    let mut last =
         trafficloop_predictor::dfrnn::DfRnnConfig::load(&models.join("dfrnn-h64r-a4p32.toml"))
             .unwrap();
-    let ckpt = Checkpoint::load(&models.join("dfrnn-h64r-fast.dfrnn")).unwrap();
-    assert_eq!(ckpt.header.config, fast);
-    assert_eq!((fast.model.max_agents, fast.model.max_polylines), (4, 32));
+    last.model.lane_projection.max_offset_m = 3.0;
+    let ckpt = Checkpoint::load(&models.join("dfrnn-h64r.dfrnn")).unwrap();
+    assert_eq!(ckpt.header.config, last);
+    assert_eq!((last.model.max_agents, last.model.max_polylines), (4, 32));
 }
 
 #[test]
