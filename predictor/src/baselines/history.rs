@@ -1,9 +1,11 @@
 //! What every baseline needs from a scene: an agent's smoothed state at the
 //! present step, and checks on the request.
 
-use crate::kalman::{KalmanConfig, smooth_states};
+use crate::kalman::{KalmanConfig, Smoothed, smooth_states};
 use trafficloop_core::geom::heading_of;
-use trafficloop_core::{AgentId, AgentKind, ForecastError, ForecastRequest, P2, Scene, Track, V2};
+use trafficloop_core::{
+    AgentId, AgentKind, AgentState, ForecastError, ForecastRequest, P2, Scene, Track, V2,
+};
 
 /// Below this speed (m/s) the velocity direction is noise: the agent's own
 /// heading is used instead.
@@ -76,7 +78,7 @@ pub fn present_state(
 ) -> Result<Present, ForecastError> {
     let track = track_of(scene, id)?;
     let obs = &track.states[..scene.obs_steps.min(track.states.len())];
-    let last = obs.iter().rev().find(|s| s.valid).ok_or_else(|| {
+    let last = Present::last_observed(track, scene.obs_steps).ok_or_else(|| {
         ForecastError::BadInput(format!(
             "agent {id} has no valid observed state in scene {}",
             scene.id
@@ -84,23 +86,39 @@ pub fn present_state(
     })?;
     let sm = smooth_states(obs, scene.dt, kalman)
         .map_err(|e| ForecastError::BadInput(format!("scene {}, agent {id}: {e}", scene.id)))?;
-    let i = sm.len() - 1;
-    let velocity = sm.velocity[i];
-    let speed = velocity.norm();
-    let heading = if speed >= MIN_HEADING_SPEED {
-        heading_of(&velocity)
-    } else {
-        last.heading
-    };
-    Ok(Present {
-        id,
-        kind: track.kind,
-        position: sm.position[i],
-        velocity,
-        acceleration: sm.acceleration[i],
-        heading,
-        speed,
-    })
+    Ok(Present::from_smoothed(track, last, &sm))
+}
+
+impl Present {
+    /// The present state of `track` from its smoothed observed window `sm`
+    /// (whose last step is the present) and its last valid observed state.
+    pub fn from_smoothed(track: &Track, last: &AgentState, sm: &Smoothed) -> Self {
+        let i = sm.len() - 1;
+        let velocity = sm.velocity[i];
+        let speed = velocity.norm();
+        let heading = if speed >= MIN_HEADING_SPEED {
+            heading_of(&velocity)
+        } else {
+            last.heading
+        };
+        Self {
+            id: track.id,
+            kind: track.kind,
+            position: sm.position[i],
+            velocity,
+            acceleration: sm.acceleration[i],
+            heading,
+            speed,
+        }
+    }
+
+    /// The last valid state among the first `obs_steps` of `track`.
+    pub fn last_observed(track: &Track, obs_steps: usize) -> Option<&AgentState> {
+        track.states[..obs_steps.min(track.states.len())]
+            .iter()
+            .rev()
+            .find(|s| s.valid)
+    }
 }
 
 /// Positions at future steps 1..=horizon moving from `start` with constant `velocity`.

@@ -35,6 +35,7 @@ use super::data::features::{
     Frame, SceneInputs, SharedFeatures, scene_inputs_around, scene_inputs_shared,
 };
 use super::nn::model::{DfRnnModel, Net};
+use crate::baselines::history::{Present, present_state};
 
 /// Targets within this distance (m) of a group's anchor share its input
 /// scene (its frame, its nearest agents and lane segments); farther ones get
@@ -178,14 +179,12 @@ impl DfRnn {
         let failed = |e| ForecastError::Failed(format!("{e:?}"));
         // One input scene per group of nearby targets, centred on its first.
         let mut groups = target_groups(scene, targets, GROUP_RADIUS_M);
+        let mut shared = SharedFeatures::default();
         let mut inputs = match path {
-            Batching::Batched => {
-                let mut shared = SharedFeatures::default();
-                groups
-                    .iter()
-                    .map(|g| scene_inputs_shared(scene, g[0], cfg, g, &mut shared))
-                    .collect::<Result<Vec<_>, _>>()
-            }
+            Batching::Batched => groups
+                .iter()
+                .map(|g| scene_inputs_shared(scene, g[0], cfg, g, &mut shared))
+                .collect::<Result<Vec<_>, _>>(),
             Batching::Collated | Batching::PerGroup => groups
                 .iter()
                 .map(|g| scene_inputs_around(scene, g[0], cfg, g))
@@ -273,9 +272,21 @@ impl DfRnn {
                 ),
             });
         }
-        let cfg = &self.model.cfg;
+        // The projection's present states: the features' smoothing where it
+        // smoothed the same window (the scene observes the model's steps).
+        let same_window = scene.obs_steps == cfg.obs_steps;
         cfg.lane_projection
-            .project_all(scene, &cfg.smoother, &mut out)?;
+            .project_all_from(scene, &mut out, |id| {
+                let smoothed = shared.smoothed(id).filter(|_| same_window);
+                let track = scene.track(id);
+                match (smoothed, track) {
+                    (Some(sm), Some(track)) => Present::last_observed(track, scene.obs_steps)
+                        .map(|last| Present::from_smoothed(track, last, sm))
+                        .ok_or(()),
+                    _ => Err(()),
+                }
+                .or_else(|()| present_state(scene, id, &cfg.smoother))
+            })?;
         Ok(out)
     }
 

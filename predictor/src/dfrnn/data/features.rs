@@ -149,6 +149,14 @@ pub struct SharedFeatures {
     centerlines: HashMap<sim::LaneId, Vec<P2>>,
 }
 
+impl SharedFeatures {
+    /// The smoothed window of `id` (the model's observed steps up to the
+    /// present), if an input scene has read the agent.
+    pub fn smoothed(&self, id: AgentId) -> Option<&Smoothed> {
+        self.smoothed.get(&id)
+    }
+}
+
 /// [`scene_inputs_around`], reusing (and filling) `shared` for the same
 /// `scene` and `cfg`.
 pub fn scene_inputs_shared(
