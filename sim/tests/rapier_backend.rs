@@ -298,19 +298,12 @@ fn bad_traffic_is_a_clear_setup_error() {
 fn an_ego_lane_change_planned_one_lane_behind_means_the_lane_ahead() {
     use std::sync::Arc;
     use trafficloop_core::geom::P2;
-    use trafficloop_core::map::{LaneKind, LaneSpec, Map, MapSpec};
+    use trafficloop_core::map::{LaneSpec, Map, MapSpec};
     use trafficloop_core::traffic::EgoSpec;
     use trafficloop_core::{EgoCommand, LaneId};
     let lane = |y: f64, x0: f64, x1: f64| LaneSpec {
-        centerline: vec![P2::new(x0, y), P2::new(x1, y)],
-        width: 3.5,
         speed_limit: 14.0,
-        kind: LaneKind::Vehicle,
-        is_intersection: false,
-        predecessors: Vec::new(),
-        successors: Vec::new(),
-        left: None,
-        right: None,
+        ..LaneSpec::vehicle(vec![P2::new(x0, y), P2::new(x1, y)])
     };
     // 0, 1: first segment (right, left); 2, 3: the second; 4: a road
     // elsewhere.
