@@ -275,17 +275,15 @@ impl DfRnn {
         // The projection's present states: the features' smoothing where it
         // smoothed the same window (the scene observes the model's steps).
         let same_window = scene.obs_steps == cfg.obs_steps;
+        let from_features = |id| {
+            let sm = shared.smoothed(id).filter(|_| same_window)?;
+            let track = scene.track(id)?;
+            let last = Present::last_observed(track, scene.obs_steps)?;
+            Some(Present::from_smoothed(track, last, sm))
+        };
         cfg.lane_projection
             .project_all_from(scene, &mut out, |id| {
-                let smoothed = shared.smoothed(id).filter(|_| same_window);
-                let track = scene.track(id);
-                match (smoothed, track) {
-                    (Some(sm), Some(track)) => Present::last_observed(track, scene.obs_steps)
-                        .map(|last| Present::from_smoothed(track, last, sm))
-                        .ok_or(()),
-                    _ => Err(()),
-                }
-                .or_else(|()| present_state(scene, id, &cfg.smoother))
+                from_features(id).map_or_else(|| present_state(scene, id, &cfg.smoother), Ok)
             })?;
         Ok(out)
     }
