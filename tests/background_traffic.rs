@@ -56,6 +56,9 @@ fn no_shipped_rapier_suite_has_background_collisions_or_off_road_steps() {
         assert_eq!(t["background_collisions"].as_u64(), Some(0), "{name}: {t}");
         assert_eq!(t["offroad_agent_steps"].as_u64(), Some(0), "{name}: {t}");
         agent_steps += t["agent_steps"].as_u64().unwrap();
+        // One suite's outputs at a time: train-corpus alone writes a
+        // corpus-sized run, and a small CI disk must hold only that.
+        std::fs::remove_dir_all(&out).unwrap();
     }
     assert!(agent_steps > 5_000_000, "{agent_steps} agent-steps checked");
 }
