@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "0c7905cba97132bd6a81865f3a6344b839e135a700ce881a7a1895c97ef6bef9",
-            "18331a90200c96b8ceb2b9e3a214add7d0ea6e603281584d227db57c4e1c8dbd",
+            "03c0f64a189f9920416d52084fd6d9cfb3bf76f129df200395fd3f9d824de09c",
+            "401813d588c74b76ff84b5d6b6a870e9756892305976431a28a95e0b0efd5895",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "61822f6e0e0b50761f06c9a3bae2697182ce91b5af0df54319090407fe9263a2",
+            "0ff5cdfbbb32f419e22241b2860f205fb76dc61a9d2b0ba67e0ab907aebac22b",
         ]),
         hashes: [
-            "4c638f85efb159d33945d19b8a0c17fe1e0109918f566a110e72fe1d8095ad5e",
-            "1e13afcbfb4a5442485a767d232bcdf81efe9b4b8c5a87ac683c6a8acc00f08e",
+            "0b5f9bad931ede0ae30caa99255011e008000a5f2625a628446e1b64476a9af1",
+            "4c976daf4e6d455acb0b8e2c518572ec553f03670827057b9da72dcc63083eea",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "96458a358041329430c0a7488d60140864f49bb7ff1076f9f7ee090872fe665c",
+            "eee658e0e4fe8ce9ec579d67a1007be175a66040dde0e8e4d1fc214cf5402202",
         ],
     });
 }

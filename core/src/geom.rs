@@ -203,21 +203,28 @@ impl Polyline {
         }
     }
 
+    /// Unit normal (to the left) at vertex `i`, bisecting the corner there;
+    /// at an end, the end segment's normal. Offsets and the corner lines
+    /// that split a path into stretches of arc length both run along it.
+    pub fn vertex_normal(&self, i: usize) -> V2 {
+        let n = self.points.len();
+        let h = if i == 0 {
+            self.segment_heading(0)
+        } else if i >= n - 1 {
+            self.segment_heading(n - 2)
+        } else {
+            let h0 = self.segment_heading(i - 1);
+            let h1 = self.segment_heading(i);
+            h0 + wrap_angle(h1 - h0) / 2.0
+        };
+        V2::new(-h.sin(), h.cos())
+    }
+
     /// Points offset laterally by `d` (positive = left), along vertex normals.
     pub fn offset(&self, d: f64) -> Vec<P2> {
         let n = self.points.len();
         (0..n)
             .map(|i| {
-                let h = if i == 0 {
-                    self.segment_heading(0)
-                } else if i == n - 1 {
-                    self.segment_heading(n - 2)
-                } else {
-                    let h0 = self.segment_heading(i - 1);
-                    let h1 = self.segment_heading(i);
-                    h0 + wrap_angle(h1 - h0) / 2.0
-                };
-                let normal = V2::new(-h.sin(), h.cos());
                 // Keep the offset distance exact at mitred corners.
                 let scale = if i > 0 && i < n - 1 {
                     let half =
@@ -226,7 +233,7 @@ impl Polyline {
                 } else {
                     1.0
                 };
-                self.points[i] + normal * d * scale
+                self.points[i] + self.vertex_normal(i) * d * scale
             })
             .collect()
     }

@@ -158,7 +158,7 @@ fn arc_length(path: &Polyline, p: &P2) -> f64 {
 fn between_bisectors(path: &Polyline, i: usize, p: &P2) -> Option<(f64, f64)> {
     let pts = path.points();
     let (a, d) = (pts[i], pts[i + 1] - pts[i]);
-    let (na, nb) = (corner_normal(pts, i), corner_normal(pts, i + 1));
+    let (na, nb) = (path.vertex_normal(i), path.vertex_normal(i + 1));
     let cross = |u: V2, v: V2| u.x * v.y - u.y * v.x;
     let q = p - a;
     let dn = nb - na;
@@ -181,28 +181,6 @@ fn between_bisectors(path: &Polyline, i: usize, p: &P2) -> Option<(f64, f64)> {
         }
     };
     t.is_finite().then(|| (t, (q - d * t).norm()))
-}
-
-/// Unit normal (to the left) bisecting the corner at vertex `i`; at an
-/// end, or where the path doubles back, the adjacent segment's normal.
-fn corner_normal(pts: &[P2], i: usize) -> V2 {
-    let left = |k: usize| {
-        let d = (pts[k + 1] - pts[k]).normalize();
-        V2::new(-d.y, d.x)
-    };
-    let n = pts.len();
-    if i == 0 {
-        return left(0);
-    }
-    if i == n - 1 {
-        return left(n - 2);
-    }
-    let sum = left(i - 1) + left(i);
-    if sum.norm() < 1e-6 {
-        left(i)
-    } else {
-        sum.normalize()
-    }
 }
 
 /// Length (m) of the polyline from `start` through `mode`'s points.
