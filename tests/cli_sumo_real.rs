@@ -140,6 +140,82 @@ fn every_real_world_sumocfg_sumo_ships_loads_maps_and_scores() {
     assert_eq!(summary(&out)["scenarios"].as_u64(), Some(rail.len() as u64));
 }
 
+/// The road networks SUMO ships (its game scenarios and sumolib's
+/// real-world RiLSA junctions), each file once.
+fn sumo_road_networks() -> Vec<PathBuf> {
+    fn walk(dir: &Path, v: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, v);
+            } else if p.to_string_lossy().ends_with(".net.xml")
+                || p.to_string_lossy().ends_with(".net.xml.gz")
+            {
+                v.push(p);
+            }
+        }
+    }
+    let tools = sumo_game_dir().parent().unwrap().to_path_buf();
+    let mut v = Vec::new();
+    walk(&tools.join("game"), &mut v);
+    walk(&tools.join("sumolib/scenario/scenarios"), &mut v);
+    v.sort();
+    // Rail networks carry no road traffic; the racing ring has no edge
+    // where random trips can start (randomTrips.py refuses it).
+    v.retain(|p| !is_rail(p) && !p.to_string_lossy().contains("racing"));
+    v
+}
+
+/// Random trips on every road network SUMO ships, denser and longer than
+/// their own demand: cars change lanes between lanes that old nets space
+/// 3.3 m apart at 3.2 m widths (`bs3d`) and turn around on hairpins
+/// tighter than half a lane (`A10KW`); the ground truth stays on our
+/// drivable area throughout (12 off-road agent-steps before seams and
+/// folded strips were drawn).
+#[test]
+fn random_traffic_on_every_road_network_sumo_ships_stays_on_the_drivable_area() {
+    let dir = tempfile::tempdir().unwrap();
+    let nets = sumo_road_networks();
+    assert!(nets.len() >= 20, "{nets:?}");
+    let body: String = nets
+        .iter()
+        .enumerate()
+        .map(|(i, net)| {
+            format!(
+                "[[scenarios]]\nname = \"net{i}\"\ndescription = \"{}\"\nbackend = \"sumo\"\n\
+                 duration_s = 240\nwarmup_s = 20\nseeds = [0]\n[scenarios.sumo]\nnet = \"{}\"\n\
+                 [scenarios.sumo.random_trips]\nperiod_s = 1.0\nfringe_factor = 1.0\nmin_distance = 20.0\n",
+                net.display(),
+                net.display()
+            )
+        })
+        .collect();
+    let (o, out) = run_suite(dir.path(), "random", &body, "oracle");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    assert_eq!(s["failed"].as_array().unwrap().len(), 0, "{}", s["failed"]);
+    assert!(s["agent_steps"].as_u64().unwrap() > 1_000_000, "{s}");
+    for (i, net) in nets.iter().enumerate() {
+        let events = out.join(format!("scenarios/net{i}__seed0/events.json"));
+        let text = std::fs::read_to_string(&events).unwrap();
+        assert!(
+            !text.contains("\"off_road\""),
+            "{}: off-road ground truth",
+            net.display()
+        );
+    }
+    assert_eq!(
+        s["traffic"]["offroad_agent_steps"].as_u64(),
+        Some(0),
+        "{}",
+        s["traffic"]
+    );
+    assert_eq!(
+        s["predictors"]["oracle"]["metrics"]["dac_k6"].as_f64(),
+        Some(1.0)
+    );
+}
+
 fn morning() -> PathBuf {
     root().join("tests/data/sumo/morning")
 }
