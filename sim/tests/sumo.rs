@@ -656,3 +656,67 @@ fn background_reacts_to_a_stopping_ego_and_ego_changes_lanes() {
             .contains("not on the ego's current SUMO edge")
     );
 }
+
+/// Largest sideways move (m) of `agent` in one step over `states`, across
+/// the heading it had, and its sideways travel from the first to the last;
+/// `None` where it turned (more than 0.1 rad), so sideways means a lane.
+fn sideways(states: &[Vec<AgentState>], agent: trafficloop_core::AgentId) -> Option<(f64, f64)> {
+    let track: Vec<&AgentState> = states
+        .iter()
+        .filter_map(|s| s.iter().find(|a| a.id == agent))
+        .collect();
+    let (first, last) = (track.first()?, track.last()?);
+    if trafficloop_core::geom::wrap_angle(last.heading - first.heading).abs() > 0.1 {
+        return None;
+    }
+    let across = |a: &AgentState, b: &AgentState| {
+        let d = b.position - a.position;
+        -d.x * a.heading.sin() + d.y * a.heading.cos()
+    };
+    let step = track
+        .windows(2)
+        .map(|w| across(w[0], w[1]).abs())
+        .fold(0.0, f64::max);
+    Some((step, across(first, last).abs()))
+}
+
+/// SUMO's own lane change is a 3.2 m jump in one step; our runs set
+/// `--lanechange.duration`, so a car drifts across over seconds, and a
+/// run that sets 0 (a `.sumocfg` option) gets SUMO's jump back.
+#[test]
+fn lane_changes_drift_across_over_seconds_unless_the_sumocfg_says_otherwise() {
+    let _g = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let changes = |options: Vec<(String, String)>| {
+        let config = SumoConfig {
+            options,
+            ..grid(dir.path(), false)
+        };
+        let mut sim = new_sim(config, 3);
+        let steps = run_all(&mut sim, 1400);
+        let states: Vec<Vec<AgentState>> = steps.iter().map(|s| s.0.clone()).collect();
+        let mut out = Vec::new();
+        for (k, (_, events)) in steps.iter().enumerate() {
+            for e in events {
+                if let SimEvent::LaneChange { agent, .. } = e
+                    && k >= 20
+                    && k + 20 < steps.len()
+                {
+                    out.extend(sideways(&states[k - 20..k + 20], *agent));
+                }
+            }
+        }
+        out
+    };
+    let smooth = changes(Vec::new());
+    assert!(smooth.len() >= 5, "{} lane changes", smooth.len());
+    for (step, total) in &smooth {
+        assert!(*step < 0.2, "a sideways step of {step:.2} m");
+        assert!(*total > 1.5, "{total:.2} m across in 4 s");
+    }
+    let jumps = changes(vec![("lanechange.duration".into(), "0".into())]);
+    assert!(
+        jumps.iter().any(|(step, _)| *step > 2.5),
+        "with SUMO's default the change is one step: {jumps:?}"
+    );
+}

@@ -52,6 +52,10 @@ pub const EGO_ID: &str = "ego";
 /// Step length (s).
 pub const DT: f64 = 0.1;
 
+/// How long a SUMO lane change takes (s): `--lanechange.duration`, which a
+/// `.sumocfg` may set otherwise (0 is SUMO's own one-step jump).
+pub const LANE_CHANGE_S: f64 = 3.0;
+
 static ACTIVE: AtomicBool = AtomicBool::new(false);
 
 /// Holds the process's one libsumo slot while a `SumoSim` lives.
@@ -259,6 +263,11 @@ impl SumoSim {
             ("no-warnings", "true".into()),
             ("collision.action", "warn".into()),
             ("collision.check-junctions", "true".into()),
+            // SUMO's default lane change is a 3.2 m sideways jump in one
+            // step: ground truth no road has and no forecaster's velocity
+            // estimate survives. Over 3 s the car drifts across at about
+            // 1 m/s (SUMO's continuous lane change model).
+            ("lanechange.duration", LANE_CHANGE_S.to_string()),
             ("seed", generate::sumo_seed(self.seed).to_string()),
             (
                 "time-to-teleport",
