@@ -21,11 +21,12 @@ fn urban(scale: usize) -> MapParams {
 }
 
 fn highway(length: f64, lanes: usize, speed: f64) -> MapParams {
-    let mut p = road::RoadParams::default();
-    p.lanes = lanes;
-    p.length = length;
-    p.speed = speed;
-    MapParams::Road(p)
+    MapParams::Road(road::RoadParams {
+        lanes,
+        length,
+        speed,
+        ..Default::default()
+    })
 }
 
 fn demand(map: &Map, per_hour: f64, peds: f64) -> TrafficConfig {

@@ -174,7 +174,7 @@ pub fn read_csv(path: &Path, obs_steps: usize) -> Result<Scene> {
             )));
         }
         for (name, v) in [("X", r.X), ("Y", r.Y)] {
-            if !(v.abs() <= limit) {
+            if v.is_nan() || v.abs() > limit {
                 return Err(bad(format!(
                     "line {}: {name} is {v:e}; expected a finite coordinate of at most {limit:e} m in magnitude",
                     i + 2

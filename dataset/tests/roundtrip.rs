@@ -45,8 +45,11 @@ fn native_shard_round_trips_every_field_exactly() {
     );
 }
 
-/// The fields AV2 stores, per track: (timestep, valid, x, y, heading, vx, vy).
-fn av2_view(s: &Scene) -> Vec<(u32, String, Vec<(bool, f64, f64, f64, f64, f64)>)> {
+/// One state as AV2 stores it: (valid, x, y, heading, vx, vy).
+type Av2State = (bool, f64, f64, f64, f64, f64);
+
+/// The fields AV2 stores, per track: its id, kind and states.
+fn av2_view(s: &Scene) -> Vec<(u32, String, Vec<Av2State>)> {
     let mut v: Vec<_> = s
         .tracks
         .iter()

@@ -119,9 +119,9 @@ impl ModeDiagnostics {
             .collect();
         let best = (1..n).fold(0, |b, j| if fde[j] < fde[b] { j } else { b });
         self.wins[best] += 1;
-        for j in 0..n {
+        for (j, d) in fde.iter().enumerate() {
             self.present[j] += 1;
-            self.fde[j] += fde[j];
+            self.fde[j] += d;
             self.probability[j] += forecast.probabilities.get(j).copied().unwrap_or(0.0);
         }
         if let Some(map) = map.filter(|_| kind.is_on_road()) {

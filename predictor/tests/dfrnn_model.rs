@@ -155,6 +155,7 @@ fn trc_matches_the_paper_equations_by_hand() {
         };
         let ss = |j: usize| sw[j] as f64 * s as f64;
         let pp = |j: usize| pw[j] as f64 * p as f64;
+        #[allow(clippy::needless_range_loop)] // `unit` indexes the gates, c and h alike
         for unit in 0..2 {
             let i = sig(hh(unit) + ss(unit));
             let cand = (hh(2 + unit) + ss(2 + unit)).tanh();

@@ -68,8 +68,7 @@ pub(crate) fn check_spec(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
     at("name", check_name(&spec.name))?;
     at("duration_s", within(spec.duration_s, 0.1, 86_400.0, " s"))?;
     at("warmup_s", within(spec.warmup_s, 0.0, 3_600.0, " s"))?;
-    // Written so that NaN fails too.
-    if !((spec.dt - 0.1).abs() <= 1e-9) {
+    if spec.dt.is_nan() || (spec.dt - 0.1).abs() > 1e-9 {
         return Err(spec.error(
             "dt",
             format!("must be 0.1 (trafficloop runs at 10 Hz), got {}", spec.dt),

@@ -18,6 +18,7 @@ use trafficloop_core::traffic::{AgentMix, DriverDistributions};
 
 /// The backend of a scenario, with its settings.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // one per scenario; boxing buys nothing
 pub enum Backend {
     /// rapier2d on the scenario's generated or custom map.
     Rapier,

@@ -183,10 +183,13 @@ fn read_set(dirs: &[PathBuf]) -> Result<Vec<ReadShard>> {
         .collect()
 }
 
+/// The finished runs with their folders, and the failed ones.
+type Gathered = (Vec<(RunResult, PathBuf)>, Vec<FailedRun>);
+
 /// Every run of the suite in suite order: finished ones with the folder
 /// they are in, and the failed ones. A run its shard neither finished nor
 /// reported failed is an error naming the shard.
-fn gather(shards: &[ReadShard]) -> Result<(Vec<(RunResult, PathBuf)>, Vec<FailedRun>)> {
+fn gather(shards: &[ReadShard]) -> Result<Gathered> {
     let m = &shards[0].manifest;
     let (mut results, mut failed) = (Vec::new(), Vec::new());
     for (run, &index) in m.units.iter().zip(&m.split) {

@@ -220,7 +220,7 @@ fn check_points(doc: &StaticMap) -> std::result::Result<(), String> {
     let check = |what: String, points: &[Point]| {
         for (i, p) in points.iter().enumerate() {
             for (axis, v) in [("x", p.x), ("y", p.y), ("z", p.z)] {
-                if !(v.abs() <= limit) {
+                if v.is_nan() || v.abs() > limit {
                     return Err(format!(
                         "{what}[{i}].{axis} is {v:e}; expected a coordinate of at most {limit:e} m in magnitude"
                     ));
@@ -356,7 +356,7 @@ pub fn read_map(path: &Path, city: &str) -> Result<Map> {
                 / b.points().len() as f64
         };
         let width = dist(&left) + dist(&right);
-        if !(width > 0.0) {
+        if width.is_nan() || width <= 0.0 {
             return Err(bad(format!(
                 "lane segment {}: left and right boundaries coincide",
                 s.id

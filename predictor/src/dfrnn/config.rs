@@ -421,7 +421,7 @@ impl DfRnnConfig {
             MAX_BATCH,
             "default 8; scenes per parallel micro-batch",
         )?;
-        if !(t.lr > 0.0 && t.lr.is_finite()) || !(t.lr_min >= 0.0 && t.lr_min <= t.lr) {
+        if !(t.lr > 0.0 && t.lr.is_finite() && t.lr_min >= 0.0 && t.lr_min <= t.lr) {
             return bad(
                 "train.lr",
                 format!(

@@ -185,17 +185,19 @@ pub fn scene_rotated(seed: u64, agents: usize, theta: f64) -> Scene {
 
 /// A small model for fast tests (hidden 16, 2 heads, 3 modes).
 pub fn tiny_config() -> DfRnnConfig {
-    let mut cfg = DfRnnConfig::default();
-    cfg.model = ModelConfig {
-        hidden: 16,
-        enc_conv_channels: 8,
-        social_heads: 2,
-        map_hidden: 8,
-        lane_heads: 2,
-        modes: 3,
-        head_hidden: 16,
-        max_polylines: 24,
-        ..ModelConfig::default()
+    let mut cfg = DfRnnConfig {
+        model: ModelConfig {
+            hidden: 16,
+            enc_conv_channels: 8,
+            social_heads: 2,
+            map_hidden: 8,
+            lane_heads: 2,
+            modes: 3,
+            head_hidden: 16,
+            max_polylines: 24,
+            ..ModelConfig::default()
+        },
+        ..DfRnnConfig::default()
     };
     cfg.train.batch_size = 4;
     cfg

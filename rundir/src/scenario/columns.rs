@@ -74,8 +74,11 @@ pub(crate) struct RowGroupWriter<R> {
     sink: ParquetSink,
     rows: Vec<R>,
     rows_per_group: usize,
-    columns: Box<dyn Fn(&[R]) -> Vec<ArrayRef> + Send>,
+    columns: ToColumns<R>,
 }
+
+/// Turns a row group's rows into its columns, in the schema's order.
+type ToColumns<R> = Box<dyn Fn(&[R]) -> Vec<ArrayRef> + Send>;
 
 impl<R> RowGroupWriter<R> {
     /// Creates `path` for rows of `schema`, snappy-compressed, whose

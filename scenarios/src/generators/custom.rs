@@ -213,6 +213,7 @@ mod tests {
     /// `generate` on a one-lane map, given 10 s: the map checks used to
     /// sample a lane once a metre, so a lane 1e9 m long (found by `cargo
     /// fuzz`, target scenario_toml) ran for minutes, and 1e300 m forever.
+    #[allow(clippy::result_large_err)] // the test sends the generator's own Result through a channel
     fn generate_one(centerline: Vec<[f64; 2]>) -> Result<GeneratedMap, ParamError> {
         let group = |name: &str| CustomGroup {
             name: name.into(),

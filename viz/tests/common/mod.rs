@@ -108,6 +108,7 @@ pub fn map() -> Map {
 
 /// A straight-line track at `speed` from `start` along `heading`, valid over
 /// `steps` except `gap`.
+#[allow(clippy::too_many_arguments)] // one call per agent in the fixtures, each argument named there
 fn track(
     id: u32,
     kind: AgentKind,

@@ -281,7 +281,8 @@ mod tests {
     fn every_tracked_parameter_of_every_table_ii_net_gets_a_gradient() {
         let device = Device::flex().autodiff();
         let base = tiny_config();
-        let rows: Vec<(&str, fn(&mut DfRnnConfig))> = vec![
+        type Row = (&'static str, fn(&mut DfRnnConfig));
+        let rows: Vec<Row> = vec![
             ("full", |_| {}),
             ("no-explicit", |c| c.train.explicit_training = false),
             ("map-in-encoder", |c| c.model.ablation.decoder_map = false),
