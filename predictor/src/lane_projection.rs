@@ -72,10 +72,12 @@ impl LaneProjectionConfig {
             return;
         }
         let decay = lanes.lateral_decay_rate(now.speed);
+        let corners: Vec<Corners> = paths.iter().map(|l| Corners::of(&l.path)).collect();
         for mode in &mut forecast.modes {
             let best = paths
                 .iter()
-                .filter_map(|lane| fit(mode, lane, decay, dt, self.max_offset_m))
+                .zip(&corners)
+                .filter_map(|(lane, c)| fit(mode, lane, c, decay, dt, self.max_offset_m))
                 .min_by(|a, b| a.total.total_cmp(&b.total));
             if let Some(best) = best {
                 *mode = best.points;
@@ -116,12 +118,29 @@ impl LaneProjectionConfig {
     }
 }
 
+/// A path with the normal at each of its vertices, computed once for all
+/// the mode points measured along it.
+struct Corners<'a> {
+    path: &'a Polyline,
+    normals: Vec<V2>,
+}
+
+impl<'a> Corners<'a> {
+    fn of(path: &'a Polyline) -> Self {
+        let normals = (0..path.points().len())
+            .map(|i| path.vertex_normal(i))
+            .collect();
+        Self { path, normals }
+    }
+}
+
 /// Where `p` is along `path` (m), measured between the lines that bisect
 /// the path's corners: unlike the closest point's, this arc length moves
 /// continuously with `p` on the inside of a bend too, so forecasts a
 /// hair apart stay a hair apart once projected. Past the path's end the
 /// road is taken to go straight on; before its start, it starts there.
-fn arc_length(path: &Polyline, p: &P2) -> f64 {
+fn arc_length(corners: &Corners, p: &P2) -> f64 {
+    let path = corners.path;
     let hint = path.project(p);
     let pts = path.points();
     let last = pts.len() - 2;
@@ -129,7 +148,7 @@ fn arc_length(path: &Polyline, p: &P2) -> f64 {
     let hi = (hint.segment + 1).min(last);
     let mut best: Option<(f64, f64)> = None;
     for i in lo..=hi {
-        let Some((t, off)) = between_bisectors(path, i, p) else {
+        let Some((t, off)) = between_bisectors(corners, i, p) else {
             continue;
         };
         let (start, len) = (
@@ -155,10 +174,10 @@ fn arc_length(path: &Polyline, p: &P2) -> f64 {
 /// On segment `i` of `path`, the parameter `t` (0 at its start, 1 at its
 /// end) of the line through `p` that interpolates the corner bisectors at
 /// the segment's two ends, and `p`'s distance from the segment along it.
-fn between_bisectors(path: &Polyline, i: usize, p: &P2) -> Option<(f64, f64)> {
-    let pts = path.points();
+fn between_bisectors(corners: &Corners, i: usize, p: &P2) -> Option<(f64, f64)> {
+    let pts = corners.path.points();
     let (a, d) = (pts[i], pts[i + 1] - pts[i]);
-    let (na, nb) = (path.vertex_normal(i), path.vertex_normal(i + 1));
+    let (na, nb) = (corners.normals[i], corners.normals[i + 1]);
     let cross = |u: V2, v: V2| u.x * v.y - u.y * v.x;
     let q = p - a;
     let dn = nb - na;
@@ -194,20 +213,21 @@ fn travelled(start: P2, mode: &[P2]) -> f64 {
     sum
 }
 
-/// `mode` redrawn on `lane`: each point at its projection's arc length, at
-/// the agent's lateral offset decayed to that step; `None` when a point
-/// would move by more than `max_offset` (the final point, which tells the
-/// branches apart, is tried first).
+/// `mode` redrawn on `lane` (`corners` are its path's): each point at its
+/// projection's arc length, at the agent's lateral offset decayed to that
+/// step; `None` when a point would move by more than `max_offset` (the
+/// final point, which tells the branches apart, is tried first).
 fn fit(
     mode: &[P2],
     lane: &crate::baselines::LanePath,
+    corners: &Corners,
     decay: f64,
     dt: f64,
     max_offset: f64,
 ) -> Option<Fit> {
     let redraw = |t: usize| {
         let lateral = lane.lateral * (-((t + 1) as f64) * dt * decay).exp();
-        let q = crate::baselines::along(&lane.path, arc_length(&lane.path, &mode[t]), lateral);
+        let q = crate::baselines::along(&lane.path, arc_length(corners, &mode[t]), lateral);
         let moved = (mode[t] - q).norm();
         (moved <= max_offset).then_some((q, moved))
     };
@@ -419,16 +439,18 @@ mod tests {
             closest > 1.9,
             "the closest point jumps across the bisector ({closest} m)"
         );
-        let (sa, sb) = (arc_length(&path, &a), arc_length(&path, &b));
+        let corners = Corners::of(&path);
+        let (sa, sb) = (arc_length(&corners, &a), arc_length(&corners, &b));
         assert!((sa - sb).abs() < 3e-4, "{sa} against {sb}");
         assert!(
             (sa - 10.0).abs() < 3e-4,
             "{sa}: near the bisector, at the corner"
         );
         // Mid-segment, on the outside and past either end.
-        assert!((arc_length(&path, &P2::new(3.0, -1.5)) - 3.0).abs() < 1e-9);
-        assert!((arc_length(&path, &P2::new(11.0, 13.0)) - 23.0).abs() < 1e-9);
-        assert_eq!(arc_length(&path, &P2::new(-3.0, 0.5)), 0.0);
+        let corners = Corners::of(&path);
+        assert!((arc_length(&corners, &P2::new(3.0, -1.5)) - 3.0).abs() < 1e-9);
+        assert!((arc_length(&corners, &P2::new(11.0, 13.0)) - 23.0).abs() < 1e-9);
+        assert_eq!(arc_length(&corners, &P2::new(-3.0, 0.5)), 0.0);
     }
 
     #[test]
