@@ -31,6 +31,12 @@ pub struct LaneProjectionConfig {
     pub max_offset_m: f64,
 }
 
+impl LaneProjectionConfig {
+    /// The largest `max_offset_m` a checkpoint or a Python predictor may
+    /// ask for (m): beyond it a mode two lanes over would be pulled in.
+    pub const MAX_OFFSET_LIMIT_M: f64 = 10.0;
+}
+
 impl Default for LaneProjectionConfig {
     fn default() -> Self {
         Self {

@@ -759,7 +759,7 @@ impl ModelConfig {
         positive_in(
             "model.lane_projection.max_offset_m",
             self.lane_projection.max_offset_m,
-            10.0,
+            crate::lane_projection::LaneProjectionConfig::MAX_OFFSET_LIMIT_M,
             "ours: 2 m",
         )?;
         Ok(())

@@ -300,13 +300,14 @@ fn lane_projection(field: Option<&str>) -> Result<LaneProjectionConfig, String> 
     let Some(text) = field.filter(|t| !t.is_empty()) else {
         return Ok(off);
     };
+    let limit = LaneProjectionConfig::MAX_OFFSET_LIMIT_M;
     match text.parse::<f64>() {
-        Ok(d) if d > 0.0 && d <= 10.0 => Ok(LaneProjectionConfig {
+        Ok(d) if d > 0.0 && d <= limit => Ok(LaneProjectionConfig {
             enabled: true,
             max_offset_m: d,
         }),
         _ => Err(format!(
-            "its class declares lane_projection = {text}; expected None or the largest offset in metres, a number in (0, 10] (e.g. 2.0)"
+            "its class declares lane_projection = {text}; expected None or the largest offset in metres, a number in (0, {limit}] (e.g. 2.0)"
         )),
     }
 }
