@@ -24,18 +24,24 @@ fn sumo_game_dir() -> PathBuf {
     python.join("site-packages/sumo/tools/game")
 }
 
-fn sumocfgs(dir: &Path) -> Vec<PathBuf> {
+/// Every file under `dir`, at any depth, whose name ends with one of
+/// `endings`, sorted.
+fn files_ending(dir: &Path, endings: &[&str]) -> Vec<PathBuf> {
     let mut v = Vec::new();
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();
         if p.is_dir() {
-            v.extend(sumocfgs(&p));
-        } else if p.extension().is_some_and(|x| x == "sumocfg") {
+            v.extend(files_ending(&p, endings));
+        } else if endings.iter().any(|x| p.to_string_lossy().ends_with(x)) {
             v.push(p);
         }
     }
     v.sort();
     v
+}
+
+fn sumocfgs(dir: &Path) -> Vec<PathBuf> {
+    files_ending(dir, &[".sumocfg"])
 }
 
 fn scenario(name: &str, sumocfg: &Path, duration_s: u32) -> String {
@@ -143,22 +149,13 @@ fn every_real_world_sumocfg_sumo_ships_loads_maps_and_scores() {
 /// The road networks SUMO ships (its game scenarios and sumolib's
 /// real-world RiLSA junctions), each file once.
 fn sumo_road_networks() -> Vec<PathBuf> {
-    fn walk(dir: &Path, v: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(dir).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(&p, v);
-            } else if p.to_string_lossy().ends_with(".net.xml")
-                || p.to_string_lossy().ends_with(".net.xml.gz")
-            {
-                v.push(p);
-            }
-        }
-    }
     let tools = sumo_game_dir().parent().unwrap().to_path_buf();
-    let mut v = Vec::new();
-    walk(&tools.join("game"), &mut v);
-    walk(&tools.join("sumolib/scenario/scenarios"), &mut v);
+    let nets = [".net.xml", ".net.xml.gz"];
+    let mut v = files_ending(&tools.join("game"), &nets);
+    v.extend(files_ending(
+        &tools.join("sumolib/scenario/scenarios"),
+        &nets,
+    ));
     v.sort();
     // Rail networks carry no road traffic; the racing ring has no edge
     // where random trips can start (randomTrips.py refuses it).
