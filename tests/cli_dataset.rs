@@ -76,6 +76,65 @@ fn generate_splits_by_seed_and_reports() {
 }
 
 #[test]
+fn generate_focal_moving_draws_moving_agents_and_says_so() {
+    let (dir, by_interest) = native_dataset();
+    let suite = split_suite(dir.path());
+    let by_draw = dir.path().join("data-moving");
+    ok(
+        &trafficloop(&[
+            "generate",
+            "--suite",
+            suite.to_str().unwrap(),
+            "--out",
+            by_draw.to_str().unwrap(),
+            "--focal",
+            "moving",
+            "--quiet",
+        ]),
+        "generate --focal moving",
+    );
+    let report = std::fs::read_to_string(by_draw.join("summary.md")).unwrap();
+    assert!(report.contains("focal agents: `moving`"), "{report}");
+    let default = std::fs::read_to_string(by_interest.join("summary.md")).unwrap();
+    assert!(default.contains("focal agents: `interest`"), "{default}");
+    let opts = trafficloop_dataset::load::LoadOptions::default();
+    let scenes = |d: &Path| trafficloop_dataset::load::load(d, &opts).unwrap().scenes;
+    let (a, b) = (scenes(by_interest), scenes(&by_draw));
+    assert_eq!(a.len(), b.len(), "one scene per window either way");
+    let mut differ = 0;
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.id, y.id);
+        let focal = y.track(y.focal).unwrap();
+        assert!(
+            focal.states.iter().any(|s| s.speed() >= 0.5),
+            "{}: focal agent {} never moves",
+            y.id,
+            y.focal
+        );
+        differ += (x.focal != y.focal) as usize;
+    }
+    assert!(
+        differ > 0,
+        "the draw picked the interest rule's agent in all {} scenes",
+        b.len()
+    );
+    let e = fails(
+        &trafficloop(&[
+            "generate",
+            "--suite",
+            suite.to_str().unwrap(),
+            "--out",
+            dir.path().join("never").to_str().unwrap(),
+            "--focal",
+            "random",
+        ]),
+        "an unknown focal rule",
+    );
+    assert!(e.contains("--focal") && e.contains("moving"), "{e}");
+    assert!(!dir.path().join("never").exists(), "nothing written");
+}
+
+#[test]
 fn eval_scores_the_test_split_like_run_does() {
     let (dir, data) = native_dataset();
     let json = dir.path().join("eval.json");

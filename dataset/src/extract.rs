@@ -2,20 +2,27 @@
 //!
 //! Windows of `obs + fut` steps start every `stride` steps from
 //! `first_step` (after warm-up). Each window gives at most one scene, whose
-//! **focal agent** is chosen by this rule (deterministic, documented so
-//! users know what the data favours):
+//! **focal agent** is chosen by one of two rules ([`FocalRule`];
+//! deterministic, documented so users know what the data favours).
+//! Candidates are the non-ego agents valid at every step of the window and
+//! not focal in an earlier window that overlaps this one (no near-duplicate
+//! scenes of one agent). [`FocalRule::Interest`], the default, as Argoverse
+//! picks its focal tracks:
 //!
-//! 1. Candidates: non-ego agents valid at every step of the window and not
-//!    focal in an earlier window that overlaps this one (no near-duplicate
-//!    scenes of one agent).
-//! 2. Interest score of a candidate over the window's states:
+//! 1. Interest score of a candidate over the window's states:
 //!    `3·[turns] + 3·[changes lane] + 2·[stops, starts or yields] +
 //!    min(|Δheading| / 90°, 1) + (fraction of steps with another agent
 //!    within interaction_radius) − 2·[stationary more than half the
 //!    window]`, where `[x]` is 1 when any state of the window carries that
 //!    [`Maneuver`] label (ground truth from the driver model), and
 //!    Δheading is the heading change from the first to the last state.
-//! 3. The highest score wins; ties go to the lower agent id.
+//! 2. The highest score wins; ties go to the lower agent id.
+//!
+//! [`FocalRule::Moving`] draws the focal agent among the moving candidates
+//! (some speed >= 0.5 m/s), each as likely as the next (ChaCha8 seeded
+//! with the window's start step, so the same tracks give the same scenes). The scenes then hold the
+//! traffic a closed-loop run scores (every moving agent) in its own
+//! proportions, where interest favours turns and stops.
 //!
 //! **Scored agents**: the focal agent, then (by id) every other non-ego
 //! agent valid over the whole window, within `scored_radius` of the focal
@@ -25,6 +32,9 @@
 //! position with the same radius; lane ids in the states are remapped to
 //! the crop (`None` for lanes outside it).
 
+use rand::SeedableRng;
+use rand::seq::IndexedRandom;
+use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use trafficloop_core::Window;
@@ -48,6 +58,38 @@ pub struct ExtractConfig {
     pub interaction_radius: f64,
     /// Radius (m) around the focal agent of the scored agents (default 30 m).
     pub scored_radius: f64,
+    /// How each window's focal agent is chosen (default: by interest).
+    pub focal: FocalRule,
+}
+
+/// How a window's focal agent is chosen among the candidates (module doc).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FocalRule {
+    /// The most interesting candidate: turns, lane changes, stops and
+    /// company score (Argoverse's habit; the data favours manoeuvres).
+    #[default]
+    Interest,
+    /// A moving candidate drawn uniformly (seeded by the window's start):
+    /// the data holds traffic in the proportions a closed-loop run scores.
+    Moving,
+}
+
+impl FocalRule {
+    /// Every rule, in the order of [`FocalRule::name`]s a CLI lists.
+    pub const ALL: [FocalRule; 2] = [FocalRule::Interest, FocalRule::Moving];
+
+    /// The rule's name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            FocalRule::Interest => "interest",
+            FocalRule::Moving => "moving",
+        }
+    }
+
+    /// The rule named `name`, if any.
+    pub fn parse(name: &str) -> Option<FocalRule> {
+        FocalRule::ALL.into_iter().find(|r| r.name() == name)
+    }
 }
 
 impl ExtractConfig {
@@ -60,6 +102,7 @@ impl ExtractConfig {
             crop_radius: 100.0,
             interaction_radius: 10.0,
             scored_radius: 30.0,
+            focal: FocalRule::Interest,
         }
     }
 }
@@ -124,15 +167,23 @@ fn cut_window(
         .iter()
         .filter(|t| t.covers(from, len) && !is_ego(t, from, len))
         .collect();
-    let (focal, _) = full
-        .iter()
-        .filter(|t| {
-            recent_focal
-                .get(&t.id)
-                .is_none_or(|&start| start + (len as u64) <= from)
-        })
-        .map(|t| (*t, interest(t, tracks, from, len, cfg.interaction_radius)))
-        .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.id.cmp(&a.0.id)))?;
+    let candidates = full.iter().copied().filter(|t| {
+        recent_focal
+            .get(&t.id)
+            .is_none_or(|&start| start + (len as u64) <= from)
+    });
+    let focal = match cfg.focal {
+        FocalRule::Interest => {
+            candidates
+                .map(|t| (t, interest(t, tracks, from, len, cfg.interaction_radius)))
+                .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.id.cmp(&a.0.id)))?
+                .0
+        }
+        FocalRule::Moving => {
+            let moving: Vec<&Track> = candidates.filter(|t| moves(t, from, len)).collect();
+            *moving.choose(&mut ChaCha8Rng::seed_from_u64(from))?
+        }
+    };
     recent_focal.insert(focal.id, from);
     let center = focal.at(present)?.position;
     let crop = map.crop(&center, cfg.crop_radius);
@@ -163,10 +214,7 @@ fn cut_window(
             continue;
         }
         let Some(s) = t.at(present) else { continue };
-        let moving = (0..len as u64)
-            .filter_map(|k| t.at(from + k))
-            .any(|s| s.speed() >= 0.5);
-        if moving && (s.position - center).norm() <= cfg.scored_radius {
+        if moves(t, from, len) && (s.position - center).norm() <= cfg.scored_radius {
             scored.push(t.id);
         }
     }
@@ -192,6 +240,13 @@ fn crop_lane_ids(map: &Map, center: &P2, radius: f64) -> Vec<LaneId> {
         .collect();
     ids.sort();
     ids
+}
+
+/// The track has some speed of at least 0.5 m/s in the window.
+fn moves(t: &Track, from: u64, len: usize) -> bool {
+    (0..len as u64)
+        .filter_map(|k| t.at(from + k))
+        .any(|s| s.speed() >= 0.5)
 }
 
 fn is_ego(t: &Track, from: u64, len: usize) -> bool {

@@ -29,7 +29,7 @@ pub mod synthetic;
 mod writer;
 
 pub use error::DatasetError;
-pub use extract::{ExtractConfig, extract_scenes};
+pub use extract::{ExtractConfig, FocalRule, extract_scenes};
 pub use format::Format;
 pub use load::{LoadOptions, Loaded, Skipped, load};
 pub use report::DatasetStats;

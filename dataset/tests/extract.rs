@@ -111,3 +111,81 @@ fn scenes_are_aligned_windows_with_consistent_roles() {
         );
     }
 }
+
+/// Straight-driving tracks on the synthetic map's road: agents 1..=10 at
+/// 10 m/s, agent 11 labelled as turning, agent 12 parked (never moves).
+fn straight_traffic(steps: u64) -> Vec<trafficloop_core::Track> {
+    use trafficloop_core::{AgentKind, AgentState, P2, Track, V2};
+    let track = |id: u32, speed: f64, maneuver: Maneuver| Track {
+        id: AgentId(id),
+        kind: AgentKind::Vehicle,
+        start_step: 0,
+        states: (0..steps)
+            .map(|k| AgentState {
+                id: AgentId(id),
+                kind: AgentKind::Vehicle,
+                position: P2::new(5.0 * id as f64 + speed * k as f64 * 0.1, 1.75),
+                heading: 0.0,
+                velocity: V2::new(speed, 0.0),
+                acceleration: V2::zeros(),
+                length: 4.5,
+                width: 1.8,
+                lane: None,
+                valid: true,
+                maneuver,
+                is_ego: false,
+            })
+            .collect(),
+    };
+    let mut v: Vec<Track> = (1..=10)
+        .map(|id| track(id, 10.0, Maneuver::Straight))
+        .collect();
+    v.push(track(11, 10.0, Maneuver::RightTurn));
+    v.push(track(12, 0.0, Maneuver::Stationary));
+    v
+}
+
+#[test]
+fn the_moving_rule_draws_focal_agents_evenly_among_the_moving() {
+    use trafficloop_dataset::FocalRule;
+    let map = Arc::new(synthetic::synthetic_map());
+    let tracks = straight_traffic(20_000);
+    let mut cfg = ExtractConfig::new(Window::AV1);
+    cfg.stride = Window::AV1.len();
+    let count = |scenes: &[trafficloop_core::Scene]| {
+        let mut n = [0usize; 13];
+        for s in scenes {
+            n[s.focal.0 as usize] += 1;
+        }
+        n
+    };
+    // Control: by interest, the turner is focal in every window (they do
+    // not overlap).
+    let by_interest = count(&extract_scenes("t", &map, &tracks, 0.1, &cfg));
+    cfg.focal = FocalRule::Moving;
+    let scenes = extract_scenes("t", &map, &tracks, 0.1, &cfg);
+    let by_draw = count(&scenes);
+    let windows = scenes.len();
+    assert_eq!(
+        by_interest[11], windows,
+        "the interest rule picks the turner: {by_interest:?}"
+    );
+    assert_eq!(by_draw[12], 0, "a parked agent is never drawn: {by_draw:?}");
+    // Eleven moving agents, each drawn about windows / 11 times.
+    let mean = windows as f64 / 11.0;
+    for id in 1..=11 {
+        let share = by_draw[id] as f64 / mean;
+        assert!(
+            (0.5..1.5).contains(&share),
+            "agent {id} drawn {} times of {windows}: {by_draw:?}",
+            by_draw[id]
+        );
+    }
+    let again = extract_scenes("t", &map, &tracks, 0.1, &cfg);
+    let focal = |s: &[trafficloop_core::Scene]| s.iter().map(|s| s.focal).collect::<Vec<_>>();
+    assert_eq!(
+        focal(&again),
+        focal(&scenes),
+        "the same tracks, the same draws"
+    );
+}

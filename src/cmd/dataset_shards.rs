@@ -32,6 +32,10 @@ pub struct DatasetShard {
     pub format: String,
     /// Window name (`av1`, `av2`).
     pub window: String,
+    /// Focal rule name (`interest`, `moving`); shards written before the
+    /// rule was a choice used `interest`.
+    #[serde(default = "interest")]
+    pub focal: String,
     /// Scenes per native shard file.
     pub shard_size: usize,
     /// This shard's runs, in suite order.
@@ -48,7 +52,12 @@ pub struct Plan {
     suite_arg: String,
     format: String,
     window: String,
+    focal: String,
     shard_size: usize,
+}
+
+fn interest() -> String {
+    "interest".into()
 }
 
 impl Plan {
@@ -66,10 +75,11 @@ impl Plan {
             .collect();
         let shard_size = args.shard_size.max(1);
         let mut text = format!(
-            "{}|{}|{}|{window}|{shard_size}|",
+            "{}|{}|{}|{window}|{}|{shard_size}|",
             env!("CARGO_PKG_VERSION"),
             suite.name,
-            args.format
+            args.format,
+            args.focal
         );
         for r in runs {
             text.push_str(&format!("{}={}|", r.run_id(), r.scenario.fingerprint()));
@@ -83,6 +93,7 @@ impl Plan {
             suite_arg: args.suite.display().to_string(),
             format: args.format.clone(),
             window: window.to_string(),
+            focal: args.focal.clone(),
             shard_size,
         }
     }
@@ -117,6 +128,7 @@ impl Plan {
                 suite_arg: self.suite_arg,
                 format: self.format,
                 window: self.window,
+                focal: self.focal,
                 shard_size: self.shard_size,
                 runs: runs.to_vec(),
             },
@@ -170,6 +182,7 @@ pub fn merge_datasets(req: &MergeRequest) -> Result<PathBuf> {
         suite: &d.suite_arg,
         format: format.as_str(),
         window: &d.window,
+        focal: &d.focal,
         scenes: None,
     };
     let title = format!("Dataset from suite `{}`", first.suite);
@@ -197,16 +210,26 @@ fn runs_in_suite_order(
     let m = &shards[0].1;
     for (dir, s) in shards {
         let (a, b) = (&s.detail, &m.detail);
-        if (&a.format, &a.window, a.shard_size) != (&b.format, &b.window, b.shard_size) {
+        let settings = |d: &DatasetShard| {
+            (
+                d.format.clone(),
+                d.window.clone(),
+                d.focal.clone(),
+                d.shard_size,
+            )
+        };
+        if settings(a) != settings(b) {
             bail!(
-                "{} was generated as {} / {} / {} scenes per file, {} as {} / {} / {}; merge shards of one generate command",
+                "{} was generated as {} / {} / focal {} / {} scenes per file, {} as {} / {} / focal {} / {}; merge shards of one generate command",
                 dir.display(),
                 a.format,
                 a.window,
+                a.focal,
                 a.shard_size,
                 shards[0].0.display(),
                 b.format,
                 b.window,
+                b.focal,
                 b.shard_size
             );
         }

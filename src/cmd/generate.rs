@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use trafficloop_core::{Scene, TrackRecorder};
 use trafficloop_dataset::{
-    DatasetStats, DatasetWriter, ExtractConfig, Format, Split, Window, extract_scenes,
+    DatasetStats, DatasetWriter, ExtractConfig, FocalRule, Format, Split, Window, extract_scenes,
 };
 use trafficloop_rundir::shard::Shard;
 use trafficloop_scenarios::RunSpec;
@@ -41,6 +41,11 @@ pub struct GenerateArgs {
     /// Window: `av1` (2 s + 3 s) or `av2` (5 s + 6 s). Default: av2 for the av2 format, av1 otherwise.
     #[arg(long, value_parser = ["av1", "av2"])]
     pub window: Option<String>,
+    /// How each window's focal agent is chosen: `interest` (turns, lane
+    /// changes, stops; Argoverse's habit) or `moving` (any moving agent,
+    /// drawn uniformly: the traffic a closed-loop run scores).
+    #[arg(long, default_value = "interest", value_parser = ["interest", "moving"])]
+    pub focal: String,
     /// Scenes per native shard.
     #[arg(long, default_value_t = trafficloop_dataset::DEFAULT_SHARD_SIZE)]
     pub shard_size: usize,
@@ -62,6 +67,7 @@ pub fn run(args: GenerateArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| if format == Format::Av2 { "av2" } else { "av1" }.into());
     let window = Window::parse(&window_name).context("--window must be av1 or av2")?;
+    let focal = FocalRule::parse(&args.focal).context("--focal must be interest or moving")?;
     if format == Format::Av1 && window != Window::AV1 {
         bail!(
             "the Argoverse 1 CSV format holds 2 s + 3 s windows only: use `--window av1`, or `--format av2`/`native` for 5 s + 6 s"
@@ -103,9 +109,12 @@ pub fn run(args: GenerateArgs) -> Result<()> {
     };
     'runs: for chunk in runs.chunks(batch) {
         let results: Vec<Result<Vec<Scene>>> = if sequential {
-            chunk.iter().map(|r| simulate(r, window)).collect()
+            chunk.iter().map(|r| simulate(r, window, focal)).collect()
         } else {
-            chunk.par_iter().map(|r| simulate(r, window)).collect()
+            chunk
+                .par_iter()
+                .map(|r| simulate(r, window, focal))
+                .collect()
         };
         for (run, scenes) in chunk.iter().zip(results) {
             let scenes = scenes?;
@@ -136,6 +145,7 @@ pub fn run(args: GenerateArgs) -> Result<()> {
         suite: &suite_arg,
         format: format.as_str(),
         window: &window_name,
+        focal: focal.name(),
         scenes: args.scenes,
     };
     write_report(&args.out, &title, &about, &per_run)?;
@@ -209,6 +219,8 @@ pub struct ReportNotes<'a> {
     pub format: &'a str,
     /// Window name.
     pub window: &'a str,
+    /// Focal rule name.
+    pub focal: &'a str,
     /// `--scenes`, if given.
     pub scenes: Option<usize>,
 }
@@ -232,7 +244,7 @@ pub fn write_report(
 }
 
 /// Simulates one run and cuts its scenes.
-fn simulate(run: &RunSpec, window: Window) -> Result<Vec<Scene>> {
+fn simulate(run: &RunSpec, window: Window, focal: FocalRule) -> Result<Vec<Scene>> {
     let name = run.run_id().to_string();
     let sc = run
         .instantiate()
@@ -252,6 +264,7 @@ fn simulate(run: &RunSpec, window: Window) -> Result<Vec<Scene>> {
     }
     let mut cfg = ExtractConfig::new(window);
     cfg.first_step = sc.warmup_steps();
+    cfg.focal = focal;
     let map = sim.map().clone();
     Ok(extract_scenes(
         &name,
@@ -295,6 +308,10 @@ fn report_notes(about: &ReportNotes, runs: &[RunScenes], written: usize) -> Vec<
     let mut notes = vec![
         format!("suite: `{}`", about.suite),
         format!("format: `{}`, window: `{}`", about.format, about.window),
+        format!(
+            "focal agents: `{}` (trafficloop_dataset::extract documents the rule)",
+            about.focal
+        ),
         "split by simulation seed: seed % 10 == 8 -> val, == 9 -> test, else train".to_string(),
     ];
     let mut seeds: Vec<(Split, u64)> = Vec::new();
