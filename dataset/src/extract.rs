@@ -6,8 +6,8 @@
 //! deterministic, documented so users know what the data favours).
 //! Candidates are the non-ego agents valid at every step of the window and
 //! not focal in an earlier window that overlaps this one (no near-duplicate
-//! scenes of one agent). [`FocalRule::Interest`], the default, as Argoverse
-//! picks its focal tracks:
+//! scenes of one agent). [`FocalRule::Interest`], the default, favours
+//! manoeuvres as Argoverse's focal tracks do:
 //!
 //! 1. Interest score of a candidate over the window's states:
 //!    `3·[turns] + 3·[changes lane] + 2·[stops, starts or yields] +
@@ -20,9 +20,10 @@
 //!
 //! [`FocalRule::Moving`] draws the focal agent among the moving candidates
 //! (some speed >= 0.5 m/s), each as likely as the next (ChaCha8 seeded
-//! with the window's start step, so the same tracks give the same scenes). The scenes then hold the
-//! traffic a closed-loop run scores (every moving agent) in its own
-//! proportions, where interest favours turns and stops.
+//! with the window's start step, so the same tracks give the same
+//! scenes). The scenes then hold the traffic a closed-loop run scores
+//! (every moving agent) in its own proportions, where interest favours
+//! turns and stops.
 //!
 //! **Scored agents**: the focal agent, then (by id) every other non-ego
 //! agent valid over the whole window, within `scored_radius` of the focal
