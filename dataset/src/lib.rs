@@ -4,7 +4,7 @@
 //!
 //! - [`extract`]: scenes from recorded tracks (focal/scored selection rule).
 //! - [`av2`], [`av1`], [`native`]: the formats, each with writer and reader.
-//! - [`load`]: a whole folder of any format, with `skip_bad`.
+//! - [`mod@load`]: a whole folder of any format, with `skip_bad`.
 //! - [`parquet_input`]: bounded, panic-free reading of untrusted parquet.
 //! - [`DatasetWriter`]: scenes into `<root>/<split>/` in a format.
 //! - [`split`]: the train/val/test rule (by simulation seed).

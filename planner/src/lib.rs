@@ -5,7 +5,7 @@
 //! safety margin), progress and comfort, and commands the best one. The
 //! backend then drives the ego through the same vehicle model as everyone.
 //!
-//! Geometry of candidates is in [`candidates`]; their cost in [`cost`].
+//! Geometry of candidates is in the `candidates` module; their cost in `cost`.
 
 mod candidates;
 mod cost;

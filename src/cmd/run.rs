@@ -27,10 +27,10 @@ pub struct RunArgs {
     /// How `python:` predictors run.
     #[command(flatten)]
     pub python: super::PythonArgs,
-    /// Output directory (default: runs/<suite name>).
+    /// Output directory (default: `runs/<suite name>`).
     #[arg(long, short = 'o')]
     pub out: Option<PathBuf>,
-    /// Also write <out>/recording.rrd for the rerun viewer.
+    /// Also write `<out>/recording.rrd` for the rerun viewer.
     #[arg(long)]
     pub rrd: bool,
     /// Scenario runs in parallel (default: the number of cores).

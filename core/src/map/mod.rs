@@ -1,8 +1,8 @@
 //! The lane map: lanes and their graph, drivable area, crosswalks, stop lines
 //! and traffic signals, with the spatial queries every crate needs.
 //!
-//! Geometry (what is where) lives in [`lane`] and [`area`]; the lane graph
-//! (what connects to what) in [`graph`]; consistency checks in [`validate`].
+//! Geometry (what is where) lives in the `lane` and `area` modules; the lane
+//! graph (what connects to what) in `graph`; consistency checks in [`validate`].
 
 mod area;
 mod drivable;
@@ -139,7 +139,7 @@ pub enum MapError {
 impl Map {
     /// Builds the map: lane polylines, junction conflicts, drivable area
     /// (every non-sidewalk lane strip, the junction areas and the patches
-    /// at kinked lane joints, see [`drivable`]) and indices.
+    /// at kinked lane joints, see the `drivable` module) and indices.
     pub fn build(spec: MapSpec) -> Result<Self, MapError> {
         let count = spec.lanes.len();
         let check = |lane: usize, ids: &[LaneId], field: &'static str| -> Result<(), MapError> {

@@ -282,7 +282,7 @@ fn midline(left: &Polyline, right: &Polyline) -> Vec<P2> {
 /// Reads an AV2 map. Lanes become `LaneId`s in order of their AV2 ids;
 /// centerlines are the boundary midlines, widths twice the mean distance of
 /// the boundary vertices from the centerline, speed limits
-/// [`default_speed_limit`]; links to lanes outside the file are dropped.
+/// from `default_speed_limit`; links to lanes outside the file are dropped.
 /// Drivable areas that are exactly a lane's strip are left to the lane (so
 /// our own files read back to the map that was written); the rest become
 /// junction areas. Crosswalks get the vehicle lanes whose centerline crosses

@@ -217,7 +217,7 @@ pub const MAX_ABS_POSITION_M: f64 = 1e7;
 /// See [`MAX_ABS_POSITION_M`].
 pub const MAX_ABS_VELOCITY: f64 = 1e4;
 /// Key of the file metadata under which [`write_scenario`] stores the
-/// CRC-32 of the decoded columns ([`content_crc32`]); the reader checks it
+/// CRC-32 of the decoded columns (`content_crc32`); the reader checks it
 /// when present, so a flipped byte in a page of our own exports is an
 /// error, not numbers. (Page checksums, as pyarrow writes them with
 /// `write_page_checksum=True`, are checked too.)
