@@ -1,7 +1,7 @@
 //! The SUMO backend (feature `sumo`): SUMO driven through libsumo inside an
 //! embedded CPython (pyo3), implementing [`Simulator`].
 //!
-//! - Setup ([`SumoSim::new`]): finds the project's `.venv` ([`env`]), makes
+//! - Setup ([`SumoSim::new`]): finds the project's `.venv` ([`mod@env`]), makes
 //!   the network and demand if the config asks for generated ones
 //!   ([`generate`]), parses the `.net.xml` into our [`Map`] ([`net`]) and
 //!   starts libsumo with step length 0.1 s.

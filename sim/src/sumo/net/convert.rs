@@ -16,7 +16,7 @@
 //!   `t + offset`, so ours is -o).
 //!
 //! Lanes whose shape has fewer than two distinct points cannot be lanes of
-//! a [`Map`]; they are left out and their predecessors linked straight to
+//! a [`Map`](trafficloop_core::Map); they are left out and their predecessors linked straight to
 //! their successors (listed in [`NetIndex::dropped`]).
 
 use super::xml::{EdgeFunction, NetFile, NetLane};
