@@ -28,6 +28,20 @@ fn split_suite(dir: &Path) -> PathBuf {
     )
 }
 
+/// `trafficloop generate --suite SUITE --out OUT --quiet` with `extra` flags.
+fn generate(suite: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "generate",
+        "--suite",
+        suite.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    trafficloop(&args)
+}
+
 /// One generated native dataset shared by the tests (the slow part).
 fn native_dataset() -> &'static (tempfile::TempDir, PathBuf) {
     static DATA: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
@@ -35,17 +49,7 @@ fn native_dataset() -> &'static (tempfile::TempDir, PathBuf) {
         let dir = tempfile::tempdir().unwrap();
         let suite = split_suite(dir.path());
         let out = dir.path().join("data");
-        ok(
-            &trafficloop(&[
-                "generate",
-                "--suite",
-                suite.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--quiet",
-            ]),
-            "generate",
-        );
+        ok(&generate(&suite, &out, &[]), "generate");
         (dir, out)
     })
 }
@@ -81,16 +85,7 @@ fn generate_focal_moving_draws_moving_agents_and_says_so() {
     let suite = split_suite(dir.path());
     let by_draw = dir.path().join("data-moving");
     ok(
-        &trafficloop(&[
-            "generate",
-            "--suite",
-            suite.to_str().unwrap(),
-            "--out",
-            by_draw.to_str().unwrap(),
-            "--focal",
-            "moving",
-            "--quiet",
-        ]),
+        &generate(&suite, &by_draw, &["--focal", "moving"]),
         "generate --focal moving",
     );
     let report = std::fs::read_to_string(by_draw.join("summary.md")).unwrap();
@@ -119,15 +114,7 @@ fn generate_focal_moving_draws_moving_agents_and_says_so() {
         b.len()
     );
     let e = fails(
-        &trafficloop(&[
-            "generate",
-            "--suite",
-            suite.to_str().unwrap(),
-            "--out",
-            dir.path().join("never").to_str().unwrap(),
-            "--focal",
-            "random",
-        ]),
+        &generate(&suite, &dir.path().join("never"), &["--focal", "random"]),
         "an unknown focal rule",
     );
     assert!(e.contains("--focal") && e.contains("moving"), "{e}");
@@ -278,18 +265,7 @@ fn av2_export_is_read_back_by_eval() {
     let suite = split_suite(dir.path());
     let out = dir.path().join("av2");
     ok(
-        &trafficloop(&[
-            "generate",
-            "--suite",
-            suite.to_str().unwrap(),
-            "--format",
-            "av2",
-            "--out",
-            out.to_str().unwrap(),
-            "--scenes",
-            "3",
-            "--quiet",
-        ]),
+        &generate(&suite, &out, &["--format", "av2", "--scenes", "3"]),
         "generate av2",
     );
     let scenario_dirs: Vec<PathBuf> = ["train", "val", "test"]
