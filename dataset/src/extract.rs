@@ -194,9 +194,7 @@ fn cut_window(
     let mut scene_tracks = Vec::new();
     let mut ego = None;
     for t in tracks {
-        let near = (0..len as u64)
-            .filter_map(|k| t.at(from + k))
-            .any(|s| (s.position - center).norm() <= cfg.crop_radius);
+        let near = states_in(t, from, len).any(|s| (s.position - center).norm() <= cfg.crop_radius);
         if !near {
             continue;
         }
@@ -245,20 +243,21 @@ fn crop_lane_ids(map: &Map, center: &P2, radius: f64) -> Vec<LaneId> {
 
 /// The track has some speed of at least 0.5 m/s in the window.
 fn moves(t: &Track, from: u64, len: usize) -> bool {
-    (0..len as u64)
-        .filter_map(|k| t.at(from + k))
-        .any(|s| s.speed() >= 0.5)
+    states_in(t, from, len).any(|s| s.speed() >= 0.5)
+}
+
+/// The valid states of `t` in the `len` steps from `from`.
+fn states_in(t: &Track, from: u64, len: usize) -> impl Iterator<Item = &AgentState> {
+    (0..len as u64).filter_map(move |k| t.at(from + k))
 }
 
 fn is_ego(t: &Track, from: u64, len: usize) -> bool {
-    (0..len as u64)
-        .filter_map(|k| t.at(from + k))
-        .any(|s| s.is_ego)
+    states_in(t, from, len).any(|s| s.is_ego)
 }
 
 /// The interest score of the module doc, for a track valid over the window.
 fn interest(t: &Track, all: &[Track], from: u64, len: usize, radius: f64) -> f64 {
-    let states: Vec<&AgentState> = (0..len as u64).filter_map(|k| t.at(from + k)).collect();
+    let states: Vec<&AgentState> = states_in(t, from, len).collect();
     let has = |f: fn(Maneuver) -> bool| states.iter().any(|s| f(s.maneuver));
     let turn = has(|m| matches!(m, Maneuver::LeftTurn | Maneuver::RightTurn));
     let lane_change = has(|m| matches!(m, Maneuver::LaneChangeLeft | Maneuver::LaneChangeRight));

@@ -210,15 +210,9 @@ fn runs_in_suite_order(
     let m = &shards[0].1;
     for (dir, s) in shards {
         let (a, b) = (&s.detail, &m.detail);
-        let settings = |d: &DatasetShard| {
-            (
-                d.format.clone(),
-                d.window.clone(),
-                d.focal.clone(),
-                d.shard_size,
-            )
-        };
-        if settings(a) != settings(b) {
+        if (&a.format, &a.window, &a.focal, a.shard_size)
+            != (&b.format, &b.window, &b.focal, b.shard_size)
+        {
             bail!(
                 "{} was generated as {} / {} / focal {} / {} scenes per file, {} as {} / {} / focal {} / {}; merge shards of one generate command",
                 dir.display(),
