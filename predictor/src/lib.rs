@@ -6,6 +6,8 @@
 //!   following, the oracle and a stationary predictor.
 //! - [`lane_projection`]: a forecast's modes moved onto the centerlines
 //!   they follow (DF-RNN's `model.lane_projection`).
+//! - [`lane_completion`]: a forecast's least likely modes replaced by the
+//!   lane branches it left out (DF-RNN's `model.lane_completion`).
 //! - [`python`]: predictors written in Python, in their own process.
 //! - [`registry`]: predictors by name, for `--predictor NAME`.
 #![warn(missing_docs)]
@@ -18,6 +20,7 @@ extern crate self as trafficloop_predictor;
 pub mod baselines;
 pub mod dfrnn;
 pub mod kalman;
+pub mod lane_completion;
 pub mod lane_projection;
 pub mod python;
 pub mod registry;

@@ -183,15 +183,24 @@ impl LaneFollow {
             .collect()
     }
 
-    fn forecast_one(&self, request: &ForecastRequest<'_>, k: usize, now: Present) -> Forecast {
-        let scene = request.scene;
-        let horizon = request.horizon;
-        let reach = now.speed * horizon as f64 * scene.dt + 1.0;
-        let mut branches = self.branches(&scene.map, &now, reach);
+    /// The forecast of the agent whose smoothed present state is `now` on
+    /// `map`: at most `k` modes of `horizon` steps `dt` apart (constant
+    /// velocity when no lane fits it). DF-RNN's lane completion
+    /// (`crate::lane_completion`) takes its modes from here.
+    pub fn forecast_at(
+        &self,
+        map: &Map,
+        dt: f64,
+        horizon: usize,
+        k: usize,
+        now: Present,
+    ) -> Forecast {
+        let reach = now.speed * horizon as f64 * dt + 1.0;
+        let mut branches = self.branches(map, &now, reach);
         if branches.is_empty() {
             return Forecast::single(
                 now.id,
-                constant_velocity(now.position, now.velocity, scene.dt, horizon),
+                constant_velocity(now.position, now.velocity, dt, horizon),
             );
         }
         // Stable sort: equal weights keep the lane graph's order.
@@ -215,7 +224,7 @@ impl LaneFollow {
             .map(|b| {
                 (1..=horizon)
                     .map(|t| {
-                        let time = t as f64 * scene.dt;
+                        let time = t as f64 * dt;
                         let lateral = b.lane.lateral * (-time * decay_rate).exp();
                         along(&b.lane.path, now.speed * time, lateral)
                     })
@@ -273,11 +282,13 @@ impl Forecaster for LaneFollow {
     fn forecast(&mut self, request: &ForecastRequest<'_>) -> Result<Vec<Forecast>, ForecastError> {
         check_request(request)?;
         let k = request.modes.min(self.modes.max(1));
+        let scene = request.scene;
         request
             .targets
             .iter()
             .map(|&id| {
-                Ok(self.forecast_one(request, k, present_state(request.scene, id, &self.kalman)?))
+                let now = present_state(scene, id, &self.kalman)?;
+                Ok(self.forecast_at(&scene.map, scene.dt, request.horizon, k, now))
             })
             .collect()
     }

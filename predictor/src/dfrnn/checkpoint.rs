@@ -65,6 +65,7 @@ pub const INPUT_SETTINGS: &[&str] = &[
     "max_polylines",
     "max_agents",
     "lane_projection",
+    "lane_completion",
 ];
 
 /// A checkpoint that cannot be written, read or used.

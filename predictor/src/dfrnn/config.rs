@@ -159,6 +159,10 @@ pub struct ModelConfig {
     /// centerline (ours: off; `crate::lane_projection`). No weight depends on
     /// it; the network is trained on, and outputs, the unprojected modes.
     pub lane_projection: crate::lane_projection::LaneProjectionConfig,
+    /// The forecaster replaces the least likely modes with the lane
+    /// branches the others left out, after the projection (ours: off;
+    /// `crate::lane_completion`). No weight depends on it either.
+    pub lane_completion: crate::lane_completion::LaneCompletionConfig,
     /// Table II ablations that change the network.
     pub ablation: Ablation,
 }
@@ -194,6 +198,7 @@ impl Default for ModelConfig {
             lane_relation: false,
             smoother: crate::kalman::KalmanConfig::default(),
             lane_projection: Default::default(),
+            lane_completion: Default::default(),
             ablation: Ablation::default(),
         }
     }
@@ -761,6 +766,24 @@ impl ModelConfig {
             self.lane_projection.max_offset_m,
             crate::lane_projection::LaneProjectionConfig::MAX_OFFSET_LIMIT_M,
             "ours: 2 m",
+        )?;
+        let completion = &self.lane_completion;
+        if completion.enabled && (completion.modes == 0 || completion.modes >= self.modes) {
+            return bad(
+                "model.lane_completion.modes",
+                format!(
+                    "must be 1 to {} (model.modes - 1: the most likely mode stays; ours: 2), got {}",
+                    self.modes.saturating_sub(1),
+                    completion.modes
+                ),
+            );
+        }
+        range_in(
+            "model.lane_completion.min_separation_m",
+            completion.min_separation_m,
+            0.0,
+            crate::lane_completion::LaneCompletionConfig::MAX_SEPARATION_M,
+            "ours: 1 m",
         )?;
         Ok(())
     }

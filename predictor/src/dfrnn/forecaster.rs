@@ -11,7 +11,9 @@
 //! (`tests/dfrnn_batched.rs`: the same forecasts to 1e-5 m).
 //!
 //! With `model.lane_projection` on, each mode that follows a lane is then
-//! redrawn on the lane's centerline (`crate::lane_projection`).
+//! redrawn on the lane's centerline (`crate::lane_projection`), and with
+//! `model.lane_completion` on the least likely modes give way to the lane
+//! branches the others left out (`crate::lane_completion`).
 //!
 //! A model forecasts at most the horizon it was trained for (its
 //! `ModelConfig::fut_steps`); a longer one is refused (`BadInput`) rather
@@ -281,10 +283,12 @@ impl DfRnn {
             let last = Present::last_observed(track, scene.obs_steps)?;
             Some(Present::from_smoothed(track, last, sm))
         };
+        let present =
+            |id| from_features(id).map_or_else(|| present_state(scene, id, &cfg.smoother), Ok);
         cfg.lane_projection
-            .project_all_from(scene, &mut out, |id| {
-                from_features(id).map_or_else(|| present_state(scene, id, &cfg.smoother), Ok)
-            })?;
+            .project_all_from(scene, &mut out, present)?;
+        cfg.lane_completion
+            .complete_all_from(scene, &mut out, present)?;
         Ok(out)
     }
 
