@@ -397,21 +397,47 @@ fn in_eval_the_python_predictor_scores_as_cv_on_a_generated_dataset() {
 #[allow(dead_code)]
 mod town_scene;
 
-/// Writes the CV example with the class attribute `lane_projection = value`
-/// as `P` in `dir`; returns its predictor name.
-fn projected_cv(dir: &Path, value: &str) -> String {
-    let file = dir.join("projected.py");
+/// Writes `body` as the class `P`, a subclass of the CV example, to
+/// `dir/file`; returns its predictor name.
+fn cv_subclass(dir: &Path, file: &str, body: &str) -> String {
+    let file = dir.join(file);
     let cv = root().join("examples/python");
     std::fs::write(
         &file,
         format!(
-            "import sys\nsys.path.insert(0, {cv:?})\nfrom constant_velocity import ConstantVelocity\n\n\
-             class P(ConstantVelocity):\n    lane_projection = {value}\n",
+            "import sys\nimport numpy as np\nimport trafficloop\nsys.path.insert(0, {cv:?})\n\
+             from constant_velocity import ConstantVelocity\n\nclass P(ConstantVelocity):\n{body}\n",
             cv = cv.display().to_string()
         ),
     )
     .unwrap();
     format!("python:{}:P", file.display())
+}
+
+/// Writes the CV example with the class attribute `lane_projection = value`
+/// as `P` in `dir`; returns its predictor name.
+fn projected_cv(dir: &Path, value: &str) -> String {
+    cv_subclass(
+        dir,
+        "projected.py",
+        &format!("    lane_projection = {value}"),
+    )
+}
+
+/// A CV subclass with three modes (the CV path at half, a quarter of and
+/// no speed; probabilities 0.5, 0.3, 0.2: lane-follow's constant speed
+/// ends far from all three) and `lane_completion = value`.
+fn three_speed_cv(dir: &Path, file: &str, value: &str) -> String {
+    let body = format!(
+        "    lane_completion = {value}\n\
+         \x20   def predict(self, batch):\n\
+         \x20       one = super().predict(batch).modes[:, 0]\n\
+         \x20       now = np.concatenate([s.smoothed_positions[s.targets, -1] for s in batch])[:, None]\n\
+         \x20       modes = np.stack([now + (one - now) * f for f in (0.5, 0.25, 0.0)], axis=1)\n\
+         \x20       p = np.tile([0.5, 0.3, 0.2], (len(modes), 1))\n\
+         \x20       return trafficloop.Prediction(modes=modes, probabilities=p)"
+    );
+    cv_subclass(dir, file, &body)
 }
 
 #[test]
@@ -473,6 +499,72 @@ fn a_lane_projection_that_is_not_a_distance_is_refused_naming_it() {
         assert!(!o.status.success(), "{value}: the run succeeded");
         assert!(
             err.contains("lane_projection = ") && err.contains("(0, 10]"),
+            "{value}: {err}"
+        );
+    }
+}
+
+#[test]
+fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
+    use trafficloop_core::{ForecastRequest, Forecaster};
+    use trafficloop_predictor::lane_completion::LaneCompletionConfig;
+    use trafficloop_predictor::{KalmanConfig, PredictorOptions, by_name};
+
+    let dir = tempfile::tempdir().unwrap();
+    let options = PredictorOptions {
+        python: Some(python()),
+        ..PredictorOptions::default()
+    };
+    let mut plain = by_name(&three_speed_cv(dir.path(), "plain.py", "None"), &options).unwrap();
+    let mut completed = by_name(
+        &three_speed_cv(dir.path(), "completed.py", "(1, 1.5)"),
+        &options,
+    )
+    .unwrap();
+    let scene = town_scene::scene_with(40);
+    let request = ForecastRequest {
+        scene: &scene,
+        targets: &scene.scored,
+        horizon: 30,
+        modes: 6,
+    };
+    let got = completed.forecast(&request).unwrap();
+    let raw = plain.forecast(&request).unwrap();
+    let mut want = raw.clone();
+    let completion = LaneCompletionConfig {
+        enabled: true,
+        modes: 1,
+        min_separation_m: 1.5,
+    };
+    completion
+        .complete_all(&scene, &KalmanConfig::default(), &mut want)
+        .unwrap();
+    let changed = raw.iter().zip(&want).filter(|(a, b)| a != b).count();
+    assert!(
+        changed > 0,
+        "the completion changed no forecast of the scene"
+    );
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!((g.modes.len(), &g.probabilities), (3, &w.probabilities));
+        for (mg, mw) in g.modes.iter().zip(&w.modes) {
+            for (a, b) in mg.iter().zip(mw) {
+                assert!((a - b).norm() < 1e-6, "agent {}: {a} against {b}", g.agent);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_lane_completion_that_is_not_modes_and_a_distance_is_refused_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (k, value) in ["'wide'", "(0, 1.0)", "(2, -1)", "(2,)"].iter().enumerate() {
+        let spec = three_speed_cv(dir.path(), &format!("bad{k}.py"), value);
+        let out = dir.path().join(format!("run{k}"));
+        let o = run(&small_suite(dir.path()), &spec, &out, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{value}: the run succeeded");
+        assert!(
+            err.contains("lane_completion = (") && err.contains("(modes, min_separation_m)"),
             "{value}: {err}"
         );
     }

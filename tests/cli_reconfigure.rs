@@ -158,12 +158,30 @@ fn weight_shaping_unknown_and_bad_settings_are_refused() {
             "must be a number, true, false",
         ),
         ("model.lane_projection.max_offset_m", "expected KEY=VALUE"),
+        (
+            "model.lane_completion.min_separation_m=-1",
+            "model.lane_completion.min_separation_m",
+        ),
     ] {
         let o = reconfigure(&shipped(), &[set], &out);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success() && err.contains(says), "{set}: {err}");
         assert!(!out.exists(), "{set}: wrote {}", out.display());
     }
+    // The completion must leave the most likely of the 6 modes in place.
+    let all = [
+        "model.lane_completion.enabled=true",
+        "model.lane_completion.modes=6",
+    ];
+    let o = reconfigure(&shipped(), &all, &out);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("model.lane_completion.modes")
+            && err.contains("1 to 5"),
+        "{err}"
+    );
+    assert!(!out.exists());
     let o = reconfigure(&shipped(), &["model.max_agents=8"], &shipped());
     assert!(!o.status.success(), "overwrote the checkpoint it read");
     let missing = dir.path().join("missing.dfrnn");

@@ -30,7 +30,9 @@ computation of ``predictor/src/dfrnn`` step for step:
   checkpoint), trafficloop itself redraws the modes that follow a lane on
   its centerline, as it does for its own DF-RNN: the class sets its
   ``lane_projection`` attribute from the weights' config, so the port
-  returns the network's modes and the projection is the same code.
+  returns the network's modes and the projection is the same code;
+- ``lane_completion.rs``: with ``model.lane_completion`` on, likewise: the
+  class sets its ``lane_completion`` attribute from the config.
 
 All input scenes of a request (every group of every scene) go through one
 forward pass. Only torch and numpy are needed: the weights file is parsed
@@ -568,6 +570,12 @@ class DfRnn(trafficloop.Predictor):
         # they follow, as it does for its own DF-RNN (Predictor.lane_projection).
         projection = self.cfg.get("lane_projection", {})
         self.lane_projection = projection["max_offset_m"] if projection.get("enabled") else None
+        # model.lane_completion: the same for the least likely modes
+        # (Predictor.lane_completion).
+        completion = self.cfg.get("lane_completion", {})
+        self.lane_completion = (
+            (completion["modes"], completion["min_separation_m"]) if completion.get("enabled") else None
+        )
         if smoother not in ("auto", "request", "own"):
             raise ValueError(f"smoother={smoother!r}: expected auto, request or own")
         self.smoother = smoother

@@ -13,11 +13,14 @@
 //! among the newcomers by `lane-follow`'s weights. The most likely mode is
 //! never replaced.
 //!
-//! DF-RNN turns it on with `model.lane_completion`; it runs after the lane
-//! projection (`crate::lane_projection`), on the projected modes.
+//! DF-RNN turns it on with `model.lane_completion`, a Python predictor with
+//! its class attribute `lane_completion` (`(modes, min_separation_m)`); it
+//! runs after the lane projection (`crate::lane_projection`), on the
+//! projected modes.
 
 use crate::baselines::LaneFollow;
-use crate::baselines::history::Present;
+use crate::baselines::history::{Present, present_state};
+use crate::kalman::KalmanConfig;
 use serde::{Deserialize, Serialize};
 use trafficloop_core::{AgentId, Forecast, ForecastError, Map, P2, Scene};
 
@@ -84,7 +87,18 @@ impl LaneCompletionConfig {
     }
 
     /// [`LaneCompletionConfig::complete`] on every forecast of `scene`'s
-    /// agents, each agent's present state from `present`.
+    /// agents (their present state smoothed by `kalman`).
+    pub fn complete_all(
+        &self,
+        scene: &Scene,
+        kalman: &KalmanConfig,
+        forecasts: &mut [Forecast],
+    ) -> Result<(), ForecastError> {
+        self.complete_all_from(scene, forecasts, |id| present_state(scene, id, kalman))
+    }
+
+    /// [`LaneCompletionConfig::complete_all`] with each agent's present
+    /// state from `present` (a forecaster that has smoothed the histories).
     pub fn complete_all_from(
         &self,
         scene: &Scene,

@@ -3,17 +3,21 @@
 //! once) gives the same forecasts as running each group through the network
 //! alone, on scenes of a short rapier simulation (a town grid) with the
 //! shipped checkpoint: 1, 2 and many groups, with agent and polyline
-//! padding.
+//! padding. On the same scenes, the lane completion swaps only the least
+//! likely modes, for lane-follow's.
 
 use std::path::Path;
 use std::sync::Arc;
 use trafficloop_core::traffic::{AgentMix, Flow};
 use trafficloop_core::{
-    AgentId, Forecast, LaneKind, Map, RunId, Scene, Simulator, TrackRecorder, TrafficConfig, V2,
+    AgentId, Forecast, ForecastRequest, Forecaster, LaneKind, Map, RunId, Scene, Simulator,
+    TrackRecorder, TrafficConfig, V2,
 };
-use trafficloop_predictor::dfrnn::DfRnn;
+use trafficloop_predictor::KalmanConfig;
+use trafficloop_predictor::baselines::LaneFollow;
 use trafficloop_predictor::dfrnn::data::features::scene_inputs_around;
 use trafficloop_predictor::dfrnn::forecaster::{Batching as DfPath, GROUP_RADIUS_M, target_groups};
+use trafficloop_predictor::dfrnn::{Device, DfRnn};
 use trafficloop_scenarios::generators::{MapParams, town};
 use trafficloop_sim::RapierSim;
 
@@ -219,5 +223,62 @@ fn batched_forecasts_equal_the_per_group_path() {
     assert!(
         pad_polys || pad_polys_2,
         "some group has fewer polylines than another"
+    );
+}
+
+/// With `model.lane_completion` on, every forecast keeps DF-RNN's most
+/// likely modes; the ones it loses are its least likely, and what takes
+/// their place is lane-follow's forecast of the same agent.
+#[test]
+fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
+    let plain = model();
+    let mut weights = plain.model().clone();
+    weights.cfg.lane_completion.enabled = true;
+    let completed = DfRnn::new(weights, &Device::flex());
+    let scene = town_scene(400);
+    let targets = scene.scored.clone();
+    let before = plain.predict(&scene, &targets, FUT, 6).expect("plain");
+    let after = completed
+        .predict(&scene, &targets, FUT, 6)
+        .expect("completed");
+    let request = ForecastRequest {
+        scene: &scene,
+        targets: &targets,
+        horizon: FUT,
+        modes: 6,
+    };
+    let lanes = LaneFollow::new(KalmanConfig::default(), 6)
+        .forecast(&request)
+        .expect("lane-follow");
+    let mut changed = 0;
+    for ((b, a), l) in before.iter().zip(&after).zip(&lanes) {
+        assert_eq!((b.agent, a.agent, a.modes.len()), (l.agent, b.agent, 6));
+        assert!((a.probabilities.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+        let gone: Vec<usize> = (0..6).filter(|k| !a.modes.contains(&b.modes[*k])).collect();
+        assert!(
+            gone.len() <= 2,
+            "{:?}: {} modes replaced",
+            b.agent,
+            gone.len()
+        );
+        assert_eq!(
+            gone,
+            (6 - gone.len()..6).collect::<Vec<_>>(),
+            "{:?}: the least likely go",
+            b.agent
+        );
+        for m in a.modes.iter().filter(|m| !b.modes.contains(m)) {
+            let of_lanes = l
+                .modes
+                .iter()
+                .any(|x| x.iter().zip(m).all(|(p, q)| (p - q).norm() < 1e-9));
+            assert!(of_lanes, "{:?}: a new mode is lane-follow's", b.agent);
+        }
+        changed += usize::from(!gone.is_empty());
+    }
+    assert!(
+        changed * 10 >= targets.len(),
+        "{changed} of {} forecasts completed",
+        targets.len()
     );
 }

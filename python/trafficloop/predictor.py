@@ -26,10 +26,17 @@ class Predictor:
       from the lane decays as ``lane-follow``'s). Modes farther from every
       path, pedestrians and agents no lane fits keep their points. DF-RNN's
       ``model.lane_projection`` is the same step.
+    - ``lane_completion``: ``None`` (default) or ``(modes, min_separation_m)``:
+      after the projection, each of ``lane-follow``'s modes for the agent
+      whose end is more than ``min_separation_m`` metres from the end of
+      every mode kept replaces one of the ``modes`` least likely returned
+      modes (never the most likely), keeping its spread and sharing out its
+      probability. DF-RNN's ``model.lane_completion`` is the same step.
     """
 
     frame = "translate"
     lane_projection = None
+    lane_completion = None
 
     def predict(self, batch: Batch) -> Union[Prediction, List[Prediction]]:
         """Forecasts every target of every scene of ``batch``.

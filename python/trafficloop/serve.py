@@ -129,9 +129,15 @@ def serve(predictor_target: str, options: Dict[str, str], proto_in, proto_out) -
         return 1
     frame = getattr(predictor, "frame", "translate")
     projection = getattr(predictor, "lane_projection", None)
+    completion = getattr(predictor, "lane_completion", None)
+    if isinstance(completion, (tuple, list)):
+        completion = ",".join(str(x) for x in completion)
+    elif completion is not None:  # not a pair: trafficloop's refusal names it
+        completion = str(completion)
     write_message(proto_out, "ready", {
         "protocol_version": PROTOCOL_VERSION, "frame": frame,
         "lane_projection_max_offset_m": "" if projection is None else str(projection),
+        "lane_completion": "" if completion is None else completion,
         "name": type(predictor).__name__, "package_version": __version__,
     })
     maps: Dict[int, MapView] = {}

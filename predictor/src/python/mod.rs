@@ -158,10 +158,9 @@ impl Server {
             })?;
             let mut out = reply::decode_prediction(&reply, &framed)
                 .map_err(|e| ForecastError::Failed(format!("{}: bad prediction: {e}", s.name())))?;
-            if s.lane_projection.enabled {
-                for (forecasts, r) in out.iter_mut().zip(requests) {
-                    s.lane_projection.project_all(r.scene, kalman, forecasts)?;
-                }
+            for (forecasts, r) in out.iter_mut().zip(requests) {
+                s.lane_projection.project_all(r.scene, kalman, forecasts)?;
+                s.lane_completion.complete_all(r.scene, kalman, forecasts)?;
             }
             Ok(out)
         })

@@ -11,6 +11,7 @@ use super::frame::FrameMode;
 use super::request::MapCache;
 use super::spec::PythonSpec;
 use super::wire::{Message, ReadError, read_message, write_bytes};
+use crate::lane_completion::LaneCompletionConfig;
 use crate::lane_projection::LaneProjectionConfig;
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader};
@@ -45,6 +46,10 @@ pub struct Session {
     /// Whether its modes are moved onto the lanes they follow (its class
     /// attribute `lane_projection`: the largest offset in m, or `None`).
     pub lane_projection: LaneProjectionConfig,
+    /// Whether its least likely modes give way to the lane branches the
+    /// others left out (its class attribute `lane_completion`:
+    /// `(modes, min_separation_m)`, or `None`).
+    pub lane_completion: LaneCompletionConfig,
     /// Call time limit.
     timeout: Duration,
     python: PathBuf,
@@ -95,6 +100,7 @@ impl Session {
             maps: MapCache::default(),
             frame: FrameMode::Translate,
             lane_projection: LaneProjectionConfig::default(),
+            lane_completion: LaneCompletionConfig::default(),
             timeout,
             python: python.to_path_buf(),
             name: spec.name.clone(),
@@ -119,6 +125,8 @@ impl Session {
         }
         s.lane_projection = lane_projection(ready.field("lane_projection_max_offset_m"))
             .map_err(CallError::Dead)?;
+        s.lane_completion =
+            lane_completion(ready.field("lane_completion")).map_err(CallError::Dead)?;
         let frame = ready.field("frame").unwrap_or("translate").to_string();
         s.frame = FrameMode::parse(&frame).ok_or_else(|| {
             CallError::Dead(format!(
@@ -291,6 +299,34 @@ fn missing_module_hint(stderr: &str, python: &Path) -> Option<String> {
         }
     }
     None
+}
+
+/// The completion a predictor's `ready` asks for: none when the field is
+/// absent or empty, else `modes,min_separation_m`.
+fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> {
+    let Some(text) = field.filter(|t| !t.is_empty()) else {
+        return Ok(LaneCompletionConfig::default());
+    };
+    let limit = LaneCompletionConfig::MAX_SEPARATION_M;
+    let parsed = text.split_once(',').and_then(|(m, d)| {
+        let modes = m.trim().parse::<usize>().ok().filter(|m| *m >= 1)?;
+        let sep = d
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|d| (0.0..=limit).contains(d))?;
+        Some(LaneCompletionConfig {
+            enabled: true,
+            modes,
+            min_separation_m: sep,
+        })
+    });
+    parsed.ok_or_else(|| {
+        format!(
+            "its class declares lane_completion = ({text}); expected None or (modes, min_separation_m): \
+             a whole number of modes >= 1 and a distance in metres in [0, {limit}] (e.g. (2, 1.0))"
+        )
+    })
 }
 
 /// The projection a predictor's `ready` asks for: none when the field is
