@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "03c0f64a189f9920416d52084fd6d9cfb3bf76f129df200395fd3f9d824de09c",
-            "401813d588c74b76ff84b5d6b6a870e9756892305976431a28a95e0b0efd5895",
+            "296b5ee0dcbce5312cf820e5cf20138a8af1f6510da9553f342c466877da4fb4",
+            "d0443ec5a118339016865b8b6161776af62aa176a254c0a28448150df3236a13",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "0ff5cdfbbb32f419e22241b2860f205fb76dc61a9d2b0ba67e0ab907aebac22b",
+            "15f7e828f9a13024f61743e564da359710677767999606445b28ae344621d924",
         ]),
         hashes: [
-            "0b5f9bad931ede0ae30caa99255011e008000a5f2625a628446e1b64476a9af1",
-            "4c976daf4e6d455acb0b8e2c518572ec553f03670827057b9da72dcc63083eea",
+            "e6b295fc7f3d25fb4f8b3fdbd3d236c200718e3f6f91b5de98625eadd3d50a5b",
+            "27ac3f7f5015c63a5749e29c821e4f64c9b851361b3905ac6b5a8cb347877fe5",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "eee658e0e4fe8ce9ec579d67a1007be175a66040dde0e8e4d1fc214cf5402202",
+            "a7b8654aa87d46868a830772df6fede7e4844959d2b9a6cbd03153153d16de7a",
         ],
     });
 }
