@@ -4,7 +4,8 @@
 //! 150 and 300 agents, in one run, calls alternating, median of the calls;
 //! DF-RNN timed as it runs (its cells on AVX2 lanes where the CPU has them)
 //! and with its cells forced onto SSE halves (`force_sse_lanes`, the same
-//! forecasts, checked), and the ratios to lane-follow.
+//! forecasts, checked), and the ratios to lane-follow; and DF-RNN with its
+//! lane completion off, for what the completion costs.
 //!
 //!
 //! A second table puts each case's DF-RNN time next to the least it could
@@ -26,7 +27,7 @@ use std::path::Path;
 use std::time::Instant;
 use town_scene::{FUT, median, scene_with};
 use trafficloop_core::ForecastRequest;
-use trafficloop_predictor::dfrnn::DfRnn;
+use trafficloop_predictor::dfrnn::{DfRnn, Device};
 use trafficloop_predictor::dfrnn::forecaster::{GROUP_RADIUS_M, target_groups};
 use trafficloop_predictor::dfrnn::{
     Layout, count_multiply_adds, force_sse_lanes, matmul, multiply_adds,
@@ -49,15 +50,18 @@ fn main() {
         .unwrap_or_else(|| vec![20, 50, 150, 300]);
     let ckpt = root.join("models/dfrnn-h64r.dfrnn");
     let dfrnn = DfRnn::from_checkpoint(&ckpt).expect("the shipped checkpoint loads");
+    let mut weights = dfrnn.model().clone();
+    weights.cfg.lane_completion.enabled = false;
+    let uncompleted = DfRnn::new(weights, &Device::flex());
     let mut lane = by_name("lane-follow", &PredictorOptions::default()).expect("lane-follow");
     println!(
         "rayon threads: {}; median of {calls} calls per predictor and case",
         rayon::current_num_threads()
     );
     println!(
-        "| agents | groups | lane-follow (ms/scene) | dfrnn (ms/scene) | dfrnn, SSE cells (ms/scene) | dfrnn / lane-follow | SSE cells / lane-follow | SSE cells / dfrnn |"
+        "| agents | groups | lane-follow (ms/scene) | dfrnn (ms/scene) | dfrnn, SSE cells (ms/scene) | dfrnn, completion off (ms/scene) | dfrnn / lane-follow | SSE cells / lane-follow | SSE cells / dfrnn | completion off / lane-follow |"
     );
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut floors = Vec::new();
     for target in sizes {
         let scene = scene_with(target);
@@ -76,7 +80,7 @@ fn main() {
         dfrnn.predict(&scene, &scene.scored, FUT, 6).expect("dfrnn");
         let macs = multiply_adds() - before;
         count_multiply_adds(false);
-        let (mut l, mut a, mut b) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut l, mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for _ in 0..calls {
             let t0 = Instant::now();
             let x = lane.forecast(&req).expect("lane-follow");
@@ -89,17 +93,22 @@ fn main() {
             let z = dfrnn.predict(&scene, &scene.scored, FUT, 6).expect("dfrnn");
             b.push(ms(t0));
             force_sse_lanes(false);
+            let t0 = Instant::now();
+            let w = uncompleted.predict(&scene, &scene.scored, FUT, 6).expect("dfrnn");
+            c.push(ms(t0));
+            assert_eq!(w.len(), y.len());
             assert_eq!(y, z, "both lane widths give the same forecasts");
             assert_eq!(x.len(), y.len());
             assert_eq!(y.len(), z.len());
         }
-        let (l, a, b) = (median(l), median(a), median(b));
+        let (l, a, b, c) = (median(l), median(a), median(b), median(c));
         println!(
-            "| {} | {groups} | {l:.2} | {a:.2} | {b:.2} | {:.1}x | {:.1}x | {:.2}x |",
+            "| {} | {groups} | {l:.2} | {a:.2} | {b:.2} | {c:.2} | {:.1}x | {:.1}x | {:.2}x | {:.1}x |",
             scene.tracks.len(),
             a / l,
             b / l,
-            b / a
+            b / a,
+            c / l
         );
         floors.push((scene.tracks.len(), macs, l, a));
     }

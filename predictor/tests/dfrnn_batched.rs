@@ -231,10 +231,13 @@ fn batched_forecasts_equal_the_per_group_path() {
 /// their place is lane-follow's forecast of the same agent.
 #[test]
 fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
-    let plain = model();
-    let mut weights = plain.model().clone();
-    weights.cfg.lane_completion.enabled = true;
-    let completed = DfRnn::new(weights, &Device::flex());
+    let shipped = model();
+    let with_completion = |on: bool| {
+        let mut weights = shipped.model().clone();
+        weights.cfg.lane_completion.enabled = on;
+        DfRnn::new(weights, &Device::flex())
+    };
+    let (plain, completed) = (with_completion(false), with_completion(true));
     let scene = town_scene(400);
     let targets = scene.scored.clone();
     let before = plain.predict(&scene, &targets, FUT, 6).expect("plain");
