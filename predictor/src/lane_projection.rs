@@ -8,7 +8,11 @@
 //! present lateral offset decaying as `lane-follow`'s does. A mode that
 //! leaves every path by more (a lane change, a turn into a driveway, an
 //! agent off the lane graph) keeps its points, as do pedestrians and agents
-//! that no lane fits. Probabilities and standard deviations are kept.
+//! that no lane fits; unless it leaves the drivable area the agent is in
+//! and fits a path within [`LaneProjectionConfig::offroad_offset_m`]: a
+//! mode off the road is wrong where it is, and the lane it was heading for
+//! is the nearest place it can be right. Probabilities and standard
+//! deviations are kept.
 //!
 //! DF-RNN turns it on with `model.lane_projection`; a Python predictor with
 //! its class attribute `lane_projection` (the largest offset in m).
@@ -29,6 +33,11 @@ pub struct LaneProjectionConfig {
     /// farther than this (m) from where the projection puts it (ours: 2 m,
     /// past half of a 3.5 m lane, short of a lane change's 3.5 m).
     pub max_offset_m: f64,
+    /// A mode that leaves the drivable area the agent is in is projected
+    /// if none of its points is farther than this (m) from where the
+    /// projection puts it; at most `max_offset_m` turns it off (ours: 0,
+    /// off).
+    pub offroad_offset_m: f64,
 }
 
 impl LaneProjectionConfig {
@@ -42,6 +51,7 @@ impl Default for LaneProjectionConfig {
         Self {
             enabled: false,
             max_offset_m: 2.0,
+            offroad_offset_m: 0.0,
         }
     }
 }
@@ -67,28 +77,74 @@ impl LaneProjectionConfig {
         if !self.enabled || now.kind == AgentKind::Pedestrian {
             return;
         }
-        let reach = forecast
-            .modes
-            .iter()
+        // The modes move from their own points on: the paths reach as far
+        // as the farthest mode, plus the offset.
+        let farthest = (forecast.modes.iter())
             .map(|m| travelled(now.position, m))
-            .fold(0.0, f64::max)
-            + self.max_offset_m;
-        let paths = lanes.lane_paths(map, now, reach);
-        if paths.is_empty() {
+            .fold(0.0, f64::max);
+        let reach = |offset: f64| farthest + offset;
+        let decay = lanes.lateral_decay_rate(now.speed);
+        let unfitted = self.project_within(
+            map,
+            lanes,
+            now,
+            dt,
+            forecast,
+            reach(self.max_offset_m),
+            self.max_offset_m,
+            decay,
+        );
+        if self.offroad_offset_m <= self.max_offset_m || !map.in_drivable_area(&now.position) {
             return;
         }
-        let decay = lanes.lateral_decay_rate(now.speed);
+        let off: Vec<usize> = (unfitted.into_iter())
+            .filter(|&k| leaves_road(map, &forecast.modes[k]))
+            .collect();
+        if off.is_empty() {
+            return;
+        }
+        let mut rescued = Forecast {
+            agent: forecast.agent,
+            modes: off.iter().map(|&k| forecast.modes[k].clone()).collect(),
+            probabilities: Vec::new(),
+            std_devs: None,
+        };
+        let (wide, offset) = (reach(self.offroad_offset_m), self.offroad_offset_m);
+        self.project_within(map, lanes, now, dt, &mut rescued, wide, offset, decay);
+        for (k, mode) in off.into_iter().zip(rescued.modes) {
+            forecast.modes[k] = mode;
+        }
+    }
+
+    /// Projects each mode of `forecast` that fits a path at least `reach`
+    /// long within `max_offset`; returns the modes that fit none.
+    #[allow(clippy::too_many_arguments)]
+    fn project_within(
+        &self,
+        map: &Map,
+        lanes: &LaneFollowConfig,
+        now: &Present,
+        dt: f64,
+        forecast: &mut Forecast,
+        reach: f64,
+        max_offset: f64,
+        decay: f64,
+    ) -> Vec<usize> {
+        let paths = lanes.lane_paths(map, now, reach);
         let corners: Vec<Corners> = paths.iter().map(|l| Corners::of(&l.path)).collect();
-        for mode in &mut forecast.modes {
+        let mut unfitted = Vec::new();
+        for (k, mode) in forecast.modes.iter_mut().enumerate() {
             let best = paths
                 .iter()
                 .zip(&corners)
-                .filter_map(|(lane, c)| fit(mode, lane, c, decay, dt, self.max_offset_m))
+                .filter_map(|(lane, c)| fit(mode, lane, c, decay, dt, max_offset))
                 .min_by(|a, b| a.total.total_cmp(&b.total));
-            if let Some(best) = best {
-                *mode = best.points;
+            match best {
+                Some(best) => *mode = best.points,
+                None => unfitted.push(k),
             }
         }
+        unfitted
     }
 
     /// [`LaneProjectionConfig::project`] on every forecast of `scene`'s
@@ -206,6 +262,11 @@ fn between_bisectors(corners: &Corners, i: usize, p: &P2) -> Option<(f64, f64)> 
         }
     };
     t.is_finite().then(|| (t, (q - d * t).norm()))
+}
+
+/// Whether a point of `mode` is outside `map`'s drivable area.
+fn leaves_road(map: &Map, mode: &[P2]) -> bool {
+    !mode.iter().all(|p| map.in_drivable_area(p))
 }
 
 /// Length (m) of the polyline from `start` through `mode`'s points.

@@ -767,6 +767,13 @@ impl ModelConfig {
             crate::lane_projection::LaneProjectionConfig::MAX_OFFSET_LIMIT_M,
             "ours: 2 m",
         )?;
+        range_in(
+            "model.lane_projection.offroad_offset_m",
+            self.lane_projection.offroad_offset_m,
+            0.0,
+            crate::lane_projection::LaneProjectionConfig::MAX_OFFSET_LIMIT_M,
+            "ours: 0 m, off",
+        )?;
         let completion = &self.lane_completion;
         if completion.enabled && (completion.modes == 0 || completion.modes >= self.modes) {
             return bad(

@@ -341,6 +341,7 @@ fn lane_projection(field: Option<&str>) -> Result<LaneProjectionConfig, String> 
         Ok(d) if d > 0.0 && d <= limit => Ok(LaneProjectionConfig {
             enabled: true,
             max_offset_m: d,
+            ..LaneProjectionConfig::default()
         }),
         _ => Err(format!(
             "its class declares lane_projection = {text}; expected None or the largest offset in metres, a number in (0, {limit}] (e.g. 2.0)"
