@@ -440,10 +440,24 @@ fn three_speed_cv(dir: &Path, file: &str, value: &str) -> String {
     cv_subclass(dir, file, &body)
 }
 
+/// The CV example moved 2.5 m to the right of each agent's motion (past
+/// the road's edge from an outer lane) with `lane_projection = value`.
+fn shifted_cv(dir: &Path, file: &str, value: &str) -> String {
+    let body = format!(
+        "    lane_projection = {value}\n\
+         \x20   def predict(self, batch):\n\
+         \x20       pred = super().predict(batch)\n\
+         \x20       vel = np.concatenate([s.smoothed_velocities[s.targets, -1] for s in batch])\n\
+         \x20       right = np.stack([vel[:, 1], -vel[:, 0]], -1) / np.maximum(np.linalg.norm(vel, axis=1), 1e-9)[:, None]\n\
+         \x20       pred.modes[:] += 2.5 * right[:, None, None, :]\n\
+         \x20       return pred"
+    );
+    cv_subclass(dir, file, &body)
+}
+
 #[test]
 fn a_class_that_asks_for_the_lane_projection_gets_its_modes_projected() {
-    use trafficloop_core::{ForecastRequest, Forecaster};
-    use trafficloop_predictor::baselines::ConstantVelocity;
+    use trafficloop_core::ForecastRequest;
     use trafficloop_predictor::lane_projection::LaneProjectionConfig;
     use trafficloop_predictor::{KalmanConfig, PredictorOptions, by_name};
 
@@ -452,7 +466,6 @@ fn a_class_that_asks_for_the_lane_projection_gets_its_modes_projected() {
         python: Some(python()),
         ..PredictorOptions::default()
     };
-    let mut py = by_name(&projected_cv(dir.path(), "1.5"), &options).unwrap();
     let scene = town_scene::scene_with(40);
     let request = ForecastRequest {
         scene: &scene,
@@ -460,38 +473,71 @@ fn a_class_that_asks_for_the_lane_projection_gets_its_modes_projected() {
         horizon: 30,
         modes: 6,
     };
-    let got = py.forecast(&request).unwrap();
-    let mut want = ConstantVelocity::new(KalmanConfig::default())
-        .forecast(&request)
+    let mut plain = by_name(&shifted_cv(dir.path(), "plain.py", "None"), &options).unwrap();
+    let raw = plain.forecast(&request).unwrap();
+    // One distance, then a pair: modes off the road moved from farther too.
+    let mut wants = Vec::new();
+    for (k, (value, max, offroad)) in [
+        ("3.0", 3.0, 0.0),
+        ("(1.0, 10.0)", 1.0, 10.0),
+        ("1.0", 1.0, 0.0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut py = by_name(
+            &shifted_cv(dir.path(), &format!("p{k}.py"), value),
+            &options,
+        )
         .unwrap();
-    let raw = want.clone();
-    let projection = LaneProjectionConfig {
-        enabled: true,
-        max_offset_m: 1.5,
-    };
-    projection
-        .project_all(&scene, &KalmanConfig::default(), &mut want)
-        .unwrap();
-    let moved = raw
+        let got = py.forecast(&request).unwrap();
+        let mut want = raw.clone();
+        let projection = LaneProjectionConfig {
+            enabled: true,
+            max_offset_m: max,
+            offroad_offset_m: offroad,
+        };
+        projection
+            .project_all(&scene, &KalmanConfig::default(), &mut want)
+            .unwrap();
+        let moved = raw
+            .iter()
+            .zip(&want)
+            .filter(|(a, b)| a.modes != b.modes)
+            .count();
+        // 2.5 m off every lane: 1 m alone moves no mode.
+        let expected = max > 1.0 || offroad > 0.0;
+        assert_eq!(moved > 0, expected, "{value}: {moved} forecasts moved");
+        for (g, w) in got.iter().zip(&want) {
+            for (a, b) in g.modes[0].iter().zip(&w.modes[0]) {
+                assert!(
+                    (a - b).norm() < 1e-6,
+                    "{value}: agent {}: {a} against {b}",
+                    g.agent
+                );
+            }
+        }
+        wants.push(want);
+    }
+    // The pair moves what 1 m alone leaves off the road (above: nothing).
+    let rescued = wants[1]
         .iter()
-        .zip(&want)
+        .zip(&wants[2])
         .filter(|(a, b)| a.modes != b.modes)
         .count();
-    assert!(
-        moved > 0,
-        "the projection moved no CV forecast of the scene"
-    );
-    for (g, w) in got.iter().zip(&want) {
-        for (a, b) in g.modes[0].iter().zip(&w.modes[0]) {
-            assert!((a - b).norm() < 1e-6, "agent {}: {a} against {b}", g.agent);
-        }
-    }
+    assert!(rescued > 0, "no mode off the road was moved from farther");
 }
 
 #[test]
 fn a_lane_projection_that_is_not_a_distance_is_refused_naming_it() {
     let dir = tempfile::tempdir().unwrap();
-    for value in ["'wide'", "-1.0", "float('nan')"] {
+    for value in [
+        "'wide'",
+        "-1.0",
+        "float('nan')",
+        "(2.0, 11.0)",
+        "(2.0, 'far')",
+    ] {
         let spec = projected_cv(dir.path(), value);
         let out = dir.path().join(format!("run{}", value.len()));
         let o = run(&small_suite(dir.path()), &spec, &out, &[]);
@@ -506,7 +552,7 @@ fn a_lane_projection_that_is_not_a_distance_is_refused_naming_it() {
 
 #[test]
 fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
-    use trafficloop_core::{ForecastRequest, Forecaster};
+    use trafficloop_core::ForecastRequest;
     use trafficloop_predictor::lane_completion::LaneCompletionConfig;
     use trafficloop_predictor::{KalmanConfig, PredictorOptions, by_name};
 
@@ -535,6 +581,7 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
         enabled: true,
         modes: 1,
         min_separation_m: 1.5,
+        ..LaneCompletionConfig::default()
     };
     completion
         .complete_all(&scene, &KalmanConfig::default(), &mut want)

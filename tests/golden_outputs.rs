@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "296b5ee0dcbce5312cf820e5cf20138a8af1f6510da9553f342c466877da4fb4",
-            "d0443ec5a118339016865b8b6161776af62aa176a254c0a28448150df3236a13",
+            "a16efe6912bc7653d2afb61329d810534caf6a36100d6eff1bdb1a76f2ad1b7a",
+            "4263fb2674a4f0f5dbc4bffffd5ecf6189c3c5d45338854edc47bd0d2b907f2f",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "15f7e828f9a13024f61743e564da359710677767999606445b28ae344621d924",
+            "68e759ec7e6ac337c1d96134f6663127a621f7bd8b18be8d2cb1498d757a41f1",
         ]),
         hashes: [
-            "e6b295fc7f3d25fb4f8b3fdbd3d236c200718e3f6f91b5de98625eadd3d50a5b",
-            "27ac3f7f5015c63a5749e29c821e4f64c9b851361b3905ac6b5a8cb347877fe5",
+            "0b87a7e35f59c3a164f85736d4c5d7450e00fae6b21ad3406e2a4c98c5a5d6f2",
+            "140c3a6cfe4357d65e3cbf611298c9f9c6ec16bbdf48bb3cfaad66556dc421e1",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "a7b8654aa87d46868a830772df6fede7e4844959d2b9a6cbd03153153d16de7a",
+            "07f7ec627db7dacc48dbbc5103b01d83d7e16aaf7a98e476f99ce12ea17ab072",
         ],
     });
 }

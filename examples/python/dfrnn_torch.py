@@ -569,7 +569,9 @@ class DfRnn(trafficloop.Predictor):
         # model.lane_projection: trafficloop redraws the modes on the lanes
         # they follow, as it does for its own DF-RNN (Predictor.lane_projection).
         projection = self.cfg.get("lane_projection", {})
-        self.lane_projection = projection["max_offset_m"] if projection.get("enabled") else None
+        self.lane_projection = (
+            (projection["max_offset_m"], projection.get("offroad_offset_m", 0.0)) if projection.get("enabled") else None
+        )
         # model.lane_completion: the same for the least likely modes
         # (Predictor.lane_completion).
         completion = self.cfg.get("lane_completion", {})

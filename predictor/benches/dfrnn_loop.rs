@@ -27,8 +27,8 @@ use std::path::Path;
 use std::time::Instant;
 use town_scene::{FUT, median, scene_with};
 use trafficloop_core::ForecastRequest;
-use trafficloop_predictor::dfrnn::{DfRnn, Device};
 use trafficloop_predictor::dfrnn::forecaster::{GROUP_RADIUS_M, target_groups};
+use trafficloop_predictor::dfrnn::{Device, DfRnn};
 use trafficloop_predictor::dfrnn::{
     Layout, count_multiply_adds, force_sse_lanes, matmul, multiply_adds,
 };
@@ -94,7 +94,9 @@ fn main() {
             b.push(ms(t0));
             force_sse_lanes(false);
             let t0 = Instant::now();
-            let w = uncompleted.predict(&scene, &scene.scored, FUT, 6).expect("dfrnn");
+            let w = uncompleted
+                .predict(&scene, &scene.scored, FUT, 6)
+                .expect("dfrnn");
             c.push(ms(t0));
             assert_eq!(w.len(), y.len());
             assert_eq!(y, z, "both lane widths give the same forecasts");

@@ -448,6 +448,36 @@ mod tests {
     }
 
     #[test]
+    fn a_mode_off_the_road_is_drawn_onto_a_path_from_farther_if_the_agent_is_on_it() {
+        let map = y_junction();
+        let road = path(&map, 1);
+        // Drifting 3.5 m to the right, off the one-lane road.
+        let off = along_path(&road, 30.0, 12.0, |t| -3.5 * t as f64 / 30.0);
+        assert!(!off.iter().all(|p| map.in_drivable_area(p)));
+        let run = |offroad_offset_m: f64, start: P2| {
+            let cfg = LaneProjectionConfig {
+                enabled: true,
+                max_offset_m: 2.0,
+                offroad_offset_m,
+            };
+            let mut f = Forecast::single(AgentId(1), off.clone());
+            let now = present(AgentKind::Vehicle, start, 12.0);
+            cfg.project(&map, &LaneFollowConfig::default(), &now, DT, &mut f);
+            f.modes.pop().unwrap()
+        };
+        let on_lane = P2::new(30.0, 0.0);
+        assert_eq!(run(0.0, on_lane), off, "off: 3.5 m is past 2 m");
+        assert_eq!(run(3.0, on_lane), off, "3.5 m is past 3 m too");
+        let moved = run(5.0, on_lane);
+        let offset = largest_offset(&road, &moved).min(largest_offset(&path(&map, 2), &moved));
+        assert!(offset < 1e-9, "on a branch's centerline: {offset}");
+        // An agent already off the road keeps its modes where they are.
+        let beside = P2::new(30.0, -2.5);
+        assert!(!map.in_drivable_area(&beside));
+        assert_eq!(run(5.0, beside), off);
+    }
+
+    #[test]
     fn a_mode_that_leaves_every_path_keeps_its_points() {
         let map = y_junction();
         let road = path(&map, 1);

@@ -24,8 +24,10 @@ class Predictor:
       that distance of a centerline path the agent can reach from its lane on
       that path (each point at its own arc length; the agent's present offset
       from the lane decays as ``lane-follow``'s). Modes farther from every
-      path, pedestrians and agents no lane fits keep their points. DF-RNN's
-      ``model.lane_projection`` is the same step.
+      path, pedestrians and agents no lane fits keep their points. A pair
+      ``(max_offset_m, offroad_offset_m)`` also projects a mode that leaves
+      the drivable area the agent is in from up to ``offroad_offset_m``
+      (at most 10). DF-RNN's ``model.lane_projection`` is the same step.
     - ``lane_completion``: ``None`` (default) or ``(modes, min_separation_m)``:
       after the projection, each of ``lane-follow``'s modes for the agent
       whose end is more than ``min_separation_m`` metres from the end of

@@ -129,6 +129,8 @@ def serve(predictor_target: str, options: Dict[str, str], proto_in, proto_out) -
         return 1
     frame = getattr(predictor, "frame", "translate")
     projection = getattr(predictor, "lane_projection", None)
+    if isinstance(projection, (tuple, list)):
+        projection = ",".join(str(x) for x in projection)
     completion = getattr(predictor, "lane_completion", None)
     if isinstance(completion, (tuple, list)):
         completion = ",".join(str(x) for x in completion)

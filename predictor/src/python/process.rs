@@ -330,21 +330,30 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
 }
 
 /// The projection a predictor's `ready` asks for: none when the field is
-/// absent or empty, else on with that largest offset (m).
+/// absent or empty, else on with that largest offset (m), and the largest
+/// offset of a mode off the road after a comma.
 fn lane_projection(field: Option<&str>) -> Result<LaneProjectionConfig, String> {
     let off = LaneProjectionConfig::default();
     let Some(text) = field.filter(|t| !t.is_empty()) else {
         return Ok(off);
     };
     let limit = LaneProjectionConfig::MAX_OFFSET_LIMIT_M;
-    match text.parse::<f64>() {
-        Ok(d) if d > 0.0 && d <= limit => Ok(LaneProjectionConfig {
-            enabled: true,
-            max_offset_m: d,
-            ..LaneProjectionConfig::default()
-        }),
+    let number = |t: &str| t.trim().parse::<f64>().ok();
+    let (max, offroad) = match text.split_once(',') {
+        Some((m, o)) => (number(m), number(o)),
+        None => (number(text), Some(0.0)),
+    };
+    match (max, offroad) {
+        (Some(d), Some(o)) if d > 0.0 && d <= limit && (0.0..=limit).contains(&o) => {
+            Ok(LaneProjectionConfig {
+                enabled: true,
+                max_offset_m: d,
+                offroad_offset_m: o,
+            })
+        }
         _ => Err(format!(
-            "its class declares lane_projection = {text}; expected None or the largest offset in metres, a number in (0, {limit}] (e.g. 2.0)"
+            "its class declares lane_projection = {text}; expected None or the largest offset in metres, a number in (0, {limit}] (e.g. 2.0), \
+             or that and the largest offset of a mode that leaves the road, in [0, {limit}] (e.g. (3.0, 10.0))"
         )),
     }
 }
