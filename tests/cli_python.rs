@@ -581,7 +581,6 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
         enabled: true,
         modes: 1,
         min_separation_m: 1.5,
-        ..LaneCompletionConfig::default()
     };
     completion
         .complete_all(&scene, &KalmanConfig::default(), &mut want)

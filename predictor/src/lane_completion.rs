@@ -65,9 +65,7 @@ impl LaneCompletionConfig {
         }
         let horizon = forecast.modes[0].len();
         let lanes = LaneFollow::default().forecast_at(map, dt, horizon, n, *now);
-        // Most likely first; equal probabilities keep their order.
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|a, b| forecast.probabilities[*b].total_cmp(&forecast.probabilities[*a]));
+        let order = most_likely_first(&forecast.probabilities);
         let mut ends: Vec<P2> = order[..n - replaceable]
             .iter()
             .map(|&k| end(&forecast.modes[k]))
@@ -138,15 +136,25 @@ fn replace(forecast: &mut Forecast, slots: &[usize], lanes: &Forecast, taken: &[
             mass / taken.len() as f64
         };
     }
-    let n = forecast.modes.len();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|a, b| forecast.probabilities[*b].total_cmp(&forecast.probabilities[*a]));
-    let pick = |v: &[Vec<P2>]| order.iter().map(|&k| v[k].clone()).collect();
-    forecast.modes = pick(&forecast.modes);
-    forecast.probabilities = order.iter().map(|&k| forecast.probabilities[k]).collect();
+    let order = most_likely_first(&forecast.probabilities);
+    forecast.modes = permuted(&forecast.modes, &order);
+    forecast.probabilities = permuted(&forecast.probabilities, &order);
     if let Some(std) = &forecast.std_devs {
-        forecast.std_devs = Some(order.iter().map(|&k| std[k].clone()).collect());
+        forecast.std_devs = Some(permuted(std, &order));
     }
+}
+
+/// Mode indices by probability, most likely first; equal probabilities
+/// keep their order.
+fn most_likely_first(probabilities: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..probabilities.len()).collect();
+    order.sort_by(|a, b| probabilities[*b].total_cmp(&probabilities[*a]));
+    order
+}
+
+/// `v` in the order `order` names.
+fn permuted<T: Clone>(v: &[T], order: &[usize]) -> Vec<T> {
+    order.iter().map(|&k| v[k].clone()).collect()
 }
 
 #[cfg(test)]
