@@ -77,74 +77,26 @@ impl LaneProjectionConfig {
         if !self.enabled || now.kind == AgentKind::Pedestrian {
             return;
         }
-        // The modes move from their own points on: the paths reach as far
-        // as the farthest mode, plus the offset.
+        // The paths reach as far as the farthest mode, plus the offset.
         let farthest = (forecast.modes.iter())
             .map(|m| travelled(now.position, m))
             .fold(0.0, f64::max);
-        let reach = |offset: f64| farthest + offset;
-        let decay = lanes.lateral_decay_rate(now.speed);
-        let unfitted = self.project_within(
-            map,
-            lanes,
-            now,
+        let paths = |offset: f64| lanes.lane_paths(map, now, farthest + offset);
+        let fits = Fits {
+            decay: lanes.lateral_decay_rate(now.speed),
             dt,
-            forecast,
-            reach(self.max_offset_m),
-            self.max_offset_m,
-            decay,
-        );
+        };
+        let modes = forecast.modes.iter_mut().collect();
+        let unfitted = fits.apply(&paths(self.max_offset_m), modes, self.max_offset_m);
         if self.offroad_offset_m <= self.max_offset_m || !map.in_drivable_area(&now.position) {
             return;
         }
-        let off: Vec<usize> = (unfitted.into_iter())
-            .filter(|&k| leaves_road(map, &forecast.modes[k]))
+        let off: Vec<_> = (unfitted.into_iter())
+            .filter(|m| leaves_road(map, m))
             .collect();
-        if off.is_empty() {
-            return;
+        if !off.is_empty() {
+            fits.apply(&paths(self.offroad_offset_m), off, self.offroad_offset_m);
         }
-        let mut rescued = Forecast {
-            agent: forecast.agent,
-            modes: off.iter().map(|&k| forecast.modes[k].clone()).collect(),
-            probabilities: Vec::new(),
-            std_devs: None,
-        };
-        let (wide, offset) = (reach(self.offroad_offset_m), self.offroad_offset_m);
-        self.project_within(map, lanes, now, dt, &mut rescued, wide, offset, decay);
-        for (k, mode) in off.into_iter().zip(rescued.modes) {
-            forecast.modes[k] = mode;
-        }
-    }
-
-    /// Projects each mode of `forecast` that fits a path at least `reach`
-    /// long within `max_offset`; returns the modes that fit none.
-    #[allow(clippy::too_many_arguments)]
-    fn project_within(
-        &self,
-        map: &Map,
-        lanes: &LaneFollowConfig,
-        now: &Present,
-        dt: f64,
-        forecast: &mut Forecast,
-        reach: f64,
-        max_offset: f64,
-        decay: f64,
-    ) -> Vec<usize> {
-        let paths = lanes.lane_paths(map, now, reach);
-        let corners: Vec<Corners> = paths.iter().map(|l| Corners::of(&l.path)).collect();
-        let mut unfitted = Vec::new();
-        for (k, mode) in forecast.modes.iter_mut().enumerate() {
-            let best = paths
-                .iter()
-                .zip(&corners)
-                .filter_map(|(lane, c)| fit(mode, lane, c, decay, dt, max_offset))
-                .min_by(|a, b| a.total.total_cmp(&b.total));
-            match best {
-                Some(best) => *mode = best.points,
-                None => unfitted.push(k),
-            }
-        }
-        unfitted
     }
 
     /// [`LaneProjectionConfig::project`] on every forecast of `scene`'s
@@ -177,6 +129,39 @@ impl LaneProjectionConfig {
             self.project(&scene.map, &lanes, &now, scene.dt, f);
             Ok(())
         })
+    }
+}
+
+/// How modes are redrawn on paths: the agent's lateral offset decays at
+/// `decay` (1/s), the modes' steps are `dt` apart.
+struct Fits {
+    decay: f64,
+    dt: f64,
+}
+
+impl Fits {
+    /// Redraws each of `modes` on the path of `paths` it fits best within
+    /// `max_offset`; returns those that fit none, unchanged.
+    fn apply<'m>(
+        &self,
+        paths: &[crate::baselines::LanePath],
+        modes: Vec<&'m mut Vec<P2>>,
+        max_offset: f64,
+    ) -> Vec<&'m mut Vec<P2>> {
+        let corners: Vec<Corners> = paths.iter().map(|l| Corners::of(&l.path)).collect();
+        let mut unfitted = Vec::new();
+        for mode in modes {
+            let best = paths
+                .iter()
+                .zip(&corners)
+                .filter_map(|(lane, c)| fit(mode, lane, c, self.decay, self.dt, max_offset))
+                .min_by(|a, b| a.total.total_cmp(&b.total));
+            match best {
+                Some(best) => *mode = best.points,
+                None => unfitted.push(mode),
+            }
+        }
+        unfitted
     }
 }
 
