@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "a16efe6912bc7653d2afb61329d810534caf6a36100d6eff1bdb1a76f2ad1b7a",
-            "4263fb2674a4f0f5dbc4bffffd5ecf6189c3c5d45338854edc47bd0d2b907f2f",
+            "82a2f158efc7467c3613c0118a5fbb23f14879bc83c91138fbadb25d59a7c4f4",
+            "2c6ab382629ac11b85c98324d3df04ff1f093c2d166d9e6c903a02c0bcbcdcf7",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "68e759ec7e6ac337c1d96134f6663127a621f7bd8b18be8d2cb1498d757a41f1",
+            "dddfa9702126d652f9a5f3a76286575c5f7236f8d4b3c16edd1ca2c341344c16",
         ]),
         hashes: [
-            "0b87a7e35f59c3a164f85736d4c5d7450e00fae6b21ad3406e2a4c98c5a5d6f2",
-            "140c3a6cfe4357d65e3cbf611298c9f9c6ec16bbdf48bb3cfaad66556dc421e1",
+            "27b479f2e79bfb8938c9c8e3647bc683cc15d8dada4f1e5878c8a6df61f12d7e",
+            "366c0970c46efc5e83202952d4dccc7dab516327271f3db0bf2db27baf582b4c",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "07f7ec627db7dacc48dbbc5103b01d83d7e16aaf7a98e476f99ce12ea17ab072",
+            "b132f1bb99dd15a2ad1b732121645364d36ef007b9425226911da138137c203b",
         ],
     });
 }

@@ -278,11 +278,11 @@ fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() 
         }
     }
     assert!(loaded >= 5, "{loaded} configs");
-    // models/README.md's recipe ends with dfrnn-h64r-a4p32-moving.toml's
+    // models/README.md's recipe ends with dfrnn-h64r-a4p32-moving2.toml's
     // training, then `trafficloop reconfigure` turns the lane completion on
     // and projects modes that leave the road from up to 10 m.
     let mut last = trafficloop_predictor::dfrnn::DfRnnConfig::load(
-        &models.join("dfrnn-h64r-a4p32-moving.toml"),
+        &models.join("dfrnn-h64r-a4p32-moving2.toml"),
     )
     .unwrap();
     last.model.lane_completion.enabled = true;
