@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "82a2f158efc7467c3613c0118a5fbb23f14879bc83c91138fbadb25d59a7c4f4",
-            "2c6ab382629ac11b85c98324d3df04ff1f093c2d166d9e6c903a02c0bcbcdcf7",
+            "4fdf4332f4546b7bdae1e9955b27c29d672ccb152d087a2704ab589ea8bfcf0a",
+            "c611f74b5b0ce188f374a1e025d113ef85cdb3fc9ac7a0f73854323012191eab",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "dddfa9702126d652f9a5f3a76286575c5f7236f8d4b3c16edd1ca2c341344c16",
+            "232f13e10b715f56e0f2a2f7531aeb92f7781fe046b993edb18ef770e7f78e98",
         ]),
         hashes: [
-            "27b479f2e79bfb8938c9c8e3647bc683cc15d8dada4f1e5878c8a6df61f12d7e",
-            "366c0970c46efc5e83202952d4dccc7dab516327271f3db0bf2db27baf582b4c",
+            "fee6a66b9e2a3b6006777d54ab4233c7359d761a268b8a7f7522c7d0f3accd4a",
+            "04765b36f2abc127ec41976fdd3b142cedc6cd10abfa8f78e70ab8debbfe86e4",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "b132f1bb99dd15a2ad1b732121645364d36ef007b9425226911da138137c203b",
+            "c69d9c6b41894ab39e3594404a2f1f9e376ffaeb54fcc77995c711eae885e8c5",
         ],
     });
 }
