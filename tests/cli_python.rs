@@ -9,6 +9,8 @@ use common::{BIN, reference_python as python, root, summary};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use trafficloop_core::Forecast;
+use trafficloop_predictor::refinement::Refinements;
 
 fn cv_example() -> String {
     format!(
@@ -397,6 +399,40 @@ fn in_eval_the_python_predictor_scores_as_cv_on_a_generated_dataset() {
 #[allow(dead_code)]
 mod town_scene;
 
+/// Predictor options naming the test's interpreter.
+fn python_options() -> trafficloop_predictor::PredictorOptions {
+    trafficloop_predictor::PredictorOptions {
+        python: Some(python()),
+        ..Default::default()
+    }
+}
+
+/// Every mode point of `got` within 1e-6 m of `want`'s.
+fn assert_modes_close(got: &[Forecast], want: &[Forecast], what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: forecasts");
+    for (g, w) in got.iter().zip(want) {
+        assert_eq!(g.modes.len(), w.modes.len(), "{what}: modes of {}", g.agent);
+        for (mg, mw) in g.modes.iter().zip(&w.modes) {
+            for (a, b) in mg.iter().zip(mw) {
+                assert!(
+                    (a - b).norm() < 1e-6,
+                    "{what}: agent {}: {a} against {b}",
+                    g.agent
+                );
+            }
+        }
+    }
+}
+
+/// A run of the small suite with `spec` into `dir/out` fails, its error
+/// naming every one of `needles` (`value` says which class it was).
+fn assert_refused(dir: &Path, spec: &str, out: &str, value: &str, needles: &[&str]) {
+    let o = run(&small_suite(dir), spec, &dir.join(out), &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{value}: the run succeeded");
+    assert!(needles.iter().all(|n| err.contains(n)), "{value}: {err}");
+}
+
 /// Writes `body` as the class `P`, a subclass of the CV example, to
 /// `dir/file`; returns its predictor name.
 fn cv_subclass(dir: &Path, file: &str, body: &str) -> String {
@@ -459,13 +495,10 @@ fn shifted_cv(dir: &Path, file: &str, value: &str) -> String {
 fn a_class_that_asks_for_the_lane_projection_gets_its_modes_projected() {
     use trafficloop_core::ForecastRequest;
     use trafficloop_predictor::lane_projection::LaneProjectionConfig;
-    use trafficloop_predictor::{KalmanConfig, PredictorOptions, by_name};
+    use trafficloop_predictor::{KalmanConfig, by_name};
 
     let dir = tempfile::tempdir().unwrap();
-    let options = PredictorOptions {
-        python: Some(python()),
-        ..PredictorOptions::default()
-    };
+    let options = python_options();
     let scene = town_scene::scene_with(40);
     let request = ForecastRequest {
         scene: &scene,
@@ -492,13 +525,16 @@ fn a_class_that_asks_for_the_lane_projection_gets_its_modes_projected() {
         .unwrap();
         let got = py.forecast(&request).unwrap();
         let mut want = raw.clone();
-        let projection = LaneProjectionConfig {
-            enabled: true,
-            max_offset_m: max,
-            offroad_offset_m: offroad,
+        let projection = Refinements {
+            projection: LaneProjectionConfig {
+                enabled: true,
+                max_offset_m: max,
+                offroad_offset_m: offroad,
+            },
+            ..Refinements::default()
         };
         projection
-            .project_all(&scene, &KalmanConfig::default(), &mut want)
+            .apply(&scene, &KalmanConfig::default(), &mut want)
             .unwrap();
         let moved = raw
             .iter()
@@ -508,15 +544,7 @@ fn a_class_that_asks_for_the_lane_projection_gets_its_modes_projected() {
         // 2.5 m off every lane: 1 m alone moves no mode.
         let expected = max > 1.0 || offroad > 0.0;
         assert_eq!(moved > 0, expected, "{value}: {moved} forecasts moved");
-        for (g, w) in got.iter().zip(&want) {
-            for (a, b) in g.modes[0].iter().zip(&w.modes[0]) {
-                assert!(
-                    (a - b).norm() < 1e-6,
-                    "{value}: agent {}: {a} against {b}",
-                    g.agent
-                );
-            }
-        }
+        assert_modes_close(&got, &want, value);
         wants.push(want);
     }
     // The pair moves what 1 m alone leaves off the road (above: nothing).
@@ -539,13 +567,13 @@ fn a_lane_projection_that_is_not_a_distance_is_refused_naming_it() {
         "(2.0, 'far')",
     ] {
         let spec = projected_cv(dir.path(), value);
-        let out = dir.path().join(format!("run{}", value.len()));
-        let o = run(&small_suite(dir.path()), &spec, &out, &[]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success(), "{value}: the run succeeded");
-        assert!(
-            err.contains("lane_projection = ") && err.contains("(0, 10]"),
-            "{value}: {err}"
+        let out = format!("run{}", value.len());
+        assert_refused(
+            dir.path(),
+            &spec,
+            &out,
+            value,
+            &["lane_projection = ", "(0, 10]"],
         );
     }
 }
@@ -554,13 +582,10 @@ fn a_lane_projection_that_is_not_a_distance_is_refused_naming_it() {
 fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
     use trafficloop_core::ForecastRequest;
     use trafficloop_predictor::lane_completion::LaneCompletionConfig;
-    use trafficloop_predictor::{KalmanConfig, PredictorOptions, by_name};
+    use trafficloop_predictor::{KalmanConfig, by_name};
 
     let dir = tempfile::tempdir().unwrap();
-    let options = PredictorOptions {
-        python: Some(python()),
-        ..PredictorOptions::default()
-    };
+    let options = python_options();
     let mut plain = by_name(&three_speed_cv(dir.path(), "plain.py", "None"), &options).unwrap();
     let mut completed = by_name(
         &three_speed_cv(dir.path(), "completed.py", "(1, 1.5)"),
@@ -577,13 +602,16 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
     let got = completed.forecast(&request).unwrap();
     let raw = plain.forecast(&request).unwrap();
     let mut want = raw.clone();
-    let completion = LaneCompletionConfig {
-        enabled: true,
-        modes: 1,
-        min_separation_m: 1.5,
+    let completion = Refinements {
+        completion: LaneCompletionConfig {
+            enabled: true,
+            modes: 1,
+            min_separation_m: 1.5,
+        },
+        ..Refinements::default()
     };
     completion
-        .complete_all(&scene, &KalmanConfig::default(), &mut want)
+        .apply(&scene, &KalmanConfig::default(), &mut want)
         .unwrap();
     let changed = raw.iter().zip(&want).filter(|(a, b)| a != b).count();
     assert!(
@@ -592,12 +620,8 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
     );
     for (g, w) in got.iter().zip(&want) {
         assert_eq!((g.modes.len(), &g.probabilities), (3, &w.probabilities));
-        for (mg, mw) in g.modes.iter().zip(&w.modes) {
-            for (a, b) in mg.iter().zip(mw) {
-                assert!((a - b).norm() < 1e-6, "agent {}: {a} against {b}", g.agent);
-            }
-        }
     }
+    assert_modes_close(&got, &want, "(1, 1.5)");
 }
 
 #[test]
@@ -605,13 +629,7 @@ fn a_lane_completion_that_is_not_modes_and_a_distance_is_refused_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     for (k, value) in ["'wide'", "(0, 1.0)", "(2, -1)", "(2,)"].iter().enumerate() {
         let spec = three_speed_cv(dir.path(), &format!("bad{k}.py"), value);
-        let out = dir.path().join(format!("run{k}"));
-        let o = run(&small_suite(dir.path()), &spec, &out, &[]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success(), "{value}: the run succeeded");
-        assert!(
-            err.contains("lane_completion = (") && err.contains("(modes, min_separation_m)"),
-            "{value}: {err}"
-        );
+        let needles = ["lane_completion = (", "(modes, min_separation_m)"];
+        assert_refused(dir.path(), &spec, &format!("run{k}"), value, &needles);
     }
 }

@@ -16,13 +16,12 @@
 //! DF-RNN turns it on with `model.lane_completion`, a Python predictor with
 //! its class attribute `lane_completion` (`(modes, min_separation_m)`); it
 //! runs after the lane projection (`crate::lane_projection`), on the
-//! projected modes.
+//! projected modes, both through [`crate::refinement::Refinements`].
 
 use crate::baselines::LaneFollow;
-use crate::baselines::history::{Present, present_state};
-use crate::kalman::KalmanConfig;
+use crate::baselines::history::Present;
 use serde::{Deserialize, Serialize};
-use trafficloop_core::{AgentId, Forecast, ForecastError, Map, P2, Scene};
+use trafficloop_core::{Forecast, Map, P2};
 
 /// Settings of the lane completion (off by default: a checkpoint turns it on).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -83,35 +82,6 @@ impl LaneCompletionConfig {
         }
         replace(forecast, &order[n - taken.len()..], &lanes, &taken);
     }
-
-    /// [`LaneCompletionConfig::complete`] on every forecast of `scene`'s
-    /// agents (their present state smoothed by `kalman`).
-    pub fn complete_all(
-        &self,
-        scene: &Scene,
-        kalman: &KalmanConfig,
-        forecasts: &mut [Forecast],
-    ) -> Result<(), ForecastError> {
-        self.complete_all_from(scene, forecasts, |id| present_state(scene, id, kalman))
-    }
-
-    /// [`LaneCompletionConfig::complete_all`] with each agent's present
-    /// state from `present` (a forecaster that has smoothed the histories).
-    pub fn complete_all_from(
-        &self,
-        scene: &Scene,
-        forecasts: &mut [Forecast],
-        present: impl Fn(AgentId) -> Result<Present, ForecastError>,
-    ) -> Result<(), ForecastError> {
-        if !self.enabled {
-            return Ok(());
-        }
-        forecasts.iter_mut().try_for_each(|f| {
-            let now = present(f.agent)?;
-            self.complete(&scene.map, &now, scene.dt, f);
-            Ok(())
-        })
-    }
 }
 
 /// A mode's last point.
@@ -161,7 +131,7 @@ fn permuted<T: Clone>(v: &[T], order: &[usize]) -> Vec<T> {
 mod tests {
     use super::*;
     use trafficloop_core::map::LaneSpec;
-    use trafficloop_core::{AgentKind, LaneId, MapSpec, V2};
+    use trafficloop_core::{AgentId, AgentKind, LaneId, MapSpec, V2};
 
     const DT: f64 = 0.1;
     const STEPS: usize = 30;

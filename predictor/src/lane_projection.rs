@@ -15,13 +15,13 @@
 //! deviations are kept.
 //!
 //! DF-RNN turns it on with `model.lane_projection`; a Python predictor with
-//! its class attribute `lane_projection` (the largest offset in m).
+//! its class attribute `lane_projection` (the largest offset in m). Both
+//! run it through [`crate::refinement::Refinements`].
 
 use crate::baselines::LaneFollowConfig;
-use crate::baselines::history::{Present, present_state};
-use crate::kalman::KalmanConfig;
+use crate::baselines::history::Present;
 use serde::{Deserialize, Serialize};
-use trafficloop_core::{AgentId, AgentKind, Forecast, ForecastError, Map, P2, Polyline, Scene, V2};
+use trafficloop_core::{AgentKind, Forecast, Map, P2, Polyline, V2};
 
 /// Settings of the lane projection (off by default: a checkpoint turns it on).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -97,38 +97,6 @@ impl LaneProjectionConfig {
         if !off.is_empty() {
             fits.apply(&paths(self.offroad_offset_m), off, self.offroad_offset_m);
         }
-    }
-
-    /// [`LaneProjectionConfig::project`] on every forecast of `scene`'s
-    /// agents (their present state smoothed by `kalman`).
-    pub fn project_all(
-        &self,
-        scene: &Scene,
-        kalman: &KalmanConfig,
-        forecasts: &mut [Forecast],
-    ) -> Result<(), ForecastError> {
-        self.project_all_from(scene, forecasts, |id| present_state(scene, id, kalman))
-    }
-
-    /// [`LaneProjectionConfig::project_all`] with each agent's present state
-    /// from `present` (a forecaster that has smoothed the histories already).
-    /// On one thread: on the rayon pool it was no faster in the loop bench
-    /// and slowed the single-threaded predictor timed after it by 10-20%.
-    pub fn project_all_from(
-        &self,
-        scene: &Scene,
-        forecasts: &mut [Forecast],
-        present: impl Fn(AgentId) -> Result<Present, ForecastError>,
-    ) -> Result<(), ForecastError> {
-        if !self.enabled {
-            return Ok(());
-        }
-        let lanes = LaneFollowConfig::default();
-        forecasts.iter_mut().try_for_each(|f| {
-            let now = present(f.agent)?;
-            self.project(&scene.map, &lanes, &now, scene.dt, f);
-            Ok(())
-        })
     }
 }
 

@@ -8,6 +8,7 @@
 //!   they follow (DF-RNN's `model.lane_projection`).
 //! - [`lane_completion`]: a forecast's least likely modes replaced by the
 //!   lane branches it left out (DF-RNN's `model.lane_completion`).
+//! - [`refinement`]: both, in order, on a predictor's forecasts.
 //! - [`python`]: predictors written in Python, in their own process.
 //! - [`registry`]: predictors by name, for `--predictor NAME`.
 #![warn(missing_docs)]
@@ -23,6 +24,7 @@ pub mod kalman;
 pub mod lane_completion;
 pub mod lane_projection;
 pub mod python;
+pub mod refinement;
 pub mod registry;
 
 pub use kalman::{KalmanConfig, KalmanError, Smoothed, smooth_states, smooth_track};

@@ -38,6 +38,7 @@ use super::data::features::{
 };
 use super::nn::model::{DfRnnModel, Net};
 use crate::baselines::history::{Present, present_state};
+use crate::refinement::Refinements;
 
 /// Targets within this distance (m) of a group's anchor share its input
 /// scene (its frame, its nearest agents and lane segments); farther ones get
@@ -285,10 +286,11 @@ impl DfRnn {
         };
         let present =
             |id| from_features(id).map_or_else(|| present_state(scene, id, &cfg.smoother), Ok);
-        cfg.lane_projection
-            .project_all_from(scene, &mut out, present)?;
-        cfg.lane_completion
-            .complete_all_from(scene, &mut out, present)?;
+        let refinements = Refinements {
+            projection: cfg.lane_projection,
+            completion: cfg.lane_completion,
+        };
+        refinements.apply_from(scene, &mut out, present)?;
         Ok(out)
     }
 

@@ -159,8 +159,7 @@ impl Server {
             let mut out = reply::decode_prediction(&reply, &framed)
                 .map_err(|e| ForecastError::Failed(format!("{}: bad prediction: {e}", s.name())))?;
             for (forecasts, r) in out.iter_mut().zip(requests) {
-                s.lane_projection.project_all(r.scene, kalman, forecasts)?;
-                s.lane_completion.complete_all(r.scene, kalman, forecasts)?;
+                s.refinements.apply(r.scene, kalman, forecasts)?;
             }
             Ok(out)
         })

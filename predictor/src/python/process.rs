@@ -13,6 +13,7 @@ use super::spec::PythonSpec;
 use super::wire::{Message, ReadError, read_message, write_bytes};
 use crate::lane_completion::LaneCompletionConfig;
 use crate::lane_projection::LaneProjectionConfig;
+use crate::refinement::Refinements;
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -43,13 +44,11 @@ pub struct Session {
     pub maps: MapCache,
     /// The frame the predictor asked for.
     pub frame: FrameMode,
-    /// Whether its modes are moved onto the lanes they follow (its class
-    /// attribute `lane_projection`: the largest offset in m, or `None`).
-    pub lane_projection: LaneProjectionConfig,
-    /// Whether its least likely modes give way to the lane branches the
-    /// others left out (its class attribute `lane_completion`:
-    /// `(modes, min_separation_m)`, or `None`).
-    pub lane_completion: LaneCompletionConfig,
+    /// What trafficloop does to its forecasts: the lane projection (its
+    /// class attribute `lane_projection`: the largest offset in m, a pair
+    /// with the off-road one, or `None`) and the lane completion
+    /// (`lane_completion`: `(modes, min_separation_m)`, or `None`).
+    pub refinements: Refinements,
     /// Call time limit.
     timeout: Duration,
     python: PathBuf,
@@ -99,8 +98,7 @@ impl Session {
             stderr: tail,
             maps: MapCache::default(),
             frame: FrameMode::Translate,
-            lane_projection: LaneProjectionConfig::default(),
-            lane_completion: LaneCompletionConfig::default(),
+            refinements: Refinements::default(),
             timeout,
             python: python.to_path_buf(),
             name: spec.name.clone(),
@@ -123,10 +121,11 @@ impl Session {
             s.kill();
             return Err(CallError::Dead(msg));
         }
-        s.lane_projection = lane_projection(ready.field("lane_projection_max_offset_m"))
-            .map_err(CallError::Dead)?;
-        s.lane_completion =
-            lane_completion(ready.field("lane_completion")).map_err(CallError::Dead)?;
+        s.refinements = Refinements {
+            projection: lane_projection(ready.field("lane_projection_max_offset_m"))
+                .map_err(CallError::Dead)?,
+            completion: lane_completion(ready.field("lane_completion")).map_err(CallError::Dead)?,
+        };
         let frame = ready.field("frame").unwrap_or("translate").to_string();
         s.frame = FrameMode::parse(&frame).ok_or_else(|| {
             CallError::Dead(format!(
