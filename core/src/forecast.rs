@@ -37,6 +37,22 @@ impl Forecast {
     pub fn horizon(&self) -> usize {
         self.modes.first().map(Vec::len).unwrap_or(0)
     }
+
+    /// Orders the modes (and their spreads) most likely first; modes of
+    /// equal probability keep their order. A refinement that changes the
+    /// probabilities keeps the convention that mode 0 is the top mode.
+    pub fn sort_most_likely_first(&mut self) {
+        let mut order: Vec<usize> = (0..self.probabilities.len()).collect();
+        order.sort_by(|a, b| self.probabilities[*b].total_cmp(&self.probabilities[*a]));
+        fn permuted<T: Clone>(v: &[T], order: &[usize]) -> Vec<T> {
+            order.iter().map(|&k| v[k].clone()).collect()
+        }
+        self.modes = permuted(&self.modes, &order);
+        if let Some(std) = &self.std_devs {
+            self.std_devs = Some(permuted(std, &order));
+        }
+        self.probabilities = permuted(&self.probabilities, &order);
+    }
 }
 
 /// What a forecaster is asked for.

@@ -18,10 +18,8 @@
 //! runs after the lane projection (`crate::lane_projection`), on the
 //! projected modes, both through [`crate::refinement::Refinements`].
 
-use crate::baselines::LaneFollow;
-use crate::baselines::history::Present;
 use serde::{Deserialize, Serialize};
-use trafficloop_core::{Forecast, Map, P2};
+use trafficloop_core::{Forecast, P2};
 
 /// Settings of the lane completion (off by default: a checkpoint turns it on).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -54,16 +52,15 @@ impl Default for LaneCompletionConfig {
 }
 
 impl LaneCompletionConfig {
-    /// Completes `forecast` of the agent whose present state is `now` (its
-    /// modes at steps `dt` apart) with `lane-follow`'s branches on `map`.
-    pub fn complete(&self, map: &Map, now: &Present, dt: f64, forecast: &mut Forecast) {
+    /// Completes `forecast` with `lanes`, `lane-follow`'s forecast of the
+    /// same agent over the same horizon
+    /// ([`LaneFollow::forecast_at`](crate::baselines::LaneFollow::forecast_at)).
+    pub fn complete(&self, lanes: &Forecast, forecast: &mut Forecast) {
         let n = forecast.modes.len();
         let replaceable = self.modes.min(n.saturating_sub(1));
         if !self.enabled || replaceable == 0 {
             return;
         }
-        let horizon = forecast.modes[0].len();
-        let lanes = LaneFollow::default().forecast_at(map, dt, horizon, n, *now);
         let order = most_likely_first(&forecast.probabilities);
         let mut ends: Vec<P2> = order[..n - replaceable]
             .iter()
@@ -80,12 +77,12 @@ impl LaneCompletionConfig {
                 taken.push(k);
             }
         }
-        replace(forecast, &order[n - taken.len()..], &lanes, &taken);
+        replace(forecast, &order[n - taken.len()..], lanes, &taken);
     }
 }
 
 /// A mode's last point.
-fn end(mode: &[P2]) -> P2 {
+pub(crate) fn end(mode: &[P2]) -> P2 {
     *mode.last().expect("a forecast mode has at least one point")
 }
 
@@ -106,12 +103,7 @@ fn replace(forecast: &mut Forecast, slots: &[usize], lanes: &Forecast, taken: &[
             mass / taken.len() as f64
         };
     }
-    let order = most_likely_first(&forecast.probabilities);
-    forecast.modes = permuted(&forecast.modes, &order);
-    forecast.probabilities = permuted(&forecast.probabilities, &order);
-    if let Some(std) = &forecast.std_devs {
-        forecast.std_devs = Some(permuted(std, &order));
-    }
+    forecast.sort_most_likely_first();
 }
 
 /// Mode indices by probability, most likely first; equal probabilities
@@ -122,14 +114,12 @@ fn most_likely_first(probabilities: &[f64]) -> Vec<usize> {
     order
 }
 
-/// `v` in the order `order` names.
-fn permuted<T: Clone>(v: &[T], order: &[usize]) -> Vec<T> {
-    order.iter().map(|&k| v[k].clone()).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::baselines::LaneFollow;
+    use crate::baselines::history::Present;
+    use trafficloop_core::Map;
     use trafficloop_core::map::LaneSpec;
     use trafficloop_core::{AgentId, AgentKind, LaneId, MapSpec, V2};
 
@@ -230,7 +220,7 @@ mod tests {
         let p = vec![0.3, 0.1, 0.2, 0.1, 0.2, 0.1];
         let mut f = straight_on([62.0, 58.0, 70.5, 54.0, 66.0, 74.0], p);
         let before = f.clone();
-        on().complete(&map, &car(), DT, &mut f);
+        on().complete(&lanes, &mut f);
         assert_eq!(f.modes.len(), 6);
         assert!((f.probabilities.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         assert!(
@@ -273,7 +263,7 @@ mod tests {
         // Every mode stops short of the junction: both branches are far.
         let p = vec![0.05, 0.3, 0.25, 0.2, 0.15, 0.05];
         let mut f = straight_on([41.0, 42.0, 43.0, 44.0, 45.0, 46.0], p);
-        on().complete(&map, &car(), DT, &mut f);
+        on().complete(&lanes, &mut f);
         for (mode, weight) in lanes.modes.iter().zip(&lanes.probabilities) {
             let at = f
                 .modes
@@ -302,12 +292,12 @@ mod tests {
         };
         for config in [off, far] {
             let mut g = f.clone();
-            config.complete(&map, &car(), DT, &mut g);
+            config.complete(&lane_follow(&map), &mut g);
             assert_eq!(g, f, "{config:?}");
         }
         let mut single = Forecast::single(AgentId(7), f.modes[0].clone());
         let one = single.clone();
-        on().complete(&map, &car(), DT, &mut single);
+        on().complete(&lane_follow(&map), &mut single);
         assert_eq!(single, one, "the only mode is the most likely one");
     }
 }

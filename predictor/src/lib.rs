@@ -8,7 +8,9 @@
 //!   they follow (DF-RNN's `model.lane_projection`).
 //! - [`lane_completion`]: a forecast's least likely modes replaced by the
 //!   lane branches it left out (DF-RNN's `model.lane_completion`).
-//! - [`refinement`]: both, in order, on a predictor's forecasts.
+//! - [`mode_ranking`]: a forecast's probabilities re-weighed by where its
+//!   modes end (DF-RNN's `model.mode_ranking`).
+//! - [`refinement`]: the three, in order, on a predictor's forecasts.
 //! - [`python`]: predictors written in Python, in their own process.
 //! - [`registry`]: predictors by name, for `--predictor NAME`.
 #![warn(missing_docs)]
@@ -23,6 +25,7 @@ pub mod dfrnn;
 pub mod kalman;
 pub mod lane_completion;
 pub mod lane_projection;
+pub mod mode_ranking;
 pub mod python;
 pub mod refinement;
 pub mod registry;

@@ -1,15 +1,18 @@
 //! The refinements a forecast goes through after its predictor made it, in
-//! this order: the lane projection (`crate::lane_projection`), then the
-//! lane completion (`crate::lane_completion`). Each agent's present state
-//! is worked out once for both. DF-RNN takes them from its
-//! `model.lane_projection` and `model.lane_completion`, a Python predictor
+//! this order: the lane projection (`crate::lane_projection`), the lane
+//! completion (`crate::lane_completion`), then the mode ranking
+//! (`crate::mode_ranking`). Each agent's present state is worked out once
+//! for all three, and `lane-follow`'s forecast once for the last two.
+//! DF-RNN takes them from its `model.lane_projection`,
+//! `model.lane_completion` and `model.mode_ranking`, a Python predictor
 //! from its class attributes.
 
-use crate::baselines::LaneFollowConfig;
 use crate::baselines::history::{Present, present_state};
+use crate::baselines::{LaneFollow, LaneFollowConfig};
 use crate::kalman::KalmanConfig;
 use crate::lane_completion::LaneCompletionConfig;
 use crate::lane_projection::LaneProjectionConfig;
+use crate::mode_ranking::ModeRankingConfig;
 use trafficloop_core::{AgentId, Forecast, ForecastError, Scene};
 
 /// The refinements a predictor's forecasts get (by default none).
@@ -19,6 +22,8 @@ pub struct Refinements {
     pub projection: LaneProjectionConfig,
     /// The least likely modes replaced by the lane branches left out.
     pub completion: LaneCompletionConfig,
+    /// The probabilities re-weighed by where the modes end.
+    pub ranking: ModeRankingConfig,
 }
 
 impl Refinements {
@@ -44,15 +49,26 @@ impl Refinements {
         forecasts: &mut [Forecast],
         present: impl Fn(AgentId) -> Result<Present, ForecastError>,
     ) -> Result<(), ForecastError> {
-        if !self.projection.enabled && !self.completion.enabled {
+        let follow = self.completion.enabled || self.ranking.enabled;
+        if !self.projection.enabled && !follow {
             return Ok(());
         }
-        let lanes = LaneFollowConfig::default();
+        let lane_config = LaneFollowConfig::default();
         forecasts.iter_mut().try_for_each(|f| {
             let now = present(f.agent)?;
             self.projection
-                .project(&scene.map, &lanes, &now, scene.dt, f);
-            self.completion.complete(&scene.map, &now, scene.dt, f);
+                .project(&scene.map, &lane_config, &now, scene.dt, f);
+            if follow {
+                let lanes = LaneFollow::default().forecast_at(
+                    &scene.map,
+                    scene.dt,
+                    f.horizon(),
+                    f.num_modes(),
+                    now,
+                );
+                self.completion.complete(&lanes, f);
+                self.ranking.rank(&lanes, f);
+            }
             Ok(())
         })
     }

@@ -66,6 +66,7 @@ pub const INPUT_SETTINGS: &[&str] = &[
     "max_agents",
     "lane_projection",
     "lane_completion",
+    "mode_ranking",
 ];
 
 /// A checkpoint that cannot be written, read or used.

@@ -163,6 +163,9 @@ pub struct ModelConfig {
     /// branches the others left out, after the projection (ours: off;
     /// `crate::lane_completion`). No weight depends on it either.
     pub lane_completion: crate::lane_completion::LaneCompletionConfig,
+    /// The forecaster re-weighs the modes' probabilities by where they end,
+    /// last (ours: off; `crate::mode_ranking`). No weight depends on it.
+    pub mode_ranking: crate::mode_ranking::ModeRankingConfig,
     /// Table II ablations that change the network.
     pub ablation: Ablation,
 }
@@ -199,6 +202,7 @@ impl Default for ModelConfig {
             smoother: crate::kalman::KalmanConfig::default(),
             lane_projection: Default::default(),
             lane_completion: Default::default(),
+            mode_ranking: Default::default(),
             ablation: Ablation::default(),
         }
     }
@@ -791,6 +795,27 @@ impl ModelConfig {
             0.0,
             crate::lane_completion::LaneCompletionConfig::MAX_SEPARATION_M,
             "ours: 1 m",
+        )?;
+        use crate::mode_ranking::ModeRankingConfig as Ranking;
+        let ranking = &self.mode_ranking;
+        positive_in(
+            "model.mode_ranking.spread_m",
+            ranking.spread_m,
+            Ranking::MAX_WIDTH_M,
+            "ours: 1 m",
+        )?;
+        positive_in(
+            "model.mode_ranking.lane_follow_m",
+            ranking.lane_follow_m,
+            Ranking::MAX_WIDTH_M,
+            "ours: 0.5 m",
+        )?;
+        range_in(
+            "model.mode_ranking.lane_follow_weight",
+            ranking.lane_follow_weight,
+            0.0,
+            Ranking::MAX_WEIGHT,
+            "ours: 1",
         )?;
         Ok(())
     }

@@ -289,6 +289,7 @@ impl DfRnn {
         let refinements = Refinements {
             projection: cfg.lane_projection,
             completion: cfg.lane_completion,
+            ranking: cfg.mode_ranking,
         };
         refinements.apply_from(scene, &mut out, present)?;
         Ok(out)

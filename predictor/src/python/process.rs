@@ -13,6 +13,7 @@ use super::spec::PythonSpec;
 use super::wire::{Message, ReadError, read_message, write_bytes};
 use crate::lane_completion::LaneCompletionConfig;
 use crate::lane_projection::LaneProjectionConfig;
+use crate::mode_ranking::ModeRankingConfig;
 use crate::refinement::Refinements;
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader};
@@ -46,8 +47,10 @@ pub struct Session {
     pub frame: FrameMode,
     /// What trafficloop does to its forecasts: the lane projection (its
     /// class attribute `lane_projection`: the largest offset in m, a pair
-    /// with the off-road one, or `None`) and the lane completion
-    /// (`lane_completion`: `(modes, min_separation_m)`, or `None`).
+    /// with the off-road one, or `None`), the lane completion
+    /// (`lane_completion`: `(modes, min_separation_m)`, or `None`) and the
+    /// mode ranking (`mode_ranking`: `(spread_m, lane_follow_m,
+    /// lane_follow_weight)`, or `None`).
     pub refinements: Refinements,
     /// Call time limit.
     timeout: Duration,
@@ -125,6 +128,7 @@ impl Session {
             projection: lane_projection(ready.field("lane_projection_max_offset_m"))
                 .map_err(CallError::Dead)?,
             completion: lane_completion(ready.field("lane_completion")).map_err(CallError::Dead)?,
+            ranking: mode_ranking(ready.field("mode_ranking")).map_err(CallError::Dead)?,
         };
         let frame = ready.field("frame").unwrap_or("translate").to_string();
         s.frame = FrameMode::parse(&frame).ok_or_else(|| {
@@ -324,6 +328,43 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
         format!(
             "its class declares lane_completion = ({text}); expected None or (modes, min_separation_m): \
              a whole number of modes >= 1 and a distance in metres in [0, {limit}] (e.g. (2, 1.0))"
+        )
+    })
+}
+
+/// The ranking a predictor's `ready` asks for: none when the field is
+/// absent or empty, else `spread_m,lane_follow_m,lane_follow_weight`.
+fn mode_ranking(field: Option<&str>) -> Result<ModeRankingConfig, String> {
+    let Some(text) = field.filter(|t| !t.is_empty()) else {
+        return Ok(ModeRankingConfig::default());
+    };
+    let (width, weight) = (
+        ModeRankingConfig::MAX_WIDTH_M,
+        ModeRankingConfig::MAX_WEIGHT,
+    );
+    let numbers: Vec<Option<f64>> = text.split(',').map(|t| t.trim().parse().ok()).collect();
+    let parsed = match numbers[..] {
+        [Some(spread), Some(lane), Some(w)]
+            if spread > 0.0
+                && spread <= width
+                && lane > 0.0
+                && lane <= width
+                && (0.0..=weight).contains(&w) =>
+        {
+            Some(ModeRankingConfig {
+                enabled: true,
+                spread_m: spread,
+                lane_follow_m: lane,
+                lane_follow_weight: w,
+            })
+        }
+        _ => None,
+    };
+    parsed.ok_or_else(|| {
+        format!(
+            "its class declares mode_ranking = ({text}); expected None or (spread_m, lane_follow_m, \
+             lane_follow_weight): two widths in metres in (0, {width}] and a weight in [0, {weight}] \
+             (e.g. (0.75, 0.25, 1.0))"
         )
     })
 }
