@@ -464,8 +464,13 @@ fn projected_cv(dir: &Path, value: &str) -> String {
 /// no speed; probabilities 0.5, 0.3, 0.2: lane-follow's constant speed
 /// ends far from all three) and `lane_completion = value`.
 fn three_speed_cv(dir: &Path, file: &str, value: &str) -> String {
+    three_speed_cv_with(dir, file, &format!("lane_completion = {value}"))
+}
+
+/// [`three_speed_cv`] with the class attribute line `attribute`.
+fn three_speed_cv_with(dir: &Path, file: &str, attribute: &str) -> String {
     let body = format!(
-        "    lane_completion = {value}\n\
+        "    {attribute}\n\
          \x20   def predict(self, batch):\n\
          \x20       one = super().predict(batch).modes[:, 0]\n\
          \x20       now = np.concatenate([s.smoothed_positions[s.targets, -1] for s in batch])[:, None]\n\
@@ -630,6 +635,82 @@ fn a_lane_completion_that_is_not_modes_and_a_distance_is_refused_naming_it() {
     for (k, value) in ["'wide'", "(0, 1.0)", "(2, -1)", "(2,)"].iter().enumerate() {
         let spec = three_speed_cv(dir.path(), &format!("bad{k}.py"), value);
         let needles = ["lane_completion = (", "(modes, min_separation_m)"];
+        assert_refused(dir.path(), &spec, &format!("run{k}"), value, &needles);
+    }
+}
+
+#[test]
+fn a_class_that_asks_for_the_mode_ranking_gets_its_probabilities_reweighed() {
+    use trafficloop_core::ForecastRequest;
+    use trafficloop_predictor::mode_ranking::ModeRankingConfig;
+    use trafficloop_predictor::{KalmanConfig, by_name};
+
+    let dir = tempfile::tempdir().unwrap();
+    let options = python_options();
+    let class = |file: &str, value: &str| {
+        three_speed_cv_with(dir.path(), file, &format!("mode_ranking = {value}"))
+    };
+    let mut plain = by_name(&class("plain.py", "None"), &options).unwrap();
+    // A 5 m kernel: the quarter-speed mode, between the other two, pools
+    // their probability wherever the three end within a few metres.
+    let mut ranked = by_name(&class("ranked.py", "(5.0, 0.5, 1.0)"), &options).unwrap();
+    let scene = town_scene::scene_with(40);
+    let request = ForecastRequest {
+        scene: &scene,
+        targets: &scene.scored,
+        horizon: 30,
+        modes: 6,
+    };
+    let got = ranked.forecast(&request).unwrap();
+    let raw = plain.forecast(&request).unwrap();
+    let mut want = raw.clone();
+    let ranking = Refinements {
+        ranking: ModeRankingConfig {
+            enabled: true,
+            spread_m: 5.0,
+            lane_follow_m: 0.5,
+            lane_follow_weight: 1.0,
+        },
+        ..Refinements::default()
+    };
+    ranking
+        .apply(&scene, &KalmanConfig::default(), &mut want)
+        .unwrap();
+    let reordered = raw
+        .iter()
+        .zip(&want)
+        .filter(|(a, b)| a.modes[0] != b.modes[0])
+        .count();
+    assert!(reordered > 0, "the ranking put no other mode on top");
+    for ((g, w), r) in got.iter().zip(&want).zip(&raw) {
+        assert_eq!(&g.probabilities, &w.probabilities);
+        // The same three modes, in another order.
+        assert!(r.modes.iter().all(|m| g.modes.contains(m)));
+    }
+    assert_modes_close(&got, &want, "(5.0, 0.5, 1.0)");
+}
+
+#[test]
+fn a_mode_ranking_that_is_not_two_widths_and_a_weight_is_refused_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (k, value) in [
+        "'wide'",
+        "(0.0, 0.5, 1.0)",
+        "(1.0, 0.5, -1.0)",
+        "(1.0, 0.5)",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let spec = three_speed_cv_with(
+            dir.path(),
+            &format!("bad{k}.py"),
+            &format!("mode_ranking = {value}"),
+        );
+        let needles = [
+            "mode_ranking = (",
+            "(spread_m, lane_follow_m, lane_follow_weight)",
+        ];
         assert_refused(dir.path(), &spec, &format!("run{k}"), value, &needles);
     }
 }

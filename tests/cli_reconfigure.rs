@@ -29,12 +29,18 @@ fn reconfigure(from: &Path, sets: &[&str], out: &Path) -> Output {
     cmd.args(["--out", out.to_str().unwrap()]).output().unwrap()
 }
 
-/// A copy of the shipped checkpoint with the lane projection set to `on`.
+/// A copy of the shipped checkpoint with the lane projection set to `on`
+/// and the refinements after it off (they would work on the projected
+/// modes: the completion swaps some, the ranking re-weighs them).
 fn with_projection(dir: &Path, on: bool) -> PathBuf {
     let out = dir.join(format!("projection-{on}.dfrnn"));
     let o = reconfigure(
         &shipped(),
-        &[&format!("model.lane_projection.enabled={on}")],
+        &[
+            &format!("model.lane_projection.enabled={on}"),
+            "model.lane_completion.enabled=false",
+            "model.mode_ranking.enabled=false",
+        ],
         &out,
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -161,6 +167,14 @@ fn weight_shaping_unknown_and_bad_settings_are_refused() {
         (
             "model.lane_completion.min_separation_m=-1",
             "model.lane_completion.min_separation_m",
+        ),
+        (
+            "model.mode_ranking.spread_m=0",
+            "model.mode_ranking.spread_m",
+        ),
+        (
+            "model.mode_ranking.lane_follow_weight=-1",
+            "model.mode_ranking.lane_follow_weight",
         ),
     ] {
         let o = reconfigure(&shipped(), &[set], &out);

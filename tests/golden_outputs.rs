@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "4fdf4332f4546b7bdae1e9955b27c29d672ccb152d087a2704ab589ea8bfcf0a",
-            "c611f74b5b0ce188f374a1e025d113ef85cdb3fc9ac7a0f73854323012191eab",
+            "9d5d58a1090afd814190328a7dc50a9fae4d3007cc4dcc2ed42caedaab06c3bb",
+            "16004aebc98b32a5baf6ecc0d47e64e0a6cdbb9d322974d74379c0b122029135",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "232f13e10b715f56e0f2a2f7531aeb92f7781fe046b993edb18ef770e7f78e98",
+            "b986e2a1c446093340535ea7756c3098f6dc1f8c7ab5fc3304c093f05147d8a8",
         ]),
         hashes: [
-            "fee6a66b9e2a3b6006777d54ab4233c7359d761a268b8a7f7522c7d0f3accd4a",
-            "04765b36f2abc127ec41976fdd3b142cedc6cd10abfa8f78e70ab8debbfe86e4",
+            "f10c07a9bcb7c0b7bb0c7a802be800de09fcbf32278d441fb6d3a48c85fec397",
+            "fc646f7305b56232355e74735490044fc4ab264779c0d40edd9113af0f541dcc",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "c69d9c6b41894ab39e3594404a2f1f9e376ffaeb54fcc77995c711eae885e8c5",
+            "eedbfc64a568c607a691f31aefd231465eec8ed93970678d8c983dc29e19f22d",
         ],
     });
 }

@@ -33,6 +33,8 @@ computation of ``predictor/src/dfrnn`` step for step:
   returns the network's modes and the projection is the same code;
 - ``lane_completion.rs``: with ``model.lane_completion`` on, likewise: the
   class sets its ``lane_completion`` attribute from the config.
+- ``mode_ranking.rs``: with ``model.mode_ranking`` on, likewise
+  (``mode_ranking``).
 
 All input scenes of a request (every group of every scene) go through one
 forward pass. Only torch and numpy are needed: the weights file is parsed
@@ -577,6 +579,13 @@ class DfRnn(trafficloop.Predictor):
         completion = self.cfg.get("lane_completion", {})
         self.lane_completion = (
             (completion["modes"], completion["min_separation_m"]) if completion.get("enabled") else None
+        )
+        # model.mode_ranking: the probabilities re-weighed last (Predictor.mode_ranking).
+        ranking = self.cfg.get("mode_ranking", {})
+        self.mode_ranking = (
+            (ranking["spread_m"], ranking["lane_follow_m"], ranking["lane_follow_weight"])
+            if ranking.get("enabled")
+            else None
         )
         if smoother not in ("auto", "request", "own"):
             raise ValueError(f"smoother={smoother!r}: expected auto, request or own")

@@ -18,6 +18,7 @@ use trafficloop_predictor::baselines::LaneFollow;
 use trafficloop_predictor::dfrnn::data::features::scene_inputs_around;
 use trafficloop_predictor::dfrnn::forecaster::{Batching as DfPath, GROUP_RADIUS_M, target_groups};
 use trafficloop_predictor::dfrnn::{Device, DfRnn};
+use trafficloop_predictor::mode_ranking::ModeRankingConfig;
 use trafficloop_scenarios::generators::{MapParams, town};
 use trafficloop_sim::RapierSim;
 
@@ -235,6 +236,8 @@ fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
     let with_completion = |on: bool| {
         let mut weights = shipped.model().clone();
         weights.cfg.lane_completion.enabled = on;
+        // Which modes are least likely is the network's, before the ranking.
+        weights.cfg.mode_ranking.enabled = false;
         DfRnn::new(weights, &Device::flex())
     };
     let (plain, completed) = (with_completion(false), with_completion(true));
@@ -284,4 +287,51 @@ fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
         "{changed} of {} forecasts completed",
         targets.len()
     );
+}
+
+/// With `model.mode_ranking` on, every forecast has the same modes as with
+/// it off, most likely first, with the probabilities the ranking gives them
+/// against lane-follow's forecast of the same agent.
+#[test]
+fn mode_ranking_reweighs_the_same_modes_against_lane_follow() {
+    let shipped = model();
+    let with_ranking = |on: bool| {
+        let mut weights = shipped.model().clone();
+        weights.cfg.mode_ranking = ModeRankingConfig {
+            enabled: on,
+            ..Default::default()
+        };
+        DfRnn::new(weights, &Device::flex())
+    };
+    let (plain, ranked) = (with_ranking(false), with_ranking(true));
+    let scene = town_scene(400);
+    let targets = scene.scored.clone();
+    let before = plain.predict(&scene, &targets, FUT, 6).expect("plain");
+    let after = ranked.predict(&scene, &targets, FUT, 6).expect("ranked");
+    let request = ForecastRequest {
+        scene: &scene,
+        targets: &targets,
+        horizon: FUT,
+        modes: 6,
+    };
+    let lanes = LaneFollow::new(KalmanConfig::default(), 6)
+        .forecast(&request)
+        .expect("lane-follow");
+    let mut new_top = 0;
+    for ((b, a), l) in before.iter().zip(&after).zip(&lanes) {
+        let mut want = b.clone();
+        ModeRankingConfig {
+            enabled: true,
+            ..Default::default()
+        }
+        .rank(l, &mut want);
+        assert_eq!(a.modes, want.modes, "{:?}", a.agent);
+        for (p, q) in a.probabilities.iter().zip(&want.probabilities) {
+            assert!((p - q).abs() < 1e-9, "{:?}: {p} against {q}", a.agent);
+        }
+        assert!(a.probabilities.windows(2).all(|w| w[0] >= w[1]));
+        assert!(b.modes.iter().all(|m| a.modes.contains(m)));
+        new_top += usize::from(a.modes[0] != b.modes[0]);
+    }
+    assert!(new_top > 0, "the ranking put no other mode on top");
 }

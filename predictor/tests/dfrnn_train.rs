@@ -279,14 +279,16 @@ fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() 
     }
     assert!(loaded >= 5, "{loaded} configs");
     // models/README.md's recipe ends with dfrnn-h64r-a4p32-moving2.toml's
-    // training, then `trafficloop reconfigure` turns the lane completion on
-    // and projects modes that leave the road from up to 10 m.
+    // training, then `trafficloop reconfigure` turns the lane completion on,
+    // projects modes that leave the road from up to 10 m and turns the mode
+    // ranking on.
     let mut last = trafficloop_predictor::dfrnn::DfRnnConfig::load(
         &models.join("dfrnn-h64r-a4p32-moving2.toml"),
     )
     .unwrap();
     last.model.lane_completion.enabled = true;
     last.model.lane_projection.offroad_offset_m = 10.0;
+    last.model.mode_ranking.enabled = true;
     assert_eq!(last.model.lane_projection.max_offset_m, 3.0);
     let ckpt = Checkpoint::load(&models.join("dfrnn-h64r.dfrnn")).unwrap();
     assert_eq!(ckpt.header.config, last);

@@ -34,11 +34,20 @@ class Predictor:
       every mode kept replaces one of the ``modes`` least likely returned
       modes (never the most likely), keeping its spread and sharing out its
       probability. DF-RNN's ``model.lane_completion`` is the same step.
+    - ``mode_ranking``: ``None`` (default) or ``(spread_m, lane_follow_m,
+      lane_follow_weight)``: last, each mode's probability becomes the
+      probability of the modes ending within about ``spread_m`` of its end
+      (a Gaussian kernel), times 1 + ``lane_follow_weight`` times its
+      nearness to ``lane-follow``'s ends (a kernel of ``lane_follow_m``),
+      normalised; the modes are then ordered most likely first. The modes
+      themselves do not change. DF-RNN's ``model.mode_ranking`` is the same
+      step.
     """
 
     frame = "translate"
     lane_projection = None
     lane_completion = None
+    mode_ranking = None
 
     def predict(self, batch: Batch) -> Union[Prediction, List[Prediction]]:
         """Forecasts every target of every scene of ``batch``.

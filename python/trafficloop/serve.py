@@ -109,6 +109,17 @@ def send_error(out, exc: BaseException) -> None:
     write_message(out, "error", {"exception": type(exc).__name__, "message": str(exc), "traceback": tb})
 
 
+def tuple_field(value) -> str:
+    """A tuple class attribute as its ``ready`` field: the numbers joined by
+    commas, empty for None; anything else as written, for trafficloop's
+    refusal to name."""
+    if value is None:
+        return ""
+    if isinstance(value, (tuple, list)):
+        return ",".join(str(x) for x in value)
+    return str(value)
+
+
 def serve(predictor_target: str, options: Dict[str, str], proto_in, proto_out) -> int:
     hello = read_message(proto_in)
     if hello is None:
@@ -128,18 +139,14 @@ def serve(predictor_target: str, options: Dict[str, str], proto_in, proto_out) -
         send_error(proto_out, e)
         return 1
     frame = getattr(predictor, "frame", "translate")
-    projection = getattr(predictor, "lane_projection", None)
-    if isinstance(projection, (tuple, list)):
-        projection = ",".join(str(x) for x in projection)
-    completion = getattr(predictor, "lane_completion", None)
-    if isinstance(completion, (tuple, list)):
-        completion = ",".join(str(x) for x in completion)
-    elif completion is not None:  # not a pair: trafficloop's refusal names it
-        completion = str(completion)
+    projection = tuple_field(getattr(predictor, "lane_projection", None))
+    completion = tuple_field(getattr(predictor, "lane_completion", None))
+    ranking = tuple_field(getattr(predictor, "mode_ranking", None))
     write_message(proto_out, "ready", {
         "protocol_version": PROTOCOL_VERSION, "frame": frame,
-        "lane_projection_max_offset_m": "" if projection is None else str(projection),
-        "lane_completion": "" if completion is None else completion,
+        "lane_projection_max_offset_m": projection,
+        "lane_completion": completion,
+        "mode_ranking": ranking,
         "name": type(predictor).__name__, "package_version": __version__,
     })
     maps: Dict[int, MapView] = {}

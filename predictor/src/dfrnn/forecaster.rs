@@ -13,7 +13,9 @@
 //! With `model.lane_projection` on, each mode that follows a lane is then
 //! redrawn on the lane's centerline (`crate::lane_projection`), and with
 //! `model.lane_completion` on the least likely modes give way to the lane
-//! branches the others left out (`crate::lane_completion`).
+//! branches the others left out (`crate::lane_completion`); with
+//! `model.mode_ranking` on, last, the probabilities are re-weighed by where
+//! the modes end (`crate::mode_ranking`).
 //!
 //! A model forecasts at most the horizon it was trained for (its
 //! `ModelConfig::fut_steps`); a longer one is refused (`BadInput`) rather
