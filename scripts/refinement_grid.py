@@ -14,7 +14,10 @@ refinement is redone here on the stored modes:
 - ranking (predictor/src/mode_ranking.rs): each mode's probability becomes
   the probability of the modes ending near it (a Gaussian kernel of
   `spread` m) times 1 + `weight` times its nearness to lane-follow's ends
-  (a kernel of `lane` m, by lane-follow's weights), normalised.
+  (a kernel of `lane` m, by lane-follow's weights), normalised; an agent
+  whose lane-follow mode moves less than 0.5 m (it stands) has
+  `standing` in place of `weight`. The grid chooses spread, lane and weight
+  first (standing = weight), then the standing weight with those.
 """
 import sys
 from collections import defaultdict
@@ -100,11 +103,17 @@ def packed(rows):
     n, k, m = len(rows), max(len(r[1]) for r in rows), max(len(r[3]) for r in rows)
     ends, probs = np.zeros((n, k, 2)), np.zeros((n, k))
     lane_ends, lane_probs, truth = np.zeros((n, m, 2)), np.zeros((n, m)), np.zeros((n, 2))
+    standing = np.zeros(n, dtype=bool)
     for i, (md, pd, ml, pl, t) in enumerate(rows):
         ends[i, : len(pd)], probs[i, : len(pd)] = md[:, -1], pd
         lane_ends[i, : len(pl)], lane_probs[i, : len(pl)] = ml[:, -1], pl
         truth[i] = t
-    return ends, probs, lane_ends, lane_probs, truth
+        # lane-follow's modes come most likely first (mode_ranking.rs `stands`)
+        standing[i] = np.linalg.norm(ml[0, -1] - ml[0, 0]) < STANDING_M
+    return ends, probs, lane_ends, lane_probs, truth, standing
+
+
+STANDING_M = 0.5  # ModeRankingConfig::STANDING_M
 
 
 def nearness(at, points, weights, width):
@@ -113,13 +122,15 @@ def nearness(at, points, weights, width):
     return (np.exp(-d2 / (2 * width**2)) * weights[:, None, :]).sum(-1)
 
 
-def score_ranking(packed_rows, spread, lane, weight):
-    """minFDE1 and brier-minFDE6 with the ranking (spread None: off)."""
-    ends, probs, lane_ends, lane_probs, truth = packed_rows
+def score_ranking(packed_rows, spread, lane, weight, standing_weight=None):
+    """minFDE1 and brier-minFDE6 with the ranking (spread None: off;
+    standing_weight None: the same as weight)."""
+    ends, probs, lane_ends, lane_probs, truth, standing = packed_rows
     err = np.linalg.norm(ends - truth[:, None], axis=-1)
     p = probs
     if spread is not None:
-        p = nearness(ends, ends, probs, spread) * (1 + weight * nearness(ends, lane_ends, lane_probs, lane))
+        w = np.where(standing, weight if standing_weight is None else standing_weight, weight)[:, None]
+        p = nearness(ends, ends, probs, spread) * (1 + w * nearness(ends, lane_ends, lane_probs, lane))
         p = np.where(probs > 0, p, 0.0)
         p = p / p.sum(1, keepdims=True)
     rows = np.arange(len(err))
@@ -130,21 +141,38 @@ def score_ranking(packed_rows, spread, lane, weight):
 
 def ranking_grid(folders):
     sets = {f.rstrip("/").split("/")[-1]: packed(load(f)) for f in folders}
-    print("| spread (m) | lane-follow (m) | weight | " + " | ".join(f"{s} minFDE1 / brier" for s in sets)
-          + " | mean minFDE1 ratio | brier no worse |")
-    print("|---|---|---|" + "---|" * len(sets) + "---|---|")
     base = {s: score_ranking(r, None, 0, 0) for s, r in sets.items()}
-    grid = [(None, 0.0, 0.0)] + [(s, l, w) for s in (0.25, 0.5, 0.75, 1.0)
-                                 for l, w in [(0.25, 0.0)] + [(l, w) for l in (0.25, 0.5, 1.0) for w in (1 / 3, 1.0, 3.0, 10.0)]]
-    for spread, lane, weight in grid:
+
+    def row(label, setting):
+        """Prints one setting's cells; returns (mean minFDE1 ratio, brier no worse)."""
         cells, ratio, no_worse = [], 0.0, True
         for s, r in sets.items():
-            m = base[s] if spread is None else score_ranking(r, spread, lane, weight)
+            m = base[s] if setting is None else score_ranking(r, *setting)
             ratio += m[0] / base[s][0] / len(sets)
             no_worse &= bool(m[1] <= base[s][1])
             cells.append(f"{m[0]:.3f} / {m[1]:.3f}")
-        label = "off | - | -" if spread is None else f"{spread:g} | {lane:g} | {weight:.3g}"
         print(f"| {label} | " + " | ".join(cells) + f" | {ratio:.4f} | {'yes' if no_worse else 'no'} |", flush=True)
+        return ratio, no_worse
+
+    def best(scored):
+        """The first setting of lowest ratio among those with brier no worse."""
+        ok = [(ratio, k) for k, (ratio, no_worse) in enumerate(scored) if no_worse]
+        return min(ok)[1]
+
+    header = " | ".join(f"{s} minFDE1 / brier" for s in sets) + " | mean minFDE1 ratio | brier no worse |"
+    print("| spread (m) | lane-follow (m) | weight | " + header)
+    print("|---|---|---|" + "---|" * len(sets) + "---|---|")
+    row("off | - | -", None)
+    grid = [(s, l, w) for s in (0.25, 0.5, 0.75, 1.0)
+            for l, w in [(0.25, 0.0)] + [(l, w) for l in (0.25, 0.5, 1.0) for w in (1 / 3, 1.0, 3.0, 10.0)]]
+    scored = [row(f"{s:g} | {l:g} | {w:.3g}", (s, l, w)) for s, l, w in grid]
+    spread, lane, weight = grid[best(scored)]
+    print(f"\nchosen: spread {spread:g} m, lane-follow {lane:g} m, weight {weight:.3g}; then the standing weight:\n")
+    print("| standing weight | " + header)
+    print("|---|" + "---|" * len(sets) + "---|---|")
+    weights = (weight, 3.0, 10.0, 30.0, 100.0)
+    scored = [row(f"{w:.3g}", (spread, lane, weight, w)) for w in weights]
+    print(f"\nchosen: standing weight {weights[best(scored)]:.3g}")
 
 
 if __name__ == "__main__":

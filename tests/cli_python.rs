@@ -592,11 +592,6 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
     let dir = tempfile::tempdir().unwrap();
     let options = python_options();
     let mut plain = by_name(&three_speed_cv(dir.path(), "plain.py", "None"), &options).unwrap();
-    let mut completed = by_name(
-        &three_speed_cv(dir.path(), "completed.py", "(1, 1.5)"),
-        &options,
-    )
-    .unwrap();
     let scene = town_scene::scene_with(40);
     let request = ForecastRequest {
         scene: &scene,
@@ -604,35 +599,62 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
         horizon: 30,
         modes: 6,
     };
-    let got = completed.forecast(&request).unwrap();
     let raw = plain.forecast(&request).unwrap();
-    let mut want = raw.clone();
-    let completion = Refinements {
-        completion: LaneCompletionConfig {
-            enabled: true,
-            modes: 1,
-            min_separation_m: 1.5,
-        },
-        ..Refinements::default()
-    };
-    completion
-        .apply(&scene, &KalmanConfig::default(), &mut want)
-        .unwrap();
-    let changed = raw.iter().zip(&want).filter(|(a, b)| a != b).count();
-    assert!(
-        changed > 0,
-        "the completion changed no forecast of the scene"
-    );
-    for (g, w) in got.iter().zip(&want) {
-        assert_eq!((g.modes.len(), &g.probabilities), (3, &w.probabilities));
+    // Two settings: the third number also offers speeding-up branches.
+    let mut wants = Vec::new();
+    for (k, (value, accel)) in [("(1, 1.5)", 0.0), ("(1, 1.5, 2.0)", 2.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let spec = three_speed_cv(dir.path(), &format!("completed{k}.py"), value);
+        let got = by_name(&spec, &options)
+            .unwrap()
+            .forecast(&request)
+            .unwrap();
+        let mut want = raw.clone();
+        let completion = Refinements {
+            completion: LaneCompletionConfig {
+                enabled: true,
+                modes: 1,
+                min_separation_m: 1.5,
+                max_acceleration_mps2: accel,
+            },
+            ..Refinements::default()
+        };
+        completion
+            .apply(&scene, &KalmanConfig::default(), &mut want)
+            .unwrap();
+        let changed = raw.iter().zip(&want).filter(|(a, b)| a != b).count();
+        assert!(
+            changed > 0,
+            "{value}: the completion changed no forecast of the scene"
+        );
+        for (g, w) in got.iter().zip(&want) {
+            assert_eq!((g.modes.len(), &g.probabilities), (3, &w.probabilities));
+        }
+        assert_modes_close(&got, &want, value);
+        wants.push(want);
     }
-    assert_modes_close(&got, &want, "(1, 1.5)");
+    let sped = wants[0]
+        .iter()
+        .zip(&wants[1])
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(sped > 0, "no speeding-up branch was taken in");
 }
 
 #[test]
 fn a_lane_completion_that_is_not_modes_and_a_distance_is_refused_naming_it() {
     let dir = tempfile::tempdir().unwrap();
-    for (k, value) in ["'wide'", "(0, 1.0)", "(2, -1)", "(2,)"].iter().enumerate() {
+    let values = [
+        "'wide'",
+        "(0, 1.0)",
+        "(2, -1)",
+        "(2,)",
+        "(2, 1.0, -2.0)",
+        "(2, 1.0, 2.0, 1)",
+    ];
+    for (k, value) in values.iter().enumerate() {
         let spec = three_speed_cv(dir.path(), &format!("bad{k}.py"), value);
         let needles = ["lane_completion = (", "(modes, min_separation_m)"];
         assert_refused(dir.path(), &spec, &format!("run{k}"), value, &needles);
@@ -653,7 +675,7 @@ fn a_class_that_asks_for_the_mode_ranking_gets_its_probabilities_reweighed() {
     let mut plain = by_name(&class("plain.py", "None"), &options).unwrap();
     // A 5 m kernel: the quarter-speed mode, between the other two, pools
     // their probability wherever the three end within a few metres.
-    let mut ranked = by_name(&class("ranked.py", "(5.0, 0.5, 1.0)"), &options).unwrap();
+    let mut ranked = by_name(&class("ranked.py", "(5.0, 0.5, 1.0, 20.0)"), &options).unwrap();
     let scene = town_scene::scene_with(40);
     let request = ForecastRequest {
         scene: &scene,
@@ -670,6 +692,7 @@ fn a_class_that_asks_for_the_mode_ranking_gets_its_probabilities_reweighed() {
             spread_m: 5.0,
             lane_follow_m: 0.5,
             lane_follow_weight: 1.0,
+            standing_weight: 20.0,
         },
         ..Refinements::default()
     };
@@ -687,17 +710,19 @@ fn a_class_that_asks_for_the_mode_ranking_gets_its_probabilities_reweighed() {
         // The same three modes, in another order.
         assert!(r.modes.iter().all(|m| g.modes.contains(m)));
     }
-    assert_modes_close(&got, &want, "(5.0, 0.5, 1.0)");
+    assert_modes_close(&got, &want, "(5.0, 0.5, 1.0, 20.0)");
 }
 
 #[test]
-fn a_mode_ranking_that_is_not_two_widths_and_a_weight_is_refused_naming_it() {
+fn a_mode_ranking_that_is_not_two_widths_and_weights_is_refused_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     for (k, value) in [
         "'wide'",
         "(0.0, 0.5, 1.0)",
         "(1.0, 0.5, -1.0)",
         "(1.0, 0.5)",
+        "(1.0, 0.5, 1.0, -3.0)",
+        "(1.0, 0.5, 1.0, 3.0, 3.0)",
     ]
     .iter()
     .enumerate()

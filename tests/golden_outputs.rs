@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "9d5d58a1090afd814190328a7dc50a9fae4d3007cc4dcc2ed42caedaab06c3bb",
-            "16004aebc98b32a5baf6ecc0d47e64e0a6cdbb9d322974d74379c0b122029135",
+            "bf793aec73bc1e432640ec15b15934e1adf0027009e2e536abc4319d18fa6fb2",
+            "c21efe7d999bb468e19a9db204e5cdc73113113f68e41d51d4d4b8d314dbf2e1",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "b986e2a1c446093340535ea7756c3098f6dc1f8c7ab5fc3304c093f05147d8a8",
+            "d78562d51b2541741df1431038a28a0f280e66efdb2552b6beb76c2023a9c363",
         ]),
         hashes: [
-            "f10c07a9bcb7c0b7bb0c7a802be800de09fcbf32278d441fb6d3a48c85fec397",
-            "fc646f7305b56232355e74735490044fc4ab264779c0d40edd9113af0f541dcc",
+            "62b510a6b70ef978866e0fe3c2830bcd8edb97b3b0fc2707270d03147832f13d",
+            "8ccb3ea5d9a2ff45fbde0d868280f60b6e23b4a916f0f1c94297be0d1dc5a2d6",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "eedbfc64a568c607a691f31aefd231465eec8ed93970678d8c983dc29e19f22d",
+            "b4c6768cf51b10d85a6de509c10d1e07c9f79ef1757fd23779ea43a9df305dca",
         ],
     });
 }

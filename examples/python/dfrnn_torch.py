@@ -578,12 +578,19 @@ class DfRnn(trafficloop.Predictor):
         # (Predictor.lane_completion).
         completion = self.cfg.get("lane_completion", {})
         self.lane_completion = (
-            (completion["modes"], completion["min_separation_m"]) if completion.get("enabled") else None
+            (completion["modes"], completion["min_separation_m"], completion.get("max_acceleration_mps2", 0.0))
+            if completion.get("enabled")
+            else None
         )
         # model.mode_ranking: the probabilities re-weighed last (Predictor.mode_ranking).
         ranking = self.cfg.get("mode_ranking", {})
         self.mode_ranking = (
-            (ranking["spread_m"], ranking["lane_follow_m"], ranking["lane_follow_weight"])
+            (
+                ranking["spread_m"],
+                ranking["lane_follow_m"],
+                ranking["lane_follow_weight"],
+                ranking.get("standing_weight", 1.0),
+            )
             if ranking.get("enabled")
             else None
         )

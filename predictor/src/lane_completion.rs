@@ -13,13 +13,24 @@
 //! among the newcomers by `lane-follow`'s weights. The most likely mode is
 //! never replaced.
 //!
+//! With [`LaneCompletionConfig::max_acceleration_mps2`] above 0, an agent
+//! that is speeding up has each branch twice in that order, at constant
+//! speed and then keeping its present acceleration (at most that) until it
+//! drives at the speed limit of the road the branch leads to: a driver out
+//! of a turn or off a stop line, whom constant speed leaves behind and a
+//! network trained on slower traffic too.
+//!
 //! DF-RNN turns it on with `model.lane_completion`, a Python predictor with
-//! its class attribute `lane_completion` (`(modes, min_separation_m)`); it
+//! its class attribute `lane_completion` (`(modes, min_separation_m)` or
+//! `(modes, min_separation_m, max_acceleration_mps2)`); it
 //! runs after the lane projection (`crate::lane_projection`), on the
 //! projected modes, both through [`crate::refinement::Refinements`].
 
+use crate::baselines::LaneFollow;
+use crate::baselines::history::Present;
 use serde::{Deserialize, Serialize};
-use trafficloop_core::{Forecast, P2};
+use std::borrow::Cow;
+use trafficloop_core::{Forecast, Map, P2, V2};
 
 /// Settings of the lane completion (off by default: a checkpoint turns it on).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -33,12 +44,21 @@ pub struct LaneCompletionConfig {
     /// A branch's end must be farther than this (m) from every kept mode's
     /// end to be taken in (ours: 1 m, chosen with `modes`).
     pub min_separation_m: f64,
+    /// When above 0, an agent speeding up also has each branch at its
+    /// present acceleration along its heading, at most this (m/s²), until
+    /// the speed limit of the road it leads to, right after the branch at
+    /// constant speed ([`LaneFollow::accelerating_at`]; default 0, off;
+    /// ours: models/README.md "Speeding-up branches").
+    pub max_acceleration_mps2: f64,
 }
 
 impl LaneCompletionConfig {
     /// The largest `min_separation_m` a checkpoint may ask for (m): beyond
     /// it no branch within a 3 s horizon would ever be taken in.
     pub const MAX_SEPARATION_M: f64 = 100.0;
+    /// The largest `max_acceleration_mps2` a checkpoint may ask for (m/s²):
+    /// a sports car's.
+    pub const MAX_ACCELERATION: f64 = 10.0;
 }
 
 impl Default for LaneCompletionConfig {
@@ -47,11 +67,47 @@ impl Default for LaneCompletionConfig {
             enabled: false,
             modes: 2,
             min_separation_m: 1.0,
+            max_acceleration_mps2: 0.0,
         }
     }
 }
 
 impl LaneCompletionConfig {
+    /// The modes the completion draws from for the agent whose present state
+    /// is `now`: `lanes`, `lane-follow`'s constant-speed forecast of it, each
+    /// branch followed (when the agent speeds up and `max_acceleration_mps2`
+    /// is above 0) by the same branch speeding up, weighed as it is.
+    pub fn pool<'a>(
+        &self,
+        map: &Map,
+        now: &Present,
+        dt: f64,
+        lanes: &'a Forecast,
+    ) -> Cow<'a, Forecast> {
+        let ahead = V2::new(now.heading.cos(), now.heading.sin());
+        let accel = now.acceleration.dot(&ahead).min(self.max_acceleration_mps2);
+        if !self.enabled || accel <= 0.0 {
+            return Cow::Borrowed(lanes);
+        }
+        let (horizon, k) = (lanes.horizon(), lanes.num_modes());
+        let faster = LaneFollow::default().accelerating_at(map, dt, horizon, k, *now, accel);
+        let mut pool = Forecast {
+            agent: lanes.agent,
+            modes: Vec::with_capacity(2 * k),
+            probabilities: Vec::with_capacity(2 * k),
+            std_devs: None,
+        };
+        for branch in 0..k.max(faster.num_modes()) {
+            for f in [lanes, &faster] {
+                if let Some(mode) = f.modes.get(branch) {
+                    pool.modes.push(mode.clone());
+                    pool.probabilities.push(f.probabilities[branch]);
+                }
+            }
+        }
+        Cow::Owned(pool)
+    }
+
     /// Completes `forecast` with `lanes`, `lane-follow`'s forecast of the
     /// same agent over the same horizon
     /// ([`LaneFollow::forecast_at`](crate::baselines::LaneFollow::forecast_at)).
@@ -117,9 +173,6 @@ fn most_likely_first(probabilities: &[f64]) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::baselines::LaneFollow;
-    use crate::baselines::history::Present;
-    use trafficloop_core::Map;
     use trafficloop_core::map::LaneSpec;
     use trafficloop_core::{AgentId, AgentKind, LaneId, MapSpec, V2};
 
@@ -299,5 +352,88 @@ mod tests {
         let one = single.clone();
         on().complete(&lane_follow(&map), &mut single);
         assert_eq!(single, one, "the only mode is the most likely one");
+    }
+
+    /// [`car`] speeding up at 2.5 m/s².
+    fn speeding_car() -> Present {
+        Present {
+            acceleration: V2::new(2.5, 0.0),
+            ..car()
+        }
+    }
+
+    fn speeding(modes: usize) -> LaneCompletionConfig {
+        LaneCompletionConfig {
+            modes,
+            max_acceleration_mps2: 2.0,
+            ..on()
+        }
+    }
+
+    #[test]
+    fn the_pool_has_each_branch_then_the_same_speeding_up_to_its_roads_limit() {
+        let map = right_turn();
+        let lanes = lane_follow(&map);
+        let pool = speeding(2).pool(&map, &speeding_car(), DT, &lanes);
+        assert_eq!(pool.num_modes(), 2 * lanes.num_modes());
+        for (k, mode) in lanes.modes.iter().enumerate() {
+            assert_eq!(&pool.modes[2 * k], mode);
+            assert_eq!(pool.probabilities[2 * k], pool.probabilities[2 * k + 1]);
+        }
+        // Straight on: from 10 m/s at 2 m/s² (2.5 capped) to the 15 m/s
+        // limit in 2.5 s, then 0.5 s at 15: 25 + 6.25 + 7.5 m from x = 40.
+        let ahead = (0..lanes.num_modes())
+            .map(|k| &pool.modes[2 * k + 1])
+            .find(|m| m[STEPS - 1].y.abs() < 0.1)
+            .expect("the straight branch, speeding up");
+        assert!(
+            (ahead[STEPS - 1].x - 78.75).abs() < 1e-9,
+            "{}",
+            ahead[STEPS - 1]
+        );
+        assert!(ahead.windows(2).all(|w| w[1].x > w[0].x));
+        // Off, at 0 m/s², or for an agent that is not speeding up, the pool
+        // is lane-follow's forecast.
+        let slowing = Present {
+            acceleration: V2::new(-1.0, 0.0),
+            ..car()
+        };
+        for (config, now) in [
+            (on(), speeding_car()),
+            (speeding(2), car()),
+            (speeding(2), slowing),
+            (
+                LaneCompletionConfig {
+                    enabled: false,
+                    ..speeding(2)
+                },
+                speeding_car(),
+            ),
+        ] {
+            assert_eq!(*config.pool(&map, &now, DT, &lanes), lanes, "{config:?}");
+        }
+    }
+
+    #[test]
+    fn a_speeding_branch_fills_in_where_the_constant_speed_ones_are_covered() {
+        let map = right_turn();
+        let lanes = lane_follow(&map);
+        let pool = speeding(1).pool(&map, &speeding_car(), DT, &lanes);
+        // Every constant-speed branch is within 1 m of a kept mode: one mode
+        // ends where the straight branch does, one where the turn does.
+        let mut f = straight_on([62.0, 58.0, 54.0, 66.0, 74.0, 46.0], vec![1.0 / 6.0; 6]);
+        for (k, mode) in lanes.modes.iter().enumerate() {
+            f.modes[k][STEPS - 1] = mode[STEPS - 1];
+        }
+        speeding(1).complete(&pool, &mut f);
+        let speeding_modes: Vec<_> = (0..lanes.num_modes())
+            .map(|k| &pool.modes[2 * k + 1])
+            .collect();
+        let taken = f
+            .modes
+            .iter()
+            .filter(|m| speeding_modes.contains(m))
+            .count();
+        assert_eq!(taken, 1, "one speeding branch taken in");
     }
 }

@@ -38,6 +38,12 @@ pub struct ModeRankingConfig {
     /// How much nearness to `lane-follow`'s ends counts; 0 leaves it out
     /// (ours: 1).
     pub lane_follow_weight: f64,
+    /// `lane_follow_weight` for an agent that stands (`lane-follow`'s most
+    /// likely mode moves less than [`ModeRankingConfig::STANDING_M`]): most
+    /// of them still stand three seconds on, where the network's modes
+    /// often drive off (default 1, as `lane_follow_weight`; ours: see
+    /// models/README.md "Mode ranking").
+    pub standing_weight: f64,
 }
 
 impl ModeRankingConfig {
@@ -47,6 +53,9 @@ impl ModeRankingConfig {
     /// The largest `lane_follow_weight` a checkpoint may ask for: beyond it
     /// `lane-follow` alone picks the top mode wherever a mode is near it.
     pub const MAX_WEIGHT: f64 = 1000.0;
+    /// How little `lane-follow`'s most likely mode moves (m, its first point
+    /// to its last) for its agent to stand.
+    pub const STANDING_M: f64 = 0.5;
 }
 
 impl Default for ModeRankingConfig {
@@ -56,6 +65,7 @@ impl Default for ModeRankingConfig {
             spread_m: 1.0,
             lane_follow_m: 0.5,
             lane_follow_weight: 1.0,
+            standing_weight: 1.0,
         }
     }
 }
@@ -70,6 +80,11 @@ impl ModeRankingConfig {
         }
         let ends: Vec<P2> = forecast.modes.iter().map(|m| end(m)).collect();
         let lane_ends: Vec<P2> = lanes.modes.iter().map(|m| end(m)).collect();
+        let lane_weight = if stands(lanes) {
+            self.standing_weight
+        } else {
+            self.lane_follow_weight
+        };
         let weights: Vec<f64> = ends
             .iter()
             .zip(&forecast.probabilities)
@@ -79,7 +94,7 @@ impl ModeRankingConfig {
                 }
                 let pooled = nearness(e, &ends, &forecast.probabilities, self.spread_m);
                 let lane = nearness(e, &lane_ends, &lanes.probabilities, self.lane_follow_m);
-                pooled * (1.0 + self.lane_follow_weight * lane)
+                pooled * (1.0 + lane_weight * lane)
             })
             .collect();
         let total: f64 = weights.iter().sum();
@@ -89,6 +104,16 @@ impl ModeRankingConfig {
         forecast.probabilities = weights.iter().map(|w| w / total).collect();
         forecast.sort_most_likely_first();
     }
+}
+
+/// Whether `lanes`' most likely mode (its first: `lane-follow` orders them)
+/// moves less than [`ModeRankingConfig::STANDING_M`] from its first point to
+/// its last.
+fn stands(lanes: &Forecast) -> bool {
+    lanes
+        .modes
+        .first()
+        .is_some_and(|mode| (end(mode) - mode[0]).norm() < ModeRankingConfig::STANDING_M)
 }
 
 /// Σ_j `weights[j]` · exp(−|`at` − `points[j]`|² / 2`width`²).
@@ -198,5 +223,32 @@ mod tests {
         on(1.0).rank(&lanes, &mut z);
         assert_eq!(z.probabilities[2], 0.0, "{:?}", z.probabilities);
         assert_eq!(z.modes[2][STEPS - 1].x, 0.0);
+    }
+
+    #[test]
+    fn a_standing_agent_weighs_lane_follow_by_the_standing_weight() {
+        // One mode stays near where the agent is, 0.3 m on; the likeliest
+        // drives off 5 m.
+        let p = vec![0.6, 0.25, 0.15];
+        let standing = east(&[0.0], vec![1.0]);
+        let moving = east(&[20.0], vec![1.0]);
+        for (lanes, weight, stays_on_top) in [
+            (&standing, 1.0, false),
+            (&standing, 30.0, true),
+            (&moving, 30.0, false),
+        ] {
+            let mut f = east(&[5.0, 0.3, 12.0], p.clone());
+            ModeRankingConfig {
+                standing_weight: weight,
+                ..on(1.0)
+            }
+            .rank(lanes, &mut f);
+            let top = f.modes[0][STEPS - 1].x;
+            assert_eq!(
+                top == 0.3,
+                stays_on_top,
+                "weight {weight}: top ends at {top}"
+            );
+        }
     }
 }

@@ -66,7 +66,8 @@ impl Refinements {
                     f.num_modes(),
                     now,
                 );
-                self.completion.complete(&lanes, f);
+                let pool = self.completion.pool(&scene.map, &now, scene.dt, &lanes);
+                self.completion.complete(&pool, f);
                 self.ranking.rank(&lanes, f);
             }
             Ok(())

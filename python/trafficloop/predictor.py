@@ -33,15 +33,21 @@ class Predictor:
       whose end is more than ``min_separation_m`` metres from the end of
       every mode kept replaces one of the ``modes`` least likely returned
       modes (never the most likely), keeping its spread and sharing out its
-      probability. DF-RNN's ``model.lane_completion`` is the same step.
+      probability. A third number, ``max_acceleration_mps2``, also offers
+      each branch with the agent keeping its present acceleration (when it
+      speeds up; at most that many m/s²) to the road's speed limit, right
+      after the branch at constant speed. DF-RNN's
+      ``model.lane_completion`` is the same step.
     - ``mode_ranking``: ``None`` (default) or ``(spread_m, lane_follow_m,
       lane_follow_weight)``: last, each mode's probability becomes the
       probability of the modes ending within about ``spread_m`` of its end
       (a Gaussian kernel), times 1 + ``lane_follow_weight`` times its
       nearness to ``lane-follow``'s ends (a kernel of ``lane_follow_m``),
       normalised; the modes are then ordered most likely first. The modes
-      themselves do not change. DF-RNN's ``model.mode_ranking`` is the same
-      step.
+      themselves do not change. A fourth number, ``standing_weight``, takes
+      ``lane_follow_weight``'s place for an agent that stands
+      (``lane-follow``'s most likely mode moves less than 0.5 m). DF-RNN's
+      ``model.mode_ranking`` is the same step.
     """
 
     frame = "translate"

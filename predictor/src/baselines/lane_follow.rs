@@ -83,6 +83,8 @@ pub struct LanePath {
     pub path: Polyline,
     /// The agent's present offset from it (m, positive to the left).
     pub lateral: f64,
+    /// The speed limit of the path's last lane (m/s): the road it leads to.
+    pub speed_limit: f64,
 }
 
 /// One candidate branch: the path along it and its unnormalised weight.
@@ -144,6 +146,7 @@ impl LaneFollowConfig {
                     .map(move |seq| LanePath {
                         path: sequence_path(map, &seq),
                         lateral: pos.lateral,
+                        speed_limit: seq.lanes.last().map_or(0.0, |l| map.lane(*l).speed_limit),
                     })
             })
             .collect()
@@ -186,7 +189,8 @@ impl LaneFollow {
     /// The forecast of the agent whose smoothed present state is `now` on
     /// `map`: at most `k` modes of `horizon` steps `dt` apart (constant
     /// velocity when no lane fits it). DF-RNN's lane completion
-    /// (`crate::lane_completion`) takes its modes from here.
+    /// (`crate::lane_completion`) and mode ranking (`crate::mode_ranking`)
+    /// take their modes from here.
     pub fn forecast_at(
         &self,
         map: &Map,
@@ -196,6 +200,44 @@ impl LaneFollow {
         now: Present,
     ) -> Forecast {
         let reach = now.speed * horizon as f64 * dt + 1.0;
+        self.forecast_along(map, dt, horizon, k, now, reach, |_, time| now.speed * time)
+    }
+
+    /// [`LaneFollow::forecast_at`] with the agent speeding up at `accel`
+    /// m/s² along each branch until it drives at the speed limit of the
+    /// branch's last lane (never slowing down): a driver out of a turn or
+    /// off a stop line, whom constant speed leaves behind. The lane
+    /// completion's pool takes these too when asked
+    /// (`LaneCompletionConfig::max_acceleration_mps2`).
+    pub fn accelerating_at(
+        &self,
+        map: &Map,
+        dt: f64,
+        horizon: usize,
+        k: usize,
+        now: Present,
+        accel: f64,
+    ) -> Forecast {
+        let span = horizon as f64 * dt;
+        let reach = now.speed * span + 0.5 * accel * span * span + 1.0;
+        self.forecast_along(map, dt, horizon, k, now, reach, |lane, time| {
+            speeding_up(now.speed, lane.speed_limit.max(now.speed), accel, time)
+        })
+    }
+
+    /// One mode per branch (the `k` likeliest, at least `reach` m long),
+    /// `travel(branch, t)` metres along it at time `t`.
+    #[allow(clippy::too_many_arguments)]
+    fn forecast_along(
+        &self,
+        map: &Map,
+        dt: f64,
+        horizon: usize,
+        k: usize,
+        now: Present,
+        reach: f64,
+        travel: impl Fn(&LanePath, f64) -> f64,
+    ) -> Forecast {
         let mut branches = self.branches(map, &now, reach);
         if branches.is_empty() {
             return Forecast::single(
@@ -226,7 +268,7 @@ impl LaneFollow {
                     .map(|t| {
                         let time = t as f64 * dt;
                         let lateral = b.lane.lateral * (-time * decay_rate).exp();
-                        along(&b.lane.path, now.speed * time, lateral)
+                        along(&b.lane.path, travel(&b.lane, time), lateral)
                     })
                     .collect()
             })
@@ -238,6 +280,16 @@ impl LaneFollow {
             std_devs: None,
         }
     }
+}
+
+/// Distance (m) covered in `time` s from `speed`, speeding up at `accel`
+/// m/s² until `top` (m/s), then at `top`.
+fn speeding_up(speed: f64, top: f64, accel: f64, time: f64) -> f64 {
+    if accel <= 0.0 || speed >= top {
+        return speed * time;
+    }
+    let ramp = ((top - speed) / accel).min(time);
+    speed * ramp + 0.5 * accel * ramp * ramp + top * (time - ramp)
 }
 
 /// The centerline of a lane sequence from its start position onwards.

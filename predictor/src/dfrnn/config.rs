@@ -796,6 +796,13 @@ impl ModelConfig {
             crate::lane_completion::LaneCompletionConfig::MAX_SEPARATION_M,
             "ours: 1 m",
         )?;
+        range_in(
+            "model.lane_completion.max_acceleration_mps2",
+            completion.max_acceleration_mps2,
+            0.0,
+            crate::lane_completion::LaneCompletionConfig::MAX_ACCELERATION,
+            "m/s²; ours: 0, off",
+        )?;
         use crate::mode_ranking::ModeRankingConfig as Ranking;
         let ranking = &self.mode_ranking;
         positive_in(
@@ -816,6 +823,13 @@ impl ModelConfig {
             0.0,
             Ranking::MAX_WEIGHT,
             "ours: 1",
+        )?;
+        range_in(
+            "model.mode_ranking.standing_weight",
+            ranking.standing_weight,
+            0.0,
+            Ranking::MAX_WEIGHT,
+            "default 1",
         )?;
         Ok(())
     }

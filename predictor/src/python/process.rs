@@ -305,57 +305,72 @@ fn missing_module_hint(stderr: &str, python: &Path) -> Option<String> {
 }
 
 /// The completion a predictor's `ready` asks for: none when the field is
-/// absent or empty, else `modes,min_separation_m`.
+/// absent or empty, else `modes,min_separation_m` and optionally
+/// `,max_acceleration_mps2`.
 fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> {
     let Some(text) = field.filter(|t| !t.is_empty()) else {
         return Ok(LaneCompletionConfig::default());
     };
     let limit = LaneCompletionConfig::MAX_SEPARATION_M;
-    let parsed = text.split_once(',').and_then(|(m, d)| {
-        let modes = m.trim().parse::<usize>().ok().filter(|m| *m >= 1)?;
-        let sep = d
-            .trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|d| (0.0..=limit).contains(d))?;
-        Some(LaneCompletionConfig {
-            enabled: true,
-            modes,
-            min_separation_m: sep,
-        })
-    });
+    let most = LaneCompletionConfig::MAX_ACCELERATION;
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let number = |t: &str, hi: f64| t.parse::<f64>().ok().filter(|x| (0.0..=hi).contains(x));
+    let parsed = match parts[..] {
+        [m, d, ref accel @ ..] if accel.len() <= 1 => {
+            let modes = m.parse::<usize>().ok().filter(|m| *m >= 1);
+            let accel = match accel {
+                [a] => number(a, most),
+                _ => Some(0.0),
+            };
+            match (modes, number(d, limit), accel) {
+                (Some(modes), Some(sep), Some(accel)) => Some(LaneCompletionConfig {
+                    enabled: true,
+                    modes,
+                    min_separation_m: sep,
+                    max_acceleration_mps2: accel,
+                }),
+                _ => None,
+            }
+        }
+        _ => None,
+    };
     parsed.ok_or_else(|| {
         format!(
-            "its class declares lane_completion = ({text}); expected None or (modes, min_separation_m): \
-             a whole number of modes >= 1 and a distance in metres in [0, {limit}] (e.g. (2, 1.0))"
+            "its class declares lane_completion = ({text}); expected None or (modes, min_separation_m) \
+             or (modes, min_separation_m, max_acceleration_mps2): a whole number of modes >= 1, a \
+             distance in metres in [0, {limit}] and an acceleration in m/s² in [0, {most}] (e.g. (2, 1.0))"
         )
     })
 }
 
 /// The ranking a predictor's `ready` asks for: none when the field is
-/// absent or empty, else `spread_m,lane_follow_m,lane_follow_weight`.
+/// absent or empty, else `spread_m,lane_follow_m,lane_follow_weight` and
+/// optionally `,standing_weight` (else the same as `lane_follow_weight`).
 fn mode_ranking(field: Option<&str>) -> Result<ModeRankingConfig, String> {
     let Some(text) = field.filter(|t| !t.is_empty()) else {
         return Ok(ModeRankingConfig::default());
     };
-    let (width, weight) = (
+    let (width, most) = (
         ModeRankingConfig::MAX_WIDTH_M,
         ModeRankingConfig::MAX_WEIGHT,
     );
-    let numbers: Vec<Option<f64>> = text.split(',').map(|t| t.trim().parse().ok()).collect();
-    let parsed = match numbers[..] {
-        [Some(spread), Some(lane), Some(w)]
-            if spread > 0.0
-                && spread <= width
-                && lane > 0.0
-                && lane <= width
-                && (0.0..=weight).contains(&w) =>
+    let numbers: Option<Vec<f64>> = text.split(',').map(|t| t.trim().parse().ok()).collect();
+    let is_width = |w: f64| w > 0.0 && w <= width;
+    let is_weight = |w: f64| (0.0..=most).contains(&w);
+    let parsed = match numbers.as_deref() {
+        Some(&[spread, lane, weight, ref standing @ ..])
+            if standing.len() <= 1
+                && is_width(spread)
+                && is_width(lane)
+                && is_weight(weight)
+                && standing.iter().all(|w| is_weight(*w)) =>
         {
             Some(ModeRankingConfig {
                 enabled: true,
                 spread_m: spread,
                 lane_follow_m: lane,
-                lane_follow_weight: w,
+                lane_follow_weight: weight,
+                standing_weight: standing.first().copied().unwrap_or(weight),
             })
         }
         _ => None,
@@ -363,8 +378,8 @@ fn mode_ranking(field: Option<&str>) -> Result<ModeRankingConfig, String> {
     parsed.ok_or_else(|| {
         format!(
             "its class declares mode_ranking = ({text}); expected None or (spread_m, lane_follow_m, \
-             lane_follow_weight): two widths in metres in (0, {width}] and a weight in [0, {weight}] \
-             (e.g. (0.75, 0.25, 1.0))"
+             lane_follow_weight) or (spread_m, lane_follow_m, lane_follow_weight, standing_weight): \
+             widths in metres in (0, {width}] and weights in [0, {most}] (e.g. (1.0, 0.5, 1.0))"
         )
     })
 }
