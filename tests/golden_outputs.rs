@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "bf793aec73bc1e432640ec15b15934e1adf0027009e2e536abc4319d18fa6fb2",
-            "c21efe7d999bb468e19a9db204e5cdc73113113f68e41d51d4d4b8d314dbf2e1",
+            "695db086e373c05ee95a075427082ab7072599df7d7346bd4bc76197ea15587a",
+            "54d9f3972ae5fcfda045da081a272cf99bc3c3d827792017bc6730b23790affd",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "d78562d51b2541741df1431038a28a0f280e66efdb2552b6beb76c2023a9c363",
+            "337f617186a586a1f5ebf9e7eb42eb63c777f5dc5583b8bfbca4c9d93c6dda45",
         ]),
         hashes: [
-            "62b510a6b70ef978866e0fe3c2830bcd8edb97b3b0fc2707270d03147832f13d",
-            "8ccb3ea5d9a2ff45fbde0d868280f60b6e23b4a916f0f1c94297be0d1dc5a2d6",
+            "9e7d467d7e70d079b3c8b061b0d09238cf2a0c5cc854b77d8bb051a7e9fc3b3b",
+            "aa4b1be18d7ce7c1b1b2a8f3447de5f28ed6551d6060a38b1bfec7577804f6f3",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "b4c6768cf51b10d85a6de509c10d1e07c9f79ef1757fd23779ea43a9df305dca",
+            "77b36919c27455920c9c7e32e5593209cfa8ebc2b3c6fdce636942617f7eb61d",
         ],
     });
 }

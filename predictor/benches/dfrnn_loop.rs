@@ -5,7 +5,9 @@
 //! DF-RNN timed as it runs (its cells on AVX2 lanes where the CPU has them)
 //! and with its cells forced onto SSE halves (`force_sse_lanes`, the same
 //! forecasts, checked), and the ratios to lane-follow; and DF-RNN with its
-//! lane completion off, for what the completion costs.
+//! lane completion and mode ranking off, for what those two cost (lane-
+//! follow's forecast of every target, with speeding-up branches, and a few
+//! end-point distances).
 //!
 //!
 //! A second table puts each case's DF-RNN time next to the least it could
@@ -52,6 +54,7 @@ fn main() {
     let dfrnn = DfRnn::from_checkpoint(&ckpt).expect("the shipped checkpoint loads");
     let mut weights = dfrnn.model().clone();
     weights.cfg.lane_completion.enabled = false;
+    weights.cfg.mode_ranking.enabled = false;
     let uncompleted = DfRnn::new(weights, &Device::flex());
     let mut lane = by_name("lane-follow", &PredictorOptions::default()).expect("lane-follow");
     println!(
@@ -59,7 +62,7 @@ fn main() {
         rayon::current_num_threads()
     );
     println!(
-        "| agents | groups | lane-follow (ms/scene) | dfrnn (ms/scene) | dfrnn, SSE cells (ms/scene) | dfrnn, completion off (ms/scene) | dfrnn / lane-follow | SSE cells / lane-follow | SSE cells / dfrnn | completion off / lane-follow |"
+        "| agents | groups | lane-follow (ms/scene) | dfrnn (ms/scene) | dfrnn, SSE cells (ms/scene) | dfrnn, completion and ranking off (ms/scene) | dfrnn / lane-follow | SSE cells / lane-follow | SSE cells / dfrnn | completion and ranking off / lane-follow |"
     );
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut floors = Vec::new();

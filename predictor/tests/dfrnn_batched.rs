@@ -227,20 +227,25 @@ fn batched_forecasts_equal_the_per_group_path() {
     );
 }
 
-/// With `model.lane_completion` on, every forecast keeps DF-RNN's most
-/// likely modes; the ones it loses are its least likely, and what takes
-/// their place is lane-follow's forecast of the same agent.
+/// With `model.lane_completion` on (its speeding-up branches off), every
+/// forecast keeps DF-RNN's most likely modes; the ones it loses are its
+/// least likely, and what takes their place is lane-follow's forecast of
+/// the same agent.
 #[test]
 fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
     let shipped = model();
     let with_completion = |on: bool| {
         let mut weights = shipped.model().clone();
         weights.cfg.lane_completion.enabled = on;
-        // Which modes are least likely is the network's, before the ranking.
+        // lane-follow's own modes only (the pool's speeding-up ones are
+        // the unit tests'); which modes are least likely is the network's,
+        // before the ranking.
+        weights.cfg.lane_completion.max_acceleration_mps2 = 0.0;
         weights.cfg.mode_ranking.enabled = false;
         DfRnn::new(weights, &Device::flex())
     };
     let (plain, completed) = (with_completion(false), with_completion(true));
+    let replaceable = shipped.model().cfg.lane_completion.modes;
     let scene = town_scene(400);
     let targets = scene.scored.clone();
     let before = plain.predict(&scene, &targets, FUT, 6).expect("plain");
@@ -262,7 +267,7 @@ fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
         assert!((a.probabilities.iter().sum::<f64>() - 1.0).abs() < 1e-9);
         let gone: Vec<usize> = (0..6).filter(|k| !a.modes.contains(&b.modes[*k])).collect();
         assert!(
-            gone.len() <= 2,
+            gone.len() <= replaceable,
             "{:?}: {} modes replaced",
             b.agent,
             gone.len()
