@@ -592,7 +592,7 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
     let dir = tempfile::tempdir().unwrap();
     let options = python_options();
     let mut plain = by_name(&three_speed_cv(dir.path(), "plain.py", "None"), &options).unwrap();
-    let scene = town_scene::scene_with(40);
+    let scene = town_scene::scene_with(150);
     let request = ForecastRequest {
         scene: &scene,
         targets: &scene.scored,
@@ -600,9 +600,10 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
         modes: 6,
     };
     let raw = plain.forecast(&request).unwrap();
-    // Two settings: the third number also offers speeding-up branches.
+    // Two settings: the third number also offers speeding-up branches
+    // (taken in after the constant-speed one, so two modes).
     let mut wants = Vec::new();
-    for (k, (value, accel)) in [("(1, 1.5)", 0.0), ("(1, 1.5, 2.0)", 2.0)]
+    for (k, (value, accel)) in [("(2, 1.5)", 0.0), ("(2, 1.5, 2.0)", 2.0)]
         .into_iter()
         .enumerate()
     {
@@ -615,7 +616,7 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
         let completion = Refinements {
             completion: LaneCompletionConfig {
                 enabled: true,
-                modes: 1,
+                modes: 2,
                 min_separation_m: 1.5,
                 max_acceleration_mps2: accel,
             },
@@ -652,7 +653,8 @@ fn a_lane_completion_that_is_not_modes_and_a_distance_is_refused_naming_it() {
         "(2, -1)",
         "(2,)",
         "(2, 1.0, -2.0)",
-        "(2, 1.0, 2.0, 1)",
+        "(2, 1.0, 2.0, 11)",
+        "(2, 1.0, 2.0, 1.0, 1.0)",
     ];
     for (k, value) in values.iter().enumerate() {
         let spec = three_speed_cv(dir.path(), &format!("bad{k}.py"), value);

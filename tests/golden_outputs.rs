@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "695db086e373c05ee95a075427082ab7072599df7d7346bd4bc76197ea15587a",
-            "54d9f3972ae5fcfda045da081a272cf99bc3c3d827792017bc6730b23790affd",
+            "fc0e0120692473c7b406eb7ffb8ee0d57994b30036d88374b0152e77ea79435f",
+            "d94d25e0dbcf7732a3e4f55c94522014b8cec531942697e06a162e2cfa3a04f5",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "337f617186a586a1f5ebf9e7eb42eb63c777f5dc5583b8bfbca4c9d93c6dda45",
+            "82dff70ab75baaaa35aa53d02db816ac4fb23d3ca53507fb2ca278c8aa9490e0",
         ]),
         hashes: [
-            "9e7d467d7e70d079b3c8b061b0d09238cf2a0c5cc854b77d8bb051a7e9fc3b3b",
-            "aa4b1be18d7ce7c1b1b2a8f3447de5f28ed6551d6060a38b1bfec7577804f6f3",
+            "46d4ea4de0b95074cceb0a2b57580aaa9ab97145436c1cfe5a71993a97070b1c",
+            "442634862f09fede239233a29fbc2cd4c954855cbac1a6a8c90347d4099e27e5",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "77b36919c27455920c9c7e32e5593209cfa8ebc2b3c6fdce636942617f7eb61d",
+            "7a50f32d53086543d014ca05acd3e381737bca2006cee2806a73ee368ae52476",
         ],
     });
 }

@@ -578,7 +578,12 @@ class DfRnn(trafficloop.Predictor):
         # (Predictor.lane_completion).
         completion = self.cfg.get("lane_completion", {})
         self.lane_completion = (
-            (completion["modes"], completion["min_separation_m"], completion.get("max_acceleration_mps2", 0.0))
+            (
+                completion["modes"],
+                completion["min_separation_m"],
+                completion.get("max_acceleration_mps2", 0.0),
+                completion.get("max_deceleration_mps2", 0.0),
+            )
             if completion.get("enabled")
             else None
         )

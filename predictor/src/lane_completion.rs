@@ -18,11 +18,15 @@
 //! speed and then keeping its present acceleration (at most that) until it
 //! drives at the speed limit of the road the branch leads to: a driver out
 //! of a turn or off a stop line, whom constant speed leaves behind and a
-//! network trained on slower traffic too.
+//! network trained on slower traffic too. With
+//! [`LaneCompletionConfig::max_deceleration_mps2`] above 0, likewise an
+//! agent slowing down keeps its deceleration until it stands: a driver
+//! braking for a light or a queue.
 //!
 //! DF-RNN turns it on with `model.lane_completion`, a Python predictor with
-//! its class attribute `lane_completion` (`(modes, min_separation_m)` or
-//! `(modes, min_separation_m, max_acceleration_mps2)`); it
+//! its class attribute `lane_completion` (`(modes, min_separation_m)`,
+//! optionally with `max_acceleration_mps2` and `max_deceleration_mps2`
+//! after them); it
 //! runs after the lane projection (`crate::lane_projection`), on the
 //! projected modes, both through [`crate::refinement::Refinements`].
 
@@ -50,14 +54,19 @@ pub struct LaneCompletionConfig {
     /// constant speed ([`LaneFollow::accelerating_at`]; default 0, off;
     /// ours: models/README.md "Speeding-up branches").
     pub max_acceleration_mps2: f64,
+    /// When above 0, an agent slowing down also has each branch at its
+    /// present deceleration, at most this (m/s²), until it stands, right
+    /// after the branch at constant speed (default 0, off; ours:
+    /// models/README.md "Speeding-up branches").
+    pub max_deceleration_mps2: f64,
 }
 
 impl LaneCompletionConfig {
     /// The largest `min_separation_m` a checkpoint may ask for (m): beyond
     /// it no branch within a 3 s horizon would ever be taken in.
     pub const MAX_SEPARATION_M: f64 = 100.0;
-    /// The largest `max_acceleration_mps2` a checkpoint may ask for (m/s²):
-    /// a sports car's.
+    /// The largest `max_acceleration_mps2` or `max_deceleration_mps2` a
+    /// checkpoint may ask for (m/s²): a sports car's, an emergency stop's.
     pub const MAX_ACCELERATION: f64 = 10.0;
 }
 
@@ -68,6 +77,7 @@ impl Default for LaneCompletionConfig {
             modes: 2,
             min_separation_m: 1.0,
             max_acceleration_mps2: 0.0,
+            max_deceleration_mps2: 0.0,
         }
     }
 }
@@ -76,7 +86,8 @@ impl LaneCompletionConfig {
     /// The modes the completion draws from for the agent whose present state
     /// is `now`: `lanes`, `lane-follow`'s constant-speed forecast of it, each
     /// branch followed (when the agent speeds up and `max_acceleration_mps2`
-    /// is above 0) by the same branch speeding up, weighed as it is.
+    /// is above 0, or slows down and `max_deceleration_mps2` is) by the same
+    /// branch keeping the agent's acceleration, weighed as it is.
     pub fn pool<'a>(
         &self,
         map: &Map,
@@ -85,8 +96,11 @@ impl LaneCompletionConfig {
         lanes: &'a Forecast,
     ) -> Cow<'a, Forecast> {
         let ahead = V2::new(now.heading.cos(), now.heading.sin());
-        let accel = now.acceleration.dot(&ahead).min(self.max_acceleration_mps2);
-        if !self.enabled || accel <= 0.0 {
+        let accel = now
+            .acceleration
+            .dot(&ahead)
+            .clamp(-self.max_deceleration_mps2, self.max_acceleration_mps2);
+        if !self.enabled || accel == 0.0 {
             return Cow::Borrowed(lanes);
         }
         let (horizon, k) = (lanes.horizon(), lanes.num_modes());
@@ -371,7 +385,7 @@ mod tests {
     }
 
     #[test]
-    fn the_pool_has_each_branch_then_the_same_speeding_up_to_its_roads_limit() {
+    fn the_pool_has_each_branch_then_the_same_speeding_up_or_slowing_down() {
         let map = right_turn();
         let lanes = lane_follow(&map);
         let pool = speeding(2).pool(&map, &speeding_car(), DT, &lanes);
@@ -392,8 +406,29 @@ mod tests {
             ahead[STEPS - 1]
         );
         assert!(ahead.windows(2).all(|w| w[1].x > w[0].x));
-        // Off, at 0 m/s², or for an agent that is not speeding up, the pool
-        // is lane-follow's forecast.
+        // Slowing at 2.5 m/s² with decelerations up to 2 allowed: from
+        // 10 m/s, 3 s at -2 m/s²: 30 - 9 m from x = 40.
+        let braking = Present {
+            acceleration: V2::new(-2.5, 0.0),
+            ..car()
+        };
+        let slows = LaneCompletionConfig {
+            max_deceleration_mps2: 2.0,
+            ..speeding(2)
+        };
+        let pool = slows.pool(&map, &braking, DT, &lanes);
+        let ahead = (0..lanes.num_modes())
+            .map(|k| &pool.modes[2 * k + 1])
+            .find(|m| m[STEPS - 1].y.abs() < 0.1)
+            .expect("the straight branch, slowing down");
+        assert!(
+            (ahead[STEPS - 1].x - 61.0).abs() < 1e-9,
+            "{}",
+            ahead[STEPS - 1]
+        );
+        // Off, at 0 m/s², or for an agent that is not speeding up (nor
+        // slowing down, with no deceleration allowed), the pool is
+        // lane-follow's forecast.
         let slowing = Present {
             acceleration: V2::new(-1.0, 0.0),
             ..car()

@@ -36,8 +36,9 @@ class Predictor:
       probability. A third number, ``max_acceleration_mps2``, also offers
       each branch with the agent keeping its present acceleration (when it
       speeds up; at most that many m/s²) to the road's speed limit, right
-      after the branch at constant speed. DF-RNN's
-      ``model.lane_completion`` is the same step.
+      after the branch at constant speed; a fourth,
+      ``max_deceleration_mps2``, likewise for an agent slowing down (until
+      it stands). DF-RNN's ``model.lane_completion`` is the same step.
     - ``mode_ranking``: ``None`` (default) or ``(spread_m, lane_follow_m,
       lane_follow_weight)``: last, each mode's probability becomes the
       probability of the modes ending within about ``spread_m`` of its end

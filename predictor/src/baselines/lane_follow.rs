@@ -203,12 +203,13 @@ impl LaneFollow {
         self.forecast_along(map, dt, horizon, k, now, reach, |_, time| now.speed * time)
     }
 
-    /// [`LaneFollow::forecast_at`] with the agent speeding up at `accel`
-    /// m/s² along each branch until it drives at the speed limit of the
-    /// branch's last lane (never slowing down): a driver out of a turn or
-    /// off a stop line, whom constant speed leaves behind. The lane
-    /// completion's pool takes these too when asked
-    /// (`LaneCompletionConfig::max_acceleration_mps2`).
+    /// [`LaneFollow::forecast_at`] with the agent's speed changing at
+    /// `accel` m/s² along each branch: speeding up until it drives at the
+    /// speed limit of the branch's last lane, or slowing down until it
+    /// stands (a driver out of a turn or off a stop line, one braking for a
+    /// light). The lane completion's pool takes these too when asked
+    /// (`LaneCompletionConfig::max_acceleration_mps2`,
+    /// `max_deceleration_mps2`).
     pub fn accelerating_at(
         &self,
         map: &Map,
@@ -219,7 +220,7 @@ impl LaneFollow {
         accel: f64,
     ) -> Forecast {
         let span = horizon as f64 * dt;
-        let reach = now.speed * span + 0.5 * accel * span * span + 1.0;
+        let reach = now.speed * span + 0.5 * accel.max(0.0) * span * span + 1.0;
         self.forecast_along(map, dt, horizon, k, now, reach, |lane, time| {
             speeding_up(now.speed, lane.speed_limit.max(now.speed), accel, time)
         })
@@ -282,10 +283,14 @@ impl LaneFollow {
     }
 }
 
-/// Distance (m) covered in `time` s from `speed`, speeding up at `accel`
-/// m/s² until `top` (m/s), then at `top`.
+/// Distance (m) covered in `time` s from `speed` at `accel` m/s²: speeding
+/// up until `top` (m/s), then at `top`; slowing down until it stands.
 fn speeding_up(speed: f64, top: f64, accel: f64, time: f64) -> f64 {
-    if accel <= 0.0 || speed >= top {
+    if accel < 0.0 {
+        let ramp = (speed / -accel).min(time);
+        return speed * ramp + 0.5 * accel * ramp * ramp;
+    }
+    if accel == 0.0 || speed >= top {
         return speed * time;
     }
     let ramp = ((top - speed) / accel).min(time);

@@ -803,6 +803,13 @@ impl ModelConfig {
             crate::lane_completion::LaneCompletionConfig::MAX_ACCELERATION,
             "m/s²; ours: 0, off",
         )?;
+        range_in(
+            "model.lane_completion.max_deceleration_mps2",
+            completion.max_deceleration_mps2,
+            0.0,
+            crate::lane_completion::LaneCompletionConfig::MAX_ACCELERATION,
+            "m/s²; default 0, off",
+        )?;
         use crate::mode_ranking::ModeRankingConfig as Ranking;
         let ranking = &self.mode_ranking;
         positive_in(

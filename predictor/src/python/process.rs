@@ -306,7 +306,7 @@ fn missing_module_hint(stderr: &str, python: &Path) -> Option<String> {
 
 /// The completion a predictor's `ready` asks for: none when the field is
 /// absent or empty, else `modes,min_separation_m` and optionally
-/// `,max_acceleration_mps2`.
+/// `,max_acceleration_mps2` and `,max_deceleration_mps2`.
 fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> {
     let Some(text) = field.filter(|t| !t.is_empty()) else {
         return Ok(LaneCompletionConfig::default());
@@ -316,18 +316,16 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let number = |t: &str, hi: f64| t.parse::<f64>().ok().filter(|x| (0.0..=hi).contains(x));
     let parsed = match parts[..] {
-        [m, d, ref accel @ ..] if accel.len() <= 1 => {
+        [m, d, ref rates @ ..] if rates.len() <= 2 => {
             let modes = m.parse::<usize>().ok().filter(|m| *m >= 1);
-            let accel = match accel {
-                [a] => number(a, most),
-                _ => Some(0.0),
-            };
-            match (modes, number(d, limit), accel) {
-                (Some(modes), Some(sep), Some(accel)) => Some(LaneCompletionConfig {
+            let rate = |k: usize| rates.get(k).map_or(Some(0.0), |r| number(r, most));
+            match (modes, number(d, limit), rate(0), rate(1)) {
+                (Some(modes), Some(sep), Some(accel), Some(decel)) => Some(LaneCompletionConfig {
                     enabled: true,
                     modes,
                     min_separation_m: sep,
                     max_acceleration_mps2: accel,
+                    max_deceleration_mps2: decel,
                 }),
                 _ => None,
             }
@@ -336,9 +334,10 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
     };
     parsed.ok_or_else(|| {
         format!(
-            "its class declares lane_completion = ({text}); expected None or (modes, min_separation_m) \
-             or (modes, min_separation_m, max_acceleration_mps2): a whole number of modes >= 1, a \
-             distance in metres in [0, {limit}] and an acceleration in m/s² in [0, {most}] (e.g. (2, 1.0))"
+            "its class declares lane_completion = ({text}); expected None or (modes, min_separation_m), \
+             optionally followed by max_acceleration_mps2 and max_deceleration_mps2: a whole number \
+             of modes >= 1, a distance in metres in [0, {limit}] and rates in m/s² in [0, {most}] \
+             (e.g. (2, 1.0) or (3, 1.0, 2.0, 6.0))"
         )
     })
 }
