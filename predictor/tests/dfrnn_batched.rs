@@ -227,7 +227,7 @@ fn batched_forecasts_equal_the_per_group_path() {
     );
 }
 
-/// With `model.lane_completion` on (its speeding-up branches off), every
+/// With `model.lane_completion` on (its speed-changing branches off), every
 /// forecast keeps DF-RNN's most likely modes; the ones it loses are its
 /// least likely, and what takes their place is lane-follow's forecast of
 /// the same agent.
@@ -237,10 +237,11 @@ fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
     let with_completion = |on: bool| {
         let mut weights = shipped.model().clone();
         weights.cfg.lane_completion.enabled = on;
-        // lane-follow's own modes only (the pool's speeding-up ones are
-        // the unit tests'); which modes are least likely is the network's,
+        // lane-follow's own modes only (the pool's speeding-up and
+        // slowing-down ones are the unit tests'); which modes are least likely is the network's,
         // before the ranking.
         weights.cfg.lane_completion.max_acceleration_mps2 = 0.0;
+        weights.cfg.lane_completion.max_deceleration_mps2 = 0.0;
         weights.cfg.mode_ranking.enabled = false;
         DfRnn::new(weights, &Device::flex())
     };
