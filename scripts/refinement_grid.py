@@ -10,7 +10,9 @@ refinement is redone here on the stored modes:
 
 - completion (predictor/src/lane_completion.rs): the k least likely modes
   give way to lane-follow's modes whose ends are more than `sep` m from
-  every kept mode's end;
+  every kept mode's end (lane-follow's constant-speed modes only: the
+  speeding-up and slowing-down branches are not in the stored runs, and
+  scripts/validation-row chooses them closed loop);
 - ranking (predictor/src/mode_ranking.rs): each mode's probability becomes
   the probability of the modes ending near it (a Gaussian kernel of
   `spread` m) times 1 + `weight` times its nearness to lane-follow's ends
