@@ -9,7 +9,8 @@ use common::{BIN, reference_python as python, root, summary};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use trafficloop_core::Forecast;
+use trafficloop_core::{Forecast, ForecastRequest, Scene};
+use trafficloop_predictor::KalmanConfig;
 use trafficloop_predictor::refinement::Refinements;
 
 fn cv_example() -> String {
@@ -496,21 +497,34 @@ fn shifted_cv(dir: &Path, file: &str, value: &str) -> String {
     cv_subclass(dir, file, &body)
 }
 
+/// Every scored agent of `scene` as targets, 30 steps, 6 modes.
+fn every_target(scene: &Scene) -> ForecastRequest<'_> {
+    ForecastRequest {
+        scene,
+        targets: &scene.scored,
+        horizon: 30,
+        modes: 6,
+    }
+}
+
+/// `raw` after `refinements`, as trafficloop's Rust step makes them.
+fn refined(raw: &[Forecast], scene: &Scene, refinements: Refinements) -> Vec<Forecast> {
+    let mut out = raw.to_vec();
+    refinements
+        .apply(scene, &KalmanConfig::default(), &mut out)
+        .unwrap();
+    out
+}
+
 #[test]
 fn a_class_that_asks_for_the_lane_projection_gets_its_modes_projected() {
-    use trafficloop_core::ForecastRequest;
+    use trafficloop_predictor::by_name;
     use trafficloop_predictor::lane_projection::LaneProjectionConfig;
-    use trafficloop_predictor::{KalmanConfig, by_name};
 
     let dir = tempfile::tempdir().unwrap();
     let options = python_options();
     let scene = town_scene::scene_with(40);
-    let request = ForecastRequest {
-        scene: &scene,
-        targets: &scene.scored,
-        horizon: 30,
-        modes: 6,
-    };
+    let request = every_target(&scene);
     let mut plain = by_name(&shifted_cv(dir.path(), "plain.py", "None"), &options).unwrap();
     let raw = plain.forecast(&request).unwrap();
     // One distance, then a pair: modes off the road moved from farther too.
@@ -529,18 +543,18 @@ fn a_class_that_asks_for_the_lane_projection_gets_its_modes_projected() {
         )
         .unwrap();
         let got = py.forecast(&request).unwrap();
-        let mut want = raw.clone();
-        let projection = Refinements {
-            projection: LaneProjectionConfig {
-                enabled: true,
-                max_offset_m: max,
-                offroad_offset_m: offroad,
+        let want = refined(
+            &raw,
+            &scene,
+            Refinements {
+                projection: LaneProjectionConfig {
+                    enabled: true,
+                    max_offset_m: max,
+                    offroad_offset_m: offroad,
+                },
+                ..Refinements::default()
             },
-            ..Refinements::default()
-        };
-        projection
-            .apply(&scene, &KalmanConfig::default(), &mut want)
-            .unwrap();
+        );
         let moved = raw
             .iter()
             .zip(&want)
@@ -585,20 +599,14 @@ fn a_lane_projection_that_is_not_a_distance_is_refused_naming_it() {
 
 #[test]
 fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
-    use trafficloop_core::ForecastRequest;
+    use trafficloop_predictor::by_name;
     use trafficloop_predictor::lane_completion::LaneCompletionConfig;
-    use trafficloop_predictor::{KalmanConfig, by_name};
 
     let dir = tempfile::tempdir().unwrap();
     let options = python_options();
     let mut plain = by_name(&three_speed_cv(dir.path(), "plain.py", "None"), &options).unwrap();
     let scene = town_scene::scene_with(150);
-    let request = ForecastRequest {
-        scene: &scene,
-        targets: &scene.scored,
-        horizon: 30,
-        modes: 6,
-    };
+    let request = every_target(&scene);
     let raw = plain.forecast(&request).unwrap();
     // Two settings: the third number also offers speeding-up branches
     // (taken in after the constant-speed one, so two modes).
@@ -612,20 +620,20 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
             .unwrap()
             .forecast(&request)
             .unwrap();
-        let mut want = raw.clone();
-        let completion = Refinements {
-            completion: LaneCompletionConfig {
-                enabled: true,
-                modes: 2,
-                min_separation_m: 1.5,
-                max_acceleration_mps2: accel,
-                max_deceleration_mps2: 0.0,
+        let want = refined(
+            &raw,
+            &scene,
+            Refinements {
+                completion: LaneCompletionConfig {
+                    enabled: true,
+                    modes: 2,
+                    min_separation_m: 1.5,
+                    max_acceleration_mps2: accel,
+                    max_deceleration_mps2: 0.0,
+                },
+                ..Refinements::default()
             },
-            ..Refinements::default()
-        };
-        completion
-            .apply(&scene, &KalmanConfig::default(), &mut want)
-            .unwrap();
+        );
         let changed = raw.iter().zip(&want).filter(|(a, b)| a != b).count();
         assert!(
             changed > 0,
@@ -666,9 +674,8 @@ fn a_lane_completion_that_is_not_modes_and_a_distance_is_refused_naming_it() {
 
 #[test]
 fn a_class_that_asks_for_the_mode_ranking_gets_its_probabilities_reweighed() {
-    use trafficloop_core::ForecastRequest;
+    use trafficloop_predictor::by_name;
     use trafficloop_predictor::mode_ranking::ModeRankingConfig;
-    use trafficloop_predictor::{KalmanConfig, by_name};
 
     let dir = tempfile::tempdir().unwrap();
     let options = python_options();
@@ -680,28 +687,23 @@ fn a_class_that_asks_for_the_mode_ranking_gets_its_probabilities_reweighed() {
     // their probability wherever the three end within a few metres.
     let mut ranked = by_name(&class("ranked.py", "(5.0, 0.5, 1.0, 20.0)"), &options).unwrap();
     let scene = town_scene::scene_with(40);
-    let request = ForecastRequest {
-        scene: &scene,
-        targets: &scene.scored,
-        horizon: 30,
-        modes: 6,
-    };
+    let request = every_target(&scene);
     let got = ranked.forecast(&request).unwrap();
     let raw = plain.forecast(&request).unwrap();
-    let mut want = raw.clone();
-    let ranking = Refinements {
-        ranking: ModeRankingConfig {
-            enabled: true,
-            spread_m: 5.0,
-            lane_follow_m: 0.5,
-            lane_follow_weight: 1.0,
-            standing_weight: 20.0,
+    let want = refined(
+        &raw,
+        &scene,
+        Refinements {
+            ranking: ModeRankingConfig {
+                enabled: true,
+                spread_m: 5.0,
+                lane_follow_m: 0.5,
+                lane_follow_weight: 1.0,
+                standing_weight: 20.0,
+            },
+            ..Refinements::default()
         },
-        ..Refinements::default()
-    };
-    ranking
-        .apply(&scene, &KalmanConfig::default(), &mut want)
-        .unwrap();
+    );
     let reordered = raw
         .iter()
         .zip(&want)

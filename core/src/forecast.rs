@@ -38,12 +38,19 @@ impl Forecast {
         self.modes.first().map(Vec::len).unwrap_or(0)
     }
 
-    /// Orders the modes (and their spreads) most likely first; modes of
-    /// equal probability keep their order. A refinement that changes the
-    /// probabilities keeps the convention that mode 0 is the top mode.
-    pub fn sort_most_likely_first(&mut self) {
+    /// The mode indices by probability, most likely first; modes of equal
+    /// probability keep their order.
+    pub fn most_likely_order(&self) -> Vec<usize> {
         let mut order: Vec<usize> = (0..self.probabilities.len()).collect();
         order.sort_by(|a, b| self.probabilities[*b].total_cmp(&self.probabilities[*a]));
+        order
+    }
+
+    /// Orders the modes (and their spreads) most likely first
+    /// ([`Forecast::most_likely_order`]). A refinement that changes the
+    /// probabilities keeps the convention that mode 0 is the top mode.
+    pub fn sort_most_likely_first(&mut self) {
+        let order = self.most_likely_order();
         fn permuted<T: Clone>(v: &[T], order: &[usize]) -> Vec<T> {
             order.iter().map(|&k| v[k].clone()).collect()
         }

@@ -131,7 +131,7 @@ impl LaneCompletionConfig {
         if !self.enabled || replaceable == 0 {
             return;
         }
-        let order = most_likely_first(&forecast.probabilities);
+        let order = forecast.most_likely_order();
         let mut ends: Vec<P2> = order[..n - replaceable]
             .iter()
             .map(|&k| end(&forecast.modes[k]))
@@ -174,14 +174,6 @@ fn replace(forecast: &mut Forecast, slots: &[usize], lanes: &Forecast, taken: &[
         };
     }
     forecast.sort_most_likely_first();
-}
-
-/// Mode indices by probability, most likely first; equal probabilities
-/// keep their order.
-fn most_likely_first(probabilities: &[f64]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..probabilities.len()).collect();
-    order.sort_by(|a, b| probabilities[*b].total_cmp(&probabilities[*a]));
-    order
 }
 
 #[cfg(test)]
@@ -384,6 +376,21 @@ mod tests {
         }
     }
 
+    /// The pool's speed-changing twins of `lanes`' branches.
+    fn twins<'a>(pool: &'a Forecast, lanes: &Forecast) -> Vec<&'a Vec<P2>> {
+        (0..lanes.num_modes())
+            .map(|k| &pool.modes[2 * k + 1])
+            .collect()
+    }
+
+    /// The twin of the branch straight on (east along y = 0).
+    fn straight_twin<'a>(pool: &'a Forecast, lanes: &Forecast) -> &'a Vec<P2> {
+        twins(pool, lanes)
+            .into_iter()
+            .find(|m| m[STEPS - 1].y.abs() < 0.1)
+            .expect("the straight branch's twin")
+    }
+
     #[test]
     fn the_pool_has_each_branch_then_the_same_speeding_up_or_slowing_down() {
         let map = right_turn();
@@ -396,10 +403,7 @@ mod tests {
         }
         // Straight on: from 10 m/s at 2 m/s² (2.5 capped) to the 15 m/s
         // limit in 2.5 s, then 0.5 s at 15: 25 + 6.25 + 7.5 m from x = 40.
-        let ahead = (0..lanes.num_modes())
-            .map(|k| &pool.modes[2 * k + 1])
-            .find(|m| m[STEPS - 1].y.abs() < 0.1)
-            .expect("the straight branch, speeding up");
+        let ahead = straight_twin(&pool, &lanes);
         assert!(
             (ahead[STEPS - 1].x - 78.75).abs() < 1e-9,
             "{}",
@@ -417,10 +421,7 @@ mod tests {
             ..speeding(2)
         };
         let pool = slows.pool(&map, &braking, DT, &lanes);
-        let ahead = (0..lanes.num_modes())
-            .map(|k| &pool.modes[2 * k + 1])
-            .find(|m| m[STEPS - 1].y.abs() < 0.1)
-            .expect("the straight branch, slowing down");
+        let ahead = straight_twin(&pool, &lanes);
         assert!(
             (ahead[STEPS - 1].x - 61.0).abs() < 1e-9,
             "{}",
@@ -461,9 +462,7 @@ mod tests {
             f.modes[k][STEPS - 1] = mode[STEPS - 1];
         }
         speeding(1).complete(&pool, &mut f);
-        let speeding_modes: Vec<_> = (0..lanes.num_modes())
-            .map(|k| &pool.modes[2 * k + 1])
-            .collect();
+        let speeding_modes = twins(&pool, &lanes);
         let taken = f
             .modes
             .iter()

@@ -227,6 +227,19 @@ fn batched_forecasts_equal_the_per_group_path() {
     );
 }
 
+/// `lane-follow`'s forecasts of `targets` in `scene`, six modes each.
+fn lane_follow(scene: &Scene, targets: &[AgentId]) -> Vec<Forecast> {
+    let request = ForecastRequest {
+        scene,
+        targets,
+        horizon: FUT,
+        modes: 6,
+    };
+    LaneFollow::new(KalmanConfig::default(), 6)
+        .forecast(&request)
+        .expect("lane-follow")
+}
+
 /// With `model.lane_completion` on (its speed-changing branches off), every
 /// forecast keeps DF-RNN's most likely modes; the ones it loses are its
 /// least likely, and what takes their place is lane-follow's forecast of
@@ -238,8 +251,8 @@ fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
         let mut weights = shipped.model().clone();
         weights.cfg.lane_completion.enabled = on;
         // lane-follow's own modes only (the pool's speeding-up and
-        // slowing-down ones are the unit tests'); which modes are least likely is the network's,
-        // before the ranking.
+        // slowing-down ones are the unit tests'); which modes are least
+        // likely is the network's, before the ranking.
         weights.cfg.lane_completion.max_acceleration_mps2 = 0.0;
         weights.cfg.lane_completion.max_deceleration_mps2 = 0.0;
         weights.cfg.mode_ranking.enabled = false;
@@ -253,15 +266,7 @@ fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
     let after = completed
         .predict(&scene, &targets, FUT, 6)
         .expect("completed");
-    let request = ForecastRequest {
-        scene: &scene,
-        targets: &targets,
-        horizon: FUT,
-        modes: 6,
-    };
-    let lanes = LaneFollow::new(KalmanConfig::default(), 6)
-        .forecast(&request)
-        .expect("lane-follow");
+    let lanes = lane_follow(&scene, &targets);
     let mut changed = 0;
     for ((b, a), l) in before.iter().zip(&after).zip(&lanes) {
         assert_eq!((b.agent, a.agent, a.modes.len()), (l.agent, b.agent, 6));
@@ -314,15 +319,7 @@ fn mode_ranking_reweighs_the_same_modes_against_lane_follow() {
     let targets = scene.scored.clone();
     let before = plain.predict(&scene, &targets, FUT, 6).expect("plain");
     let after = ranked.predict(&scene, &targets, FUT, 6).expect("ranked");
-    let request = ForecastRequest {
-        scene: &scene,
-        targets: &targets,
-        horizon: FUT,
-        modes: 6,
-    };
-    let lanes = LaneFollow::new(KalmanConfig::default(), 6)
-        .forecast(&request)
-        .expect("lane-follow");
+    let lanes = lane_follow(&scene, &targets);
     let mut new_top = 0;
     for ((b, a), l) in before.iter().zip(&after).zip(&lanes) {
         let mut want = b.clone();
