@@ -176,6 +176,18 @@ fn weight_shaping_unknown_and_bad_settings_are_refused() {
             "model.mode_ranking.lane_follow_weight=-1",
             "model.mode_ranking.lane_follow_weight",
         ),
+        (
+            "model.mode_ranking.standing_weight=-1",
+            "model.mode_ranking.standing_weight",
+        ),
+        (
+            "model.lane_completion.max_acceleration_mps2=11",
+            "model.lane_completion.max_acceleration_mps2",
+        ),
+        (
+            "model.lane_completion.max_deceleration_mps2=-6",
+            "model.lane_completion.max_deceleration_mps2",
+        ),
     ] {
         let o = reconfigure(&shipped(), &[set], &out);
         let err = String::from_utf8_lossy(&o.stderr);
