@@ -630,6 +630,7 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
                     min_separation_m: 1.5,
                     max_acceleration_mps2: accel,
                     max_deceleration_mps2: 0.0,
+                    ..LaneCompletionConfig::default()
                 },
                 ..Refinements::default()
             },

@@ -59,6 +59,16 @@ pub struct LaneCompletionConfig {
     /// after the branch at constant speed (default 0, off; ours:
     /// models/README.md "Speeding-up branches").
     pub max_deceleration_mps2: f64,
+    /// When above 0, the pool also has the agent changing to each
+    /// neighbour lane of its kind at constant speed, the change taking
+    /// this long (s), after every branch of its own lane
+    /// ([`LaneFollow::changing_lanes_at`]; default 0, off).
+    pub lane_change_s: f64,
+    /// When above 0, the pool also has the agent braking to stand before
+    /// the stop line of the junction its lane leads into, when that takes
+    /// at most this deceleration (m/s²), after the branches of its own
+    /// lane ([`LaneFollow::stopping_at_junction`]; default 0, off).
+    pub stop_deceleration_mps2: f64,
 }
 
 impl LaneCompletionConfig {
@@ -68,6 +78,12 @@ impl LaneCompletionConfig {
     /// The largest `max_acceleration_mps2` or `max_deceleration_mps2` a
     /// checkpoint may ask for (m/s²): a sports car's, an emergency stop's.
     pub const MAX_ACCELERATION: f64 = 10.0;
+    /// The longest `lane_change_s` a checkpoint may ask for (s): a lane
+    /// change slower than this is a drift, not a manoeuvre.
+    pub const MAX_LANE_CHANGE_S: f64 = 20.0;
+    /// How far before the stop line (m) the centre of a car stopping at a
+    /// junction stands: half a car's length plus the gap left to the line.
+    pub const STOP_GAP_M: f64 = 3.0;
 }
 
 impl Default for LaneCompletionConfig {
@@ -78,16 +94,20 @@ impl Default for LaneCompletionConfig {
             min_separation_m: 1.0,
             max_acceleration_mps2: 0.0,
             max_deceleration_mps2: 0.0,
+            lane_change_s: 0.0,
+            stop_deceleration_mps2: 0.0,
         }
     }
 }
 
 impl LaneCompletionConfig {
     /// The modes the completion draws from for the agent whose present state
-    /// is `now`: `lanes`, `lane-follow`'s constant-speed forecast of it, each
-    /// branch followed (when the agent speeds up and `max_acceleration_mps2`
-    /// is above 0, or slows down and `max_deceleration_mps2` is) by the same
-    /// branch keeping the agent's acceleration, weighed as it is.
+    /// is `now`, in the order they are taken in: `lanes`, `lane-follow`'s
+    /// constant-speed forecast of it, each branch followed (when the agent
+    /// speeds up and `max_acceleration_mps2` is above 0, or slows down and
+    /// `max_deceleration_mps2` is) by the same branch keeping the agent's
+    /// acceleration, weighed as it is; then, when asked for, the agent
+    /// stopping at the junction ahead and changing lanes.
     pub fn pool<'a>(
         &self,
         map: &Map,
@@ -95,13 +115,47 @@ impl LaneCompletionConfig {
         dt: f64,
         lanes: &'a Forecast,
     ) -> Cow<'a, Forecast> {
+        if !self.enabled {
+            return Cow::Borrowed(lanes);
+        }
+        let (horizon, k) = (lanes.horizon(), lanes.num_modes());
+        let follow = LaneFollow::default();
+        let mut extra = Vec::new();
+        if self.stop_deceleration_mps2 > 0.0 {
+            let (decel, gap) = (self.stop_deceleration_mps2, Self::STOP_GAP_M);
+            extra.extend(follow.stopping_at_junction(map, dt, horizon, k, *now, decel, gap));
+        }
+        if self.lane_change_s > 0.0 {
+            extra.extend(follow.changing_lanes_at(map, dt, horizon, k, *now, self.lane_change_s));
+        }
+        let mut pool = match self.speed_changing(map, now, dt, lanes) {
+            Some(pool) => pool,
+            None if extra.is_empty() => return Cow::Borrowed(lanes),
+            None => lanes.clone(),
+        };
+        for f in &extra {
+            pool.modes.extend_from_slice(&f.modes);
+            pool.probabilities.extend_from_slice(&f.probabilities);
+        }
+        Cow::Owned(pool)
+    }
+
+    /// `lanes` with each branch followed by its twin keeping the agent's
+    /// acceleration along its heading (capped); `None` when that is 0.
+    fn speed_changing(
+        &self,
+        map: &Map,
+        now: &Present,
+        dt: f64,
+        lanes: &Forecast,
+    ) -> Option<Forecast> {
         let ahead = V2::new(now.heading.cos(), now.heading.sin());
         let accel = now
             .acceleration
             .dot(&ahead)
             .clamp(-self.max_deceleration_mps2, self.max_acceleration_mps2);
-        if !self.enabled || accel == 0.0 {
-            return Cow::Borrowed(lanes);
+        if accel == 0.0 {
+            return None;
         }
         let (horizon, k) = (lanes.horizon(), lanes.num_modes());
         let faster = LaneFollow::default().accelerating_at(map, dt, horizon, k, *now, accel);
@@ -119,7 +173,7 @@ impl LaneCompletionConfig {
                 }
             }
         }
-        Cow::Owned(pool)
+        Some(pool)
     }
 
     /// Completes `forecast` with `lanes`, `lane-follow`'s forecast of the
@@ -469,5 +523,126 @@ mod tests {
             .filter(|m| speeding_modes.contains(m))
             .count();
         assert_eq!(taken, 1, "one speeding branch taken in");
+    }
+
+    /// Lane 0 east from (0, 0) to (50, 0) into junction lane 2 (to
+    /// (70, 0)), then lane 3 to (150, 0); lane 1 its left neighbour at
+    /// y = 3.5, to (50, 3.5), then lane 4 to (150, 3.5), no junction.
+    fn two_lanes_into_a_junction() -> Map {
+        let lane = |ends: [(f64, f64); 2], successors: Vec<u32>, predecessors: Vec<u32>| LaneSpec {
+            successors: successors.into_iter().map(LaneId).collect(),
+            predecessors: predecessors.into_iter().map(LaneId).collect(),
+            ..LaneSpec::vehicle(ends.iter().map(|&(x, y)| P2::new(x, y)).collect())
+        };
+        let mut lanes = vec![
+            lane([(0.0, 0.0), (50.0, 0.0)], vec![2], vec![]),
+            lane([(0.0, 3.5), (50.0, 3.5)], vec![4], vec![]),
+            lane([(50.0, 0.0), (70.0, 0.0)], vec![3], vec![0]),
+            lane([(70.0, 0.0), (150.0, 0.0)], vec![], vec![2]),
+            lane([(50.0, 3.5), (150.0, 3.5)], vec![], vec![1]),
+        ];
+        lanes[0].left = Some(LaneId(1));
+        lanes[1].right = Some(LaneId(0));
+        lanes[2].is_intersection = true;
+        Map::build(MapSpec {
+            name: "two lanes into a junction".into(),
+            lanes,
+            ..MapSpec::default()
+        })
+        .unwrap()
+    }
+
+    /// A car at (`x`, `y`) going east at 10 m/s.
+    fn car_at(x: f64, y: f64) -> Present {
+        Present {
+            position: P2::new(x, y),
+            ..car()
+        }
+    }
+
+    #[test]
+    fn a_lane_change_closes_the_offset_to_the_neighbour_smoothly() {
+        let map = two_lanes_into_a_junction();
+        let follow = LaneFollow::default();
+        let change = follow
+            .changing_lanes_at(&map, DT, STEPS, 6, car_at(30.0, 0.0), 3.0)
+            .expect("lane 0 has a left neighbour");
+        assert_eq!(change.num_modes(), 1);
+        assert_eq!(change.probabilities, vec![1.0]);
+        // Halfway (1.5 s) half the 3.5 m is closed, at 3 s all of it, at
+        // 10 m/s along the neighbour.
+        let (mid, last) = (change.modes[0][14], change.modes[0][STEPS - 1]);
+        assert!((mid - P2::new(45.0, 1.75)).norm() < 1e-9, "{mid}");
+        assert!((last - P2::new(60.0, 3.5)).norm() < 1e-9, "{last}");
+        // From the left lane the change goes right; a lane with no
+        // neighbour has none.
+        let back = follow
+            .changing_lanes_at(&map, DT, STEPS, 6, car_at(30.0, 3.5), 3.0)
+            .expect("lane 1 has a right neighbour");
+        assert!((back.modes[0][STEPS - 1] - P2::new(60.0, 0.0)).norm() < 1e-9);
+        let none = follow.changing_lanes_at(&right_turn(), DT, STEPS, 6, car(), 3.0);
+        assert!(none.is_none());
+    }
+
+    #[test]
+    fn a_stop_line_branch_stands_before_the_junction_when_braking_allows() {
+        let map = two_lanes_into_a_junction();
+        let follow = LaneFollow::default();
+        let gap = LaneCompletionConfig::STOP_GAP_M;
+        // The junction begins 20 m ahead: 17 m to stand from 10 m/s takes
+        // 100 / 34 m/s², and 3 s of it cover 30 - 4.5 * 100 / 34 m.
+        let stop = follow
+            .stopping_at_junction(&map, DT, STEPS, 6, car_at(30.0, 0.0), 3.0, gap)
+            .expect("2.94 m/s² is allowed");
+        assert_eq!(stop.num_modes(), 1);
+        let last = stop.modes[0][STEPS - 1];
+        assert!(
+            (last.x - (60.0 - 4.5 * 100.0 / 34.0)).abs() < 1e-9,
+            "{last}"
+        );
+        assert!(last.y.abs() < 1e-9);
+        assert!(
+            stop.modes[0]
+                .windows(2)
+                .all(|w| w[1].x >= w[0].x && w[1].x < 47.0)
+        );
+        // Too hard a stop, no junction ahead, or in the junction already.
+        for (now, decel) in [
+            (car_at(30.0, 0.0), 2.0),
+            (car_at(30.0, 3.5), 6.0),
+            (car_at(55.0, 0.0), 6.0),
+        ] {
+            let none = follow.stopping_at_junction(&map, DT, STEPS, 6, now, decel, gap);
+            assert!(none.is_none(), "{now:?} at {decel}");
+        }
+    }
+
+    #[test]
+    fn the_pool_takes_the_stop_then_the_lane_change_after_the_own_lane() {
+        let map = two_lanes_into_a_junction();
+        let now = car_at(30.0, 0.0);
+        let lanes = LaneFollow::default().forecast_at(&map, DT, STEPS, 6, now);
+        let both = LaneCompletionConfig {
+            lane_change_s: 3.0,
+            stop_deceleration_mps2: 6.0,
+            ..on()
+        };
+        let pool = both.pool(&map, &now, DT, &lanes);
+        let n = lanes.num_modes();
+        assert_eq!(pool.num_modes(), n + 2);
+        assert_eq!(pool.modes[..n], lanes.modes[..]);
+        assert!(pool.modes[n][STEPS - 1].x < 47.0, "the stop");
+        assert!(
+            (pool.modes[n + 1][STEPS - 1].y - 3.5).abs() < 1e-9,
+            "the change"
+        );
+        assert_eq!(*on().pool(&map, &now, DT, &lanes), lanes, "both off");
+        // Where the network's modes cover the road ahead, the completion
+        // takes the stop and the change in.
+        let mut f = straight_on([60.0, 59.5, 60.5, 59.0, 61.0, 58.5], vec![1.0 / 6.0; 6]);
+        LaneCompletionConfig { modes: 2, ..both }.complete(&pool, &mut f);
+        for taken in &pool.modes[n..] {
+            assert!(f.modes.contains(taken), "{:?} taken in", taken[STEPS - 1]);
+        }
     }
 }

@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 use trafficloop_core::geom::{unit, wrap_angle};
 use trafficloop_core::map::LaneSequence;
 use trafficloop_core::{
-    AgentKind, Forecast, ForecastError, ForecastRequest, Forecaster, LaneId, LaneKind, Map, P2,
-    Polyline, V2,
+    AgentId, AgentKind, Forecast, ForecastError, ForecastRequest, Forecaster, LaneId, LaneKind,
+    Map, P2, Polyline, V2,
 };
 
 /// Tuning of the lane-following baseline.
@@ -85,6 +85,10 @@ pub struct LanePath {
     pub lateral: f64,
     /// The speed limit of the path's last lane (m/s): the road it leads to.
     pub speed_limit: f64,
+    /// How far along the path (m) it enters its first junction lane: the
+    /// stop line of the agent's approach. `None` when the agent is in a
+    /// junction already or the path enters none.
+    pub junction_s: Option<f64>,
 }
 
 /// One candidate branch: the path along it and its unnormalised weight.
@@ -140,14 +144,27 @@ impl LaneFollowConfig {
         let reach = reach.max(self.lookahead_m(now));
         self.start_lanes(map, now)
             .into_iter()
-            .flat_map(|(start, pos)| {
-                map.reachable_sequences(start, pos.s, reach)
-                    .into_iter()
-                    .map(move |seq| LanePath {
-                        path: sequence_path(map, &seq),
-                        lateral: pos.lateral,
-                        speed_limit: seq.lanes.last().map_or(0.0, |l| map.lane(*l).speed_limit),
-                    })
+            .flat_map(|(start, pos)| paths_from(map, start, pos, reach))
+            .collect()
+    }
+
+    /// Every centerline path reachable from the same-direction neighbours
+    /// (left, then right) of the lane the agent is on, as
+    /// [`LaneFollowConfig::lane_paths`] gives them: the branches of a lane
+    /// change, each with the agent's offset from the neighbour.
+    pub fn neighbour_paths(&self, map: &Map, now: &Present, reach: f64) -> Vec<LanePath> {
+        let reach = reach.max(self.lookahead_m(now));
+        let Some(&(lane, _)) = self.start_lanes(map, now).first() else {
+            return Vec::new();
+        };
+        let lane = map.lane(lane);
+        [lane.left, lane.right]
+            .into_iter()
+            .flatten()
+            .filter(|side| map.lane(*side).kind == lane.kind)
+            .flat_map(|side| {
+                let pos = map.lane(side).position_of(&now.position);
+                paths_from(map, side, pos, reach)
             })
             .collect()
     }
@@ -169,13 +186,15 @@ impl LaneFollow {
         }
     }
 
-    fn branches(&self, map: &Map, now: &Present, reach: f64) -> Vec<Branch> {
+    /// `paths` weighed by how well each one's heading ahead agrees with
+    /// the agent's motion.
+    fn branches(&self, now: &Present, paths: Vec<LanePath>) -> Vec<Branch> {
         let cfg = &self.config;
         let lookahead = cfg.lookahead_m(now);
         let turn = (now.yaw_rate() * cfg.lookahead_s)
             .clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
         let expected = now.heading + turn;
-        cfg.lane_paths(map, now, reach)
+        paths
             .into_iter()
             .map(|lane| {
                 let (_, ahead) = lane.path.at(lookahead);
@@ -184,6 +203,17 @@ impl LaneFollow {
                 Branch { lane, weight }
             })
             .collect()
+    }
+
+    /// The branches the agent's lane leads to, at least `reach` m long.
+    fn lane_branches(&self, map: &Map, now: &Present, reach: f64) -> Vec<Branch> {
+        self.branches(now, self.config.lane_paths(map, now, reach))
+    }
+
+    /// The lateral offset `lateral` decayed over `time` s, keeping lane.
+    fn keeping_lane(&self, now: &Present) -> impl Fn(f64, f64) -> f64 {
+        let decay_rate = self.config.lateral_decay_rate(now.speed);
+        move |lateral, time| lateral * (-time * decay_rate).exp()
     }
 
     /// The forecast of the agent whose smoothed present state is `now` on
@@ -200,7 +230,12 @@ impl LaneFollow {
         now: Present,
     ) -> Forecast {
         let reach = now.speed * horizon as f64 * dt + 1.0;
-        self.forecast_along(map, dt, horizon, k, now, reach, |_, time| now.speed * time)
+        let shift = self.keeping_lane(&now);
+        let branches = self.lane_branches(map, &now, reach);
+        modes_along(now.id, dt, horizon, k, branches, |lane, time| {
+            (now.speed * time, shift(lane.lateral, time))
+        })
+        .unwrap_or_else(|| constant_velocity_forecast(&now, dt, horizon))
     }
 
     /// [`LaneFollow::forecast_at`] with the agent's speed changing at
@@ -221,66 +256,146 @@ impl LaneFollow {
     ) -> Forecast {
         let span = horizon as f64 * dt;
         let reach = now.speed * span + 0.5 * accel.max(0.0) * span * span + 1.0;
-        self.forecast_along(map, dt, horizon, k, now, reach, |lane, time| {
-            speeding_up(now.speed, lane.speed_limit.max(now.speed), accel, time)
+        let shift = self.keeping_lane(&now);
+        let branches = self.lane_branches(map, &now, reach);
+        modes_along(now.id, dt, horizon, k, branches, |lane, time| {
+            let top = lane.speed_limit.max(now.speed);
+            (
+                speeding_up(now.speed, top, accel, time),
+                shift(lane.lateral, time),
+            )
         })
+        .unwrap_or_else(|| constant_velocity_forecast(&now, dt, horizon))
     }
 
-    /// One mode per branch (the `k` likeliest, at least `reach` m long),
-    /// `travel(branch, t)` metres along it at time `t`.
-    #[allow(clippy::too_many_arguments)]
-    fn forecast_along(
+    /// The agent changing to a neighbour lane at constant speed, its
+    /// offset from the neighbour's centerline closing over `duration` s
+    /// (smoothly, as a driver steers over and straightens out): at most `k`
+    /// modes, one per branch of the neighbours; `None` when the agent's
+    /// lane has no neighbour of its kind.
+    pub fn changing_lanes_at(
         &self,
         map: &Map,
         dt: f64,
         horizon: usize,
         k: usize,
         now: Present,
-        reach: f64,
-        travel: impl Fn(&LanePath, f64) -> f64,
-    ) -> Forecast {
-        let mut branches = self.branches(map, &now, reach);
-        if branches.is_empty() {
-            return Forecast::single(
-                now.id,
-                constant_velocity(now.position, now.velocity, dt, horizon),
-            );
-        }
-        // Stable sort: equal weights keep the lane graph's order.
-        branches.sort_by(|a, b| b.weight.total_cmp(&a.weight));
-        branches.truncate(k);
-        let total: f64 = branches.iter().map(|b| b.weight).sum();
-        let n = branches.len() as f64;
-        let probabilities = branches
-            .iter()
-            .map(|b| {
-                if total > 0.0 {
-                    b.weight / total
-                } else {
-                    1.0 / n
-                }
-            })
-            .collect();
-        let decay_rate = self.config.lateral_decay_rate(now.speed);
-        let modes = branches
-            .iter()
-            .map(|b| {
-                (1..=horizon)
-                    .map(|t| {
-                        let time = t as f64 * dt;
-                        let lateral = b.lane.lateral * (-time * decay_rate).exp();
-                        along(&b.lane.path, travel(&b.lane, time), lateral)
-                    })
-                    .collect()
-            })
-            .collect();
-        Forecast {
-            agent: now.id,
-            modes,
-            probabilities,
-            std_devs: None,
-        }
+        duration: f64,
+    ) -> Option<Forecast> {
+        let reach = now.speed * horizon as f64 * dt + 1.0;
+        let paths = self.config.neighbour_paths(map, &now, reach);
+        modes_along(
+            now.id,
+            dt,
+            horizon,
+            k,
+            self.branches(&now, paths),
+            |lane, time| {
+                let u = (time / duration).min(1.0);
+                (
+                    now.speed * time,
+                    lane.lateral * (1.0 - u * u * (3.0 - 2.0 * u)),
+                )
+            },
+        )
     }
+
+    /// The agent braking to stand `gap` m before the stop line of the
+    /// junction its lane leads into, on each branch that enters one (found
+    /// within the reach of constant speed) and needs at most `max_decel` m/s² to stop there (a driver at
+    /// a red light or giving way): at most `k` modes; `None` when no
+    /// branch qualifies.
+    #[allow(clippy::too_many_arguments)]
+    pub fn stopping_at_junction(
+        &self,
+        map: &Map,
+        dt: f64,
+        horizon: usize,
+        k: usize,
+        now: Present,
+        max_decel: f64,
+        gap: f64,
+    ) -> Option<Forecast> {
+        let reach = now.speed * horizon as f64 * dt + 1.0;
+        let stop = |lane: &LanePath| {
+            let room = lane.junction_s? - gap;
+            let decel = now.speed * now.speed / (2.0 * room);
+            (room > 0.0 && decel <= max_decel).then_some(decel)
+        };
+        let paths = self.config.lane_paths(map, &now, reach);
+        let stopping = paths.into_iter().filter(|p| stop(p).is_some()).collect();
+        let shift = self.keeping_lane(&now);
+        modes_along(
+            now.id,
+            dt,
+            horizon,
+            k,
+            self.branches(&now, stopping),
+            |lane, time| {
+                let decel = stop(lane).unwrap_or(0.0);
+                (
+                    speeding_up(now.speed, now.speed, -decel, time),
+                    shift(lane.lateral, time),
+                )
+            },
+        )
+    }
+}
+
+/// The constant-velocity forecast of an agent no lane fits.
+fn constant_velocity_forecast(now: &Present, dt: f64, horizon: usize) -> Forecast {
+    Forecast::single(
+        now.id,
+        constant_velocity(now.position, now.velocity, dt, horizon),
+    )
+}
+
+/// One mode per branch (the `k` likeliest), `motion(branch, t)` giving how
+/// far along it and how far to its left the agent is at time `t`; `None`
+/// without branches.
+fn modes_along(
+    agent: AgentId,
+    dt: f64,
+    horizon: usize,
+    k: usize,
+    mut branches: Vec<Branch>,
+    motion: impl Fn(&LanePath, f64) -> (f64, f64),
+) -> Option<Forecast> {
+    if branches.is_empty() {
+        return None;
+    }
+    // Stable sort: equal weights keep the lane graph's order.
+    branches.sort_by(|a, b| b.weight.total_cmp(&a.weight));
+    branches.truncate(k);
+    let total: f64 = branches.iter().map(|b| b.weight).sum();
+    let n = branches.len() as f64;
+    let probabilities = branches
+        .iter()
+        .map(|b| {
+            if total > 0.0 {
+                b.weight / total
+            } else {
+                1.0 / n
+            }
+        })
+        .collect();
+    let modes = branches
+        .iter()
+        .map(|b| {
+            (1..=horizon)
+                .map(|t| {
+                    let (s, lateral) = motion(&b.lane, t as f64 * dt);
+                    along(&b.lane.path, s, lateral)
+                })
+                .collect()
+        })
+        .collect();
+    Some(Forecast {
+        agent,
+        modes,
+        probabilities,
+        std_devs: None,
+    })
 }
 
 /// Distance (m) covered in `time` s from `speed` at `accel` m/s²: speeding
@@ -295,6 +410,42 @@ fn speeding_up(speed: f64, top: f64, accel: f64, time: f64) -> f64 {
     }
     let ramp = ((top - speed) / accel).min(time);
     speed * ramp + 0.5 * accel * ramp * ramp + top * (time - ramp)
+}
+
+/// The paths of every lane sequence reachable from `pos` on `start`, at
+/// least `reach` m long (or to a dead end).
+fn paths_from(
+    map: &Map,
+    start: LaneId,
+    pos: trafficloop_core::map::LanePosition,
+    reach: f64,
+) -> impl Iterator<Item = LanePath> + '_ {
+    map.reachable_sequences(start, pos.s, reach)
+        .into_iter()
+        .map(move |seq| LanePath {
+            path: sequence_path(map, &seq),
+            lateral: pos.lateral,
+            speed_limit: seq.lanes.last().map_or(0.0, |l| map.lane(*l).speed_limit),
+            junction_s: junction_entry(map, &seq),
+        })
+}
+
+/// How far along `seq` (m) its first junction lane begins; `None` when it
+/// starts in a junction or enters none.
+fn junction_entry(map: &Map, seq: &LaneSequence) -> Option<f64> {
+    let first = map.lane(seq.lanes[0]);
+    if first.is_intersection {
+        return None;
+    }
+    let mut s = first.length() - seq.start_s.clamp(0.0, first.length());
+    for id in &seq.lanes[1..] {
+        let lane = map.lane(*id);
+        if lane.is_intersection {
+            return Some(s);
+        }
+        s += lane.length();
+    }
+    None
 }
 
 /// The centerline of a lane sequence from its start position onwards.

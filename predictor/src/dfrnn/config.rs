@@ -810,6 +810,20 @@ impl ModelConfig {
             crate::lane_completion::LaneCompletionConfig::MAX_ACCELERATION,
             "m/s²; default 0, off",
         )?;
+        range_in(
+            "model.lane_completion.lane_change_s",
+            completion.lane_change_s,
+            0.0,
+            crate::lane_completion::LaneCompletionConfig::MAX_LANE_CHANGE_S,
+            "s; default 0, off",
+        )?;
+        range_in(
+            "model.lane_completion.stop_deceleration_mps2",
+            completion.stop_deceleration_mps2,
+            0.0,
+            crate::lane_completion::LaneCompletionConfig::MAX_ACCELERATION,
+            "m/s²; default 0, off",
+        )?;
         use crate::mode_ranking::ModeRankingConfig as Ranking;
         let ranking = &self.mode_ranking;
         positive_in(
