@@ -608,12 +608,17 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
     let scene = town_scene::scene_with(150);
     let request = every_target(&scene);
     let raw = plain.forecast(&request).unwrap();
-    // Two settings: the third number also offers speeding-up branches
-    // (taken in after the constant-speed one, so two modes).
+    // Three settings: the third number also offers speeding-up branches
+    // (taken in after the constant-speed one, so two modes), the fifth to
+    // seventh lane changes, stops before junctions and the road's speed.
     let mut wants = Vec::new();
-    for (k, (value, accel)) in [("(2, 1.5)", 0.0), ("(2, 1.5, 2.0)", 2.0)]
-        .into_iter()
-        .enumerate()
+    for (k, (value, accel, others)) in [
+        ("(2, 1.5)", 0.0, 0.0),
+        ("(2, 1.5, 2.0)", 2.0, 0.0),
+        ("(2, 1.5, 0, 0, 3.0, 3.0, 3.0)", 0.0, 3.0),
+    ]
+    .into_iter()
+    .enumerate()
     {
         let spec = three_speed_cv(dir.path(), &format!("completed{k}.py"), value);
         let got = by_name(&spec, &options)
@@ -630,7 +635,9 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
                     min_separation_m: 1.5,
                     max_acceleration_mps2: accel,
                     max_deceleration_mps2: 0.0,
-                    ..LaneCompletionConfig::default()
+                    lane_change_s: others,
+                    stop_deceleration_mps2: others,
+                    road_speed_mps2: others,
                 },
                 ..Refinements::default()
             },
@@ -652,6 +659,15 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
         .filter(|(a, b)| a != b)
         .count();
     assert!(sped > 0, "no speeding-up branch was taken in");
+    let changed = wants[0]
+        .iter()
+        .zip(&wants[2])
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        changed > 0,
+        "no lane change, stop or road speed was taken in"
+    );
 }
 
 #[test]
@@ -664,7 +680,10 @@ fn a_lane_completion_that_is_not_modes_and_a_distance_is_refused_naming_it() {
         "(2,)",
         "(2, 1.0, -2.0)",
         "(2, 1.0, 2.0, 11)",
-        "(2, 1.0, 2.0, 1.0, 1.0)",
+        "(2, 1.0, 2.0, 6.0, 21.0)",
+        "(2, 1.0, 2.0, 6.0, 3.0, 11)",
+        "(2, 1.0, 2.0, 6.0, 3.0, 3.0, 11.0)",
+        "(2, 1.0, 2.0, 6.0, 3.0, 3.0, 1.0, 1.0)",
     ];
     for (k, value) in values.iter().enumerate() {
         let spec = three_speed_cv(dir.path(), &format!("bad{k}.py"), value);

@@ -188,6 +188,18 @@ fn weight_shaping_unknown_and_bad_settings_are_refused() {
             "model.lane_completion.max_deceleration_mps2=-6",
             "model.lane_completion.max_deceleration_mps2",
         ),
+        (
+            "model.lane_completion.lane_change_s=21",
+            "model.lane_completion.lane_change_s",
+        ),
+        (
+            "model.lane_completion.stop_deceleration_mps2=-3",
+            "model.lane_completion.stop_deceleration_mps2",
+        ),
+        (
+            "model.lane_completion.road_speed_mps2=11",
+            "model.lane_completion.road_speed_mps2",
+        ),
     ] {
         let o = reconfigure(&shipped(), &[set], &out);
         let err = String::from_utf8_lossy(&o.stderr);

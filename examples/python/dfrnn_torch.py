@@ -583,6 +583,9 @@ class DfRnn(trafficloop.Predictor):
                 completion["min_separation_m"],
                 completion.get("max_acceleration_mps2", 0.0),
                 completion.get("max_deceleration_mps2", 0.0),
+                completion.get("lane_change_s", 0.0),
+                completion.get("stop_deceleration_mps2", 0.0),
+                completion.get("road_speed_mps2", 0.0),
             )
             if completion.get("enabled")
             else None

@@ -69,6 +69,11 @@ pub struct LaneCompletionConfig {
     /// at most this deceleration (m/s²), after the branches of its own
     /// lane ([`LaneFollow::stopping_at_junction`]; default 0, off).
     pub stop_deceleration_mps2: f64,
+    /// When above 0, each branch in the pool also comes driven at the
+    /// road's speed, speeding up at this (m/s²) to each lane's limit and
+    /// braking in time for a lower one, right after its speed-changing twin
+    /// ([`LaneFollow::road_speed_at`]; default 0, off).
+    pub road_speed_mps2: f64,
 }
 
 impl LaneCompletionConfig {
@@ -96,6 +101,7 @@ impl Default for LaneCompletionConfig {
             max_deceleration_mps2: 0.0,
             lane_change_s: 0.0,
             stop_deceleration_mps2: 0.0,
+            road_speed_mps2: 0.0,
         }
     }
 }
@@ -141,7 +147,9 @@ impl LaneCompletionConfig {
     }
 
     /// `lanes` with each branch followed by its twin keeping the agent's
-    /// acceleration along its heading (capped); `None` when that is 0.
+    /// acceleration along its heading (capped; none when that is 0), then
+    /// by its twin at the road's speed (when asked for); `None` when there
+    /// are no twins.
     fn speed_changing(
         &self,
         map: &Map,
@@ -154,19 +162,27 @@ impl LaneCompletionConfig {
             .acceleration
             .dot(&ahead)
             .clamp(-self.max_deceleration_mps2, self.max_acceleration_mps2);
-        if accel == 0.0 {
+        let (horizon, k) = (lanes.horizon(), lanes.num_modes());
+        let follow = LaneFollow::default();
+        let mut twins = Vec::new();
+        if accel != 0.0 {
+            twins.push(follow.accelerating_at(map, dt, horizon, k, *now, accel));
+        }
+        if self.road_speed_mps2 > 0.0 {
+            twins.push(follow.road_speed_at(map, dt, horizon, k, *now, self.road_speed_mps2));
+        }
+        if twins.is_empty() {
             return None;
         }
-        let (horizon, k) = (lanes.horizon(), lanes.num_modes());
-        let faster = LaneFollow::default().accelerating_at(map, dt, horizon, k, *now, accel);
+        let branches = twins.iter().map(Forecast::num_modes).fold(k, usize::max);
         let mut pool = Forecast {
             agent: lanes.agent,
-            modes: Vec::with_capacity(2 * k),
-            probabilities: Vec::with_capacity(2 * k),
+            modes: Vec::with_capacity((1 + twins.len()) * branches),
+            probabilities: Vec::with_capacity((1 + twins.len()) * branches),
             std_devs: None,
         };
-        for branch in 0..k.max(faster.num_modes()) {
-            for f in [lanes, &faster] {
+        for branch in 0..branches {
+            for f in std::iter::once(lanes).chain(&twins) {
                 if let Some(mode) = f.modes.get(branch) {
                     pool.modes.push(mode.clone());
                     pool.probabilities.push(f.probabilities[branch]);
@@ -527,8 +543,9 @@ mod tests {
 
     /// Lane 0 east from (0, 0) to (50, 0) into junction lane 2 (to
     /// (70, 0)), then lane 3 to (150, 0); lane 1 its left neighbour at
-    /// y = 3.5, to (50, 3.5), then lane 4 to (150, 3.5), no junction.
-    fn two_lanes_into_a_junction() -> Map {
+    /// y = 3.5, to (50, 3.5), then lane 4 to (150, 3.5), no junction. The
+    /// junction lane's limit is `junction_mps`, the others' 15 m/s.
+    fn junction_at(junction_mps: f64) -> Map {
         let lane = |ends: [(f64, f64); 2], successors: Vec<u32>, predecessors: Vec<u32>| LaneSpec {
             successors: successors.into_iter().map(LaneId).collect(),
             predecessors: predecessors.into_iter().map(LaneId).collect(),
@@ -544,6 +561,7 @@ mod tests {
         lanes[0].left = Some(LaneId(1));
         lanes[1].right = Some(LaneId(0));
         lanes[2].is_intersection = true;
+        lanes[2].speed_limit = junction_mps;
         Map::build(MapSpec {
             name: "two lanes into a junction".into(),
             lanes,
@@ -562,7 +580,7 @@ mod tests {
 
     #[test]
     fn a_lane_change_closes_the_offset_to_the_neighbour_smoothly() {
-        let map = two_lanes_into_a_junction();
+        let map = junction_at(15.0);
         let follow = LaneFollow::default();
         let change = follow
             .changing_lanes_at(&map, DT, STEPS, 6, car_at(30.0, 0.0), 3.0)
@@ -586,7 +604,7 @@ mod tests {
 
     #[test]
     fn a_stop_line_branch_stands_before_the_junction_when_braking_allows() {
-        let map = two_lanes_into_a_junction();
+        let map = junction_at(15.0);
         let follow = LaneFollow::default();
         let gap = LaneCompletionConfig::STOP_GAP_M;
         // The junction begins 20 m ahead: 17 m to stand from 10 m/s takes
@@ -619,7 +637,7 @@ mod tests {
 
     #[test]
     fn the_pool_takes_the_stop_then_the_lane_change_after_the_own_lane() {
-        let map = two_lanes_into_a_junction();
+        let map = junction_at(15.0);
         let now = car_at(30.0, 0.0);
         let lanes = LaneFollow::default().forecast_at(&map, DT, STEPS, 6, now);
         let both = LaneCompletionConfig {
@@ -644,5 +662,42 @@ mod tests {
         for taken in &pool.modes[n..] {
             assert!(f.modes.contains(taken), "{:?} taken in", taken[STEPS - 1]);
         }
+    }
+
+    #[test]
+    fn at_the_road_speed_a_driver_slows_for_a_slower_junction_and_speeds_up() {
+        let follow = LaneFollow::default();
+        let now = car_at(30.0, 0.0);
+        // All lanes at 15 m/s: from 10 m/s at 2 m/s² to 15 in 2.5 s, then
+        // 0.5 s at 15: 38.75 m, as the speeding-up branch.
+        let road = follow.road_speed_at(&junction_at(15.0), DT, STEPS, 6, now, 2.0);
+        let end = road.modes[0][STEPS - 1];
+        assert!((end.x - 68.75).abs() < 1e-9, "{end}");
+        // A junction lane at 5 m/s: the driver brakes to 5 by its entry
+        // (20 m ahead) and keeps to it inside.
+        let map = junction_at(5.0);
+        let slow = follow.road_speed_at(&map, DT, STEPS, 6, now, 2.0);
+        let xs: Vec<f64> = std::iter::once(30.0)
+            .chain(slow.modes[0].iter().map(|p| p.x))
+            .collect();
+        let speeds: Vec<f64> = xs.windows(2).map(|w| (w[1] - w[0]) / DT).collect();
+        assert!(speeds.iter().all(|v| *v >= 0.0 && *v <= 12.1), "{speeds:?}");
+        for (k, v) in speeds.iter().enumerate() {
+            if xs[k] >= 52.0 {
+                assert!(*v <= 5.0 + 1e-9, "{v} m/s at x = {}", xs[k]);
+            }
+        }
+        assert!(xs[STEPS] > 50.0 && xs[STEPS] < 68.75, "{}", xs[STEPS]);
+        // The twin follows its branch in the pool.
+        let config = LaneCompletionConfig {
+            road_speed_mps2: 2.0,
+            ..on()
+        };
+        let lanes = follow.forecast_at(&map, DT, STEPS, 6, now);
+        let pool = config.pool(&map, &now, DT, &lanes);
+        assert_eq!(
+            pool.modes,
+            vec![lanes.modes[0].clone(), slow.modes[0].clone()]
+        );
     }
 }

@@ -38,7 +38,12 @@ class Predictor:
       speeds up; at most that many m/s²) to the road's speed limit, right
       after the branch at constant speed; a fourth,
       ``max_deceleration_mps2``, likewise for an agent slowing down (until
-      it stands). DF-RNN's ``model.lane_completion`` is the same step.
+      it stands); a fifth, ``lane_change_s``, also offers the agent
+      changing to each neighbour lane of its kind over that many seconds;
+      a sixth, ``stop_deceleration_mps2``, the agent braking to stand
+      before the stop line of the junction ahead when that needs at most
+      that many m/s² (0: off). DF-RNN's ``model.lane_completion`` is the
+      same step.
     - ``mode_ranking``: ``None`` (default) or ``(spread_m, lane_follow_m,
       lane_follow_weight)``: last, each mode's probability becomes the
       probability of the modes ending within about ``spread_m`` of its end

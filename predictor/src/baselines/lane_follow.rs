@@ -83,12 +83,40 @@ pub struct LanePath {
     pub path: Polyline,
     /// The agent's present offset from it (m, positive to the left).
     pub lateral: f64,
-    /// The speed limit of the path's last lane (m/s): the road it leads to.
+    /// The path's lanes in driving order, from the agent's onwards.
+    pub stretches: Vec<Stretch>,
+}
+
+/// One lane of a [`LanePath`]: where along the path it begins and what
+/// the road allows there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stretch {
+    /// How far along the path (m) the lane begins (0 for the agent's).
+    pub start_s: f64,
+    /// Its speed limit (m/s).
     pub speed_limit: f64,
+    /// Inside a junction.
+    pub is_intersection: bool,
+}
+
+impl LanePath {
+    /// The speed limit of the path's last lane (m/s): the road it leads to.
+    pub fn speed_limit(&self) -> f64 {
+        self.stretches.last().map_or(0.0, |s| s.speed_limit)
+    }
+
     /// How far along the path (m) it enters its first junction lane: the
     /// stop line of the agent's approach. `None` when the agent is in a
     /// junction already or the path enters none.
-    pub junction_s: Option<f64>,
+    pub fn junction_s(&self) -> Option<f64> {
+        if self.stretches.first()?.is_intersection {
+            return None;
+        }
+        self.stretches
+            .iter()
+            .find(|s| s.is_intersection)
+            .map(|s| s.start_s)
+    }
 }
 
 /// One candidate branch: the path along it and its unnormalised weight.
@@ -232,8 +260,10 @@ impl LaneFollow {
         let reach = now.speed * horizon as f64 * dt + 1.0;
         let shift = self.keeping_lane(&now);
         let branches = self.lane_branches(map, &now, reach);
-        modes_along(now.id, dt, horizon, k, branches, |lane, time| {
-            (now.speed * time, shift(lane.lateral, time))
+        modes_along(now.id, k, branches, |lane| {
+            at_steps(dt, horizon, |time| {
+                (now.speed * time, shift(lane.lateral, time))
+            })
         })
         .unwrap_or_else(|| constant_velocity_forecast(&now, dt, horizon))
     }
@@ -258,12 +288,46 @@ impl LaneFollow {
         let reach = now.speed * span + 0.5 * accel.max(0.0) * span * span + 1.0;
         let shift = self.keeping_lane(&now);
         let branches = self.lane_branches(map, &now, reach);
-        modes_along(now.id, dt, horizon, k, branches, |lane, time| {
-            let top = lane.speed_limit.max(now.speed);
-            (
-                speeding_up(now.speed, top, accel, time),
-                shift(lane.lateral, time),
-            )
+        modes_along(now.id, k, branches, |lane| {
+            let top = lane.speed_limit().max(now.speed);
+            at_steps(dt, horizon, |time| {
+                (
+                    speeding_up(now.speed, top, accel, time),
+                    shift(lane.lateral, time),
+                )
+            })
+        })
+        .unwrap_or_else(|| constant_velocity_forecast(&now, dt, horizon))
+    }
+
+    /// The agent driving each branch at the road's speed: speeding up at
+    /// `accel` m/s² towards each lane's speed limit (times the agent's own
+    /// margin over the limit of its lane, when it drives faster, at most
+    /// [`ROAD_SPEED_MARGIN`]) and braking at [`ROAD_BRAKING_MPS2`] in time
+    /// for a lower limit ahead: a driver slowing for a turn and speeding up
+    /// out of it, or driving off from a standstill. At most `k` modes;
+    /// constant velocity when no lane fits.
+    pub fn road_speed_at(
+        &self,
+        map: &Map,
+        dt: f64,
+        horizon: usize,
+        k: usize,
+        now: Present,
+        accel: f64,
+    ) -> Forecast {
+        let span = horizon as f64 * dt;
+        let reach = now.speed * span + 0.5 * accel * span * span + 1.0;
+        let shift = self.keeping_lane(&now);
+        let branches = self.lane_branches(map, &now, reach);
+        modes_along(now.id, k, branches, |lane| {
+            let travel = road_travel(&lane.stretches, now.speed, accel, dt, horizon);
+            let time = |t: usize| (t + 1) as f64 * dt;
+            travel
+                .into_iter()
+                .enumerate()
+                .map(|(t, s)| (s, shift(lane.lateral, time(t))))
+                .collect()
         })
         .unwrap_or_else(|| constant_velocity_forecast(&now, dt, horizon))
     }
@@ -284,26 +348,21 @@ impl LaneFollow {
     ) -> Option<Forecast> {
         let reach = now.speed * horizon as f64 * dt + 1.0;
         let paths = self.config.neighbour_paths(map, &now, reach);
-        modes_along(
-            now.id,
-            dt,
-            horizon,
-            k,
-            self.branches(&now, paths),
-            |lane, time| {
+        modes_along(now.id, k, self.branches(&now, paths), |lane| {
+            at_steps(dt, horizon, |time| {
                 let u = (time / duration).min(1.0);
                 (
                     now.speed * time,
                     lane.lateral * (1.0 - u * u * (3.0 - 2.0 * u)),
                 )
-            },
-        )
+            })
+        })
     }
 
     /// The agent braking to stand `gap` m before the stop line of the
     /// junction its lane leads into, on each branch that enters one (found
-    /// within the reach of constant speed) and needs at most `max_decel` m/s² to stop there (a driver at
-    /// a red light or giving way): at most `k` modes; `None` when no
+    /// within the reach of constant speed) and needs at most `max_decel`
+    /// m/s² to stop there (a driver at a red light or giving way): at most `k` modes; `None` when no
     /// branch qualifies.
     #[allow(clippy::too_many_arguments)]
     pub fn stopping_at_junction(
@@ -318,28 +377,71 @@ impl LaneFollow {
     ) -> Option<Forecast> {
         let reach = now.speed * horizon as f64 * dt + 1.0;
         let stop = |lane: &LanePath| {
-            let room = lane.junction_s? - gap;
+            let room = lane.junction_s()? - gap;
             let decel = now.speed * now.speed / (2.0 * room);
             (room > 0.0 && decel <= max_decel).then_some(decel)
         };
         let paths = self.config.lane_paths(map, &now, reach);
         let stopping = paths.into_iter().filter(|p| stop(p).is_some()).collect();
         let shift = self.keeping_lane(&now);
-        modes_along(
-            now.id,
-            dt,
-            horizon,
-            k,
-            self.branches(&now, stopping),
-            |lane, time| {
-                let decel = stop(lane).unwrap_or(0.0);
+        modes_along(now.id, k, self.branches(&now, stopping), |lane| {
+            let decel = stop(lane).unwrap_or(0.0);
+            at_steps(dt, horizon, |time| {
                 (
                     speeding_up(now.speed, now.speed, -decel, time),
                     shift(lane.lateral, time),
                 )
-            },
-        )
+            })
+        })
     }
+}
+
+/// How hard (m/s²) a driver at the road's speed brakes for a lower limit
+/// ahead ([`LaneFollow::road_speed_at`]): a comfortable deceleration.
+pub const ROAD_BRAKING_MPS2: f64 = 3.0;
+
+/// The most a driver at the road's speed keeps above each limit, as a
+/// factor ([`LaneFollow::road_speed_at`]): SUMO's drivers' speed factors
+/// reach about 1.2.
+pub const ROAD_SPEED_MARGIN: f64 = 1.2;
+
+/// Distance (m) along `stretches` at each of `horizon` steps `dt` apart
+/// of a driver starting at `speed` who speeds up at `accel` to each
+/// stretch's limit (times its margin over the first one's) and brakes at
+/// [`ROAD_BRAKING_MPS2`] in time for a lower limit ahead.
+fn road_travel(stretches: &[Stretch], speed: f64, accel: f64, dt: f64, horizon: usize) -> Vec<f64> {
+    let first = stretches.first().map_or(speed, |s| s.speed_limit);
+    let margin = if first > 0.0 {
+        (speed / first).clamp(1.0, ROAD_SPEED_MARGIN)
+    } else {
+        1.0
+    };
+    let braking = ROAD_BRAKING_MPS2;
+    let (mut s, mut v) = (0.0, speed);
+    (0..horizon)
+        .map(|_| {
+            let here = stretches
+                .iter()
+                .rposition(|st| st.start_s <= s)
+                .unwrap_or(0);
+            let target = stretches.get(here).map_or(v, |st| margin * st.speed_limit);
+            let allowed = stretches[(here + 1).min(stretches.len())..]
+                .iter()
+                .map(|st| {
+                    ((margin * st.speed_limit).powi(2) + 2.0 * braking * (st.start_s - s)).sqrt()
+                })
+                .fold(f64::INFINITY, f64::min);
+            let next = if v < target {
+                (v + accel * dt).min(target)
+            } else {
+                target
+            };
+            let next = next.min(allowed).max(v - braking * dt).max(0.0);
+            s += 0.5 * (v + next) * dt;
+            v = next;
+            s
+        })
+        .collect()
 }
 
 /// The constant-velocity forecast of an agent no lane fits.
@@ -350,16 +452,19 @@ fn constant_velocity_forecast(now: &Present, dt: f64, horizon: usize) -> Forecas
     )
 }
 
-/// One mode per branch (the `k` likeliest), `motion(branch, t)` giving how
-/// far along it and how far to its left the agent is at time `t`; `None`
+/// `at(t)` at each of `horizon` steps `dt` apart.
+fn at_steps(dt: f64, horizon: usize, at: impl Fn(f64) -> (f64, f64)) -> Vec<(f64, f64)> {
+    (1..=horizon).map(|t| at(t as f64 * dt)).collect()
+}
+
+/// One mode per branch (the `k` likeliest), `motion(branch)` giving how
+/// far along it and how far to its left the agent is at each step; `None`
 /// without branches.
 fn modes_along(
     agent: AgentId,
-    dt: f64,
-    horizon: usize,
     k: usize,
     mut branches: Vec<Branch>,
-    motion: impl Fn(&LanePath, f64) -> (f64, f64),
+    motion: impl Fn(&LanePath) -> Vec<(f64, f64)>,
 ) -> Option<Forecast> {
     if branches.is_empty() {
         return None;
@@ -382,11 +487,9 @@ fn modes_along(
     let modes = branches
         .iter()
         .map(|b| {
-            (1..=horizon)
-                .map(|t| {
-                    let (s, lateral) = motion(&b.lane, t as f64 * dt);
-                    along(&b.lane.path, s, lateral)
-                })
+            motion(&b.lane)
+                .into_iter()
+                .map(|(s, lateral)| along(&b.lane.path, s, lateral))
                 .collect()
         })
         .collect();
@@ -425,27 +528,32 @@ fn paths_from(
         .map(move |seq| LanePath {
             path: sequence_path(map, &seq),
             lateral: pos.lateral,
-            speed_limit: seq.lanes.last().map_or(0.0, |l| map.lane(*l).speed_limit),
-            junction_s: junction_entry(map, &seq),
+            stretches: stretches(map, &seq),
         })
 }
 
-/// How far along `seq` (m) its first junction lane begins; `None` when it
-/// starts in a junction or enters none.
-fn junction_entry(map: &Map, seq: &LaneSequence) -> Option<f64> {
-    let first = map.lane(seq.lanes[0]);
-    if first.is_intersection {
-        return None;
-    }
-    let mut s = first.length() - seq.start_s.clamp(0.0, first.length());
-    for id in &seq.lanes[1..] {
-        let lane = map.lane(*id);
-        if lane.is_intersection {
-            return Some(s);
-        }
-        s += lane.length();
-    }
-    None
+/// The lanes of `seq`, each with where along it (m) the lane begins.
+fn stretches(map: &Map, seq: &LaneSequence) -> Vec<Stretch> {
+    let mut start_s = 0.0;
+    seq.lanes
+        .iter()
+        .enumerate()
+        .map(|(k, id)| {
+            let lane = map.lane(*id);
+            let stretch = Stretch {
+                start_s,
+                speed_limit: lane.speed_limit,
+                is_intersection: lane.is_intersection,
+            };
+            let skipped = if k == 0 {
+                seq.start_s.clamp(0.0, lane.length())
+            } else {
+                0.0
+            };
+            start_s += lane.length() - skipped;
+            stretch
+        })
+        .collect()
 }
 
 /// The centerline of a lane sequence from its start position onwards.

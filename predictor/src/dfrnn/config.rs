@@ -824,6 +824,13 @@ impl ModelConfig {
             crate::lane_completion::LaneCompletionConfig::MAX_ACCELERATION,
             "m/s²; default 0, off",
         )?;
+        range_in(
+            "model.lane_completion.road_speed_mps2",
+            completion.road_speed_mps2,
+            0.0,
+            crate::lane_completion::LaneCompletionConfig::MAX_ACCELERATION,
+            "m/s²; default 0, off",
+        )?;
         use crate::mode_ranking::ModeRankingConfig as Ranking;
         let ranking = &self.mode_ranking;
         positive_in(

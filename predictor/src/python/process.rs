@@ -306,8 +306,8 @@ fn missing_module_hint(stderr: &str, python: &Path) -> Option<String> {
 
 /// The completion a predictor's `ready` asks for: none when the field is
 /// absent or empty, else `modes,min_separation_m` and optionally
-/// `,max_acceleration_mps2`, `,max_deceleration_mps2`, `,lane_change_s` and
-/// `,stop_deceleration_mps2`, in that order.
+/// `,max_acceleration_mps2`, `,max_deceleration_mps2`, `,lane_change_s`,
+/// `,stop_deceleration_mps2` and `,road_speed_mps2`, in that order.
 fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> {
     let Some(text) = field.filter(|t| !t.is_empty()) else {
         return Ok(LaneCompletionConfig::default());
@@ -318,22 +318,37 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let number = |t: &str, hi: f64| t.parse::<f64>().ok().filter(|x| (0.0..=hi).contains(x));
     let parsed = match parts[..] {
-        [m, d, ref rest @ ..] if rest.len() <= 4 => {
+        [m, d, ref rest @ ..] if rest.len() <= 5 => {
             let modes = m.parse::<usize>().ok().filter(|m| *m >= 1);
             let opt = |k: usize, hi: f64| rest.get(k).map_or(Some(0.0), |r| number(r, hi));
-            let optional = [opt(0, most), opt(1, most), opt(2, longest), opt(3, most)];
+            let optional = [
+                opt(0, most),
+                opt(1, most),
+                opt(2, longest),
+                opt(3, most),
+                opt(4, most),
+            ];
             match (modes, number(d, limit), optional) {
-                (Some(modes), Some(sep), [Some(accel), Some(decel), Some(change), Some(stop)]) => {
-                    Some(LaneCompletionConfig {
-                        enabled: true,
-                        modes,
-                        min_separation_m: sep,
-                        max_acceleration_mps2: accel,
-                        max_deceleration_mps2: decel,
-                        lane_change_s: change,
-                        stop_deceleration_mps2: stop,
-                    })
-                }
+                (
+                    Some(modes),
+                    Some(sep),
+                    [
+                        Some(accel),
+                        Some(decel),
+                        Some(change),
+                        Some(stop),
+                        Some(road),
+                    ],
+                ) => Some(LaneCompletionConfig {
+                    enabled: true,
+                    modes,
+                    min_separation_m: sep,
+                    max_acceleration_mps2: accel,
+                    max_deceleration_mps2: decel,
+                    lane_change_s: change,
+                    stop_deceleration_mps2: stop,
+                    road_speed_mps2: road,
+                }),
                 _ => None,
             }
         }
@@ -342,8 +357,8 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
     parsed.ok_or_else(|| {
         format!(
             "its class declares lane_completion = ({text}); expected None or (modes, min_separation_m), \
-             optionally followed by max_acceleration_mps2, max_deceleration_mps2, lane_change_s and \
-             stop_deceleration_mps2: a whole number of modes >= 1, a distance in metres in \
+             optionally followed by max_acceleration_mps2, max_deceleration_mps2, lane_change_s, \
+             stop_deceleration_mps2 and road_speed_mps2: a whole number of modes >= 1, a distance in metres in \
              [0, {limit}], rates in m/s² in [0, {most}] and a duration in s in [0, {longest}] \
              (e.g. (2, 1.0) or (3, 1.0, 2.0, 6.0, 3.0, 4.0))"
         )
