@@ -21,14 +21,20 @@
 //! network trained on slower traffic too. With
 //! [`LaneCompletionConfig::max_deceleration_mps2`] above 0, likewise an
 //! agent slowing down keeps its deceleration until it stands: a driver
-//! braking for a light or a queue.
+//! braking for a light or a queue. With
+//! [`LaneCompletionConfig::road_speed_mps2`] above 0, each branch also
+//! comes at the road's speed (speeding up to each lane's limit, braking in
+//! time for a lower one ahead: a turn). Last, when asked for, come the
+//! agent braking to stand before the junction its lane leads into
+//! ([`LaneCompletionConfig::stop_deceleration_mps2`]) and changing to a
+//! neighbour lane ([`LaneCompletionConfig::lane_change_s`]).
 //!
 //! DF-RNN turns it on with `model.lane_completion`, a Python predictor with
 //! its class attribute `lane_completion` (`(modes, min_separation_m)`,
-//! optionally with `max_acceleration_mps2` and `max_deceleration_mps2`
-//! after them); it
-//! runs after the lane projection (`crate::lane_projection`), on the
-//! projected modes, both through [`crate::refinement::Refinements`].
+//! optionally with `max_acceleration_mps2`, `max_deceleration_mps2`,
+//! `lane_change_s`, `stop_deceleration_mps2` and `road_speed_mps2` after
+//! them); it runs after the lane projection (`crate::lane_projection`), on
+//! the projected modes, both through [`crate::refinement::Refinements`].
 
 use crate::baselines::LaneFollow;
 use crate::baselines::history::Present;

@@ -42,7 +42,9 @@ class Predictor:
       changing to each neighbour lane of its kind over that many seconds;
       a sixth, ``stop_deceleration_mps2``, the agent braking to stand
       before the stop line of the junction ahead when that needs at most
-      that many m/s² (0: off). DF-RNN's ``model.lane_completion`` is the
+      that many m/s²; a seventh, ``road_speed_mps2``, each branch at the
+      road's speed, speeding up at that rate to each lane's limit and
+      braking in time for a lower one (0: off). DF-RNN's ``model.lane_completion`` is the
       same step.
     - ``mode_ranking``: ``None`` (default) or ``(spread_m, lane_follow_m,
       lane_follow_weight)``: last, each mode's probability becomes the
