@@ -674,26 +674,38 @@ mod tests {
     fn at_the_road_speed_a_driver_slows_for_a_slower_junction_and_speeds_up() {
         let follow = LaneFollow::default();
         let now = car_at(30.0, 0.0);
-        // All lanes at 15 m/s: from 10 m/s at 2 m/s² to 15 in 2.5 s, then
-        // 0.5 s at 15: 38.75 m, as the speeding-up branch.
-        let road = follow.road_speed_at(&junction_at(15.0), DT, STEPS, 6, now, 2.0);
-        let end = road.modes[0][STEPS - 1];
-        assert!((end.x - 68.75).abs() < 1e-9, "{end}");
-        // A junction lane at 5 m/s: the driver brakes to 5 by its entry
-        // (20 m ahead) and keeps to it inside.
+        // Every lane at 15 m/s: the road asks for no change of speed.
+        let uniform = junction_at(15.0);
+        let road = follow.road_speed_at(&uniform, DT, STEPS, 6, now, 2.0);
+        assert_eq!(road, follow.forecast_at(&uniform, DT, STEPS, 6, now));
+        // A junction lane at 5 m/s: at 10 m/s of 15 the driver brakes to
+        // 10/3 by its entry (20 m ahead) and keeps to it inside.
         let map = junction_at(5.0);
         let slow = follow.road_speed_at(&map, DT, STEPS, 6, now, 2.0);
         let xs: Vec<f64> = std::iter::once(30.0)
             .chain(slow.modes[0].iter().map(|p| p.x))
             .collect();
         let speeds: Vec<f64> = xs.windows(2).map(|w| (w[1] - w[0]) / DT).collect();
-        assert!(speeds.iter().all(|v| *v >= 0.0 && *v <= 12.1), "{speeds:?}");
+        assert!(
+            speeds.iter().all(|v| *v >= 0.0 && *v <= 10.0 + 1e-9),
+            "{speeds:?}"
+        );
         for (k, v) in speeds.iter().enumerate() {
             if xs[k] >= 52.0 {
-                assert!(*v <= 5.0 + 1e-9, "{v} m/s at x = {}", xs[k]);
+                assert!(*v <= 10.0 / 3.0 + 1e-9, "{v} m/s at x = {}", xs[k]);
             }
         }
-        assert!(xs[STEPS] > 50.0 && xs[STEPS] < 68.75, "{}", xs[STEPS]);
+        assert!(xs[STEPS] > 50.0 && xs[STEPS] < 60.0, "{}", xs[STEPS]);
+        // Out of the junction at its limit, 10 m before its end: 2 s at
+        // 5 m/s, then 1 s speeding up at 2 m/s²: 10 + 6 m.
+        let out = Present {
+            velocity: V2::new(5.0, 0.0),
+            speed: 5.0,
+            ..car_at(60.0, 0.0)
+        };
+        let exit = follow.road_speed_at(&map, DT, STEPS, 6, out, 2.0);
+        let end = exit.modes[0][STEPS - 1];
+        assert!((end.x - 76.0).abs() < 1e-9, "{end}");
         // The twin follows its branch in the pool.
         let config = LaneCompletionConfig {
             road_speed_mps2: 2.0,

@@ -300,13 +300,13 @@ impl LaneFollow {
         .unwrap_or_else(|| constant_velocity_forecast(&now, dt, horizon))
     }
 
-    /// The agent driving each branch at the road's speed: speeding up at
-    /// `accel` m/s² towards each lane's speed limit (times the agent's own
-    /// margin over the limit of its lane, when it drives faster, at most
-    /// [`ROAD_SPEED_MARGIN`]) and braking at [`ROAD_BRAKING_MPS2`] in time
-    /// for a lower limit ahead: a driver slowing for a turn and speeding up
-    /// out of it, or driving off from a standstill. At most `k` modes;
-    /// constant velocity when no lane fits.
+    /// The agent driving each branch at the road's speed: keeping to each
+    /// lane's speed limit times the share of its own lane's limit it drives
+    /// at now (at most [`ROAD_SPEED_MARGIN`]), speeding up at `accel` m/s²
+    /// and braking at [`ROAD_BRAKING_MPS2`] in time for a lower limit
+    /// ahead: a driver slowing for a turn and speeding up out of it. On a
+    /// path whose lanes share one limit it is constant speed. At most `k`
+    /// modes; constant velocity when no lane fits.
     pub fn road_speed_at(
         &self,
         map: &Map,
@@ -400,19 +400,20 @@ impl LaneFollow {
 /// ahead ([`LaneFollow::road_speed_at`]): a comfortable deceleration.
 pub const ROAD_BRAKING_MPS2: f64 = 3.0;
 
-/// The most a driver at the road's speed keeps above each limit, as a
-/// factor ([`LaneFollow::road_speed_at`]): SUMO's drivers' speed factors
-/// reach about 1.2.
+/// The largest share of each limit a driver at the road's speed keeps
+/// ([`LaneFollow::road_speed_at`]): SUMO's drivers' speed factors reach
+/// about 1.2.
 pub const ROAD_SPEED_MARGIN: f64 = 1.2;
 
 /// Distance (m) along `stretches` at each of `horizon` steps `dt` apart
-/// of a driver starting at `speed` who speeds up at `accel` to each
-/// stretch's limit (times its margin over the first one's) and brakes at
-/// [`ROAD_BRAKING_MPS2`] in time for a lower limit ahead.
+/// of a driver starting at `speed` who keeps to each stretch's limit times
+/// its present share of the first one's (at most [`ROAD_SPEED_MARGIN`]),
+/// speeding up at `accel` and braking at [`ROAD_BRAKING_MPS2`] in time
+/// for a lower one ahead.
 fn road_travel(stretches: &[Stretch], speed: f64, accel: f64, dt: f64, horizon: usize) -> Vec<f64> {
     let first = stretches.first().map_or(speed, |s| s.speed_limit);
     let margin = if first > 0.0 {
-        (speed / first).clamp(1.0, ROAD_SPEED_MARGIN)
+        (speed / first).min(ROAD_SPEED_MARGIN)
     } else {
         1.0
     };
