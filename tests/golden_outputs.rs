@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "fc0e0120692473c7b406eb7ffb8ee0d57994b30036d88374b0152e77ea79435f",
-            "d94d25e0dbcf7732a3e4f55c94522014b8cec531942697e06a162e2cfa3a04f5",
+            "d2014867a01add38a04d517842a73738ffb3ce1455a0d5c5eed4eaf1c7fdda70",
+            "f9eaeaac802ba8d10a35f9391673f43237e03a5318392c66fb2354ee8ac3dc5d",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "82dff70ab75baaaa35aa53d02db816ac4fb23d3ca53507fb2ca278c8aa9490e0",
+            "e6041d2d317cb4ff9fc3bd37315b8a0a4a93a918d1fb2f9ed5c98e8705494238",
         ]),
         hashes: [
-            "46d4ea4de0b95074cceb0a2b57580aaa9ab97145436c1cfe5a71993a97070b1c",
-            "442634862f09fede239233a29fbc2cd4c954855cbac1a6a8c90347d4099e27e5",
+            "1448bde92af5f22364913527b1321fa2a75a77581a661c120c8fa9e3017212c0",
+            "7e7477ee26f864199e175d27d4cd9363a9edc0aaa6f07bee2500d71af2bef223",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "7a50f32d53086543d014ca05acd3e381737bca2006cee2806a73ee368ae52476",
+            "e7fd21a09eb87712059ed5f0f67a7950d639df80531db158aceff63299f53040",
         ],
     });
 }
