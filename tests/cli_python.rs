@@ -636,6 +636,7 @@ fn a_class_that_asks_for_the_lane_completion_gets_lane_follow_modes_in() {
                     max_acceleration_mps2: accel,
                     max_deceleration_mps2: 0.0,
                     lane_change_s: others,
+                    lane_change_drift_mps: 0.0,
                     stop_deceleration_mps2: others,
                     road_speed_mps2: others,
                 },
@@ -683,7 +684,8 @@ fn a_lane_completion_that_is_not_modes_and_a_distance_is_refused_naming_it() {
         "(2, 1.0, 2.0, 6.0, 21.0)",
         "(2, 1.0, 2.0, 6.0, 3.0, 11)",
         "(2, 1.0, 2.0, 6.0, 3.0, 3.0, 11.0)",
-        "(2, 1.0, 2.0, 6.0, 3.0, 3.0, 1.0, 1.0)",
+        "(2, 1.0, 2.0, 6.0, 3.0, 3.0, 1.0, 6.0)",
+        "(2, 1.0, 2.0, 6.0, 3.0, 3.0, 1.0, 0.5, 1.0)",
     ];
     for (k, value) in values.iter().enumerate() {
         let spec = three_speed_cv(dir.path(), &format!("bad{k}.py"), value);

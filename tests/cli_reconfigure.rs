@@ -200,6 +200,10 @@ fn weight_shaping_unknown_and_bad_settings_are_refused() {
             "model.lane_completion.road_speed_mps2=11",
             "model.lane_completion.road_speed_mps2",
         ),
+        (
+            "model.lane_completion.lane_change_drift_mps=6",
+            "model.lane_completion.lane_change_drift_mps",
+        ),
     ] {
         let o = reconfigure(&shipped(), &[set], &out);
         let err = String::from_utf8_lossy(&o.stderr);

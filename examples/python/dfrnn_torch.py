@@ -586,6 +586,7 @@ class DfRnn(trafficloop.Predictor):
                 completion.get("lane_change_s", 0.0),
                 completion.get("stop_deceleration_mps2", 0.0),
                 completion.get("road_speed_mps2", 0.0),
+                completion.get("lane_change_drift_mps", 0.0),
             )
             if completion.get("enabled")
             else None

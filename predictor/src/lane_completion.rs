@@ -33,7 +33,7 @@
 //! its class attribute `lane_completion` (`(modes, min_separation_m)`,
 //! optionally with `max_acceleration_mps2`, `max_deceleration_mps2`,
 //! `lane_change_s`, `stop_deceleration_mps2` and `road_speed_mps2` after
-//! them); it runs after the lane projection (`crate::lane_projection`), on
+//! them, and `lane_change_drift_mps` last); it runs after the lane projection (`crate::lane_projection`), on
 //! the projected modes, both through [`crate::refinement::Refinements`].
 
 use crate::baselines::LaneFollow;
@@ -70,6 +70,11 @@ pub struct LaneCompletionConfig {
     /// this long (s), after every branch of its own lane
     /// ([`LaneFollow::changing_lanes_at`]; default 0, off).
     pub lane_change_s: f64,
+    /// When above 0, the lane change is offered only onto a neighbour the
+    /// agent moves towards, across its lane, at least this fast (m/s): a
+    /// driver who has begun to steer over (default 0: onto every
+    /// neighbour).
+    pub lane_change_drift_mps: f64,
     /// When above 0, the pool also has the agent braking to stand before
     /// the stop line of the junction its lane leads into, when that takes
     /// at most this deceleration (m/s²), after the branches of its own
@@ -92,6 +97,9 @@ impl LaneCompletionConfig {
     /// The longest `lane_change_s` a checkpoint may ask for (s): a lane
     /// change slower than this is a drift, not a manoeuvre.
     pub const MAX_LANE_CHANGE_S: f64 = 20.0;
+    /// The largest `lane_change_drift_mps` a checkpoint may ask for (m/s):
+    /// no lane change moves across faster.
+    pub const MAX_DRIFT_MPS: f64 = 5.0;
     /// How far before the stop line (m) the centre of a car stopping at a
     /// junction stands: half a car's length plus the gap left to the line.
     pub const STOP_GAP_M: f64 = 3.0;
@@ -106,6 +114,7 @@ impl Default for LaneCompletionConfig {
             max_acceleration_mps2: 0.0,
             max_deceleration_mps2: 0.0,
             lane_change_s: 0.0,
+            lane_change_drift_mps: 0.0,
             stop_deceleration_mps2: 0.0,
             road_speed_mps2: 0.0,
         }
@@ -138,7 +147,8 @@ impl LaneCompletionConfig {
             extra.extend(follow.stopping_at_junction(map, dt, horizon, k, *now, decel, gap));
         }
         if self.lane_change_s > 0.0 {
-            extra.extend(follow.changing_lanes_at(map, dt, horizon, k, *now, self.lane_change_s));
+            let (duration, drift) = (self.lane_change_s, self.lane_change_drift_mps);
+            extra.extend(follow.changing_lanes_at(map, dt, horizon, k, *now, duration, drift));
         }
         let mut pool = match self.speed_changing(map, now, dt, lanes) {
             Some(pool) => pool,
@@ -589,7 +599,7 @@ mod tests {
         let map = junction_at(15.0);
         let follow = LaneFollow::default();
         let change = follow
-            .changing_lanes_at(&map, DT, STEPS, 6, car_at(30.0, 0.0), 3.0)
+            .changing_lanes_at(&map, DT, STEPS, 6, car_at(30.0, 0.0), 3.0, 0.0)
             .expect("lane 0 has a left neighbour");
         assert_eq!(change.num_modes(), 1);
         assert_eq!(change.probabilities, vec![1.0]);
@@ -601,11 +611,23 @@ mod tests {
         // From the left lane the change goes right; a lane with no
         // neighbour has none.
         let back = follow
-            .changing_lanes_at(&map, DT, STEPS, 6, car_at(30.0, 3.5), 3.0)
+            .changing_lanes_at(&map, DT, STEPS, 6, car_at(30.0, 3.5), 3.0, 0.0)
             .expect("lane 1 has a right neighbour");
         assert!((back.modes[0][STEPS - 1] - P2::new(60.0, 0.0)).norm() < 1e-9);
-        let none = follow.changing_lanes_at(&right_turn(), DT, STEPS, 6, car(), 3.0);
+        let none = follow.changing_lanes_at(&right_turn(), DT, STEPS, 6, car(), 3.0, 0.0);
         assert!(none.is_none());
+        // With a drift asked for, only towards the side the car moves to,
+        // at least that fast: 0.5 m/s to the left.
+        let drifting = |y: f64| Present {
+            velocity: V2::new(10.0, 0.5),
+            ..car_at(30.0, y)
+        };
+        let change = |y: f64, drift: f64| {
+            follow.changing_lanes_at(&map, DT, STEPS, 6, drifting(y), 3.0, drift)
+        };
+        assert!(change(0.0, 0.4).is_some(), "left, 0.5 m/s >= 0.4");
+        assert!(change(0.0, 0.6).is_none(), "left, 0.5 m/s < 0.6");
+        assert!(change(3.5, 0.4).is_none(), "lane 1 has no left neighbour");
     }
 
     #[test]

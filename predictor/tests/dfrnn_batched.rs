@@ -240,7 +240,8 @@ fn lane_follow(scene: &Scene, targets: &[AgentId]) -> Vec<Forecast> {
         .expect("lane-follow")
 }
 
-/// With `model.lane_completion` on (its speed-changing branches off), every
+/// With `model.lane_completion` on (its speed-changing, stop and road-speed
+/// branches off), every
 /// forecast keeps DF-RNN's most likely modes; the ones it loses are its
 /// least likely, and what takes their place is lane-follow's forecast of
 /// the same agent.
@@ -250,11 +251,13 @@ fn lane_completion_swaps_the_least_likely_modes_for_lane_follow_modes() {
     let with_completion = |on: bool| {
         let mut weights = shipped.model().clone();
         weights.cfg.lane_completion.enabled = on;
-        // lane-follow's own modes only (the pool's speeding-up and
-        // slowing-down ones are the unit tests'); which modes are least
+        // lane-follow's own modes only (the pool's other kinds are the unit
+        // tests'); which modes are least
         // likely is the network's, before the ranking.
         weights.cfg.lane_completion.max_acceleration_mps2 = 0.0;
         weights.cfg.lane_completion.max_deceleration_mps2 = 0.0;
+        weights.cfg.lane_completion.stop_deceleration_mps2 = 0.0;
+        weights.cfg.lane_completion.road_speed_mps2 = 0.0;
         weights.cfg.mode_ranking.enabled = false;
         DfRnn::new(weights, &Device::flex())
     };

@@ -44,7 +44,9 @@ class Predictor:
       before the stop line of the junction ahead when that needs at most
       that many m/s²; a seventh, ``road_speed_mps2``, each branch at the
       road's speed, speeding up at that rate to each lane's limit and
-      braking in time for a lower one (0: off). DF-RNN's ``model.lane_completion`` is the
+      braking in time for a lower one (0: off); an eighth,
+      ``lane_change_drift_mps``, offers the lane change only onto a
+      neighbour the agent moves towards at least that fast (0: every one). DF-RNN's ``model.lane_completion`` is the
       same step.
     - ``mode_ranking``: ``None`` (default) or ``(spread_m, lane_follow_m,
       lane_follow_weight)``: last, each mode's probability becomes the

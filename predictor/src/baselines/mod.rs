@@ -13,6 +13,9 @@ mod stationary;
 
 pub use cv::ConstantVelocity;
 pub use cv_samples::{CvSamples, SampleSpread, sample_pattern};
-pub use lane_follow::{LaneFollow, LaneFollowConfig, LanePath, along, lane_kinds};
+pub use lane_follow::{
+    LaneFollow, LaneFollowConfig, LanePath, ROAD_BRAKING_MPS2, ROAD_SPEED_MARGIN, Stretch, along,
+    lane_kinds,
+};
 pub use oracle::Oracle;
 pub use stationary::Stationary;

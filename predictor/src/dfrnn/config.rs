@@ -818,6 +818,13 @@ impl ModelConfig {
             "s; default 0, off",
         )?;
         range_in(
+            "model.lane_completion.lane_change_drift_mps",
+            completion.lane_change_drift_mps,
+            0.0,
+            crate::lane_completion::LaneCompletionConfig::MAX_DRIFT_MPS,
+            "m/s; default 0, every neighbour",
+        )?;
+        range_in(
             "model.lane_completion.stop_deceleration_mps2",
             completion.stop_deceleration_mps2,
             0.0,

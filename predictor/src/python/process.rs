@@ -307,7 +307,8 @@ fn missing_module_hint(stderr: &str, python: &Path) -> Option<String> {
 /// The completion a predictor's `ready` asks for: none when the field is
 /// absent or empty, else `modes,min_separation_m` and optionally
 /// `,max_acceleration_mps2`, `,max_deceleration_mps2`, `,lane_change_s`,
-/// `,stop_deceleration_mps2` and `,road_speed_mps2`, in that order.
+/// `,stop_deceleration_mps2`, `,road_speed_mps2` and `,lane_change_drift_mps`,
+/// in that order.
 fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> {
     let Some(text) = field.filter(|t| !t.is_empty()) else {
         return Ok(LaneCompletionConfig::default());
@@ -315,10 +316,11 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
     let limit = LaneCompletionConfig::MAX_SEPARATION_M;
     let most = LaneCompletionConfig::MAX_ACCELERATION;
     let longest = LaneCompletionConfig::MAX_LANE_CHANGE_S;
+    let drift = LaneCompletionConfig::MAX_DRIFT_MPS;
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let number = |t: &str, hi: f64| t.parse::<f64>().ok().filter(|x| (0.0..=hi).contains(x));
     let parsed = match parts[..] {
-        [m, d, ref rest @ ..] if rest.len() <= 5 => {
+        [m, d, ref rest @ ..] if rest.len() <= 6 => {
             let modes = m.parse::<usize>().ok().filter(|m| *m >= 1);
             let opt = |k: usize, hi: f64| rest.get(k).map_or(Some(0.0), |r| number(r, hi));
             let optional = [
@@ -327,6 +329,7 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
                 opt(2, longest),
                 opt(3, most),
                 opt(4, most),
+                opt(5, drift),
             ];
             match (modes, number(d, limit), optional) {
                 (
@@ -338,6 +341,7 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
                         Some(change),
                         Some(stop),
                         Some(road),
+                        Some(drift),
                     ],
                 ) => Some(LaneCompletionConfig {
                     enabled: true,
@@ -346,6 +350,7 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
                     max_acceleration_mps2: accel,
                     max_deceleration_mps2: decel,
                     lane_change_s: change,
+                    lane_change_drift_mps: drift,
                     stop_deceleration_mps2: stop,
                     road_speed_mps2: road,
                 }),
@@ -358,8 +363,9 @@ fn lane_completion(field: Option<&str>) -> Result<LaneCompletionConfig, String> 
         format!(
             "its class declares lane_completion = ({text}); expected None or (modes, min_separation_m), \
              optionally followed by max_acceleration_mps2, max_deceleration_mps2, lane_change_s, \
-             stop_deceleration_mps2 and road_speed_mps2: a whole number of modes >= 1, a distance in metres in \
-             [0, {limit}], rates in m/s² in [0, {most}] and a duration in s in [0, {longest}] \
+             stop_deceleration_mps2, road_speed_mps2 and lane_change_drift_mps: a whole number of \
+             modes >= 1, a distance in metres in [0, {limit}], rates in m/s² in [0, {most}], a \
+             duration in s in [0, {longest}] and a speed in m/s in [0, {drift}] \
              (e.g. (2, 1.0) or (3, 1.0, 2.0, 6.0, 3.0, 4.0))"
         )
     })
