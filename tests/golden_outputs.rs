@@ -140,16 +140,16 @@ fn smoke_suite_outputs_are_unchanged() {
         suite: "smoke",
         predictors: "dfrnn,lane-follow,cv",
         avx512: Some([
-            "d2014867a01add38a04d517842a73738ffb3ce1455a0d5c5eed4eaf1c7fdda70",
-            "f9eaeaac802ba8d10a35f9391673f43237e03a5318392c66fb2354ee8ac3dc5d",
+            "76f558232e3eda3ffc5334ac8d0afae5986c710e1f3d471fbf23349ec08e13b9",
+            "7f795bad093388be2bf7aa2fc55cbb473ed4794c741814eebf75cdad51788727",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "e6041d2d317cb4ff9fc3bd37315b8a0a4a93a918d1fb2f9ed5c98e8705494238",
+            "6967cbd1a4895d50ca488a06d7d61ec285a44b571c8f53507f44c03e8505abc7",
         ]),
         hashes: [
-            "1448bde92af5f22364913527b1321fa2a75a77581a661c120c8fa9e3017212c0",
-            "7e7477ee26f864199e175d27d4cd9363a9edc0aaa6f07bee2500d71af2bef223",
+            "9edc75b88fed03c975f2c438d722b68ebd342e95183c009b74b0f61b06560e97",
+            "2dfab40ef9b2563945e9740e47092d0bccbba913330d3a8c9680b8ebdc17ced0",
             "87d8c7c035e42f326c9f107babebba5db26a290ec1359aeee7e41a00f951590d",
-            "e7fd21a09eb87712059ed5f0f67a7950d639df80531db158aceff63299f53040",
+            "2224bf509a886e2a37248a358b619f4f7049541c7eb28980f2ebc436fb84b5ca",
         ],
     });
 }

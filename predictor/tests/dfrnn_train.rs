@@ -283,7 +283,8 @@ fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() 
     // projects modes that leave the road from up to 10 m and turns the mode
     // ranking on, with its weight for standing agents at 100, and completes
     // 4 modes with speeding-up and slowing-down branches, stops before the
-    // junction and branches at the road's speed.
+    // junction, branches at the road's speed and lane changes for a
+    // driver drifting over.
     let mut last = trafficloop_predictor::dfrnn::DfRnnConfig::load(
         &models.join("dfrnn-h64r-a4p32-moving2.toml"),
     )
@@ -297,6 +298,8 @@ fn every_shipped_config_loads_and_the_checkpoint_holds_its_last_stages_config() 
     last.model.lane_completion.max_deceleration_mps2 = 6.0;
     last.model.lane_completion.stop_deceleration_mps2 = 6.0;
     last.model.lane_completion.road_speed_mps2 = 2.0;
+    last.model.lane_completion.lane_change_s = 3.0;
+    last.model.lane_completion.lane_change_drift_mps = 0.2;
     assert_eq!(last.model.lane_projection.max_offset_m, 3.0);
     let ckpt = Checkpoint::load(&models.join("dfrnn-h64r.dfrnn")).unwrap();
     assert_eq!(ckpt.header.config, last);
