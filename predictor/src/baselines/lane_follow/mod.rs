@@ -135,6 +135,18 @@ impl LaneFollowConfig {
         (now.speed * self.lookahead_s).max(self.min_lookahead_m)
     }
 
+    /// The lane the agent is on: the one that best explains its position
+    /// and heading, if it is within `max_heading_diff` of it.
+    fn best_lane(
+        &self,
+        map: &Map,
+        now: &Present,
+    ) -> Option<(LaneId, trafficloop_core::map::LanePosition)> {
+        let kinds = lane_kinds(now.kind);
+        map.best_lane_for(&now.position, now.heading, self.search_radius, kinds)
+            .filter(|(_, pos)| wrap_angle(pos.heading - now.heading).abs() <= self.max_heading_diff)
+    }
+
     /// Lanes the agent may be on: the best lane, plus lanes diverging from
     /// the same predecessor that the agent is also inside (the start of a
     /// junction, where turn lanes overlap).
@@ -145,14 +157,9 @@ impl LaneFollowConfig {
     ) -> Vec<(LaneId, trafficloop_core::map::LanePosition)> {
         let kinds = lane_kinds(now.kind);
         let fits = |heading: f64| wrap_angle(heading - now.heading).abs() <= self.max_heading_diff;
-        let Some((best, pos)) =
-            map.best_lane_for(&now.position, now.heading, self.search_radius, kinds)
-        else {
+        let Some((best, pos)) = self.best_lane(map, now) else {
             return Vec::new();
         };
-        if !fits(pos.heading) {
-            return Vec::new();
-        }
         let preds = &map.lane(best).predecessors;
         let mut out = vec![(best, pos)];
         for (id, p) in map.lanes_within(&now.position, self.search_radius) {
@@ -194,7 +201,7 @@ impl LaneFollowConfig {
         min_drift: f64,
     ) -> Vec<LanePath> {
         let reach = reach.max(self.lookahead_m(now));
-        let Some(&(lane, pos)) = self.start_lanes(map, now).first() else {
+        let Some((lane, pos)) = self.best_lane(map, now) else {
             return Vec::new();
         };
         let drift = now
