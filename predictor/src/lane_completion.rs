@@ -127,8 +127,11 @@ impl LaneCompletionConfig {
     /// constant-speed forecast of it, each branch followed (when the agent
     /// speeds up and `max_acceleration_mps2` is above 0, or slows down and
     /// `max_deceleration_mps2` is) by the same branch keeping the agent's
-    /// acceleration, weighed as it is; then, when asked for, the agent
-    /// stopping at the junction ahead and changing lanes.
+    /// acceleration, then (with `road_speed_mps2` above 0) by the same
+    /// branch at the road's speed, each weighed as its branch is; then, when
+    /// asked for, the agent stopping at the junction ahead and changing
+    /// lanes (onto the neighbours it drifts towards, with
+    /// `lane_change_drift_mps` above 0).
     pub fn pool<'a>(
         &self,
         map: &Map,
