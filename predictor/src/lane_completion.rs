@@ -36,8 +36,8 @@
 //! them, and `lane_change_drift_mps` last); it runs after the lane projection (`crate::lane_projection`), on
 //! the projected modes, both through [`crate::refinement::Refinements`].
 
-use crate::baselines::LaneFollow;
 use crate::baselines::history::Present;
+use crate::baselines::{LaneFollow, LanePath};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 use trafficloop_core::{Forecast, Map, P2, V2};
@@ -131,13 +131,15 @@ impl LaneCompletionConfig {
     /// branch at the road's speed, each weighed as its branch is; then, when
     /// asked for, the agent stopping at the junction ahead and changing
     /// lanes (onto the neighbours it drifts towards, with
-    /// `lane_change_drift_mps` above 0).
+    /// `lane_change_drift_mps` above 0). `paths` are the lane paths `lanes`
+    /// follows ([`LaneFollow::constant_speed_paths`]).
     pub fn pool<'a>(
         &self,
         map: &Map,
         now: &Present,
         dt: f64,
         lanes: &'a Forecast,
+        paths: &[LanePath],
     ) -> Cow<'a, Forecast> {
         if !self.enabled {
             return Cow::Borrowed(lanes);
@@ -147,7 +149,7 @@ impl LaneCompletionConfig {
         let mut extra = Vec::new();
         if self.stop_deceleration_mps2 > 0.0 {
             let (decel, gap) = (self.stop_deceleration_mps2, Self::STOP_GAP_M);
-            extra.extend(follow.stopping_at_junction(map, dt, horizon, k, *now, decel, gap));
+            extra.extend(follow.stopping_at_junction(paths, dt, horizon, k, *now, decel, gap));
         }
         if self.lane_change_s > 0.0 {
             let (duration, drift) = (self.lane_change_s, self.lane_change_drift_mps);
@@ -337,6 +339,23 @@ mod tests {
         }
     }
 
+    /// The agent's constant-speed lane paths, as the pool is given them.
+    fn paths_of(map: &Map, now: &Present) -> Vec<LanePath> {
+        LaneFollow::default().constant_speed_paths(map, DT, STEPS, now)
+    }
+
+    /// `config`'s pool for `now` with `lanes`, given `now`'s lane paths.
+    fn pooled(
+        config: &LaneCompletionConfig,
+        map: &Map,
+        now: &Present,
+        lanes: &Forecast,
+    ) -> Forecast {
+        config
+            .pool(map, now, DT, lanes, &paths_of(map, now))
+            .into_owned()
+    }
+
     fn lane_follow(map: &Map) -> Forecast {
         LaneFollow::default().forecast_at(map, DT, STEPS, 6, car())
     }
@@ -484,7 +503,7 @@ mod tests {
     fn the_pool_has_each_branch_then_the_same_speeding_up_or_slowing_down() {
         let map = right_turn();
         let lanes = lane_follow(&map);
-        let pool = speeding(2).pool(&map, &speeding_car(), DT, &lanes);
+        let pool = pooled(&speeding(2), &map, &speeding_car(), &lanes);
         assert_eq!(pool.num_modes(), 2 * lanes.num_modes());
         for (k, mode) in lanes.modes.iter().enumerate() {
             assert_eq!(&pool.modes[2 * k], mode);
@@ -509,7 +528,7 @@ mod tests {
             max_deceleration_mps2: 2.0,
             ..speeding(2)
         };
-        let pool = slows.pool(&map, &braking, DT, &lanes);
+        let pool = pooled(&slows, &map, &braking, &lanes);
         let ahead = straight_twin(&pool, &lanes);
         assert!(
             (ahead[STEPS - 1].x - 61.0).abs() < 1e-9,
@@ -535,7 +554,7 @@ mod tests {
                 speeding_car(),
             ),
         ] {
-            assert_eq!(*config.pool(&map, &now, DT, &lanes), lanes, "{config:?}");
+            assert_eq!(pooled(&config, &map, &now, &lanes), lanes, "{config:?}");
         }
     }
 
@@ -543,7 +562,7 @@ mod tests {
     fn a_speeding_branch_fills_in_where_the_constant_speed_ones_are_covered() {
         let map = right_turn();
         let lanes = lane_follow(&map);
-        let pool = speeding(1).pool(&map, &speeding_car(), DT, &lanes);
+        let pool = pooled(&speeding(1), &map, &speeding_car(), &lanes);
         // Every constant-speed branch is within 1 m of a kept mode: one mode
         // ends where the straight branch does, one where the turn does.
         let mut f = straight_on([62.0, 58.0, 54.0, 66.0, 74.0, 46.0], vec![1.0 / 6.0; 6]);
@@ -641,7 +660,15 @@ mod tests {
         // The junction begins 20 m ahead: 17 m to stand from 10 m/s takes
         // 100 / 34 m/s², and 3 s of it cover 30 - 4.5 * 100 / 34 m.
         let stop = follow
-            .stopping_at_junction(&map, DT, STEPS, 6, car_at(30.0, 0.0), 3.0, gap)
+            .stopping_at_junction(
+                &paths_of(&map, &car_at(30.0, 0.0)),
+                DT,
+                STEPS,
+                6,
+                car_at(30.0, 0.0),
+                3.0,
+                gap,
+            )
             .expect("2.94 m/s² is allowed");
         assert_eq!(stop.num_modes(), 1);
         let last = stop.modes[0][STEPS - 1];
@@ -661,7 +688,8 @@ mod tests {
             (car_at(30.0, 3.5), 6.0),
             (car_at(55.0, 0.0), 6.0),
         ] {
-            let none = follow.stopping_at_junction(&map, DT, STEPS, 6, now, decel, gap);
+            let none =
+                follow.stopping_at_junction(&paths_of(&map, &now), DT, STEPS, 6, now, decel, gap);
             assert!(none.is_none(), "{now:?} at {decel}");
         }
     }
@@ -676,7 +704,7 @@ mod tests {
             stop_deceleration_mps2: 6.0,
             ..on()
         };
-        let pool = both.pool(&map, &now, DT, &lanes);
+        let pool = pooled(&both, &map, &now, &lanes);
         let n = lanes.num_modes();
         assert_eq!(pool.num_modes(), n + 2);
         assert_eq!(pool.modes[..n], lanes.modes[..]);
@@ -685,7 +713,7 @@ mod tests {
             (pool.modes[n + 1][STEPS - 1].y - 3.5).abs() < 1e-9,
             "the change"
         );
-        assert_eq!(*on().pool(&map, &now, DT, &lanes), lanes, "both off");
+        assert_eq!(pooled(&on(), &map, &now, &lanes), lanes, "both off");
         // Where the network's modes cover the road ahead, the completion
         // takes the stop and the change in.
         let mut f = straight_on([60.0, 59.5, 60.5, 59.0, 61.0, 58.5], vec![1.0 / 6.0; 6]);
@@ -737,7 +765,7 @@ mod tests {
             ..on()
         };
         let lanes = follow.forecast_at(&map, DT, STEPS, 6, now);
-        let pool = config.pool(&map, &now, DT, &lanes);
+        let pool = pooled(&config, &map, &now, &lanes);
         assert_eq!(
             pool.modes,
             vec![lanes.modes[0].clone(), slow.modes[0].clone()]

@@ -2,7 +2,8 @@
 //! this order: the lane projection (`crate::lane_projection`), the lane
 //! completion (`crate::lane_completion`), then the mode ranking
 //! (`crate::mode_ranking`). Each agent's present state is worked out once
-//! for all three, and `lane-follow`'s forecast once for the last two.
+//! for all three, and `lane-follow`'s forecast (and the lane paths it
+//! follows) once for the last two.
 //! DF-RNN takes them from its `model.lane_projection`,
 //! `model.lane_completion` and `model.mode_ranking`, a Python predictor
 //! from its class attributes.
@@ -59,14 +60,13 @@ impl Refinements {
             self.projection
                 .project(&scene.map, &lane_config, &now, scene.dt, f);
             if follow {
-                let lanes = LaneFollow::default().forecast_at(
-                    &scene.map,
-                    scene.dt,
-                    f.horizon(),
-                    f.num_modes(),
-                    now,
-                );
-                let pool = self.completion.pool(&scene.map, &now, scene.dt, &lanes);
+                let follow = LaneFollow::default();
+                let (horizon, k) = (f.horizon(), f.num_modes());
+                let paths = follow.constant_speed_paths(&scene.map, scene.dt, horizon, &now);
+                let lanes = follow.forecast_on(&paths, scene.dt, horizon, k, now);
+                let pool = self
+                    .completion
+                    .pool(&scene.map, &now, scene.dt, &lanes, &paths);
                 self.completion.complete(&pool, f);
                 self.ranking.rank(&lanes, f);
             }

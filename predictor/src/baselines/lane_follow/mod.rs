@@ -124,8 +124,8 @@ impl LanePath {
 }
 
 /// One candidate branch: the path along it and its unnormalised weight.
-struct Branch {
-    lane: LanePath,
+struct Branch<'a> {
+    lane: &'a LanePath,
     weight: f64,
 }
 
@@ -239,7 +239,11 @@ impl LaneFollow {
 
     /// `paths` weighed by how well each one's heading ahead agrees with
     /// the agent's motion.
-    fn branches(&self, now: &Present, paths: Vec<LanePath>) -> Vec<Branch> {
+    fn branches<'a>(
+        &self,
+        now: &Present,
+        paths: impl IntoIterator<Item = &'a LanePath>,
+    ) -> Vec<Branch<'a>> {
         let cfg = &self.config;
         let lookahead = cfg.lookahead_m(now);
         let turn = (now.yaw_rate() * cfg.lookahead_s)
@@ -254,11 +258,6 @@ impl LaneFollow {
                 Branch { lane, weight }
             })
             .collect()
-    }
-
-    /// The branches the agent's lane leads to, at least `reach` m long.
-    fn lane_branches(&self, map: &Map, now: &Present, reach: f64) -> Vec<Branch> {
-        self.branches(now, self.config.lane_paths(map, now, reach))
     }
 
     /// The lateral offset `lateral` decayed over `time` s, keeping lane.
@@ -280,16 +279,48 @@ impl LaneFollow {
         k: usize,
         now: Present,
     ) -> Forecast {
-        let reach = now.speed * horizon as f64 * dt + 1.0;
+        let paths = self.constant_speed_paths(map, dt, horizon, &now);
+        self.forecast_on(&paths, dt, horizon, k, now)
+    }
+
+    /// The lane paths [`LaneFollow::forecast_at`] follows: as far as the
+    /// agent drives in `horizon` steps `dt` apart at its present speed.
+    pub fn constant_speed_paths(
+        &self,
+        map: &Map,
+        dt: f64,
+        horizon: usize,
+        now: &Present,
+    ) -> Vec<LanePath> {
+        let reach = constant_speed_reach(now, dt, horizon);
+        self.config.lane_paths(map, now, reach)
+    }
+
+    /// [`LaneFollow::forecast_at`] along `paths`, the agent's
+    /// [`LaneFollow::constant_speed_paths`] (searched once for the lane
+    /// completion's pool too).
+    pub fn forecast_on(
+        &self,
+        paths: &[LanePath],
+        dt: f64,
+        horizon: usize,
+        k: usize,
+        now: Present,
+    ) -> Forecast {
         let shift = self.keeping_lane(&now);
-        let branches = self.lane_branches(map, &now, reach);
-        modes_along(now.id, k, branches, |lane| {
+        modes_along(now.id, k, self.branches(&now, paths), |lane| {
             at_steps(dt, horizon, |time| {
                 (now.speed * time, shift(lane.lateral, time))
             })
         })
         .unwrap_or_else(|| constant_velocity_forecast(&now, dt, horizon))
     }
+}
+
+/// How far (m) the agent's branches reach at its present speed over
+/// `horizon` steps `dt` apart, with a metre to spare.
+fn constant_speed_reach(now: &Present, dt: f64, horizon: usize) -> f64 {
+    now.speed * horizon as f64 * dt + 1.0
 }
 
 /// The constant-velocity forecast of an agent no lane fits.
@@ -311,7 +342,7 @@ fn at_steps(dt: f64, horizon: usize, at: impl Fn(f64) -> (f64, f64)) -> Vec<(f64
 fn modes_along(
     agent: AgentId,
     k: usize,
-    mut branches: Vec<Branch>,
+    mut branches: Vec<Branch<'_>>,
     motion: impl Fn(&LanePath) -> Vec<(f64, f64)>,
 ) -> Option<Forecast> {
     if branches.is_empty() {
@@ -335,7 +366,7 @@ fn modes_along(
     let modes = branches
         .iter()
         .map(|b| {
-            motion(&b.lane)
+            motion(b.lane)
                 .into_iter()
                 .map(|(s, lateral)| along(&b.lane.path, s, lateral))
                 .collect()

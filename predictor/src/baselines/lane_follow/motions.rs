@@ -2,7 +2,10 @@
 //! onto a neighbour lane: the modes DF-RNN's lane completion
 //! (`crate::lane_completion`) adds to `lane-follow`'s in its pool.
 
-use super::{LaneFollow, LanePath, Stretch, at_steps, constant_velocity_forecast, modes_along};
+use super::{
+    LaneFollow, LanePath, Stretch, at_steps, constant_speed_reach, constant_velocity_forecast,
+    modes_along,
+};
 use crate::baselines::history::Present;
 use trafficloop_core::{Forecast, Map};
 
@@ -26,8 +29,8 @@ impl LaneFollow {
         let span = horizon as f64 * dt;
         let reach = now.speed * span + 0.5 * accel.max(0.0) * span * span + 1.0;
         let shift = self.keeping_lane(&now);
-        let branches = self.lane_branches(map, &now, reach);
-        modes_along(now.id, k, branches, |lane| {
+        let paths = self.config.lane_paths(map, &now, reach);
+        modes_along(now.id, k, self.branches(&now, &paths), |lane| {
             let top = lane.speed_limit().max(now.speed);
             at_steps(dt, horizon, |time| {
                 (
@@ -58,8 +61,8 @@ impl LaneFollow {
         let span = horizon as f64 * dt;
         let reach = now.speed * span + 0.5 * accel * span * span + 1.0;
         let shift = self.keeping_lane(&now);
-        let branches = self.lane_branches(map, &now, reach);
-        modes_along(now.id, k, branches, |lane| {
+        let paths = self.config.lane_paths(map, &now, reach);
+        modes_along(now.id, k, self.branches(&now, &paths), |lane| {
             let travel = road_travel(&lane.stretches, now.speed, accel, dt, horizon);
             (1..)
                 .zip(travel)
@@ -86,9 +89,9 @@ impl LaneFollow {
         duration: f64,
         min_drift: f64,
     ) -> Option<Forecast> {
-        let reach = now.speed * horizon as f64 * dt + 1.0;
+        let reach = constant_speed_reach(&now, dt, horizon);
         let paths = self.config.neighbour_paths(map, &now, reach, min_drift);
-        modes_along(now.id, k, self.branches(&now, paths), |lane| {
+        modes_along(now.id, k, self.branches(&now, &paths), |lane| {
             at_steps(dt, horizon, |time| {
                 let u = (time / duration).min(1.0);
                 (
@@ -100,14 +103,14 @@ impl LaneFollow {
     }
 
     /// The agent braking to stand `gap` m before the stop line of the
-    /// junction its lane leads into, on each branch that enters one (found
-    /// within the reach of constant speed) and needs at most `max_decel`
-    /// m/s² to stop there (a driver at a red light or giving way): at most
-    /// `k` modes; `None` when no branch qualifies.
+    /// junction its lane leads into, on each of `paths` (the agent's
+    /// [`LaneFollow::constant_speed_paths`]) that enters one and needs at
+    /// most `max_decel` m/s² to stop there (a driver at a red light or
+    /// giving way): at most `k` modes; `None` when no path qualifies.
     #[allow(clippy::too_many_arguments)]
     pub fn stopping_at_junction(
         &self,
-        map: &Map,
+        paths: &[LanePath],
         dt: f64,
         horizon: usize,
         k: usize,
@@ -115,14 +118,12 @@ impl LaneFollow {
         max_decel: f64,
         gap: f64,
     ) -> Option<Forecast> {
-        let reach = now.speed * horizon as f64 * dt + 1.0;
         let stop = |lane: &LanePath| {
             let room = lane.junction_s()? - gap;
             let decel = now.speed * now.speed / (2.0 * room);
             (room > 0.0 && decel <= max_decel).then_some(decel)
         };
-        let paths = self.config.lane_paths(map, &now, reach);
-        let stopping = paths.into_iter().filter(|p| stop(p).is_some()).collect();
+        let stopping = paths.iter().filter(|p| stop(p).is_some());
         let shift = self.keeping_lane(&now);
         modes_along(now.id, k, self.branches(&now, stopping), |lane| {
             let decel = stop(lane).unwrap_or(0.0);
